@@ -1,0 +1,184 @@
+"""A thin pythonfmu facade base: parameters, array inputs/outputs, full-state rollback.
+
+Design rules (see ``fmi-notes.md`` §3):
+
+* every solver array lives in the numerics model; ``_get_fmu_state`` returns *copies* of the model state
+  and of the inputs, ``_set_fmu_state`` copies them back (one state may be restored many times);
+* serialized states use :mod:`fmu_support.state_codec` (npz + checksum, never pickle);
+* a Python exception inside a pythonfmu callback is fatal for the instance, so ``do_step`` catches every
+  error, logs it with ``Fmi2Status.error`` and returns ``False`` (fmi2Discard);
+* units go into the descriptions as a trailing ``[unit]``; ``thermoflutter build`` turns them into FMI
+  ``unit`` attributes and ``UnitDefinitions``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Status, Fmi2Variability, Integer, Real
+
+from .state_codec import decode_state, encode_state
+
+
+def read_build_config(script_file: str, name: str) -> dict[str, Any]:
+    """Read the build-time configuration (mesh sizes) written next to the FMU script by the build."""
+    path = Path(script_file).with_name(name)
+    if path.exists():
+        return json.loads(path.read_text())
+    return {}
+
+
+class FacadeBase(Fmi2Slave):
+    """Common machinery of the thermoflutter FMUs. Subclasses implement ``_build_model``,
+    ``_step_model`` and ``_refresh_outputs``."""
+
+    MODEL_ID = "base"
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.model: Any = None
+        self._inputs: dict[str, np.ndarray] = {}
+        self._outputs: dict[str, np.ndarray] = {}
+        self._scalar_outputs: dict[str, float] = {}
+        self._param_names: list[str] = []
+        self.failed_message = ""
+
+    # ----------------------------------------------------------------------------- registration helpers
+    def _param(self, name: str, value: Any, unit: str, description: str) -> None:
+        setattr(self, name, value)
+        desc = f"{description} [{unit}]" if unit else description
+        common = dict(causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed, description=desc)
+        if isinstance(value, bool):
+            self.register_variable(Boolean(name, **common))
+        elif isinstance(value, int):
+            self.register_variable(Integer(name, **common))
+        else:
+            self.register_variable(Real(name, **common))
+        self._param_names.append(name)
+
+    def _array_input(self, name: str, n: int, unit: str, description: str) -> None:
+        arr = np.zeros(n)
+        self._inputs[name] = arr
+        for i in range(n):
+            self.register_variable(
+                Real(
+                    f"{name}[{i + 1}]",
+                    causality=Fmi2Causality.input,
+                    variability=Fmi2Variability.continuous,
+                    description=f"{description}, station {i + 1} [{unit}]",
+                    getter=lambda a=arr, i=i: a[i],
+                    setter=lambda v, a=arr, i=i: a.__setitem__(i, v),
+                ),
+                nested=False,
+            )
+
+    def _array_output(self, name: str, n: int, unit: str, description: str) -> None:
+        self._outputs[name] = np.zeros(n)
+        for i in range(n):
+            self.register_variable(
+                Real(
+                    f"{name}[{i + 1}]",
+                    causality=Fmi2Causality.output,
+                    variability=Fmi2Variability.continuous,
+                    description=f"{description}, station {i + 1} [{unit}]",
+                    getter=lambda name=name, i=i: self._outputs[name][i],
+                ),
+                nested=False,
+            )
+
+    def _scalar_output(self, name: str, unit: str, description: str) -> None:
+        self._scalar_outputs[name] = 0.0
+        self.register_variable(
+            Real(
+                name,
+                causality=Fmi2Causality.output,
+                variability=Fmi2Variability.continuous,
+                description=f"{description} [{unit}]" if unit else description,
+                getter=lambda name=name: self._scalar_outputs[name],
+            ),
+            nested=False,
+        )
+
+    def _param_values(self) -> dict[str, Any]:
+        return {name: getattr(self, name) for name in self._param_names}
+
+    # ----------------------------------------------------------------------------- FMI callbacks
+    def exit_initialization_mode(self) -> None:
+        try:
+            self.model = self._build_model(self._param_values())
+            self._refresh_outputs()
+        except Exception as exc:
+            self.failed_message = f"{self.MODEL_ID}: initialization failed: {exc}"
+            self.log(self.failed_message, Fmi2Status.error)
+            raise
+
+    def do_step(self, current_time: float, step_size: float) -> bool:
+        try:
+            if self.model is None:
+                self.log(f"{self.MODEL_ID}: doStep called before initialization", Fmi2Status.error)
+                return False
+            if not (math.isfinite(step_size) and step_size > 0):
+                self.log(f"{self.MODEL_ID}: communication step size {step_size!r} must be > 0", Fmi2Status.error)
+                return False
+            tol = 1e-9 * max(1.0, abs(current_time))
+            if abs(current_time - self.model.t) > tol:
+                self.log(
+                    f"{self.MODEL_ID}: doStep at t = {current_time!r} s but the model is at t = {self.model.t!r} s "
+                    "(restore a state to go back in time)",
+                    Fmi2Status.error,
+                )
+                return False
+            for name, arr in self._inputs.items():
+                bad = np.flatnonzero(~np.isfinite(arr))
+                if bad.size:
+                    self.log(
+                        f"{self.MODEL_ID}: input {name}[{bad[0] + 1}] = {arr[bad[0]]!r} is not finite "
+                        f"at t = {current_time} s",
+                        Fmi2Status.error,
+                    )
+                    return False
+            self._step_model(step_size)
+            self._refresh_outputs()
+            return True
+        except Exception as exc:  # never let an exception through: it is fatal in pythonfmu
+            self.log(f"{self.MODEL_ID}: doStep failed at t = {current_time} s: {exc}", Fmi2Status.error)
+            return False
+
+    # ----------------------------------------------------------------------------- state handling
+    def _get_fmu_state(self) -> dict[str, Any]:
+        if self.model is None:
+            raise RuntimeError(f"{self.MODEL_ID}: getFMUstate before initialization")
+        return {
+            "model": self.model.get_state(),
+            "inputs": {k: v.copy() for k, v in self._inputs.items()},
+        }
+
+    def _set_fmu_state(self, state: dict[str, Any]) -> None:
+        if self.model is None:
+            raise RuntimeError(f"{self.MODEL_ID}: setFMUstate before initialization")
+        self.model.set_state(state["model"])
+        for k, v in state["inputs"].items():
+            self._inputs[k][:] = v
+        self._refresh_outputs()
+
+    @classmethod
+    def _fmu_state_to_bytes(cls, state: dict[str, Any]) -> bytes:
+        return encode_state(state, cls.MODEL_ID)
+
+    @classmethod
+    def _fmu_state_from_bytes(cls, blob: bytes) -> dict[str, Any]:
+        return decode_state(blob, cls.MODEL_ID)
+
+    # ----------------------------------------------------------------------------- subclass hooks
+    def _build_model(self, params: dict[str, Any]) -> Any:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def _step_model(self, dt: float) -> None:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def _refresh_outputs(self) -> None:  # pragma: no cover - abstract
+        raise NotImplementedError

@@ -1,0 +1,80 @@
+"""FMI 2.0 co-simulation facade of the structural beam FE solver (``beam_fe``), built with pythonfmu.
+
+Inputs: the thermal loads ``N_T[i]`` (N), ``M_T_V[i]``, ``M_T_W[i]`` (N m) at the stations.
+Outputs: ``slope_V[i]``, ``slope_W[i]`` (rad), ``tip_V``, ``tip_W``, ``tip_U`` (m), ``tip_twist`` (rad),
+``frequency_hz[k]`` (the lowest natural frequencies). Equations of motion: Ko & Kim eq. (13) without spin.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from beam_fe import BeamModel, BeamParams
+from fmu_support import FacadeBase, read_build_config
+
+_CONFIG = read_build_config(__file__, "structure_build.json")
+_BUILD_TIME = ("n_el",)
+N_FREQUENCIES = 6
+
+
+class ThermoflutterStructure(FacadeBase):
+    """Clamped thin-walled beam with tip mass, Timoshenko-type FE, modal damping, Newmark integration."""
+
+    MODEL_ID = "ThermoflutterStructure"
+    author = "thermoflutter"
+    description = (
+        "Structural FE solver of a clamped thin-walled boom with tip mass (Ko & Kim eq. (13)): shear-deformable "
+        "beam elements driven by cross-section stiffness and mass coefficients, modal damping, Newmark average "
+        "acceleration. Needs Python 3 with numpy and scipy in the importing process."
+    )
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        defaults = BeamParams()
+        self.n_el = int(_CONFIG.get("n_el", defaults.n_el))
+        n_st = self.n_el + 1
+        for name, (unit, desc) in BeamParams.PARAMETER_INFO.items():
+            if name in _BUILD_TIME:
+                continue
+            value = getattr(defaults, name)
+            value = bool(value) if isinstance(value, bool) else (int(value) if isinstance(value, int)
+                                                                  else float(value))
+            self._param(name, value, unit, desc)
+        self._array_input("N_T", n_st, "N", "thermal axial force")
+        self._array_input("M_T_V", n_st, "N.m", "thermal moment int E alpha_T (T - T_ref) y dA (XY plane)")
+        self._array_input("M_T_W", n_st, "N.m", "thermal moment int E alpha_T (T - T_ref) z dA (XZ plane)")
+        self._array_output("slope_V", n_st, "rad", "beam slope dV/dx (inertial Y)")
+        self._array_output("slope_W", n_st, "rad", "beam slope dW/dx (inertial Z)")
+        self._scalar_output("tip_V", "m", "tip displacement along the inertial Y axis (toward the sun)")
+        self._scalar_output("tip_W", "m", "tip displacement along the inertial Z axis")
+        self._scalar_output("tip_U", "m", "tip axial displacement")
+        self._scalar_output("tip_twist", "rad", "tip twist angle")
+        for k in range(N_FREQUENCIES):
+            self._scalar_output(f"frequency_hz[{k + 1}]", "Hz", f"natural frequency {k + 1}")
+        self._start_time = 0.0
+
+    def setup_experiment(self, start_time: float, stop_time: float | None, tolerance: float | None) -> None:
+        self._start_time = float(start_time)
+
+    def _loads(self):
+        import numpy as np
+
+        return np.concatenate([self._inputs["N_T"], self._inputs["M_T_V"], self._inputs["M_T_W"]])
+
+    def _build_model(self, params: dict[str, Any]) -> BeamModel:
+        model = BeamModel(BeamParams(**params, n_el=self.n_el))
+        model.initialize(self._start_time, self._loads())
+        freqs = model.frequencies_hz(N_FREQUENCIES)
+        for k in range(N_FREQUENCIES):
+            self._scalar_outputs[f"frequency_hz[{k + 1}]"] = float(freqs[k]) if k < len(freqs) else 0.0
+        return model
+
+    def _step_model(self, dt: float) -> None:
+        self.model.step(dt, self._loads())
+
+    def _refresh_outputs(self) -> None:
+        out = self.model.outputs()
+        self._outputs["slope_V"][:] = out["slope_V"]
+        self._outputs["slope_W"][:] = out["slope_W"]
+        for name in ("tip_V", "tip_W", "tip_U", "tip_twist"):
+            self._scalar_outputs[name] = float(out[name])

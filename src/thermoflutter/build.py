@@ -1,0 +1,261 @@
+"""``thermoflutter build``: the FMUs (pythonfmu) and the SSP archives into ``dist/``.
+
+Each FMU is staged in a temporary folder holding its script, its solver package (``thermal_fe`` or
+``beam_fe``), ``fmu_support`` and a ``*_build.json`` with the build-time mesh sizes, then built with
+pythonfmu in a separate Python process (pythonfmu imports the script to write the model description,
+and module caches must not leak between FMUs). The model description is then post-processed:
+
+* ``unit`` attributes and ``UnitDefinitions`` from the ``[unit]`` at the end of each description;
+* ``ModelStructure``: outputs without direct feedthrough (``dependencies=""``: in co-simulation an
+  output changes only in ``doStep``) and the ``InitialUnknowns`` that pythonfmu omits (PythonFMU#193);
+
+and every FMU must pass ``fmpy.validation.validate_fmu`` with zero problems.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+from xml.etree import ElementTree as ET
+
+from cosim_master import Connection
+
+from .ssp import ComponentSpec, Connector, SystemSpec, pack_ssp, params_to_ssv, system_to_ssd
+from .units import BASE_UNITS
+
+DEFAULT_ELEMENTS = 30
+DEFAULT_CIRCUMFERENTIAL = 24
+
+
+class BuildError(RuntimeError):
+    pass
+
+
+def source_root() -> Path:
+    """The project source tree (the FMU scripts are not installed as packages)."""
+    here = Path(__file__).resolve()
+    for cand in (here.parents[2], Path.cwd()):
+        if (cand / "fmus" / "thermal" / "thermal_fmu.py").exists():
+            return cand
+    raise BuildError("cannot find the thermoflutter source tree (fmus/thermal/thermal_fmu.py); "
+                     "run `thermoflutter build` from the project folder")
+
+
+@dataclass(frozen=True)
+class FmuRecipe:
+    file_name: str  # in dist/
+    script: str  # relative to the source root
+    extra_scripts: tuple[str, ...]
+    packages: tuple[str, ...]
+    config_name: str
+
+
+RECIPES = {
+    "thermal": FmuRecipe("thermal.fmu", "fmus/thermal/thermal_fmu.py", (),
+                         ("fmus/thermal/thermal_fe", "fmus/common/fmu_support"), "thermal_build.json"),
+    "thermal_uncoupled": FmuRecipe("thermal_uncoupled.fmu", "fmus/thermal/thermal_uncoupled_fmu.py",
+                                   ("fmus/thermal/thermal_fmu.py",),
+                                   ("fmus/thermal/thermal_fe", "fmus/common/fmu_support"), "thermal_build.json"),
+    "structure": FmuRecipe("structure.fmu", "fmus/structure/structure_fmu.py", (),
+                           ("fmus/structure/beam_fe", "fmus/common/fmu_support"), "structure_build.json"),
+}
+
+_BUILD_ONE = r"""
+import sys
+staging, script, dest = sys.argv[1], sys.argv[2], sys.argv[3]
+project = sys.argv[4:]
+sys.path.insert(0, staging)
+from pythonfmu.builder import FmuBuilder
+FmuBuilder.build_FMU(script, dest=dest, project_files=project, canGetAndSetFMUstate=True,
+                     canSerializeFMUstate=True, needsExecutionTool=True)
+"""
+
+
+def _ignore(_dir: str, names: list[str]) -> list[str]:
+    return [n for n in names if n == "__pycache__" or n.endswith(".pyc")]
+
+
+def build_fmu(kind: str, dist: Path, config: dict, root: Path | None = None) -> Path:
+    """Build one FMU (``thermal``, ``thermal_uncoupled`` or ``structure``) into ``dist``."""
+    root = root or source_root()
+    recipe = RECIPES[kind]
+    dist.mkdir(parents=True, exist_ok=True)
+    out = dist / recipe.file_name
+    with tempfile.TemporaryDirectory(prefix=f"tf_build_{kind}_") as tmp:
+        staging = Path(tmp) / "src"
+        staging.mkdir()
+        script = staging / Path(recipe.script).name
+        shutil.copy2(root / recipe.script, script)
+        project = []
+        for extra in recipe.extra_scripts:
+            shutil.copy2(root / extra, staging / Path(extra).name)
+            project.append(str(staging / Path(extra).name))
+        for pkg in recipe.packages:
+            shutil.copytree(root / pkg, staging / Path(pkg).name, ignore=_ignore)
+            project.append(str(staging / Path(pkg).name))
+        cfg = staging / recipe.config_name
+        cfg.write_text(json.dumps(config, indent=1))
+        project.append(str(cfg))
+        proc = subprocess.run([sys.executable, "-c", _BUILD_ONE, str(staging), str(script), str(out), *project],
+                              capture_output=True, text=True, cwd=tmp)
+        if proc.returncode != 0 or not out.exists():
+            raise BuildError(f"pythonfmu failed to build {recipe.file_name}:\n{proc.stdout}\n{proc.stderr}")
+    postprocess_model_description(out)
+    return out
+
+
+_UNIT_RX = re.compile(r"\s*\[([^\[\]]+)\]\s*$")
+
+
+def postprocess_model_description(fmu: Path) -> None:
+    """Add units, output dependencies and InitialUnknowns to a pythonfmu model description."""
+    with zipfile.ZipFile(fmu) as zf:
+        members = {i.filename: zf.read(i.filename) for i in zf.infolist()}
+    root = ET.fromstring(members["modelDescription.xml"])
+    units_used: set[str] = set()
+    outputs: list[int] = []
+    initial_unknowns: list[int] = []
+    for idx, sv in enumerate(root.find("ModelVariables"), start=1):
+        desc = sv.get("description", "")
+        real = sv.find("Real")
+        m = _UNIT_RX.search(desc)
+        if real is not None and m and m.group(1) != "1":
+            real.set("unit", m.group(1))
+            units_used.add(m.group(1))
+        if sv.get("causality") == "output":
+            outputs.append(idx)
+            if sv.get("initial") in (None, "calculated", "approx"):
+                initial_unknowns.append(idx)
+    if units_used:
+        ud = ET.Element("UnitDefinitions")
+        for u in sorted(units_used):
+            ue = ET.SubElement(ud, "Unit", name=u)
+            base = BASE_UNITS.get(u)
+            if base:
+                ET.SubElement(ue, "BaseUnit", {k: str(v) for k, v in base.items()})
+        children = list(root)
+        pos = next(i for i, c in enumerate(children) if c.tag == "CoSimulation") + 1
+        root.insert(pos, ud)
+    ms = root.find("ModelStructure")
+    for child in list(ms):
+        ms.remove(child)
+    if outputs:
+        o = ET.SubElement(ms, "Outputs")
+        for i in outputs:
+            ET.SubElement(o, "Unknown", index=str(i), dependencies="")
+    if initial_unknowns:
+        iu = ET.SubElement(ms, "InitialUnknowns")
+        for i in initial_unknowns:
+            ET.SubElement(iu, "Unknown", index=str(i))
+    ET.indent(root)
+    members["modelDescription.xml"] = (
+        '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
+    ).encode()
+    tmp = fmu.with_suffix(".tmp")
+    with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+        for name, data in members.items():
+            zf.writestr(name, data)
+    tmp.replace(fmu)
+
+
+def validate_fmus(paths: list[Path]) -> dict[str, list[str]]:
+    from fmpy.validation import validate_fmu
+
+    return {p.name: list(validate_fmu(str(p))) for p in paths}
+
+
+# ------------------------------------------------------------------------------------------ systems
+def hst_system(thermal_fmu: str, n_stations: int, name: str) -> SystemSpec:
+    """The HST boom system: ``thermal`` and ``structure`` with slope -> thermal, loads -> structure."""
+    th = ComponentSpec("thermal", f"resources/{thermal_fmu}", parameter_sources=["resources/hst_thermal.ssv"])
+    st = ComponentSpec("structure", "resources/structure.fmu",
+                       parameter_sources=["resources/hst_structure.ssv"])
+    conns: list[Connection] = []
+    for i in range(1, n_stations + 1):
+        for var in ("slope_V", "slope_W"):
+            th.connectors.append(Connector(f"{var}[{i}]", "input", "rad"))
+            st.connectors.append(Connector(f"{var}[{i}]", "output", "rad"))
+            conns.append(Connection("structure", f"{var}[{i}]", "thermal", f"{var}[{i}]"))
+    for var, unit in (("N_T", "N"), ("M_T_V", "N.m"), ("M_T_W", "N.m")):
+        for i in range(1, n_stations + 1):
+            th.connectors.append(Connector(f"{var}[{i}]", "output", unit))
+            st.connectors.append(Connector(f"{var}[{i}]", "input", unit))
+            conns.append(Connection("thermal", f"{var}[{i}]", "structure", f"{var}[{i}]"))
+    for var, unit in (("tip_V", "m"), ("tip_W", "m")):
+        st.connectors.append(Connector(var, "output", unit))
+    for i in range(1, n_stations + 1):
+        for var in ("T_mean", "T_pert"):
+            th.connectors.append(Connector(f"{var}[{i}]", "output", "K"))
+    return SystemSpec(name=name, components={"thermal": th, "structure": st}, connections=conns,
+                      start_time=0.0, stop_time=1000.0, step_size=0.1,
+                      coupling={"scheme": "gauss-seidel", "iterative": "true", "rtol": "1e-8",
+                                "atol": "1e-14", "maxIterations": "50", "order": "thermal,structure"})
+
+
+def ssv_sources(root: Path) -> dict[str, Path]:
+    return {"hst_thermal.ssv": root / "ssp" / "hst_thermal.ssv",
+            "hst_structure.ssv": root / "ssp" / "hst_structure.ssv"}
+
+
+def build_all(dist: Path, n_el: int = DEFAULT_ELEMENTS, n_phi: int = DEFAULT_CIRCUMFERENTIAL,
+              log=print) -> dict[str, Path]:  # noqa: ANN001
+    """Build the three FMUs, validate them, and pack ``hst_coupled.ssp`` and ``hst_uncoupled.ssp``."""
+    if n_el < 1:
+        raise BuildError(f"elements = {n_el} is out of range: must be an integer >= 1")
+    if n_phi < 8 or n_phi % 4:
+        raise BuildError(f"circumferential = {n_phi} is out of range: must be a multiple of 4 and >= 8")
+    root = source_root()
+    built: dict[str, Path] = {}
+    thermal_cfg = {"n_x": n_el, "n_phi": n_phi}
+    for kind, cfg in (("thermal", thermal_cfg), ("thermal_uncoupled", thermal_cfg),
+                      ("structure", {"n_el": n_el})):
+        built[kind] = build_fmu(kind, dist, cfg, root)
+        log(f"built {built[kind]}")
+    problems = validate_fmus(list(built.values()))
+    bad = {k: v for k, v in problems.items() if v}
+    if bad:
+        raise BuildError("FMU validation problems: " + "; ".join(f"{k}: {v}" for k, v in bad.items()))
+    ssv = ssv_sources(root)
+    for ssp_name, thermal_kind in (("hst_coupled", "thermal"), ("hst_uncoupled", "thermal_uncoupled")):
+        system = hst_system(built[thermal_kind].name, n_el + 1, ssp_name)
+        ssd = system_to_ssd(system)
+        (dist / f"{ssp_name}.ssd").write_text(ssd)
+        resources = {built[thermal_kind].name: built[thermal_kind], "structure.fmu": built["structure"], **ssv}
+        built[ssp_name] = pack_ssp(dist / f"{ssp_name}.ssp", ssd, resources)
+        log(f"packed {built[ssp_name]}")
+    return built
+
+
+def write_default_ssv(root: Path) -> None:
+    """(Re)write ``ssp/hst_*.ssv`` from the solvers' HST defaults (paper Table 2)."""
+    from beam_fe import BeamParams
+    from thermal_fe import ThermalParams
+
+    th = ThermalParams()
+    tparams = {}
+    tunits = {}
+    for name, (unit, _d) in ThermalParams.PARAMETER_INFO.items():
+        if name in ("n_x", "n_phi", "coupled"):
+            continue
+        v = getattr(th, name)
+        if isinstance(v, float) and v != v:  # NaN -> FMI sentinel 0 ("not given")
+            v = 0.0
+        tparams[name] = v
+        tunits[name] = unit
+    b = BeamParams()
+    bparams = {}
+    bunits = {}
+    for name, (unit, _d) in BeamParams.PARAMETER_INFO.items():
+        if name == "n_el":
+            continue
+        bparams[name] = getattr(b, name)
+        bunits[name] = unit
+    (root / "ssp" / "hst_thermal.ssv").write_text(params_to_ssv("hst_thermal", tparams, tunits))
+    (root / "ssp" / "hst_structure.ssv").write_text(params_to_ssv("hst_structure", bparams, bunits))

@@ -1,0 +1,266 @@
+"""The ``thermoflutter`` command line: build, validate, run, modes.
+
+Exit codes: 0 success; 1 a run or build that failed (results so far are kept); 2 bad input (the
+message names the culprit); for ``validate`` the number of problems found.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from . import __version__
+
+EXAMPLES = """examples:
+  thermoflutter build
+  thermoflutter modes dist/hst_coupled.ssp --count 6
+  thermoflutter run dist/hst_coupled.ssp --stop 200 --step 0.1 --set thermal.beta=80deg --out results.csv --plot
+  thermoflutter run dist/hst_coupled.ssp --stop 200 --step 0.1 --coupling monolithic --out mono.csv
+  thermoflutter validate
+"""
+
+
+def _err(msg: str) -> None:
+    print(f"thermoflutter: error: {msg}", file=sys.stderr)
+
+
+def _json_default(o: Any) -> Any:
+    if isinstance(o, float) and not math.isfinite(o):
+        return None
+    return str(o)
+
+
+def _print_json(obj: Any) -> None:
+    def clean(x: Any) -> Any:
+        if isinstance(x, float) and not math.isfinite(x):
+            return None
+        if isinstance(x, dict):
+            return {k: clean(v) for k, v in x.items()}
+        if isinstance(x, list):
+            return [clean(v) for v in x]
+        return x
+
+    print(json.dumps(clean(obj), indent=2, default=_json_default))
+
+
+# ----------------------------------------------------------------------------------------------- build
+def cmd_build(args: argparse.Namespace) -> int:
+    from .build import BuildError, build_all
+
+    try:
+        built = build_all(Path(args.dist), n_el=args.elements, n_phi=args.circumferential,
+                          log=(lambda m: None) if args.json else print)
+    except BuildError as exc:
+        _err(str(exc))
+        return 1
+    if args.json:
+        _print_json({k: str(v) for k, v in built.items()})
+    return 0
+
+
+# -------------------------------------------------------------------------------------------- validate
+def cmd_validate(args: argparse.Namespace) -> int:
+    from fmpy.validation import validate_fmu
+
+    paths = [Path(p) for p in args.paths] or sorted(Path(args.dist).glob("*.fmu")) + sorted(
+        Path(args.dist).glob("*.ssp"))
+    if not paths:
+        _err(f"nothing to validate: no .fmu or .ssp in {args.dist} (run `thermoflutter build` first)")
+        return 1
+    problems = 0
+    report: dict[str, list[str]] = {}
+    for p in paths:
+        if not p.exists():
+            report[str(p)] = [f"{p} does not exist"]
+        elif p.suffix == ".fmu":
+            report[str(p)] = list(validate_fmu(str(p)))
+        elif p.suffix == ".ssp":
+            report[str(p)] = _validate_ssp(p)
+        else:
+            report[str(p)] = [f"{p}: unknown file type (expected .fmu or .ssp)"]
+        problems += len(report[str(p)])
+    if args.json:
+        _print_json({"problems": problems, "files": report})
+    else:
+        for p, probs in report.items():
+            print(f"{p}: {'OK' if not probs else str(len(probs)) + ' problem(s)'}")
+            for msg in probs:
+                print(f"  - {msg}")
+        print(f"{problems} problem(s) in {len(report)} file(s)")
+    return min(problems, 125)
+
+
+def _validate_ssp(path: Path) -> list[str]:
+    import tempfile
+
+    from fmpy.ssp.ssd import read_ssd
+    from fmpy.validation import validate_fmu
+
+    from .system import InputError, prepare
+
+    probs: list[str] = []
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            from cosim_master.archive import safe_extract
+
+            folder = safe_extract(path, tmp)
+            read_ssd(str(folder / "SystemStructure.ssd"), validate=True)
+            for fmu in sorted((folder / "resources").glob("*.fmu")):
+                probs += [f"{fmu.name}: {m}" for m in validate_fmu(str(fmu))]
+    except Exception as exc:  # noqa: BLE001 - every failure is a problem to report
+        probs.append(f"SSD schema validation failed: {exc}")
+    try:
+        prepare(path).close()
+    except InputError as exc:
+        probs.append(str(exc))
+    return probs
+
+
+# ------------------------------------------------------------------------------------------------- run
+def cmd_run(args: argparse.Namespace) -> int:
+    from .runner import RunOptions, run
+    from .system import InputError, prepare
+
+    opts = RunOptions(stop=args.stop, step=args.step, start=args.start, coupling=args.coupling,
+                      explicit=args.explicit, rtol=args.rtol, atol=args.atol, max_iterations=args.max_iterations,
+                      on_nonconvergence="warn" if args.accept_nonconverged else "error",
+                      order=tuple(args.order.split(",")), record=args.record,
+                      output_interval=args.output_interval, progress=False if args.json else None,
+                      iteration_log=Path(args.log_iterations) if args.log_iterations else None)
+    try:
+        opts.validate()
+        if not Path(args.ssp).exists():
+            raise InputError(f"SSP file {args.ssp!r} does not exist")
+        prepared = prepare(args.ssp, args.set)
+    except InputError as exc:
+        _err(str(exc))
+        return 2
+    out = Path(args.out) if args.out else None
+    try:
+        result = run(prepared, opts, out)
+        if args.plot and out is not None and result.summary["rows_written"] > 1:
+            from .plotting import plot_run
+
+            figs = plot_run(out, out.with_suffix(""))
+            result.summary["plots"] = [str(f) for f in figs]
+    except InputError as exc:
+        _err(str(exc))
+        return 2
+    finally:
+        prepared.close()
+    s = result.summary
+    if args.json:
+        _print_json(s)
+    else:
+        print(f"{s['status']}: {s['coupling']} coupling, {s['macro_steps']} macro steps to t = "
+              f"{s['reached_time_s']:g} s in {s['wall_time_s']:.2f} s wall ({s['time_per_step_ms']:.2f} ms/step); "
+              f"{s['iterations_total']} iterations ({s['iterations_per_step']:.2f}/step, max "
+              f"{s['iterations_max']}); peak |tip_V| = {s['tip_deflection_peak_m']:.6g} m"
+              + (f"; results in {out}" if out else ""))
+    if not result.ok:
+        _err(s["message"])
+        return 1
+    return 0
+
+
+# ----------------------------------------------------------------------------------------------- modes
+def cmd_modes(args: argparse.Namespace) -> int:
+    from beam_fe import BeamModel
+
+    from .system import InputError, prepare
+
+    try:
+        if not Path(args.ssp).exists():
+            raise InputError(f"SSP file {args.ssp!r} does not exist")
+        if args.count < 1:
+            raise InputError(f"count = {args.count} is out of range: must be >= 1")
+        prepared = prepare(args.ssp, args.set)
+    except InputError as exc:
+        _err(str(exc))
+        return 2
+    try:
+        model = BeamModel(prepared.beam_params())
+        modes = model.modes(args.count)
+    finally:
+        prepared.close()
+    rows = [{"index": i + 1, "frequency_hz": float(m["frequency_hz"]), "omega_rad_s": float(m["omega_rad_s"]),
+             "type": m["type"]} for i, m in enumerate(modes)]
+    if args.plot:
+        from .plotting import plot_modes
+
+        plot_modes(rows, Path(args.plot))
+    if args.json:
+        _print_json({"modes": rows})
+    else:
+        print(f"{'mode':>4}  {'frequency [Hz]':>15}  {'omega [rad/s]':>14}  type")
+        for r in rows:
+            print(f"{r['index']:>4}  {r['frequency_hz']:>15.6g}  {r['omega_rad_s']:>14.6g}  {r['type']}")
+    return 0
+
+
+# ------------------------------------------------------------------------------------------------ main
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="thermoflutter", description=__doc__.split("\n")[0],
+                                epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--version", action="version", version=f"thermoflutter {__version__} (Python {sys.version.split()[0]})")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    b = sub.add_parser("build", help="build the FMUs and SSP archives into dist/")
+    b.add_argument("--dist", default="dist", help="output folder (default: dist)")
+    b.add_argument("--elements", type=int, default=30, help="axial elements of both FE models (default 30)")
+    b.add_argument("--circumferential", type=int, default=24,
+                   help="circumferential elements of the thermal model (default 24)")
+    b.add_argument("--json", action="store_true")
+    b.set_defaults(func=cmd_build)
+
+    v = sub.add_parser("validate", help="validate FMUs (fmpy) and SSPs (SSP 1.0 schema); exit code = problems")
+    v.add_argument("paths", nargs="*", help=".fmu or .ssp files (default: everything in dist/)")
+    v.add_argument("--dist", default="dist")
+    v.add_argument("--json", action="store_true")
+    v.set_defaults(func=cmd_validate)
+
+    r = sub.add_parser("run", help="run a coupled simulation of an SSP system")
+    r.add_argument("ssp", help="the .ssp archive (e.g. dist/hst_coupled.ssp)")
+    r.add_argument("--stop", type=float, required=True, help="stop time [s]")
+    r.add_argument("--step", type=float, required=True, help="macro (communication) step [s]")
+    r.add_argument("--start", type=float, default=0.0, help="start time [s] (default 0)")
+    r.add_argument("--coupling", default="gauss-seidel", choices=["gauss-seidel", "jacobi", "monolithic"])
+    r.add_argument("--explicit", action="store_true", help="one pass per macro step, no iteration or rollback")
+    r.add_argument("--rtol", type=float, default=1e-8, help="relative coupling tolerance (default 1e-8)")
+    r.add_argument("--atol", type=float, default=1e-14, help="absolute coupling tolerance (default 1e-14)")
+    r.add_argument("--max-iterations", type=int, default=50, help="coupling iterations per step (default 50)")
+    r.add_argument("--accept-nonconverged", action="store_true",
+                   help="accept a step that did not converge, with a warning (default: error)")
+    r.add_argument("--order", default="thermal,structure", help="Gauss-Seidel order (default thermal,structure)")
+    r.add_argument("--set", action="append", default=[], metavar="COMPONENT.PARAMETER=VALUE",
+                   help="override a parameter, units allowed: --set thermal.beta=80deg")
+    r.add_argument("--out", help="results CSV (time and one column per variable, with units)")
+    r.add_argument("--record", default="default", choices=["default", "all"], help="which outputs go to the CSV")
+    r.add_argument("--output-interval", type=int, default=1, help="write every N-th macro step (default 1)")
+    r.add_argument("--log-iterations", help="per-step, per-iteration residual log (CSV)")
+    r.add_argument("--plot", action="store_true", help="write PNG figures next to the CSV")
+    r.add_argument("--json", action="store_true", help="print the summary as JSON")
+    r.set_defaults(func=cmd_run)
+
+    m = sub.add_parser("modes", help="natural frequencies and mode types of the structure of an SSP system")
+    m.add_argument("ssp")
+    m.add_argument("--set", action="append", default=[], metavar="COMPONENT.PARAMETER=VALUE")
+    m.add_argument("--count", type=int, default=6)
+    m.add_argument("--plot", help="write a PNG of the frequencies")
+    m.add_argument("--json", action="store_true")
+    m.set_defaults(func=cmd_modes)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    return int(args.func(args))
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,156 @@
+"""The monolithic reference: Newton–Raphson on the coupled thermal + structural unknowns at every
+Newmark step (Ko & Kim, "Governing Equation": eqs. (12) and (13) solved simultaneously).
+
+Unknowns of the step t -> t + dt: the nodal temperatures T1 and the beam displacements u1. Residuals:
+
+    R_T(T1, u1) = thermal theta-method residual of eq. (12) with the slopes s1 = S_V u1 in the heating
+                  cos(beta - s1) (``ThermalModel.residual``)
+    R_U(T1, u1) = K_eff u1 - b - G (L T1 + l0)        (Newmark average acceleration, eq. (13))
+
+with L, l0 the thermal-load operator of the thermal model, G the load operator and S the slope
+operator of the beam. The Jacobian
+
+    J = [[dR_T/dT1, dR_T/ds1 S_V],
+         [-G L,      K_eff     ]]
+
+is factorized with a sparse LU and reused while the iteration contracts fast (modified Newton,
+refreshed when the contraction ratio exceeds 0.2, after 8 iterations, or when dt changes). The same
+discrete equations are what the FMUs solve, so a converged Gauss–Seidel co-simulation reproduces this
+solution to the coupling tolerance.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.linalg import splu
+
+from beam_fe import BeamModel
+from thermal_fe import ThermalModel
+
+
+class MonolithicError(RuntimeError):
+    """Newton did not converge (or produced non-finite values) in a monolithic step."""
+
+    def __init__(self, message: str, time: float, iteration: int, residual: float) -> None:
+        super().__init__(message)
+        self.time = time
+        self.iteration = iteration
+        self.residual = residual
+
+
+class MonolithicSolver:
+    """Coupled thermal + structural time stepping with Newton–Raphson per Newmark step."""
+
+    def __init__(self, thermal: ThermalModel, beam: BeamModel, tol_T: float = 1e-11, tol_u: float = 1e-12,
+                 max_iterations: int = 50) -> None:
+        if thermal.n_stations != beam.n_stations:
+            raise ValueError(f"thermal model has {thermal.n_stations} stations but the beam has "
+                             f"{beam.n_stations}; both must use the same number of axial elements")
+        self.thermal = thermal
+        self.beam = beam
+        self.tol_T = tol_T
+        self.tol_u = tol_u
+        self.max_iterations = max_iterations
+        n_st = beam.n_stations
+        self.L, self.l0 = thermal.load_operator()
+        self.L = sp.csr_matrix(self.L)
+        S = np.asarray(beam.S.toarray() if sp.issparse(beam.S) else beam.S)
+        self.S_V = sp.csr_matrix(S[:n_st])
+        self.S_W = sp.csr_matrix(S[n_st:])
+        G = beam.G.toarray() if sp.issparse(beam.G) else np.asarray(beam.G)
+        self.G = sp.csr_matrix(G)
+        self.GL = sp.csr_matrix(self.G @ self.L)
+        self._lu = None
+        self._lu_dt: float | None = None
+        self._keff_cache: tuple[float, np.ndarray] = (math.nan, np.zeros(0))
+        self.nT = thermal.n_dof
+        self.nU = beam.n_free
+        self.t = 0.0
+        self.last_iterations = 0
+
+    def initialize(self, t0: float) -> None:
+        """Thermal first (undeformed beam: zero slopes), then the beam with the thermal loads at t0."""
+        n_st = self.beam.n_stations
+        self.thermal.initialize(t0, np.zeros(n_st), np.zeros(n_st))
+        self.beam.initialize(t0, self.loads(self.thermal.T))
+        self.t = float(t0)
+
+    def loads(self, T: np.ndarray) -> np.ndarray:
+        return self.L @ T + self.l0
+
+    def _keff(self, dt: float) -> np.ndarray:
+        if self._keff_cache[0] != dt:
+            self._keff_cache = (dt, effective_matrix(self.beam, dt))
+        return self._keff_cache[1]
+
+    def _factorize(self, T1: np.ndarray, sV1: np.ndarray, dt: float) -> None:
+        Keff = sp.csr_matrix(self._keff(dt))
+        J_T = self.thermal.jacobian_T(T1, dt)
+        J_s = self.thermal.jacobian_slope(sV1, dt)
+        J = sp.bmat([[J_T, sp.csr_matrix(J_s) @ self.S_V], [-self.GL, Keff]], format="csc")
+        self._lu = splu(J)
+        self._lu_dt = dt
+
+    def step(self, dt: float) -> int:
+        """One coupled step; returns the number of Newton iterations."""
+        th, bm = self.thermal, self.beam
+        b = bm.predictor_rhs(dt)
+        Keff = self._keff(dt)
+        T1 = th.T.copy()
+        u1 = bm.u.copy()
+        t1 = self.t + dt
+        prev = math.inf
+        refreshed = False
+        if self._lu is None or self._lu_dt != dt:
+            self._factorize(T1, self.S_V @ u1, dt)
+            refreshed = True
+        for k in range(1, self.max_iterations + 1):
+            sV1 = self.S_V @ u1
+            r_T = th.residual(T1, sV1, dt)
+            r_U = Keff @ u1 - b - self.G @ self.loads(T1)
+            rhs = np.concatenate([r_T, r_U])
+            if not np.all(np.isfinite(rhs)):
+                raise MonolithicError(f"monolithic Newton: non-finite residual at t = {t1:g} s, iteration {k}",
+                                      t1, k, math.nan)
+            dz = self._lu.solve(rhs)
+            dT, du = dz[: self.nT], dz[self.nT:]
+            T1 -= dT
+            u1 -= du
+            nT = float(np.max(np.abs(dT)))
+            nu = float(np.max(np.abs(du)))
+            if nT <= self.tol_T and nu <= self.tol_u:
+                self.last_iterations = k
+                th.commit(T1, self.S_V @ u1, self.S_W @ u1, dt)
+                bm.commit(u1, dt)
+                self.t = t1
+                return k
+            ratio = nT / prev if prev > 0 else 0.0
+            prev = nT
+            if (ratio > 0.2 or k >= 8) and not refreshed:
+                self._factorize(T1, self.S_V @ u1, dt)
+                refreshed = True
+                prev = math.inf
+        raise MonolithicError(
+            f"monolithic Newton did not converge at t = {t1:g} s after {self.max_iterations} iterations "
+            f"(last |dT| = {nT:.3e} K, |du| = {nu:.3e} m)", t1, self.max_iterations, nT)
+
+    # ------------------------------------------------------------------------------------ outputs
+    def value(self, component: str, variable: str) -> float:
+        """Outputs by FMU variable name (``thermal.T_mean[3]``, ``structure.tip_V``)."""
+        return _lookup(self.thermal.outputs() if component == "thermal" else self.beam.outputs(), variable)
+
+
+def effective_matrix(beam: BeamModel, dt: float) -> np.ndarray:
+    """Newmark average-acceleration effective stiffness K + (2/dt) C + (4/dt^2) M."""
+    K, C, M = (m.toarray() if sp.issparse(m) else np.asarray(m) for m in (beam.K, beam.C, beam.M))
+    return K + (2.0 / dt) * C + (4.0 / dt**2) * M
+
+
+def _lookup(outputs: dict, variable: str) -> float:
+    if variable.endswith("]"):
+        base, idx = variable[:-1].split("[")
+        return float(outputs[base][int(idx) - 1])
+    return float(outputs[variable])

@@ -1,0 +1,107 @@
+"""PNG figures of runs: tip deflection (the analogue of Ko & Kim Figs. 5a and 7), temperatures (Fig. 5b),
+and the comparison of a coupled and an uncoupled run (Fig. 7)."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+
+def _mpl():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def read_csv(path: Path) -> tuple[list[str], np.ndarray]:
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    head = rows[0]
+    data = np.array([[float(x) for x in r] for r in rows[1:] if r], dtype=float)
+    return head, data.reshape(-1, len(head))
+
+
+def column(head: list[str], data: np.ndarray, prefix: str) -> np.ndarray | None:
+    for i, h in enumerate(head):
+        if h.split(" [")[0] == prefix:
+            return data[:, i]
+    return None
+
+
+def plot_run(csv_path: Path, stem: Path) -> list[Path]:
+    plt = _mpl()
+    head, data = read_csv(csv_path)
+    t = data[:, 0]
+    figs = []
+    tip = column(head, data, "structure.tip_V")
+    if tip is not None:
+        fig, ax = plt.subplots(figsize=(7, 4))
+        ax.plot(t, tip * 100, lw=1)
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("tip deflection V [cm]")
+        ax.set_title("Tip deflection (cf. Ko & Kim Figs. 5a, 7)")
+        ax.grid(alpha=0.3)
+        p = Path(f"{stem}_tip.png")
+        fig.tight_layout()
+        fig.savefig(p, dpi=120)
+        plt.close(fig)
+        figs.append(p)
+    tcols = [(i, h) for i, h in enumerate(head) if h.startswith("thermal.T_mean") or h.startswith("thermal.T_pert")]
+    if tcols:
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+        for i, h in tcols:
+            (a1 if "T_mean" in h else a2).plot(t, data[:, i], lw=1, label=h.split(" [")[0].split(".")[1])
+        a1.set_ylabel("mean temperature [K]")
+        a2.set_ylabel("perturbation temperature [K]")
+        for a in (a1, a2):
+            a.set_xlabel("time [s]")
+            a.grid(alpha=0.3)
+            a.legend(fontsize=8)
+        fig.suptitle("Wall temperatures (cf. Ko & Kim Fig. 5b)")
+        p = Path(f"{stem}_temperature.png")
+        fig.tight_layout()
+        fig.savefig(p, dpi=120)
+        plt.close(fig)
+        figs.append(p)
+    return figs
+
+
+def plot_comparison(runs: dict[str, Path], out: Path, title: str) -> Path:
+    plt = _mpl()
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for label, path in runs.items():
+        head, data = read_csv(path)
+        tip = column(head, data, "structure.tip_V")
+        ax.plot(data[:, 0], tip * 100, lw=1, label=label)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("tip deflection V [cm]")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
+
+
+def plot_modes(rows: list[dict], out: Path) -> Path:
+    plt = _mpl()
+    fig, ax = plt.subplots(figsize=(7, 4))
+    colors = {"lateral": "C0", "transverse": "C1", "torsion": "C2", "extension": "C3"}
+    for r in rows:
+        ax.bar(r["index"], r["frequency_hz"], color=colors.get(r["type"], "C7"), label=r["type"])
+    handles, labels = ax.get_legend_handles_labels()
+    uniq = dict(zip(labels, handles))
+    ax.legend(uniq.values(), uniq.keys())
+    ax.set_yscale("log")
+    ax.set_xlabel("mode")
+    ax.set_ylabel("natural frequency [Hz]")
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out

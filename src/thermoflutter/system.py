@@ -1,0 +1,160 @@
+"""An SSP system prepared for a run: parameter sets merged with ``--set`` overrides and validated against
+the solvers' parameter ranges *before* any FMU is instantiated."""
+
+from __future__ import annotations
+
+import json
+import math
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from fmpy import read_model_description
+
+from .ssp import OpenedSSP, SSPError, open_ssp
+from .units import parse_value
+
+THERMAL_MODELS = {"ThermoflutterThermal": True, "ThermoflutterThermalUncoupled": False}
+STRUCTURE_MODELS = {"ThermoflutterStructure"}
+ZERO_MEANS_UNSET = ("T_root", "T_ref")
+
+
+class InputError(ValueError):
+    """Bad user input (file, option or parameter); the message names the culprit."""
+
+
+@dataclass
+class PreparedSystem:
+    ssp: OpenedSSP
+    parameters: dict[str, dict[str, Any]]
+    model_names: dict[str, str]
+    build_config: dict[str, dict[str, Any]]
+    variables: dict[str, dict[str, Any]] = field(default_factory=dict)  # comp -> name -> fmpy variable
+
+    @property
+    def system(self):  # noqa: ANN201
+        return self.ssp.system
+
+    def unit(self, component: str, variable: str) -> str:
+        v = self.variables[component].get(variable)
+        unit = getattr(v, "unit", None) if v is not None else None
+        return unit or "1"
+
+    def thermal_params(self, component: str = "thermal"):  # noqa: ANN201
+        from thermal_fe import ThermalParams
+
+        values = dict(self.parameters[component])
+        for name in ZERO_MEANS_UNSET:
+            if values.get(name, 0.0) == 0.0:
+                values[name] = math.nan
+        cfg = self.build_config[component]
+        values.update(n_x=int(cfg["n_x"]), n_phi=int(cfg["n_phi"]),
+                      coupled=THERMAL_MODELS[self.model_names[component]])
+        return ThermalParams(**values)
+
+    def beam_params(self, component: str = "structure"):  # noqa: ANN201
+        from beam_fe import BeamParams
+
+        return BeamParams(**self.parameters[component], n_el=int(self.build_config[component]["n_el"]))
+
+    def close(self) -> None:
+        self.ssp.close()
+
+
+def _fmu_build_config(fmu: Path) -> dict[str, Any]:
+    with zipfile.ZipFile(fmu) as zf:
+        for name in zf.namelist():
+            if name.startswith("resources/") and name.endswith("_build.json") and name.count("/") == 1:
+                return json.loads(zf.read(name))
+    return {}
+
+
+def prepare(ssp_path: str | Path, sets: list[str] | None = None) -> PreparedSystem:
+    """Open the SSP, merge ``component.parameter=value`` overrides, validate everything."""
+    try:
+        opened = open_ssp(ssp_path)
+    except FileNotFoundError as exc:
+        raise InputError(str(exc)) from None
+    except (SSPError, zipfile.BadZipFile) as exc:
+        raise InputError(f"{ssp_path}: {exc}") from None
+    model_names: dict[str, str] = {}
+    build_config: dict[str, dict[str, Any]] = {}
+    variables: dict[str, dict[str, Any]] = {}
+    for name in opened.system.components:
+        fmu = opened.fmu_path(name)
+        if not fmu.exists():
+            raise InputError(f"{ssp_path}: component {name!r} refers to {opened.system.components[name].source!r}, "
+                             "which is not in the archive")
+        md = read_model_description(str(fmu))
+        model_names[name] = md.modelName
+        build_config[name] = _fmu_build_config(fmu)
+        variables[name] = {v.name: v for v in md.modelVariables}
+    params = {k: dict(v) for k, v in opened.parameters.items()}
+    for comp, p in params.items():
+        for pname in p:
+            if pname not in variables[comp] or variables[comp][pname].causality != "parameter":
+                raise InputError(f"{ssp_path}: the parameter set of {comp!r} names {pname!r}, "
+                                 f"which is not a parameter of {model_names[comp]}")
+    for item in sets or []:
+        comp, pname, value = _parse_set(item, variables)
+        params.setdefault(comp, {})[pname] = value
+    # connections must name existing variables
+    for c in opened.system.connections:
+        for comp, var in ((c.src, c.src_var), (c.dst, c.dst_var)):
+            if comp not in variables:
+                raise InputError(f"{ssp_path}: connection {c.src}.{c.src_var} -> {c.dst}.{c.dst_var} names "
+                                 f"component {comp!r}, which does not exist")
+            if var not in variables[comp]:
+                raise InputError(f"{ssp_path}: connection {c.src}.{c.src_var} -> {c.dst}.{c.dst_var}: "
+                                 f"component {comp!r} has no variable {var!r}")
+    prepared = PreparedSystem(opened, params, model_names, build_config, variables)
+    validate(prepared)
+    return prepared
+
+
+def _parse_set(item: str, variables: dict[str, dict[str, Any]]) -> tuple[str, str, Any]:
+    if "=" not in item or "." not in item.split("=", 1)[0]:
+        raise InputError(f"--set {item!r}: expected component.parameter=value (e.g. thermal.beta=80deg)")
+    key, raw = item.split("=", 1)
+    comp, pname = key.strip().split(".", 1)
+    if comp not in variables:
+        raise InputError(f"--set {item!r}: no component {comp!r} (components: {', '.join(variables)})")
+    var = variables[comp].get(pname)
+    if var is None or var.causality != "parameter":
+        names = sorted(n for n, v in variables[comp].items() if v.causality == "parameter")
+        raise InputError(f"--set {item!r}: component {comp!r} has no parameter {pname!r} "
+                         f"(parameters: {', '.join(names)})")
+    try:
+        value = parse_value(raw, f"{comp}.{pname}")
+    except ValueError as exc:
+        raise InputError(f"--set: {exc}") from None
+    if var.type == "Integer":
+        if isinstance(value, bool) or not float(value).is_integer():
+            raise InputError(f"--set: {comp}.{pname} = {raw!r} must be an integer")
+        value = int(value)
+    elif var.type == "Boolean":
+        if not isinstance(value, bool):
+            value = bool(value)
+    elif isinstance(value, bool):
+        raise InputError(f"--set: {comp}.{pname} = {raw!r} must be a number")
+    return comp, pname, value
+
+
+def validate(prepared: PreparedSystem) -> None:
+    """Run the solvers' own parameter validation (names parameter, value and valid range)."""
+    from beam_fe import ParameterError as BeamParameterError
+    from thermal_fe import ParameterError as ThermalParameterError
+
+    for comp, model in prepared.model_names.items():
+        try:
+            if model in THERMAL_MODELS:
+                prepared.thermal_params(comp).validate()
+            elif model in STRUCTURE_MODELS:
+                prepared.beam_params(comp).validate()
+            else:
+                for pname, value in prepared.parameters.get(comp, {}).items():
+                    if isinstance(value, float) and not math.isfinite(value):
+                        raise InputError(f"{comp}.{pname} = {value!r} is not finite")
+        except (ThermalParameterError, BeamParameterError, TypeError) as exc:
+            raise InputError(f"component {comp!r}: {exc}") from None
