@@ -1,0 +1,405 @@
+"""Bilinear (x, phi) finite-element model of the thin-walled boom wall temperature (paper eq. (1), (2), (12)).
+
+Strong form (eq. (1), per unit middle-surface area, x in [0, L], phi periodic; frames: ``geometry``):
+
+    rho c h dT/dt = h (k_x T_xx + k_s T_phiphi / R^2) + sigma eps (T_med^4 - T^4)
+                    + alpha_s S0 max(cos(phi + Omega t), 0) c_beta(x),    c_beta = cos(beta - V'(x)) (coupled)
+
+adiabatic ends (or T = T_root at x = 0), initial condition T = T0 (eq. (2)).
+
+Semi-discrete form (eq. (12)): C dT/dt + K T + F_rad(T) = F_sol(V', t) with
+
+    C = rho c h (Mx kron Mp),   K = h [k_x (Kx kron Mp) + k_s (Mx kron Kp)],
+    F_rad(T) = sigma eps (Mx kron Mp) (T^4 - T_med^4)                         (group / product approximation),
+    F_sol = alpha_s S0 (Mx c_nodes) kron g(t),
+    g_j(t) = int N_j(phi) max(cos(phi + Omega t), 0) R dphi   (exact).
+
+The group approximation interpolates T^4 with the same bilinear shape functions as T; its error is O(h^2), the
+same order as the bilinear discretization itself, and its Jacobian 4 sigma eps (Mx kron Mp) diag(T^3) is exact
+and cheap.  c_nodes = c_beta at the axial nodes (nodal interpolation of the flux factor).
+
+Time integration (theta-method, theta = 1/2 Crank-Nicolson, theta = 1 backward Euler), t0 -> t1 = t0 + dt:
+
+    R(T1) = C (T1 - T0)/dt + theta [K T1 + F_rad(T1) - F_sol(V'_1, t1)]
+                           + (1 - theta) [K T0 + F_rad(T0) - F_sol(V'_0, t0)] = 0,
+
+rows of Dirichlet root nodes replaced by T1 - T_root.  R = 0 is solved by a chord (modified) Newton method
+with the matrix C/dt + theta (K + J_rad(T_lin)) factorized once (splu) and reused across iterations and steps.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .fem1d import axial_matrices, first_harmonic_weights, lit_load_vector, periodic_matrices
+from .params import ThermalParams
+
+__all__ = ["ThermalModel", "ThermalSolverError"]
+
+_CONTRACTION_LIMIT = 0.2  # refactorize when |dT_k| / |dT_{k-1}| exceeds this
+_ITER_PER_FACTOR = 8  # refactorize after this many chord iterations on the same factorization
+
+
+class ThermalSolverError(RuntimeError):
+    """Failure of the nonlinear thermal step (NaN/inf or no convergence).  Never a silently wrong value."""
+
+    def __init__(self, message: str, time: float = math.nan, iteration: int = -1, residual: float = math.nan):
+        self.time = float(time)
+        self.iteration = int(iteration)
+        self.residual = float(residual)
+        super().__init__(f"{message} (time = {self.time!r} s, iteration = {self.iteration}, "
+                         f"residual = {self.residual:.6e})")
+
+
+def _same_bits(a, b) -> bool:
+    return np.asarray(a, dtype=np.float64).tobytes() == np.asarray(b, dtype=np.float64).tobytes()
+
+
+class ThermalModel:
+    """Thin-walled boom thermal FE model.
+
+    Node ordering: index = i_x * n_phi + j_phi with axial stations x_i = i L / n_x (the stations shared
+    with the beam model) and phi_j = 2 pi j / n_phi (body-fixed, from +Y toward +Z).
+    """
+
+    def __init__(self, params: ThermalParams):
+        params.validate()
+        self.params = dataclasses.replace(params)  # private copy: build a new model to change parameters
+        p = params
+        self.n_x = int(p.n_x)
+        self.n_phi = int(p.n_phi)
+        self.n_stations = self.n_x + 1
+        self.n_dof = self.n_stations * self.n_phi
+        self.x_stations = np.linspace(0.0, p.L, self.n_stations)
+        self.phi_nodes = (2.0 * np.pi / self.n_phi) * np.arange(self.n_phi)
+        self.theta = float(p.theta)
+
+        Mx, Kx = axial_matrices(self.n_x, p.L)
+        Mp, Kp = periodic_matrices(self.n_phi, p.R)
+        self._Mx = Mx
+        self._Mx_dense = Mx.toarray()
+        self._Mp = Mp
+        self.M = sp.kron(Mx, Mp, format="csr")  # area mass matrix, int N_i N_j dA
+        self.C = (p.rho * p.c * p.h) * self.M
+        self.K = (p.k_axial * p.h * sp.kron(Kx, Mp, format="csr")
+                  + p.k_circ * p.h * sp.kron(Mx, Kp, format="csr")).tocsr()
+        self._sigeps = p.sigma * p.epsilon
+        self._m1 = np.asarray(self.M.sum(axis=0)).ravel()  # 1^T M
+        self._c1 = np.asarray(self.C.sum(axis=0)).ravel()  # 1^T C
+        self._f_med = self._sigeps * p.T_med ** 4 * np.asarray(self.M.sum(axis=1)).ravel()
+        self._q_sun = p.alpha_s * p.S0
+
+        # Dirichlet root rows
+        self.dirichlet = bool(math.isfinite(p.T_root))
+        self._root = np.arange(self.n_phi) if self.dirichlet else np.arange(0)
+        free = np.ones(self.n_dof)
+        free[self._root] = 0.0
+        self._free = free
+        self._Dfree = sp.diags(free, format="csr")
+        self._Droot = sp.diags(1.0 - free, format="csr")
+
+        # thermal loads [N_T; M_T_V; M_T_W] = Lmat T + offset
+        w0, wc, ws = first_harmonic_weights(self.n_phi)
+        self._w0, self._wc, self._ws = w0, wc, ws
+        eye = sp.identity(self.n_stations, format="csr")
+        ea = p.E * p.alpha_T * p.h
+        self._Lmat = sp.vstack([
+            ea * p.R * sp.kron(eye, sp.csr_matrix(w0[None, :])),
+            ea * p.R ** 2 * sp.kron(eye, sp.csr_matrix(wc[None, :])),
+            ea * p.R ** 2 * sp.kron(eye, sp.csr_matrix(ws[None, :])),
+        ], format="csr")
+        self._Loffset = -(self._Lmat @ np.full(self.n_dof, p.T_reference))
+
+        self._ops_cache: dict[tuple[bytes, bytes], tuple] = {}
+        self._g_cache: dict[bytes, np.ndarray] = {}
+        self._fsol_cache: dict[tuple[bytes, bytes], np.ndarray] = {}
+        self._lu = None
+        self._fact_dt = math.nan
+        self._fact_theta = math.nan
+        self.initialize(0.0, np.zeros(self.n_stations), np.zeros(self.n_stations))
+
+    # ------------------------------------------------------------------ helpers
+    def _slope(self, s, name: str) -> np.ndarray:
+        a = np.asarray(s, dtype=float)
+        try:
+            return np.broadcast_to(a, (self.n_stations,)).copy()
+        except ValueError:
+            raise ValueError(f"{name} must have shape ({self.n_stations},), got {a.shape}") from None
+
+    @staticmethod
+    def _check_dt(dt) -> float:
+        dt = float(dt)
+        if not (math.isfinite(dt) and dt > 0.0):
+            raise ValueError(f"dt = {dt} s is out of range: must be finite and > 0")
+        return dt
+
+    def _g(self, t: float) -> np.ndarray:
+        """Exact circumferential solar load vector g(t) (see fem1d.lit_load_vector), cached by Omega t."""
+        shift = self.params.Omega * t
+        key = np.float64(shift).tobytes()
+        g = self._g_cache.get(key)
+        if g is None:
+            if len(self._g_cache) > 8:
+                self._g_cache.clear()
+            g = lit_load_vector(self.n_phi, self.params.R, shift)
+            self._g_cache[key] = g
+        return g
+
+    def _c_nodes(self, slope_V: np.ndarray) -> np.ndarray:
+        p = self.params
+        if p.coupled:
+            return np.cos(p.beta - slope_V)
+        return np.full(self.n_stations, math.cos(p.beta))
+
+    def solar_load(self, slope_V, t: float) -> np.ndarray:
+        """F_sol = alpha_s S0 (Mx c_nodes) kron g(t), c_nodes = cos(beta - V') (coupled) or cos(beta).
+
+        Cached (pure function of the bits of V' and Omega t); callers must not modify the returned array."""
+        sV = self._slope(slope_V, "slope_V")
+        p = self.params
+        key = (sV.tobytes() if p.coupled else b"", np.float64(p.Omega * t).tobytes())
+        F = self._fsol_cache.get(key)
+        if F is None:
+            if len(self._fsol_cache) > 8:
+                self._fsol_cache.clear()
+            F = (self._q_sun * np.outer(self._Mx_dense @ self._c_nodes(sV), self._g(t))).ravel()
+            F.flags.writeable = False
+            self._fsol_cache[key] = F
+        return F
+
+    def radiation_load(self, T) -> np.ndarray:
+        """F_rad = sigma eps (Mx kron Mp) (T^4 - T_med^4)  (group approximation)."""
+        T = np.asarray(T, dtype=float)
+        return self._sigeps * (self.M @ (T ** 4)) - self._f_med
+
+    def _ops(self, dt: float, theta: float):
+        """Cached step operators for (dt, theta): A = [D(C/dt + theta K) + P_root, theta sigma eps D M],
+        B = D [C/dt - (1 - theta) K, -(1 - theta) sigma eps M]  (D: free-row selector, P_root: root rows)."""
+        key = (np.float64(dt).tobytes(), np.float64(theta).tobytes())
+        ops = self._ops_cache.get(key)
+        if ops is None:
+            if len(self._ops_cache) > 4:
+                self._ops_cache.clear()
+            D = self._Dfree
+            A1 = (D @ (self.C / dt + theta * self.K) + self._Droot).tocsr()
+            Mr = (D @ ((theta * self._sigeps) * self.M)).tocsr()
+            A = sp.hstack([A1, Mr], format="csr")
+            B = (D @ sp.hstack([self.C / dt - (1.0 - theta) * self.K,
+                                (-(1.0 - theta) * self._sigeps) * self.M])).tocsr()
+            ops = (A, B, A1, Mr)
+            self._ops_cache[key] = ops
+        return ops
+
+    def _rhs(self, dt: float, theta: float, slope_V1: np.ndarray) -> np.ndarray:
+        """b with R(T1) = A [T1; T1^4] - b, from the stored state (t, T, slope_V_prev)."""
+        _, B, _, _ = self._ops(dt, theta)
+        T0 = self.T
+        Fs0 = self.solar_load(self.slope_V_prev, self.t)
+        Fs1 = self.solar_load(slope_V1, self.t + dt)
+        b = B @ np.concatenate([T0, T0 ** 4]) + self._free * (self._f_med + theta * Fs1 + (1.0 - theta) * Fs0)
+        if self.dirichlet:
+            b[self._root] = self.params.T_root
+        return b
+
+    def _factorize(self, T_lin: np.ndarray, dt: float, theta: float) -> None:
+        _, _, A1, Mr = self._ops(dt, theta)
+        J = (A1 + Mr @ sp.diags(4.0 * T_lin ** 3)).tocsc()
+        self._lu = spla.splu(J, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
+                             options={"SymmetricMode": True})
+        self.T_lin = np.array(T_lin, dtype=float)
+        self._fact_dt = float(dt)
+        self._fact_theta = float(theta)
+
+    # ------------------------------------------------------------------ state
+    def initialize(self, t0: float, slope_V, slope_W) -> None:
+        """Reset t = t0, T = T0 (eq. (2); T_root at the root nodes if given), store the slopes as previous."""
+        p = self.params
+        self.t = float(t0)
+        T = np.full(self.n_dof, float(p.T0))
+        if self.dirichlet:
+            T[self._root] = p.T_root
+        self.T = T
+        self.slope_V_prev = self._slope(slope_V, "slope_V")
+        self.slope_W_prev = self._slope(slope_W, "slope_W")
+        self.T_lin = T.copy()
+        self._lu = None
+        self._fact_dt = math.nan
+        self._fact_theta = math.nan
+
+    def get_state(self) -> dict:
+        """Copies of everything the next step depends on (plain floats and float64 arrays,
+        .npz-serializable)."""
+        return {
+            "t": float(self.t),
+            "T": self.T.copy(),
+            "slope_V_prev": self.slope_V_prev.copy(),
+            "slope_W_prev": self.slope_W_prev.copy(),
+            "T_lin": self.T_lin.copy(),
+            "fact_dt": float(self._fact_dt),
+            "fact_theta": float(self._fact_theta),
+        }
+
+    def set_state(self, state: dict) -> None:
+        """Restore a state from get_state(); refactorize iff T_lin/dt/theta differ bit-wise from the current
+        factorization (so the solution path is a deterministic function of the state)."""
+        def arr(name):
+            a = np.array(state[name], dtype=float)
+            n = self.n_stations if name.startswith("slope") else self.n_dof
+            if a.shape != (n,):
+                raise ValueError(f"state[{name!r}] must have shape ({n},), got {a.shape}")
+            return a
+
+        T, sV, sW, T_lin = arr("T"), arr("slope_V_prev"), arr("slope_W_prev"), arr("T_lin")
+        fdt = float(np.asarray(state["fact_dt"]))
+        fth = float(np.asarray(state["fact_theta"]))
+        self.t = float(np.asarray(state["t"]))
+        self.T, self.slope_V_prev, self.slope_W_prev = T, sV, sW
+        if math.isnan(fdt):
+            self._lu = None
+            self._fact_dt = math.nan
+            self._fact_theta = math.nan
+            self.T_lin = T_lin
+            return
+        same = (self._lu is not None and _same_bits(T_lin, self.T_lin) and _same_bits(fdt, self._fact_dt)
+                and _same_bits(fth, self._fact_theta))
+        if not same:
+            self._factorize(T_lin, fdt, fth)
+        self.T_lin = T_lin
+
+    # ------------------------------------------------------------------ time stepping
+    def step(self, dt: float, slope_V, slope_W) -> int:
+        """Advance one theta-method step t -> t + dt with the slope inputs of the new time; return the number
+        of chord-Newton iterations.  Raises ThermalSolverError on NaN/inf or non-convergence."""
+        dt = self._check_dt(dt)
+        sV = self._slope(slope_V, "slope_V")
+        sW = self._slope(slope_W, "slope_W")
+        theta = self.theta
+        p = self.params
+        t1 = self.t + dt
+        A, _, _, _ = self._ops(dt, theta)
+        b = self._rhs(dt, theta, sV)
+        if self._lu is None or not _same_bits(dt, self._fact_dt) or not _same_bits(theta, self._fact_theta):
+            self._factorize(self.T, dt, theta)
+        n = self.n_dof
+        x = np.empty(2 * n)
+        Tk = x[:n]
+        Tk[:] = self.T
+        T4 = x[n:]
+        tol = p.newton_tol
+        prev = math.inf
+        since = 0
+        rmax = math.nan
+        nrm = math.nan
+        for k in range(1, int(p.max_newton) + 1):
+            np.power(Tk, 4, out=T4)
+            r = A @ x - b
+            rmax = float(np.max(np.abs(r)))
+            dT = self._lu.solve(r)
+            nrm = float(np.max(np.abs(dT)))
+            if since > 0 and (nrm > _CONTRACTION_LIMIT * prev or since >= _ITER_PER_FACTOR
+                              or not math.isfinite(nrm)):
+                # chord contraction too slow (or diverging): refactorize at the current iterate and take the
+                # full Newton increment from it instead
+                self._factorize(Tk, dt, theta)
+                since = 0
+                dT = self._lu.solve(r)
+                nrm = float(np.max(np.abs(dT)))
+            if not math.isfinite(nrm) or not math.isfinite(rmax):
+                raise ThermalSolverError("thermal step produced NaN/inf", time=t1, iteration=k, residual=rmax)
+            Tk -= dT
+            since += 1
+            if nrm <= tol:
+                self.t = t1
+                self.T = Tk.copy()
+                self.slope_V_prev = sV
+                self.slope_W_prev = sW
+                return k
+            prev = nrm
+        raise ThermalSolverError(f"thermal Newton did not converge to max|dT| <= {tol:g} K in "
+                                 f"{int(p.max_newton)} iterations (last max|dT| = {nrm:.3e} K)",
+                                 time=t1, iteration=int(p.max_newton), residual=rmax)
+
+    # ------------------------------------------------------------------ monolithic interface
+    def residual(self, T1, slope_V1, dt: float) -> np.ndarray:
+        """R(T1) of the theta-step from the stored state to t + dt (root rows: T1 - T_root)."""
+        dt = self._check_dt(dt)
+        T1 = np.asarray(T1, dtype=float)
+        A, _, _, _ = self._ops(dt, self.theta)
+        b = self._rhs(dt, self.theta, self._slope(slope_V1, "slope_V1"))
+        return A @ np.concatenate([T1, T1 ** 4]) - b
+
+    def jacobian_T(self, T1, dt: float) -> sp.csr_matrix:
+        """Exact dR/dT1 = C/dt + theta (K + 4 sigma eps M diag(T1^3)), identity rows at the Dirichlet
+        root nodes."""
+        dt = self._check_dt(dt)
+        T1 = np.asarray(T1, dtype=float)
+        _, _, A1, Mr = self._ops(dt, self.theta)
+        return (A1 + Mr @ sp.diags(4.0 * T1 ** 3)).tocsr()
+
+    def jacobian_slope(self, slope_V1, dt: float) -> sp.csr_matrix:
+        """dR/dV'_1 = -theta alpha_s S0 (Mx diag(sin(beta - V'_1))) kron g(t + dt)  (n_dof x n_stations);
+        zero when uncoupled and on Dirichlet rows."""
+        dt = self._check_dt(dt)
+        sV = self._slope(slope_V1, "slope_V1")
+        p = self.params
+        if not p.coupled:
+            return sp.csr_matrix((self.n_dof, self.n_stations))
+        g = self._g(self.t + dt)
+        dF = sp.kron(self._Mx @ sp.diags(np.sin(p.beta - sV)), sp.csr_matrix(g[:, None]))
+        return (self._Dfree @ ((-self.theta * self._q_sun) * dF)).tocsr()
+
+    def commit(self, T1, slope_V1, slope_W1, dt: float) -> None:
+        """Accept T1 as the state at t + dt exactly as step() would (the factorization is left unchanged)."""
+        dt = self._check_dt(dt)
+        T1 = np.array(T1, dtype=float)
+        if T1.shape != (self.n_dof,):
+            raise ValueError(f"T1 must have shape ({self.n_dof},), got {T1.shape}")
+        if not np.all(np.isfinite(T1)):
+            raise ThermalSolverError("commit of a non-finite temperature field", time=self.t + dt,
+                                     iteration=0)
+        sV = self._slope(slope_V1, "slope_V1")
+        sW = self._slope(slope_W1, "slope_W1")
+        self.t = self.t + dt
+        self.T = T1
+        self.slope_V_prev = sV
+        self.slope_W_prev = sW
+
+    # ------------------------------------------------------------------ outputs
+    def load_operator(self) -> tuple[sp.csr_matrix, np.ndarray]:
+        """(Lmat, offset) with [N_T; M_T_V; M_T_W] = Lmat @ T + offset (3 n_stations rows), exact for the
+        piecewise-linear-in-phi field:  N_T = int E alpha_T (T - T_ref) dA,
+        M_T_V = int E alpha_T (T - T_ref) y dA,
+        M_T_W = int E alpha_T (T - T_ref) z dA,  dA = R h dphi,  y = R cos(phi), z = R sin(phi)."""
+        return self._Lmat.copy(), self._Loffset.copy()
+
+    def outputs(self) -> dict[str, np.ndarray]:
+        """Station outputs: T_mean, T_c, T_s (T ~ T_mean + T_c cos(phi) + T_s sin(phi)),
+        T_pert = hypot(T_c, T_s), N_T, M_T_V = pi E alpha_T R^2 h T_c, M_T_W = pi E alpha_T R^2 h T_s."""
+        Tm = self.T.reshape(self.n_stations, self.n_phi)
+        T_mean = Tm @ self._w0 / (2.0 * np.pi)
+        T_c = Tm @ self._wc / np.pi
+        T_s = Tm @ self._ws / np.pi
+        loads = self._Lmat @ self.T + self._Loffset
+        n = self.n_stations
+        return {
+            "T_mean": T_mean,
+            "T_c": T_c,
+            "T_s": T_s,
+            "T_pert": np.hypot(T_c, T_s),
+            "N_T": loads[:n].copy(),
+            "M_T_V": loads[n:2 * n].copy(),
+            "M_T_W": loads[2 * n:].copy(),
+        }
+
+    def energy(self) -> dict[str, float]:
+        """stored = 1^T C T (J), absorbed = 1^T F_sol(V'_prev, t) (W), emitted = 1^T F_rad(T) (W)."""
+        return {
+            "stored": float(self._c1 @ self.T),
+            "absorbed": float(np.sum(self.solar_load(self.slope_V_prev, self.t))),
+            "emitted": float(self._sigeps * (self._m1 @ self.T ** 4) - np.sum(self._f_med)),
+        }

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# The main job: build the FMUs and SSPs, then run the HST boom (beta = 80 deg, zeta = 0; Ko & Kim Fig. 7)
+# coupled and uncoupled through the FMUs with the Gauss-Seidel master, and write results and plots.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup_env.sh
+TF=.venv/bin/thermoflutter
+STOP=${STOP:-300}
+mkdir -p results
+$TF build
+$TF modes dist/hst_coupled.ssp --count 6 --plot results/modes.png
+$TF run dist/hst_coupled.ssp --stop "$STOP" --step 0.1 --set thermal.beta=80deg --set structure.zeta=0 \
+    --out results/hst_coupled.csv --log-iterations results/hst_coupled_iterations.csv --plot
+$TF run dist/hst_uncoupled.ssp --stop "$STOP" --step 0.1 --set thermal.beta=80deg --set structure.zeta=0 \
+    --out results/hst_uncoupled.csv --plot
+.venv/bin/python -m thermoflutter.compare results/hst_coupled.csv results/hst_uncoupled.csv \
+    --out results/hst_coupled_vs_uncoupled.png
+echo "results and plots in results/"

@@ -1,0 +1,46 @@
+"""``python -m thermoflutter.compare COUPLED.csv UNCOUPLED.csv --out FIG.png``: the Fig. 7 comparison
+of a coupled and an uncoupled run, with the oscillation amplitude about the quasi-static path."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from .plotting import column, plot_comparison, read_csv
+
+
+def oscillation_amplitude(t: np.ndarray, v: np.ndarray, t0: float, t1: float, period: float) -> float:
+    """Half the peak-to-peak deviation of v from its moving average (one structural period wide)."""
+    dt = t[1] - t[0]
+    w = max(1, int(round(period / dt)))
+    kernel = np.ones(w) / w
+    mean = np.convolve(v, kernel, mode="same")
+    sel = (t >= t0) & (t <= t1)
+    dev = (v - mean)[sel]
+    return 0.5 * float(dev.max() - dev.min())
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__)
+    p.add_argument("coupled")
+    p.add_argument("uncoupled")
+    p.add_argument("--out", required=True)
+    args = p.parse_args(argv)
+    plot_comparison({"coupled": Path(args.coupled), "uncoupled": Path(args.uncoupled)}, Path(args.out),
+                    "HST boom, beta = 80 deg, zeta = 0: coupled vs uncoupled (cf. Ko & Kim Fig. 7)")
+    for label, path in (("coupled", args.coupled), ("uncoupled", args.uncoupled)):
+        head, data = read_csv(Path(path))
+        t, v = data[:, 0], column(head, data, "structure.tip_V")
+        if t[-1] > 150:
+            a1 = oscillation_amplitude(t, v, 120, 150, 1 / 0.19)
+            a2 = oscillation_amplitude(t, v, t[-1] - 30, t[-1], 1 / 0.19)
+            print(f"{label}: oscillation amplitude about the quasi-static path {a1 * 100:.3f} cm (120-150 s), "
+                  f"{a2 * 100:.3f} cm (last 30 s)")
+    print(f"figure: {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
