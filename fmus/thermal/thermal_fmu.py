@@ -16,8 +16,8 @@ from thermal_fe import ThermalModel, ThermalParams
 
 _CONFIG = read_build_config(__file__, "thermal_build.json")
 _BUILD_TIME = ("n_x", "n_phi", "coupled")
-# parameters whose "not given" value is NaN in the solver; in FMI the sentinel 0 K stands for it
-_ZERO_MEANS_UNSET = ("T_root", "T_ref")
+# parameters that may be "not given" in the solver (NaN or None); in FMI the sentinel 0 stands for it
+_ZERO_MEANS_UNSET = {"T_root": math.nan, "T_ref": math.nan, "k_x": None, "k_s": None}
 
 
 class ThermoflutterThermal(FacadeBase):
@@ -68,9 +68,9 @@ class ThermoflutterThermal(FacadeBase):
 
     def _build_model(self, params: dict[str, Any]) -> ThermalModel:
         values = dict(params)
-        for name in _ZERO_MEANS_UNSET:
+        for name, unset in _ZERO_MEANS_UNSET.items():
             if values[name] == 0.0:
-                values[name] = math.nan
+                values[name] = unset
         values.update(n_x=self.n_x, n_phi=self.n_phi, coupled=self.COUPLED)
         model = ThermalModel(ThermalParams(**values))
         model.initialize(0.0 if self._start_time is None else self._start_time,

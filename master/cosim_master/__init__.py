@@ -8,9 +8,9 @@ The algorithms (:mod:`cosim_master.coupling`) talk to components through the sma
 from .component import Component, StepRejected
 from .coupling import (
     Connection,
+    CoSimulation,
     CouplingError,
     CouplingOptions,
-    CoSimulation,
     StepRecord,
 )
 

@@ -8,13 +8,13 @@ rejected step reports the FMU's own explanation.
 from __future__ import annotations
 
 import ctypes
+import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import tempfile
-
 from fmpy import read_model_description
+from fmpy.fmi1 import calloc, free
 from fmpy.fmi2 import (
     FMU2Slave,
     fmi2CallbackAllocateMemoryTYPE,
@@ -22,7 +22,6 @@ from fmpy.fmi2 import (
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
 )
-from fmpy.fmi1 import calloc, free
 
 from .archive import safe_extract
 from .component import StepRejected

@@ -87,7 +87,7 @@ def build_fmu(kind: str, dist: Path, config: dict, root: Path | None = None) -> 
     root = root or source_root()
     recipe = RECIPES[kind]
     dist.mkdir(parents=True, exist_ok=True)
-    out = dist / recipe.file_name
+    out = (dist / recipe.file_name).resolve()
     with tempfile.TemporaryDirectory(prefix=f"tf_build_{kind}_") as tmp:
         staging = Path(tmp) / "src"
         staging.mkdir()
@@ -245,7 +245,7 @@ def write_default_ssv(root: Path) -> None:
         if name in ("n_x", "n_phi", "coupled"):
             continue
         v = getattr(th, name)
-        if isinstance(v, float) and v != v:  # NaN -> FMI sentinel 0 ("not given")
+        if v is None or (isinstance(v, float) and v != v):  # not given -> FMI sentinel 0
             v = 0.0
         tparams[name] = v
         tunits[name] = unit

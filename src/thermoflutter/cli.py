@@ -206,7 +206,8 @@ def cmd_modes(args: argparse.Namespace) -> int:
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="thermoflutter", description=__doc__.split("\n")[0],
                                 epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--version", action="version", version=f"thermoflutter {__version__} (Python {sys.version.split()[0]})")
+    version = f"thermoflutter {__version__} (Python {sys.version.split()[0]})"
+    p.add_argument("--version", action="version", version=version)
     sub = p.add_subparsers(dest="command", required=True)
 
     b = sub.add_parser("build", help="build the FMUs and SSP archives into dist/")

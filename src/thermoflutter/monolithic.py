@@ -25,9 +25,8 @@ import math
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.linalg import splu
-
 from beam_fe import BeamModel
+from scipy.sparse.linalg import splu
 from thermal_fe import ThermalModel
 
 

@@ -96,7 +96,7 @@ def plot_modes(rows: list[dict], out: Path) -> Path:
     for r in rows:
         ax.bar(r["index"], r["frequency_hz"], color=colors.get(r["type"], "C7"), label=r["type"])
     handles, labels = ax.get_legend_handles_labels()
-    uniq = dict(zip(labels, handles))
+    uniq = dict(zip(labels, handles, strict=False))
     ax.legend(uniq.values(), uniq.keys())
     ax.set_yscale("log")
     ax.set_xlabel("mode")

@@ -17,7 +17,7 @@ from .units import parse_value
 
 THERMAL_MODELS = {"ThermoflutterThermal": True, "ThermoflutterThermalUncoupled": False}
 STRUCTURE_MODELS = {"ThermoflutterStructure"}
-ZERO_MEANS_UNSET = ("T_root", "T_ref")
+ZERO_MEANS_UNSET = {"T_root": math.nan, "T_ref": math.nan, "k_x": None, "k_s": None}
 
 
 class InputError(ValueError):
@@ -45,9 +45,9 @@ class PreparedSystem:
         from thermal_fe import ThermalParams
 
         values = dict(self.parameters[component])
-        for name in ZERO_MEANS_UNSET:
+        for name, unset in ZERO_MEANS_UNSET.items():
             if values.get(name, 0.0) == 0.0:
-                values[name] = math.nan
+                values[name] = unset
         cfg = self.build_config[component]
         values.update(n_x=int(cfg["n_x"]), n_phi=int(cfg["n_phi"]),
                       coupled=THERMAL_MODELS[self.model_names[component]])

@@ -14,7 +14,6 @@ import math
 
 import numpy as np
 import pytest
-
 from cosim_master import Connection, CoSimulation, CouplingError, CouplingOptions, StepRejected
 
 
@@ -46,7 +45,7 @@ class LinearComponent:
         pass
 
     def set(self, refs, values):  # noqa: ANN001, ANN201
-        for r, v in zip(refs, values):
+        for r, v in zip(refs, values, strict=False):
             assert r == 0
             self.u = float(v)
 

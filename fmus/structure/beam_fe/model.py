@@ -1,0 +1,396 @@
+"""Clamped-free boom: assembled matrices, thermal load and output operators, Newmark time integration.
+
+Semi-discrete equation of motion (Ko & Kim eq. (13), non-spinning: C_G -> modal damping C, K_Omega = 0)::
+
+    M a + C v + K u = f(t),    f = G @ concat(N_T, M_T_V, M_T_W)   (thermal resultants at the stations)
+
+obtained from Hamilton's principle, Ko & Kim eq. (11), with the strain energy of eq. (6) written over the
+generalized strains of eq. (4) (see ``section.py``; Librescu & Song 2006, ch. 2-4).
+
+Mesh: ``n_el`` 3-node elements, node ``2e`` / ``2e+1`` / ``2e+2`` for element ``e``; the *stations* are the
+element end nodes ``x_i = i L / n_el`` (``n_el + 1`` of them); mid-nodes are internal DOFs. Node 0 is clamped
+(all six DOFs removed); a point mass ``tip_mass`` acts on u, V and W of the tip node (no tip rotary inertia).
+Free-DOF vectors have length ``n_free = 12 n_el``, ordered node by node ``[u, V, W, psi_V, psi_W, phi]``.
+
+Time integration: Newmark average acceleration (gamma = 1/2, beta = 1/4), unconditionally stable and without
+numerical damping; with ``K_eff = K + (2/dt) C + (4/dt^2) M``::
+
+    K_eff u1 = b + f1,   b = M (4/dt^2 u0 + 4/dt v0 + a0) + C (2/dt u0 + v0)
+    v1 = 2/dt (u1 - u0) - v0,   a1 = 4/dt^2 (u1 - u0) - 4/dt v0 - a0.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+
+from .element import (
+    N_EDOF,
+    N_FIELDS,
+    element_mass,
+    element_stiffness,
+    element_thermal_load,
+    end_slope_weights,
+)
+from .modal import (
+    MODE_TYPES,
+    classify,
+    eigensolve,
+    group_energy_shares,
+    modal_damping_matrix,
+    separate_degenerate,
+)
+from .modal import modes as _modes
+from .params import BeamParams
+from .section import CrossSection
+
+
+class BeamSolverError(RuntimeError):
+    """Failure of the structural solver (non-finite state, singular system)."""
+
+
+def _assemble(ke: np.ndarray, rows: np.ndarray, cols: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """Dense sum of element blocks ``ke[e]`` into ``(rows[e], cols[e])`` (vectorized, via COO)."""
+    r = np.broadcast_to(rows[:, :, None], ke.shape).ravel()
+    c = np.broadcast_to(cols[:, None, :], ke.shape).ravel()
+    return sp.coo_matrix((ke.ravel(), (r, c)), shape=shape).toarray()
+
+
+class BeamModel:
+    """Finite-element model of the clamped-free tube boom with tip mass.
+
+    Attributes: ``n_stations``, ``x_stations``, ``n_free``, dense ``K``, ``M``, ``C`` (n_free x n_free), ``G``
+    (n_free x 3 n_stations, thermal load operator), ``S`` (2 n_stations x n_free, slope operator), ``tip``
+    (name -> selector row of length n_free for "tip_U", "tip_V", "tip_W", "tip_twist"), and the state ``t``,
+    ``u``, ``v``, ``a``.
+    """
+
+    KEFF_CACHE_SIZE = 8
+
+    def __init__(self, params: BeamParams, section: CrossSection | None = None) -> None:
+        params.validate()
+        self.params = params
+        self.section = params.section() if section is None else section
+        n_el = int(params.n_el)
+        length = float(params.L)
+        self.n_el = n_el
+        self.n_nodes = 2 * n_el + 1
+        self.n_dof = N_FIELDS * self.n_nodes
+        self.n_free = self.n_dof - N_FIELDS
+        self.n_stations = n_el + 1
+        self.x_nodes = np.linspace(0.0, length, self.n_nodes)
+        self.x_stations = self.x_nodes[::2].copy()
+        self.dof_field = np.tile(np.arange(N_FIELDS), self.n_nodes)[N_FIELDS:]
+        le = np.diff(self.x_stations)
+
+        # element DOF index arrays (built once)
+        e = np.arange(n_el)
+        nodes = 2 * e[:, None] + np.arange(3)[None, :]  # (n_el, 3)
+        edofs = (N_FIELDS * nodes[:, :, None] + np.arange(N_FIELDS)[None, None, :]).reshape(n_el, N_EDOF)
+        nd = self.n_dof
+
+        # stiffness evaluated in extended precision, kept per element for the refined static solve
+        ke_ext = element_stiffness(self.section.stiffness, le, dtype=np.longdouble)
+        self._ke_ext = ke_ext
+        self._edofs = edofs
+        k_full = _assemble(ke_ext.astype(float), edofs, edofs, (nd, nd))
+        m_full = _assemble(element_mass(self.section.mass_matrix(), le), edofs, edofs, (nd, nd))
+        tip_node = self.n_nodes - 1
+        for f in range(3):
+            m_full[N_FIELDS * tip_node + f, N_FIELDS * tip_node + f] += float(params.tip_mass)
+
+        ns = self.n_stations
+        # thermal load columns: element e, end s (0 left, 1 right), component c -> c * ns + e + s
+        s_idx = np.arange(2)[None, :, None]
+        c_idx = np.arange(3)[None, None, :]
+        gcols = (c_idx * ns + e[:, None, None] + s_idx).reshape(n_el, 6)
+        g_full = _assemble(element_thermal_load(le), edofs, gcols, (nd, 3 * ns))
+
+        # slope operator: mean of the adjacent elements' end slopes (one-sided at root and tip)
+        wl, wr = end_slope_weights(le)
+        n_adj = np.full(ns, 2.0)
+        n_adj[0] = n_adj[-1] = 1.0
+        s_full = np.zeros((2 * ns, nd))
+        for comp, field in ((0, 1), (1, 2)):  # slope_V from V, slope_W from W
+            rows_l = np.broadcast_to((comp * ns + e)[:, None], (n_el, 3))
+            rows_r = rows_l + 1
+            cols = N_FIELDS * nodes + field
+            np.add.at(s_full, (rows_l, cols), wl / n_adj[e][:, None])
+            np.add.at(s_full, (rows_r, cols), wr / n_adj[e + 1][:, None])
+
+        free = slice(N_FIELDS, None)
+        self.K = np.ascontiguousarray(0.5 * (k_full[free, free] + k_full[free, free].T))
+        self.M = np.ascontiguousarray(0.5 * (m_full[free, free] + m_full[free, free].T))
+        self.G = np.ascontiguousarray(g_full[free])
+        self.S = np.ascontiguousarray(s_full[:, free])
+        self.tip: dict[str, np.ndarray] = {}
+        for name, f in (("tip_U", 0), ("tip_V", 1), ("tip_W", 2), ("tip_twist", 5)):
+            row = np.zeros(self.n_free)
+            row[N_FIELDS * tip_node + f - N_FIELDS] = 1.0
+            self.tip[name] = row
+        self._tip_index = {name: int(np.argmax(row)) for name, row in self.tip.items()}
+
+        self._massive = np.any(self.M != 0.0, axis=1)
+        self._eig: tuple[np.ndarray, np.ndarray] | None = None  # (omega, Phi), lowest modes
+        self._eig_full = False
+        self.zeta = float(params.zeta)
+        if self.zeta > 0.0:
+            omega, phi = self.eigensolution()
+            self.C = modal_damping_matrix(self.M, omega, phi, self.zeta)
+        else:
+            self.C = np.zeros_like(self.M)
+        self._damped = self.zeta > 0.0
+        self._keff_cache: dict[float, tuple] = {}
+        self._k_factor = None
+        self._m_factor = None
+        self._k_nz = None
+        self._km_nz = None
+        #: mixed-precision refinement steps in :meth:`effective_solve` (0 = plain Cholesky solve)
+        self.refine_solves = 1
+
+        self.t = 0.0
+        self.u = np.zeros(self.n_free)
+        self.v = np.zeros(self.n_free)
+        self.a = np.zeros(self.n_free)
+
+    # ------------------------------------------------------------------ loads and outputs
+    def load_vector(self, loads: np.ndarray) -> np.ndarray:
+        """``f = G @ loads`` with ``loads = concat(N_T, M_T_V, M_T_W)`` at the stations (N, N m)."""
+        loads = np.asarray(loads, dtype=float).ravel()
+        if loads.size != 3 * self.n_stations:
+            raise ValueError(f"loads must have length 3 * n_stations = {3 * self.n_stations}, "
+                             f"got {loads.size}")
+        return self.G @ loads
+
+    def outputs(self) -> dict:
+        """Station slopes ``slope_V``/``slope_W`` (rad), ``tip_V``/``tip_W``/``tip_U`` (m), ``tip_twist``."""
+        slopes = self.S @ self.u
+        ns = self.n_stations
+        out = {"slope_V": slopes[:ns].copy(), "slope_W": slopes[ns:].copy()}
+        for name, i in self._tip_index.items():
+            out[name] = float(self.u[i])
+        return out
+
+    def _k_matvec_ext(self, u: np.ndarray) -> np.ndarray:
+        """``K @ u`` in extended precision (np.longdouble), element by element (vectorized)."""
+        uf = np.zeros(self.n_dof, dtype=np.longdouble)
+        uf[N_FIELDS:] = u
+        fe = np.einsum("eij,ej->ei", self._ke_ext, uf[self._edofs])
+        out = np.zeros(self.n_dof, dtype=np.longdouble)
+        np.add.at(out, self._edofs, fe)
+        return out[N_FIELDS:]
+
+    def static_solve(self, loads: np.ndarray, refine: int = 2) -> np.ndarray:
+        """Static displacement ``U`` with ``K U = G @ loads``.
+
+        Cholesky solve followed by ``refine`` steps of mixed-precision iterative refinement (residual with the
+        extended-precision element matrices). The shear-stiff Timoshenko operator loses ~1e-8 relative
+        accuracy in plain double precision; refinement restores ~1e-12 where
+        np.longdouble is wider than double (x86).
+        """
+        if self._k_factor is None:
+            self._k_factor = sla.cho_factor(self.K)
+        f = self.load_vector(loads)
+        u = sla.cho_solve(self._k_factor, f)
+        for _ in range(int(refine)):
+            r = np.asarray(f.astype(np.longdouble) - self._k_matvec_ext(u), dtype=float)
+            u = u + sla.cho_solve(self._k_factor, r)
+        return u
+
+    def energy(self) -> float:
+        """Mechanical energy ``0.5 v^T M v + 0.5 u^T K u`` (J).
+
+        ``u^T K u`` is summed over the non-zeros of ``K`` in extended precision: with the shear-stiff operator
+        the plain double-precision product is noisy at the ~1e-9 relative level, too coarse to verify the
+        exact energy conservation of the average-acceleration scheme.
+        """
+        if self._k_nz is None:
+            rows, cols = np.nonzero(self.K)
+            self._k_nz = (rows, cols, self.K[rows, cols].astype(np.longdouble))
+        rows, cols, vals = self._k_nz
+        ul = self.u.astype(np.longdouble)
+        strain = np.sum(vals * ul[rows] * ul[cols])
+        return float(0.5 * self.v @ (self.M @ self.v) + 0.5 * float(strain))
+
+    # ------------------------------------------------------------------ time integration
+    def _solve_acceleration(self, rhs: np.ndarray) -> np.ndarray:
+        """``M a = rhs`` on the DOFs with mass; massless DOFs (no rotary inertia) get a = 0 (never used)."""
+        m = self._massive
+        if self._m_factor is None:
+            self._m_factor = sla.cho_factor(self.M[np.ix_(m, m)])
+        a = np.zeros(self.n_free)
+        a[m] = sla.cho_solve(self._m_factor, rhs[m])
+        return a
+
+    def initialize(self, t0: float, loads0: np.ndarray, u0: np.ndarray | None = None,
+                   v0: np.ndarray | None = None) -> None:
+        """Set ``t = t0``, ``u = v = 0`` (or optional ``u0``, ``v0``); ``a`` from ``M a0 = f0 - C v0 - K u0``.
+
+        ``loads0`` = concat(N_T, M_T_V, M_T_W) at the stations (length 3 n_stations).
+        """
+        self.t = float(t0)
+        self.u = np.zeros(self.n_free) if u0 is None else np.array(u0, dtype=float).reshape(self.n_free)
+        self.v = np.zeros(self.n_free) if v0 is None else np.array(v0, dtype=float).reshape(self.n_free)
+        rhs = self.load_vector(loads0) - self.C @ self.v - self.K @ self.u
+        self.a = self._solve_acceleration(rhs)
+
+    @staticmethod
+    def _check_dt(dt: float) -> float:
+        dt = float(dt)
+        if not (math.isfinite(dt) and dt > 0.0):
+            raise ValueError(f"dt = {dt!r} s is out of range: must be finite and > 0")
+        return dt
+
+    def effective_factor(self, dt: float):
+        """Cholesky factorization of ``K_eff = K + (2/dt) C + (4/dt^2) M``, cached by ``dt``."""
+        return self._effective(dt)[0]
+
+    def _effective(self, dt: float):
+        dt = self._check_dt(dt)
+        entry = self._keff_cache.get(dt)
+        if entry is None:
+            keff = self.K + (4.0 / dt**2) * self.M
+            if self._damped:
+                keff = keff + (2.0 / dt) * self.C
+            try:
+                fac = sla.cho_factor(keff)
+            except (np.linalg.LinAlgError, ValueError) as exc:
+                raise BeamSolverError(
+                    f"effective matrix for dt = {dt!r} s is not positive definite: {exc}") from exc
+            rows, cols, kv, mv = self._km_nonzeros()
+            ext = kv + (np.longdouble(4) / np.longdouble(dt) ** 2) * mv
+            indptr = np.searchsorted(rows, np.arange(self.n_free))
+            if len(self._keff_cache) >= self.KEFF_CACHE_SIZE:
+                self._keff_cache.pop(next(iter(self._keff_cache)))
+            entry = (fac, indptr, cols, ext)
+            self._keff_cache[dt] = entry
+        return entry
+
+    def _km_nonzeros(self):
+        """Common sparsity pattern of K and M (row-sorted) with their values in extended precision."""
+        if self._km_nz is None:
+            rows, cols = np.nonzero((self.K != 0.0) | (self.M != 0.0))
+            self._km_nz = (rows, cols, self.K[rows, cols].astype(np.longdouble),
+                           self.M[rows, cols].astype(np.longdouble))
+        return self._km_nz
+
+    def effective_solve(self, dt: float, rhs: np.ndarray) -> np.ndarray:
+        """Solve ``K_eff x = rhs`` with the cached factorization (rhs may be (n_free,) or (n_free, k)).
+
+        ``refine_solves`` (default 1) steps of mixed-precision iterative refinement follow the Cholesky solve:
+        the residual ``rhs - (K + 4/dt^2 M) x`` is formed in extended precision from the sparse K and M (the
+        damping part in double). Without it the rounding of ``K_eff`` (shear-stiff Timoshenko terms) breaks
+        the exact energy conservation of the average-acceleration rule at the ~5e-9 level; with it the
+        undamped energy is conserved to ~1e-11 over 1000 steps. Set ``model.refine_solves = 0`` for speed.
+        """
+        dt = self._check_dt(dt)
+        fac, indptr, cols, ext = self._effective(dt)
+        rhs = np.asarray(rhs, dtype=float)
+        x = sla.cho_solve(fac, rhs, check_finite=False)
+        for _ in range(int(self.refine_solves)):
+            if not np.all(np.isfinite(x)):
+                break
+            xl = x.astype(np.longdouble)
+            prod = ext * xl[cols] if x.ndim == 1 else ext[:, None] * xl[cols]
+            r = rhs.astype(np.longdouble) - np.add.reduceat(prod, indptr, axis=0)
+            r = np.asarray(r, dtype=float)
+            if self._damped:
+                r -= (2.0 / dt) * (self.C @ x)
+            x = x + sla.cho_solve(fac, r, check_finite=False)
+        return x
+
+    def predictor_rhs(self, dt: float) -> np.ndarray:
+        """``b`` such that the new displacement solves ``K_eff u1 = b + f1`` (``f1 = G @ loads1``)."""
+        dt = self._check_dt(dt)
+        b = self.M @ ((4.0 / dt**2) * self.u + (4.0 / dt) * self.v + self.a)
+        if self._damped:
+            b += self.C @ ((2.0 / dt) * self.u + self.v)
+        return b
+
+    def commit(self, u1: np.ndarray, dt: float) -> None:
+        """Accept ``u1`` as the displacement at ``t + dt``; update ``v``, ``a`` by the Newmark relations."""
+        dt = self._check_dt(dt)
+        u1 = np.array(u1, dtype=float).reshape(self.n_free)
+        if not np.all(np.isfinite(u1)):
+            raise BeamSolverError(f"non-finite displacement committed at t = {self.t + dt!r} s")
+        du = u1 - self.u
+        a1 = (4.0 / dt**2) * du - (4.0 / dt) * self.v - self.a
+        v1 = (2.0 / dt) * du - self.v
+        self.u, self.v, self.a = u1, v1, a1
+        self.t = self.t + dt
+
+    def step(self, dt: float, loads1: np.ndarray) -> None:
+        """One Newmark step to ``t + dt`` under the thermal loads ``loads1`` at ``t + dt``."""
+        dt = self._check_dt(dt)
+        rhs = self.predictor_rhs(dt) + self.load_vector(loads1)
+        u1 = self.effective_solve(dt, rhs)
+        if not np.all(np.isfinite(u1)):
+            keff = self.K + (2.0 / dt) * self.C + (4.0 / dt**2) * self.M
+            with np.errstate(all="ignore"):
+                res = float(np.linalg.norm(keff @ u1 - rhs))
+            raise BeamSolverError(
+                f"Newmark step from t = {self.t!r} s to t = {self.t + dt!r} s failed: non-finite solution "
+                f"(residual norm {res!r}, load norm {float(np.linalg.norm(rhs))!r})")
+        self.commit(u1, dt)
+
+    # ------------------------------------------------------------------ state
+    def get_state(self) -> dict:
+        """Copies of the state: ``t`` (float) and ``u``, ``v``, ``a`` (float arrays); npz-serializable."""
+        return {"t": float(self.t), "u": self.u.copy(), "v": self.v.copy(), "a": self.a.copy()}
+
+    def set_state(self, state: dict) -> None:
+        """Restore a state from :meth:`get_state` (bit-exact copy)."""
+        arrays = {}
+        for key in ("u", "v", "a"):
+            arr = np.array(state[key], dtype=float)
+            if arr.shape != (self.n_free,):
+                raise ValueError(f"state[{key!r}] has shape {arr.shape}, expected ({self.n_free},)")
+            arrays[key] = arr
+        self.t = float(state["t"])
+        self.u, self.v, self.a = arrays["u"], arrays["v"], arrays["a"]
+
+    # ------------------------------------------------------------------ modal analysis
+    def eigensolution(self, count: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Lowest ``count`` (all if None) eigenpairs ``(omega, Phi)``, Phi mass-normalized; cached."""
+        n_avail = int(self._massive.sum())
+        need = n_avail if count is None else min(int(count), n_avail)
+        if self._eig is None or self._eig[0].size < need:
+            full = count is None or need >= n_avail
+            self._eig = eigensolve(self.K, self.M, None if full else need)
+            self._eig_full = full
+        omega, phi = self._eig
+        return omega[:need], phi[:, :need]
+
+    def frequencies_hz(self, count: int) -> np.ndarray:
+        """Lowest ``count`` natural frequencies (Hz)."""
+        omega, _ = self.eigensolution(count)
+        return omega / (2.0 * math.pi)
+
+    def mode_shapes(self, count: int, rtol: float = 1e-6) -> dict:
+        """Lowest ``count`` modes with degenerate pairs separated into pure V / pure W bending.
+
+        Returns arrays ``frequency_hz``, ``omega_rad_s``, ``shapes`` (n_free x count, mass-normalized),
+        ``energy_share`` (count x 4 over MODE_TYPES) and the list ``types``.
+        """
+        count = int(count)
+        n_avail = int(self._massive.sum())
+        pad = min(count + 6, n_avail)  # extra modes so that no cluster is cut at ``count``
+        omega, phi = self.eigensolution(pad)
+        phi = separate_degenerate(self.M, omega, phi, self.dof_field, rtol=rtol)
+        omega, phi = omega[:count], phi[:, :count]
+        shares = group_energy_shares(self.M, phi, self.dof_field)
+        return {
+            "frequency_hz": omega / (2.0 * math.pi),
+            "omega_rad_s": omega,
+            "shapes": phi,
+            "energy_share": shares,
+            "types": classify(shares),
+            "type_names": MODE_TYPES,
+        }
+
+    def modes(self, count: int) -> list[dict]:
+        """Lowest ``count`` modes as dicts ``frequency_hz``, ``omega_rad_s``, ``type``, ``energy_share``."""
+        return _modes(self, count)

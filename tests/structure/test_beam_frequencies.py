@@ -1,0 +1,104 @@
+"""Natural frequencies of the clamped-free tube against closed-form Euler-Bernoulli / rod results."""
+
+import math
+
+import numpy as np
+import pytest
+from beam_fe import BeamModel, BeamParams
+from scipy.optimize import brentq
+
+
+def tip_mass_roots(mass_ratio: float, count: int) -> list[float]:
+    """Roots of 1 + cos l cosh l + mu l (cos l sinh l - sin l cosh l) = 0 (notes thermal §1.4).
+
+    Divided by cosh l to keep the function O(1) for large l.
+    """
+
+    def fun(lam):
+        return (1.0 / math.cosh(lam) + math.cos(lam)
+                + mass_ratio * lam * (math.cos(lam) * math.tanh(lam) - math.sin(lam)))
+
+    grid = np.linspace(1e-3, 4.0 * count + 4.0, 20000)
+    vals = [fun(x) for x in grid]
+    roots = []
+    for a, b, fa, fb in zip(grid[:-1], grid[1:], vals[:-1], vals[1:], strict=True):
+        if fa * fb < 0.0:
+            roots.append(brentq(fun, a, b, xtol=1e-14))
+            if len(roots) == count:
+                break
+    return roots
+
+
+def eb_frequencies_hz(p: BeamParams, count: int) -> np.ndarray:
+    sec = p.section()
+    m = sec.mass_per_length
+    ei = sec.stiffness[4, 4]
+    lam = np.array(tip_mass_roots(p.tip_mass / (m * p.L), count))
+    return lam**2 / p.L**2 * math.sqrt(ei / m) / (2.0 * math.pi)
+
+
+def test_reference_roots_match_notes():
+    # notes thermal §1.4: lambda_1 = 1.01450 for M_tip/(m L) = 2.596; f = 0.1900, 2.910, 9.294 Hz
+    p = BeamParams()
+    np.testing.assert_allclose(eb_frequencies_hz(p, 3), [0.1900, 2.910, 9.294], rtol=5e-4)
+    # classical clamped-free roots (Blevins): 1.8751, 4.6941, 7.8548
+    np.testing.assert_allclose(tip_mass_roots(0.0, 3), [1.8751, 4.6941, 7.8548], atol=1e-4)
+
+
+def test_hst_boom_with_tip_mass_bending_pairs():
+    """HST defaults: f1..f3 = 0.1900, 2.910, 9.294 Hz within 0.5 %, each a lateral + transverse pair."""
+    p = BeamParams()
+    model = BeamModel(p)
+    modes = model.modes(6)
+    exact = eb_frequencies_hz(p, 3)
+    for k in range(3):
+        pair = modes[2 * k: 2 * k + 2]
+        assert {pair[0]["type"], pair[1]["type"]} == {"lateral", "transverse"}
+        for mode in pair:
+            assert mode["frequency_hz"] == pytest.approx(exact[k], rel=5e-3)
+            assert max(mode["energy_share"].values()) > 0.999  # pure V or pure W after the cluster rotation
+            assert mode["omega_rad_s"] == pytest.approx(2 * math.pi * mode["frequency_hz"], rel=1e-14)
+    # measured: -0.002 %, -0.013 %, -0.035 % (Timoshenko shear + rotary inertia lower f3 slightly below EB)
+    np.testing.assert_allclose(model.frequencies_hz(6)[::2], exact, rtol=5e-4)
+
+
+def test_mesh_convergence_of_f3_is_fourth_order():
+    """Self-convergence of f3 against a 64-element reference: observed order ~4 (quadratic elements)."""
+    f_ref = BeamModel(BeamParams(n_el=64)).frequencies_hz(6)[4]
+    errors = [BeamModel(BeamParams(n_el=n)).frequencies_hz(6)[4] - f_ref for n in (4, 8, 16)]
+    assert all(e > 0.0 for e in errors)  # consistent mass + reduced integration: convergence from above
+    orders = [math.log2(errors[i] / errors[i + 1]) for i in range(2)]
+    assert errors[0] > errors[1] > errors[2]
+    for order in orders:
+        assert 3.5 < order < 4.5
+
+
+@pytest.mark.parametrize("rotary_inertia", [True, False])
+def test_cantilever_without_tip_mass_eb_roots(rotary_inertia):
+    """Slender cantilever (L/R = 541): Euler-Bernoulli roots 1.8751, 4.6941, 7.8548 within 0.1 %."""
+    p = BeamParams(tip_mass=0.0, rotary_inertia=rotary_inertia)
+    sec = p.section()
+    m, ei = sec.mass_per_length, sec.stiffness[4, 4]
+    roots = np.array([1.8751040687, 4.6940911330, 7.8547574382])
+    exact = roots**2 / p.L**2 * math.sqrt(ei / m) / (2 * math.pi)
+    model = BeamModel(p)
+    modes = model.modes(6)
+    f = model.frequencies_hz(6)
+    np.testing.assert_allclose(f[0::2], exact, rtol=1e-3)
+    np.testing.assert_allclose(f[1::2], exact, rtol=1e-3)
+    assert [mo["type"] for mo in modes].count("lateral") == 3
+
+
+def test_axial_and_torsion_frequencies_closed_form():
+    """Clamped-free rod: f_n = (2n-1)/(4L) sqrt(EA/m) and (2n-1)/(4L) sqrt(GJ/I_p), no tip mass, 1e-4."""
+    p = BeamParams(tip_mass=0.0)
+    sec = p.section()
+    model = BeamModel(p)
+    modes = model.modes(120)
+    axial = [mo["frequency_hz"] for mo in modes if mo["type"] == "extension"][:2]
+    torsion = [mo["frequency_hz"] for mo in modes if mo["type"] == "torsion"][:2]
+    n = np.array([1, 2])
+    f_axial = (2 * n - 1) / (4 * p.L) * math.sqrt(sec.stiffness[0, 0] / sec.mass_per_length)
+    f_torsion = (2 * n - 1) / (4 * p.L) * math.sqrt(sec.stiffness[3, 3] / sec.polar_inertia)
+    np.testing.assert_allclose(axial, f_axial, rtol=1e-4)
+    np.testing.assert_allclose(torsion, f_torsion, rtol=1e-4)
