@@ -89,12 +89,4 @@ class ThermoflutterThermal(FacadeBase):
         out = self.model.outputs()
         for name in ("T_mean", "T_pert", "N_T", "M_T_V", "M_T_W"):
             self._outputs[name][:] = out[name]
-        T = self.model.T
-        energy = self.model.energy()
-        self._scalar_outputs.update(
-            T_max=float(T.max()),
-            T_min=float(T.min()),
-            absorbed_power=float(energy["absorbed"]),
-            emitted_power=float(energy["emitted"]),
-            newton_iterations=float(self._iterations),
-        )
+        self._scalar_outputs.update(self.model.scalar_outputs(), newton_iterations=float(self._iterations))

@@ -137,9 +137,17 @@ class MonolithicSolver:
             f"(last |dT| = {nT:.3e} K, |du| = {nu:.3e} m)", t1, self.max_iterations, nT)
 
     # ------------------------------------------------------------------------------------ outputs
-    def value(self, component: str, variable: str) -> float:
-        """Outputs by FMU variable name (``thermal.T_mean[3]``, ``structure.tip_V``)."""
-        return _lookup(self.thermal.outputs() if component == "thermal" else self.beam.outputs(), variable)
+    def outputs(self) -> dict[str, dict]:
+        """Outputs by component, with the FMUs' variable names (thermal: T_mean, ..., T_max; structure:
+        slope_V, ..., tip_V)."""
+        return {"thermal": {**self.thermal.outputs(), **self.thermal.scalar_outputs(),
+                            "newton_iterations": float(self.last_iterations)},
+                "structure": self.beam.outputs()}
+
+    def sample(self, variables: list[tuple[str, str]]) -> np.ndarray:
+        """Values of (component, variable) pairs such as ("thermal", "T_mean[3]"), ("structure", "tip_V")."""
+        out = self.outputs()
+        return np.array([_lookup(out[c], v) for c, v in variables])
 
 
 def effective_matrix(beam: BeamModel, dt: float) -> np.ndarray:

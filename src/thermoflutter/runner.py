@@ -263,12 +263,8 @@ def _run_monolithic(prepared: PreparedSystem, opts: RunOptions, n_steps: int, re
 
     solver = MonolithicSolver(ThermalModel(prepared.thermal_params()), BeamModel(prepared.beam_params()))
     solver.initialize(opts.start)
-    values = np.zeros(len(rec_vars))
-
     def sample() -> np.ndarray:
-        for i, (c, v) in enumerate(rec_vars):
-            values[i] = solver.value(c, v)
-        return values
+        return solver.sample(rec_vars)
 
     _write_first(record, opts.start, sample())
     t0 = opts.start

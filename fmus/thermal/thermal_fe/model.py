@@ -396,6 +396,12 @@ class ThermalModel:
             "M_T_W": loads[2 * n:].copy(),
         }
 
+    def scalar_outputs(self) -> dict[str, float]:
+        """Scalar diagnostics: T_max, T_min (K), absorbed_power, emitted_power (W)."""
+        e = self.energy()
+        return {"T_max": float(self.T.max()), "T_min": float(self.T.min()),
+                "absorbed_power": e["absorbed"], "emitted_power": e["emitted"]}
+
     def energy(self) -> dict[str, float]:
         """stored = 1^T C T (J), absorbed = 1^T F_sol(V'_prev, t) (W), emitted = 1^T F_rad(T) (W)."""
         return {
