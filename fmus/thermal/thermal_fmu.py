@@ -89,4 +89,6 @@ class ThermoflutterThermal(FacadeBase):
         out = self.model.outputs()
         for name in ("T_mean", "T_pert", "N_T", "M_T_V", "M_T_W"):
             self._outputs[name][:] = out[name]
-        self._scalar_outputs.update(self.model.scalar_outputs(), newton_iterations=float(self._iterations))
+
+    def _lazy_scalars(self) -> dict[str, float]:
+        return {**self.model.scalar_outputs(), "newton_iterations": float(self._iterations)}

@@ -62,6 +62,7 @@ class CouplingOptions:
     max_iterations: int = 50
     min_iterations: int = 2
     on_nonconvergence: str = "error"
+    extrapolation: int = 1
 
     def validate(self) -> None:
         if self.scheme not in SCHEMES:
@@ -77,6 +78,9 @@ class CouplingOptions:
         if not (isinstance(self.min_iterations, int) and 1 <= self.min_iterations <= self.max_iterations):
             raise ValueError(f"min_iterations = {self.min_iterations!r} is out of range: "
                              f"must be an integer in [1, max_iterations = {self.max_iterations}]")
+        if self.extrapolation not in (0, 1):
+            raise ValueError(f"extrapolation = {self.extrapolation!r} is out of range: must be 0 (previous value) "
+                             "or 1 (linear extrapolation of the last two steps)")
         if self.on_nonconvergence not in NONCONVERGENCE:
             raise ValueError(f"on_nonconvergence = {self.on_nonconvergence!r} is not one of "
                              f"{', '.join(NONCONVERGENCE)}")
@@ -136,8 +140,10 @@ class CoSimulation:
         self.order = tuple(order)
         self.fields = self._group(connections)
         self._latest: dict[str, np.ndarray] = {}
+        self._previous: dict[str, np.ndarray] = {}  # accepted values one step before _latest
         self.step_index = 0
         self.t: float | None = None
+        self._h_previous = 1.0
 
     def _group(self, connections: Sequence[Connection]) -> list[_Field]:
         groups: dict[tuple[str, str], list[Connection]] = {}
@@ -252,6 +258,8 @@ class CoSimulation:
                     for n, c in self.components.items():
                         c.restore_state(states[n])
                 source = dict(self._latest)  # values the pass starts from
+                if k == 1:
+                    source = self._predict(h)
                 delivered: dict[str, np.ndarray] = {}
                 for name in self.order:
                     comp = self.components[name]
@@ -273,8 +281,10 @@ class CoSimulation:
                 ok = True
                 for f in self.fields:
                     new = source[f.name]
-                    ref = delivered[f.name] if gs and f.name in delivered and self._feeds_back(f) else \
-                        delivered_prev.get(f.name, self._latest[f.name])
+                    if (gs and self._feeds_back(f)) or not gs:
+                        ref = delivered[f.name]  # fixed-point residual H(x) - x of this pass
+                    else:
+                        ref = delivered_prev.get(f.name, self._latest[f.name])
                     diff = float(np.linalg.norm(new - ref))
                     norm = float(np.linalg.norm(new))
                     res[f.name] = diff / norm if norm > 0 else (0.0 if diff == 0 else math.inf)
@@ -282,6 +292,8 @@ class CoSimulation:
                         ok = False
                 history.append(res)
                 delivered_prev = {f.name: source[f.name] for f in self.fields}
+                if k == 1:
+                    accepted_before = self._latest
                 self._latest = source
                 if ok and k >= opts.min_iterations:
                     converged = True
@@ -297,7 +309,20 @@ class CoSimulation:
         finally:
             for n, c in self.components.items():
                 c.free_state(states[n])
+        self._previous = accepted_before
+        self._h_previous = h
         return StepRecord(self.step_index, t + h, h, k, converged, history)
+
+    def _predict(self, h: float) -> dict[str, np.ndarray]:
+        """First guess of the values delivered from a previous pass (preCICE ``extrapolation-order``):
+        order 0 the values at t, order 1 linear extrapolation from the last two steps."""
+        guess = dict(self._latest)
+        if self.options.extrapolation == 1 and self._previous:
+            r = h / self._h_previous
+            for f in self.fields:
+                if f.name in self._previous and (self.options.scheme == "jacobi" or self._feeds_back(f)):
+                    guess[f.name] = self._latest[f.name] + r * (self._latest[f.name] - self._previous[f.name])
+        return guess
 
     def _feeds_back(self, f: _Field) -> bool:
         """True for a field into a component that comes earlier in the Gauss–Seidel order than its

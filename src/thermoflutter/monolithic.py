@@ -122,6 +122,9 @@ class MonolithicSolver:
             nu = float(np.max(np.abs(du)))
             if nT <= self.tol_T and nu <= self.tol_u:
                 self.last_iterations = k
+                # the structural block is linear: take u1 from the beam's own (refined) Newmark solve with
+                # the converged loads, exactly as the structural FMU computes it
+                u1 = bm.effective_solve(dt, b + self.G @ self.loads(T1))
                 th.commit(T1, self.S_V @ u1, self.S_W @ u1, dt)
                 bm.commit(u1, dt)
                 self.t = t1

@@ -47,6 +47,7 @@ class FacadeBase(Fmi2Slave):
         self._scalar_outputs: dict[str, float] = {}
         self._param_names: list[str] = []
         self.failed_message = ""
+        self._lazy_dirty = True
 
     # ----------------------------------------------------------------------------- registration helpers
     def _param(self, name: str, value: Any, unit: str, description: str) -> None:
@@ -99,10 +100,20 @@ class FacadeBase(Fmi2Slave):
                 causality=Fmi2Causality.output,
                 variability=Fmi2Variability.continuous,
                 description=f"{description} [{unit}]" if unit else description,
-                getter=lambda name=name: self._scalar_outputs[name],
+                getter=lambda name=name: self._scalar(name),
             ),
             nested=False,
         )
+
+    def _scalar(self, name: str) -> float:
+        if self._lazy_dirty:
+            self._scalar_outputs.update(self._lazy_scalars())
+            self._lazy_dirty = False
+        return self._scalar_outputs[name]
+
+    def _lazy_scalars(self) -> dict[str, float]:
+        """Scalar outputs that are computed only when an importer reads them (after a step or restore)."""
+        return {}
 
     def _param_values(self) -> dict[str, Any]:
         return {name: getattr(self, name) for name in self._param_names}
@@ -112,6 +123,7 @@ class FacadeBase(Fmi2Slave):
         try:
             self.model = self._build_model(self._param_values())
             self._refresh_outputs()
+            self._lazy_dirty = True
         except Exception as exc:
             self.failed_message = f"{self.MODEL_ID}: initialization failed: {exc}"
             self.log(self.failed_message, Fmi2Status.error)
@@ -144,6 +156,7 @@ class FacadeBase(Fmi2Slave):
                     return False
             self._step_model(step_size)
             self._refresh_outputs()
+            self._lazy_dirty = True
             return True
         except Exception as exc:  # never let an exception through: it is fatal in pythonfmu
             self.log(f"{self.MODEL_ID}: doStep failed at t = {current_time} s: {exc}", Fmi2Status.error)
@@ -165,6 +178,7 @@ class FacadeBase(Fmi2Slave):
         for k, v in state["inputs"].items():
             self._inputs[k][:] = v
         self._refresh_outputs()
+        self._lazy_dirty = True
 
     @classmethod
     def _fmu_state_to_bytes(cls, state: dict[str, Any]) -> bytes:

@@ -313,7 +313,10 @@ class ThermalModel:
                 raise ThermalSolverError("thermal step produced NaN/inf", time=t1, iteration=k, residual=rmax)
             Tk -= dT
             since += 1
-            if nrm <= tol:
+            # stop when the increment, or the error estimate of the contracting chord iteration
+            # rate/(1 - rate) |dT_k| (rate = |dT_k|/|dT_k-1|, Hairer & Wanner IV.8), is below the tolerance
+            rate = nrm / prev if since > 1 and prev > 0 else 1.0
+            if nrm <= tol or (rate < 0.5 and rate / (1.0 - rate) * nrm <= tol):
                 self.t = t1
                 self.T = Tk.copy()
                 self.slope_V_prev = sV
