@@ -8,6 +8,7 @@ rejected step reports the FMU's own explanation.
 from __future__ import annotations
 
 import ctypes
+import shutil
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -40,6 +41,8 @@ class FmpyComponent:
         self.name = name
         self.fmu_path = Path(fmu_path)
         self.model_description = read_model_description(str(self.fmu_path))
+        # a fresh folder per instance: re-extracting over a loaded shared library crashes the process
+        self._own_dir = unzip_dir is None
         if unzip_dir is None:
             unzip_dir = tempfile.mkdtemp(prefix=f"fmu_{name}_")
         self.unzip_dir = str(safe_extract(self.fmu_path, unzip_dir))
@@ -128,7 +131,7 @@ class FmpyComponent:
                 raise KeyError(f"variable {pname!r} of component {self.name!r} is a {var.causality}, "
                                "not a parameter")
         try:
-            self.slave.instantiate(callbacks=self._callbacks, loggingOn=False)
+            self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
             self._instantiated = True
             self.slave.setupExperiment(startTime=start_time, stopTime=stop_time)
             self.slave.enterInitializationMode()
@@ -186,3 +189,5 @@ class FmpyComponent:
             finally:
                 self.slave.freeInstance()
                 self._instantiated = False
+                if self._own_dir:
+                    shutil.rmtree(self.unzip_dir, ignore_errors=True)

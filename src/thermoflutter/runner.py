@@ -213,8 +213,7 @@ def _run_cosim(prepared: PreparedSystem, opts: RunOptions, n_steps: int, rec_var
     comps: dict[str, FmpyComponent] = {}
     try:
         for name in prepared.system.components:
-            comps[name] = FmpyComponent(name, prepared.ssp.fmu_path(name),
-                                        Path(prepared.ssp.folder) / f"_unzipped_{name}")
+            comps[name] = FmpyComponent(name, prepared.ssp.fmu_path(name))
         order = tuple(n for n in opts.order if n in comps) + tuple(n for n in comps if n not in opts.order)
         co = CoSimulation(comps, prepared.system.connections,
                           CouplingOptions(**{**opts.coupling_options().__dict__, "order": order}))

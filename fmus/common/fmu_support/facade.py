@@ -149,7 +149,7 @@ class FacadeBase(Fmi2Slave):
                 bad = np.flatnonzero(~np.isfinite(arr))
                 if bad.size:
                     self.log(
-                        f"{self.MODEL_ID}: input {name}[{bad[0] + 1}] = {arr[bad[0]]!r} is not finite "
+                        f"{self.MODEL_ID}: input {name}[{bad[0] + 1}] = {float(arr[bad[0]])!r} is not finite "
                         f"at t = {current_time} s",
                         Fmi2Status.error,
                     )

@@ -43,21 +43,21 @@ class BeamParams:
 
     PARAMETER_INFO: ClassVar[dict[str, tuple[str, str]]] = {
         "E": ("Pa", "Young's modulus of the tube wall"),
-        "nu": ("-", "Poisson's ratio of the tube wall"),
-        "rho": ("kg/m^3", "density of the tube wall"),
+        "nu": ("1", "Poisson's ratio of the tube wall"),
+        "rho": ("kg/m3", "density of the tube wall"),
         "R": ("m", "mid-wall radius of the tube"),
         "h": ("m", "wall thickness of the tube"),
         "L": ("m", "boom length (clamped root to free tip)"),
         "tip_mass": ("kg", "point mass at the free tip (translations only)"),
-        "zeta": ("-", "modal damping ratio applied to every mode"),
-        "shear_correction": ("-", "transverse shear correction factor k (0.5 for a thin circular tube)"),
-        "rotary_inertia": ("-", "include the rotary inertia rho*I of the section rotations"),
-        "n_el": ("-", "number of 3-node beam elements"),
+        "zeta": ("1", "modal damping ratio applied to every mode"),
+        "shear_correction": ("1", "transverse shear correction factor k (0.5 for a thin circular tube)"),
+        "rotary_inertia": ("1", "include the rotary inertia rho*I of the section rotations"),
+        "n_el": ("1", "number of 3-node beam elements"),
     }
 
     def _fail(self, name: str, value: object, rule: str) -> ParameterError:
         unit = self.PARAMETER_INFO[name][0]
-        unit_txt = "" if unit == "-" else f" {unit}"
+        unit_txt = "" if unit == "1" else f" {unit}"
         return ParameterError(f"{name} = {_fmt(value)}{unit_txt} is out of range: {rule}")
 
     def validate(self) -> BeamParams:

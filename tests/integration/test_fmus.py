@@ -1,0 +1,115 @@
+"""The FMUs as a third-party importer sees them (fmpy): validation, declared capabilities, units,
+self-contained resources, exact rollback through get/set and serialize/deserialize, and errors that are
+FMI statuses with a logged message rather than a crash."""
+
+from __future__ import annotations
+
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import read_model_description
+from fmpy.validation import validate_fmu
+
+from cosim_master.fmpy_component import FmpyComponent
+from cosim_master.component import StepRejected
+
+FMUS = ["thermal.fmu", "thermal_uncoupled.fmu", "structure.fmu"]
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_fmu_validates_and_declares_state_handling(dist: Path, name: str) -> None:
+    assert validate_fmu(str(dist / name)) == []
+    md = read_model_description(str(dist / name))
+    cs = md.coSimulation
+    assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
+    units = {v.name: v.unit for v in md.modelVariables}
+    if name.startswith("thermal"):
+        assert units["T_mean[1]"] == "K" and units["M_T_V[1]"] == "N.m" and units["beta"] == "rad"
+        assert units["slope_V[31]"] == "rad"
+        assert "[1/K]" in next(v.description for v in md.modelVariables if v.name == "alpha_T")
+    else:
+        assert units["tip_V"] == "m" and units["E"] == "Pa" and units["zeta"] is None
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_fmu_carries_its_solver_and_not_the_project(dist: Path, name: str) -> None:
+    files = zipfile.ZipFile(dist / name).namelist()
+    pkg = "beam_fe" if name == "structure.fmu" else "thermal_fe"
+    assert f"resources/{pkg}/model.py" in files
+    assert "resources/fmu_support/state_codec.py" in files
+    assert not any("thermoflutter" in f or "cosim_master" in f for f in files)
+
+
+def _stepped(dist: Path, name: str, steps: int = 5) -> tuple[FmpyComponent, float, np.ndarray, np.ndarray]:
+    comp = FmpyComponent("x", dist / name)
+    comp.setup(0.0, {"beta": np.radians(80.0)} if name.startswith("thermal") else {})
+    ins = np.array([comp.reference(n) for n in comp.variable_names("input")])
+    outs = np.array([comp.reference(n) for n in comp.variable_names("output")])
+    vals = np.array([0.01 if "slope" in n else 0.5 for n in comp.variable_names("input")])
+    comp.set(ins, vals)
+    t = 0.0
+    for _ in range(steps):
+        comp.do_step(t, 0.1)
+        t += 0.1
+    return comp, t, ins, outs
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_rollback_is_bit_exact_through_restore_and_deserialize(dist: Path, name: str) -> None:
+    comp, t, ins, outs = _stepped(dist, name)
+    state = comp.save_state()
+    blob = comp.serialize_state(state)
+    runs = []
+    for restore in (None, "state", "blob"):
+        if restore == "state":
+            comp.restore_state(state)
+        elif restore == "blob":
+            s2 = comp.deserialize_state(blob)
+            comp.restore_state(s2)
+            comp.free_state(s2)
+        for k in range(3):
+            comp.do_step(t + k * 0.1, 0.1)
+        runs.append(comp.get(outs))
+    comp.free_state(state)
+    comp.terminate()
+    assert np.any(runs[0] != 0.0)
+    assert np.array_equal(runs[0], runs[1]) and np.array_equal(runs[0], runs[2])
+
+
+def test_restore_then_changed_input_changes_result(dist: Path) -> None:
+    comp, t, ins, outs = _stepped(dist, "thermal.fmu")
+    state = comp.save_state()
+    comp.do_step(t, 0.1)
+    y1 = comp.get(outs)
+    comp.restore_state(state)
+    comp.set(ins, np.full(len(ins), 0.05))
+    comp.do_step(t, 0.1)
+    y2 = comp.get(outs)
+    comp.free_state(state)
+    comp.terminate()
+    assert not np.array_equal(y1, y2)
+
+
+def test_foreign_serialized_state_is_rejected(dist: Path) -> None:
+    comp, *_ = _stepped(dist, "structure.fmu", 1)
+    with pytest.raises(Exception):  # noqa: B017 - fmpy raises a generic FMICallException
+        comp.deserialize_state(b"not a thermoflutter state" * 4)
+    comp.terminate()
+
+
+def test_nan_input_is_a_discard_with_the_variable_named(dist: Path) -> None:
+    comp, t, ins, outs = _stepped(dist, "structure.fmu", 1)
+    ref = comp.reference("M_T_V[3]")
+    comp.set(np.array([ref]), np.array([np.nan]))
+    with pytest.raises(StepRejected, match=r"M_T_V\[3\]"):
+        comp.do_step(t, 0.1)
+    comp.terminate()
+
+
+def test_do_step_at_the_wrong_time_is_refused(dist: Path) -> None:
+    comp, t, *_ = _stepped(dist, "thermal.fmu", 2)
+    with pytest.raises(StepRejected, match="restore a state"):
+        comp.do_step(t + 5.0, 0.1)
+    comp.terminate()
