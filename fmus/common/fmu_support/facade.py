@@ -106,7 +106,7 @@ class FacadeBase(Fmi2Slave):
         )
 
     def _scalar(self, name: str) -> float:
-        if self._lazy_dirty:
+        if self._lazy_dirty and self.model is not None:  # importers may read outputs before initialization
             self._scalar_outputs.update(self._lazy_scalars())
             self._lazy_dirty = False
         return self._scalar_outputs[name]

@@ -1,0 +1,115 @@
+"""Co-simulation through the FMUs against the monolithic Newton–Newmark reference, the uncoupled FMU's
+iteration behaviour, explicit schemes, and libcosim (a third-party fixed-step master)."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from thermoflutter.runner import RunOptions, run
+from thermoflutter.system import prepare
+
+BETA80 = ["thermal.beta=80deg"]
+
+
+def _tip(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    head = rows[0]
+    data = np.array([[float(x) for x in r] for r in rows[1:]])
+    return data[:, 0], data[:, head.index("structure.tip_V [m]")]
+
+
+def _run(dist: Path, ssp: str, out: Path, sets=BETA80, **kw) -> dict:  # noqa: ANN001
+    prepared = prepare(dist / ssp, sets)
+    try:
+        res = run(prepared, RunOptions(progress=False, **kw), out)
+    finally:
+        prepared.close()
+    assert res.ok, res.summary.get("message")
+    return res.summary
+
+
+@pytest.fixture(scope="module")
+def monolithic_200(dist: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("mono") / "mono.csv"
+    _run(dist, "hst_coupled.ssp", out, stop=200.0, step=0.1, coupling="monolithic")
+    return out
+
+
+def test_gauss_seidel_cosimulation_equals_monolithic(dist: Path, monolithic_200: Path, tmp_path: Path) -> None:
+    """The central promise (issue 2, point 6): 200 s of the coupled HST case at beta = 80 deg; the converged
+    co-simulated tip deflection equals the monolithic one to 1e-8 of its peak (measured: ~5e-12)."""
+    out = tmp_path / "gs.csv"
+    s = _run(dist, "hst_coupled.ssp", out, stop=200.0, step=0.1, rtol=1e-10)
+    t1, v1 = _tip(out)
+    t2, v2 = _tip(monolithic_200)
+    assert np.array_equal(t1, t2)
+    peak = np.max(np.abs(v2))
+    assert peak > 0.02  # beta = 80 deg: ~4.8 cm
+    assert np.max(np.abs(v1 - v2)) / peak <= 1e-8
+    assert s["iterations_per_step"] <= 4.0
+
+
+def test_explicit_schemes_are_first_order_lagged_not_equal(dist: Path, monolithic_200: Path, tmp_path: Path) -> None:
+    """Explicit (one-pass) coupling is a different, lagged scheme: close to but not equal to the monolithic
+    solution at h = 0.1 s (the lag is 0.1 s against tau ~ 24 s)."""
+    t2, v2 = _tip(monolithic_200)
+    peak = np.max(np.abs(v2))
+    for coupling in ("gauss-seidel", "jacobi"):
+        out = tmp_path / f"{coupling}.csv"
+        s = _run(dist, "hst_coupled.ssp", out, stop=50.0, step=0.1, coupling=coupling, explicit=True)
+        assert s["iterations_total"] == 500
+        t1, v1 = _tip(out)
+        rel = np.max(np.abs(v1 - v2[: len(v1)])) / peak
+        assert 1e-7 < rel < 0.05, (coupling, rel)
+
+
+def test_uncoupled_fmu_converges_at_the_first_check_every_step(dist: Path, tmp_path: Path) -> None:
+    log = tmp_path / "it.csv"
+    s = _run(dist, "hst_uncoupled.ssp", tmp_path / "u.csv", stop=20.0, step=0.1, rtol=1e-12,
+             iteration_log=log)
+    assert s["iterations_total"] == 2 * s["macro_steps"] and s["iterations_max"] == 2
+    with open(log) as f:
+        rows = [r for r in csv.DictReader(f) if r["iteration"] == "2"]
+    assert len(rows) == 200
+    res_cols = [c for c in rows[0] if c.startswith("residual")]
+    assert all(float(r[c]) == 0.0 for r in rows for c in res_cols)
+
+
+LIBCOSIM_SCRIPT = """
+import sys
+from libcosimpy.CosimExecution import CosimExecution
+from libcosimpy.CosimObserver import CosimObserver
+dec = lambda b: b.decode() if isinstance(b, bytes) else b
+ex = CosimExecution.from_ssp_file(ssp_path=sys.argv[1], step_size=int(0.1e9))
+obs = CosimObserver.create_last_value()
+ex.add_observer(obs)
+idx = {dec(s.name): s.index for s in ex.slave_infos()}["structure"]
+ex.simulate_until(int(20e9))
+vr = next(v.reference for v in ex.slave_variables(idx) if dec(v.name) == "tip_V")
+print("TIP", repr(obs.last_real_values(idx, [vr])[0]))
+"""
+
+
+def test_libcosim_fixed_step_matches_our_explicit_jacobi(dist: Path, tmp_path: Path) -> None:
+    """libcosim (OSP) runs the same .ssp with its fixed-step (Jacobi) master; our explicit Jacobi run with the
+    same step gives the same tip deflection. libcosim runs in its own process: it cannot share one with FMUs
+    that fmpy has already loaded."""
+    import subprocess
+    import sys
+
+    pytest.importorskip("libcosimpy")
+    out = tmp_path / "jac.csv"
+    _run(dist, "hst_coupled.ssp", out, sets=[], stop=20.0, step=0.1, coupling="jacobi", explicit=True)
+    proc = subprocess.run([sys.executable, "-c", LIBCOSIM_SCRIPT, str(dist / "hst_coupled.ssp")],
+                          capture_output=True, text=True, cwd=tmp_path, timeout=300)
+    line = next((x for x in proc.stdout.splitlines() if x.startswith("TIP")), None)
+    assert line is not None, proc.stdout[-2000:] + proc.stderr[-2000:]
+    theirs = float(line.split()[1])
+    _, v = _tip(out)
+    assert abs(v[-1]) > 1e-3
+    assert abs(theirs - v[-1]) <= 1e-9 * abs(v[-1])
