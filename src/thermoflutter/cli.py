@@ -94,6 +94,23 @@ def cmd_validate(args: argparse.Namespace) -> int:
     return min(problems, 125)
 
 
+def validate_ssv_files(paths: list[Path]) -> list[str]:
+    """Check parameter files against the SSP 1.0 SSV schema shipped with fmpy."""
+    import os
+
+    import fmpy
+    from lxml import etree
+
+    xsd = os.path.join(os.path.dirname(fmpy.__file__), "ssp", "schema", "SystemStructureParameterValues.xsd")
+    schema = etree.XMLSchema(etree.parse(xsd))
+    probs = []
+    parser = etree.XMLParser(resolve_entities=False, no_network=True)
+    for p in paths:
+        if not schema.validate(etree.parse(str(p), parser)):
+            probs.append(f"{p.name}: {schema.error_log.last_error}")
+    return probs
+
+
 def _validate_ssp(path: Path) -> list[str]:
     import tempfile
 
@@ -107,8 +124,9 @@ def _validate_ssp(path: Path) -> list[str]:
         with tempfile.TemporaryDirectory() as tmp:
             from cosim_master.archive import safe_extract
 
-            folder = safe_extract(path, tmp)
-            read_ssd(str(folder / "SystemStructure.ssd"), validate=True)
+            folder = safe_extract(path, tmp)  # refuses path traversal before fmpy opens the archive
+            read_ssd(str(path), validate=True)
+            probs += validate_ssv_files(sorted((folder / "resources").glob("*.ssv")))
             for fmu in sorted((folder / "resources").glob("*.fmu")):
                 probs += [f"{fmu.name}: {m}" for m in validate_fmu(str(fmu))]
     except Exception as exc:  # noqa: BLE001 - every failure is a problem to report

@@ -25,8 +25,9 @@ import math
 
 import numpy as np
 import scipy.sparse as sp
-from beam_fe import BeamModel
 from scipy.sparse.linalg import splu
+
+from beam_fe import BeamModel
 from thermal_fe import ThermalModel
 
 

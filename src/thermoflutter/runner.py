@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
 from cosim_master import CoSimulation, CouplingError, CouplingOptions, StepRejected
 from cosim_master.fmpy_component import FmpyComponent, FmuError
 

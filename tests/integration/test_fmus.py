@@ -12,8 +12,8 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from cosim_master.fmpy_component import FmpyComponent
 from cosim_master.component import StepRejected
+from cosim_master.fmpy_component import FmpyComponent
 
 FMUS = ["thermal.fmu", "thermal_uncoupled.fmu", "structure.fmu"]
 

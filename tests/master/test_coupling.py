@@ -14,6 +14,7 @@ import math
 
 import numpy as np
 import pytest
+
 from cosim_master import Connection, CoSimulation, CouplingError, CouplingOptions, StepRejected
 
 

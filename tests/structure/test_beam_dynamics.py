@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+
 from beam_fe import BeamModel, BeamParams, BeamSolverError, ParameterError
 
 

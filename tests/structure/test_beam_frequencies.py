@@ -4,8 +4,9 @@ import math
 
 import numpy as np
 import pytest
-from beam_fe import BeamModel, BeamParams
 from scipy.optimize import brentq
+
+from beam_fe import BeamModel, BeamParams
 
 
 def tip_mass_roots(mass_ratio: float, count: int) -> list[float]:

@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+
 from beam_fe import STRAIN_NAMES, BeamModel, BeamParams, circular_tube
 from beam_fe.element import element_stiffness
 

@@ -2,6 +2,7 @@
 
 import numpy as np
 from conftest import run_steady
+
 from thermal_fe import ThermalModel, ThermalParams
 
 

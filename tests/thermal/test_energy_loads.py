@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+
 from thermal_fe import ThermalModel, ThermalParams
 from thermal_fe.fem1d import first_harmonic_weights
 

@@ -4,6 +4,7 @@ import dataclasses
 import math
 
 import pytest
+
 from thermal_fe import ParameterError, ThermalModel, ThermalParams
 
 

@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+
 from thermal_fe import ThermalModel, ThermalParams, geometry
 
 

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from conftest import run_steady
 from scipy.optimize import brentq
+
 from thermal_fe import ThermalModel, ThermalParams
 
 

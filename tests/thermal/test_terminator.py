@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 from scipy.integrate import quad
+
 from thermal_fe.fem1d import first_harmonic_weights, lit_load_vector
 
 

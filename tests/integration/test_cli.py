@@ -1,0 +1,139 @@
+"""The command line as a user runs it: summaries, CSV headers with units, and bad input rejected before
+any work starts with the culprit named, exit code 2 and no traceback."""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+TF = [sys.executable, "-m", "thermoflutter.cli"]
+
+
+def tf(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run([*TF, *args], capture_output=True, text=True, cwd=cwd, timeout=600)
+
+
+def test_run_json_summary_and_csv_header(dist: Path, tmp_path: Path) -> None:
+    out = tmp_path / "r.csv"
+    p = tf("run", str(dist / "hst_coupled.ssp"), "--stop", "2", "--step", "0.1", "--set", "thermal.beta=80deg",
+           "--out", str(out), "--json", "--plot")
+    assert p.returncode == 0, p.stderr
+    s = json.loads(p.stdout)
+    for key in ("wall_time_s", "macro_steps", "iterations_total", "tip_deflection_peak_m"):
+        assert key in s
+    assert s["macro_steps"] == 20 and s["iterations_total"] >= 40
+    head = out.read_text().splitlines()[0].split(",")
+    assert head[0] == "time [s]" and "structure.tip_V [m]" in head and "thermal.T_mean[1] [K]" in head
+    assert (tmp_path / "r_tip.png").stat().st_size > 1000
+
+
+def test_modes_json_lists_frequencies_and_types(dist: Path) -> None:
+    p = tf("modes", str(dist / "hst_coupled.ssp"), "--count", "8", "--json")
+    assert p.returncode == 0, p.stderr
+    modes = json.loads(p.stdout)["modes"]
+    assert len(modes) == 8
+    assert {m["type"] for m in modes[:6]} == {"lateral", "transverse"}
+    # the lowest pair: 0.1900 Hz (Euler-Bernoulli tip-mass root, thermal-notes §1.4), within 0.5 %
+    assert modes[0]["frequency_hz"] == pytest.approx(0.1900, rel=5e-3)
+    assert modes[2]["frequency_hz"] == pytest.approx(2.910, rel=5e-3)
+    assert modes[4]["frequency_hz"] == pytest.approx(9.294, rel=5e-3)
+
+
+def test_validate_exit_code_is_the_number_of_problems(dist: Path, tmp_path: Path) -> None:
+    p = tf("validate", "--dist", str(dist))
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert "0 problem(s) in 5 file(s)" in p.stdout
+    bad = tmp_path / "bad.fmu"
+    bad.write_bytes(b"not a zip")
+    p = tf("validate", str(bad))
+    assert p.returncode >= 1
+
+
+@pytest.mark.parametrize(
+    "args, culprit",
+    [
+        (["--set", "thermal.h=-0.001"], "h = -0.001"),
+        (["--set", "structure.h=-1mm"], "h = -0.001"),
+        (["--set", "thermal.epsilon=1.3"], "epsilon"),
+        (["--set", "thermal.beta=nan"], "beta"),
+        (["--set", "thermal.no_such_parameter=1"], "no_such_parameter"),
+        (["--set", "thermal.beta=80furlongs"], "furlongs"),
+        (["--stop", "-5"], "stop"),
+        (["--step", "0"], "step"),
+        (["--rtol", "-1"], "rtol"),
+    ],
+)
+def test_bad_input_is_rejected_before_work_with_the_culprit_named(dist: Path, tmp_path: Path, args: list[str],
+                                                                   culprit: str) -> None:
+    out = tmp_path / "never.csv"
+    base = {"--stop": "1", "--step": "0.1"}
+    for k in list(base):
+        if k in args:
+            base.pop(k)
+    cmd = ["run", str(dist / "hst_coupled.ssp"), *[x for kv in base.items() for x in kv], *args, "--out", str(out)]
+    p = tf(*cmd)
+    assert p.returncode == 2, p.stdout + p.stderr
+    assert culprit in p.stderr and "Traceback" not in p.stderr
+    assert not out.exists()
+
+
+def test_missing_file_and_zero_elements(tmp_path: Path) -> None:
+    p = tf("run", str(tmp_path / "nope.ssp"), "--stop", "1", "--step", "0.1")
+    assert p.returncode == 2 and "nope.ssp" in p.stderr
+    p = tf("build", "--dist", str(tmp_path / "d"), "--elements", "0")
+    assert p.returncode != 0 and "elements = 0" in p.stderr and "Traceback" not in p.stderr
+
+
+def test_connection_to_a_missing_variable_is_named(dist: Path, tmp_path: Path) -> None:
+    src = dist / "hst_coupled.ssp"
+    bad = tmp_path / "bad.ssp"
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(bad, "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            if item.filename == "SystemStructure.ssd":
+                data = data.replace(b'endConnector="slope_V[1]"', b'endConnector="slope_X[1]"', 1)
+            zout.writestr(item, data)
+    p = tf("run", str(bad), "--stop", "1", "--step", "0.1")
+    assert p.returncode == 2 and "slope_X[1]" in p.stderr and "Traceback" not in p.stderr
+
+
+def test_path_traversal_and_entity_bomb_are_refused(dist: Path, tmp_path: Path) -> None:
+    evil = tmp_path / "evil.ssp"
+    shutil.copy(dist / "hst_coupled.ssp", evil)
+    with zipfile.ZipFile(evil, "a") as z:
+        z.writestr("../../escaped.txt", "x")
+    p = tf("run", str(evil), "--stop", "1", "--step", "0.1", cwd=tmp_path)
+    assert p.returncode == 2 and "path traversal" in p.stderr
+    assert not (tmp_path.parent / "escaped.txt").exists()
+    bomb = tmp_path / "bomb.ssp"
+    with zipfile.ZipFile(dist / "hst_coupled.ssp") as zin, zipfile.ZipFile(bomb, "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            if item.filename == "SystemStructure.ssd":
+                data = data.replace(b"?>", b'?>\n<!DOCTYPE x [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;">]>', 1)
+            zout.writestr(item, data)
+    p = tf("run", str(bomb), "--stop", "1", "--step", "0.1")
+    assert p.returncode == 2 and "DOCTYPE" in p.stderr
+
+
+def test_failed_run_keeps_results_and_says_where_it_stopped(dist: Path, tmp_path: Path) -> None:
+    """max_iterations = 1 with min 2 checks cannot converge: the first step fails loudly, with the time,
+    the iteration count and the residuals, and the CSV keeps the initial row."""
+    out = tmp_path / "f.csv"
+    p = tf("run", str(dist / "hst_coupled.ssp"), "--stop", "1", "--step", "0.1", "--max-iterations", "1",
+           "--out", str(out), "--json")
+    assert p.returncode == 2 and "min_iterations" in p.stderr  # caught as bad option combination
+    p = tf("run", str(dist / "hst_coupled.ssp"), "--stop", "5", "--step", "0.1", "--max-iterations", "2",
+           "--rtol", "1e-15", "--atol", "0", "--set", "thermal.beta=80deg", "--out", str(out), "--json")
+    assert p.returncode == 1
+    s = json.loads(p.stdout)
+    assert s["status"] == "failed" and "did not converge" in s["error"] and "2 iterations" in s["error"]
+    assert "t = 0.1" in s["error"] and s["rows_written"] == 1 and math.isclose(s["reached_time_s"], 0.0)
+    assert out.read_text().count("\n") == 2
