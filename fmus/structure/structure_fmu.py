@@ -10,8 +10,9 @@ from __future__ import annotations
 from typing import Any
 
 from beam_fe import BeamModel, BeamParams
-from fmu_support import FacadeBase, read_build_config
+from fmu_support import FacadeBase, hold_module_dict, read_build_config
 
+hold_module_dict(globals())  # pythonfmu 0.7 findClass reference-count bug, see fmu_support.facade
 _CONFIG = read_build_config(__file__, "structure_build.json")
 _BUILD_TIME = ("n_el",)
 N_FREQUENCIES = 6

@@ -1,12 +1,16 @@
-"""The uncoupled thermal FMU: same interface as ``thermal_fmu``, but the heating ignores the slope
-inputs (cos(beta) instead of cos(beta - dV/dx), the uncoupled analysis of Ko & Kim)."""
+"""The uncoupled thermal FMU (pythonfmu script): same interface as the coupled one, but the heating ignores
+the slope inputs (cos(beta) instead of cos(beta - dV/dx), the uncoupled analysis of Ko & Kim)."""
 
 from __future__ import annotations
 
-from thermal_fmu import ThermoflutterThermal
+from thermal_facade import ThermalFacade
+
+from fmu_support import hold_module_dict
+
+hold_module_dict(globals())  # pythonfmu 0.7 findClass reference-count bug, see fmu_support.facade
 
 
-class ThermoflutterThermalUncoupled(ThermoflutterThermal):
+class ThermoflutterThermalUncoupled(ThermalFacade):
     """Thermal FE solver of the boom wall, uncoupled: the slope inputs have no effect on the heating."""
 
     MODEL_ID = "ThermoflutterThermalUncoupled"

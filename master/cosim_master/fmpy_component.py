@@ -7,6 +7,7 @@ rejected step reports the FMU's own explanation.
 
 from __future__ import annotations
 
+import atexit
 import ctypes
 import shutil
 import tempfile
@@ -75,6 +76,9 @@ class FmpyComponent:
         )
         self._buffers: dict[bytes, tuple[Any, np.ndarray]] = {}
         self._instantiated = False
+        self._n_logged = 0
+        self._n_errors = 0
+        self._fatal = False
 
     # ----------------------------------------------------------------------------- logging
     def _log(self, component, instance_name, status, category, message) -> None:  # noqa: ANN001
@@ -82,6 +86,11 @@ class FmpyComponent:
         label = _LABELS[status] if 0 <= status < len(_LABELS) else str(status)
         self.messages.append(f"[{label}] {text}")
         del self.messages[:-50]
+        self._n_logged += 1
+        if status >= 3:
+            self._n_errors += 1
+            if status == 4:
+                self._fatal = True
 
     def last_message(self) -> str:
         return self.messages[-1] if self.messages else "(the FMU logged no message)"
@@ -151,10 +160,13 @@ class FmpyComponent:
                 from exc
 
     def exit_initialization(self) -> None:
+        errors = self._n_errors
         try:
             self.slave.exitInitializationMode()
         except Exception as exc:
             raise FmuError(f"component {self.name!r} failed to initialize: {self.last_message()}") from exc
+        if self._n_errors > errors:  # an FMU may report a failed initialization by logging an error
+            raise FmuError(f"component {self.name!r} failed to initialize: {self.last_message()}")
 
     def setup(self, start_time: float, parameters: dict[str, Any], stop_time: float | None = None) -> None:
         """Instantiate, apply parameters and initialize in one call."""
@@ -171,7 +183,13 @@ class FmpyComponent:
         return self.slave.getFMUstate()
 
     def restore_state(self, state: Any) -> None:
-        self.slave.setFMUstate(state)
+        errors = self._n_errors
+        try:
+            self.slave.setFMUstate(state)
+        except Exception as exc:
+            raise FmuError(f"component {self.name!r}: setFMUstate failed: {self.last_message()}") from exc
+        if self._n_errors > errors:
+            raise FmuError(f"component {self.name!r}: setFMUstate failed: {self.last_message()}")
 
     def free_state(self, state: Any) -> None:
         self.slave.freeFMUstate(state)
@@ -185,9 +203,14 @@ class FmpyComponent:
     def terminate(self) -> None:
         if self._instantiated:
             try:
-                self.slave.terminate()
+                if not self._fatal:
+                    self.slave.terminate()
             finally:
-                self.slave.freeInstance()
+                # after fmi2Fatal pythonfmu 0.7 has already released the instance's objects, and
+                # fmi2FreeInstance would release them again: leak the instance instead of corrupting the heap
+                if not self._fatal:
+                    self.slave.freeInstance()
                 self._instantiated = False
                 if self._own_dir:
-                    shutil.rmtree(self.unzip_dir, ignore_errors=True)
+                    # not now: the embedded interpreter keeps modules imported from this folder
+                    atexit.register(shutil.rmtree, self.unzip_dir, True)

@@ -58,10 +58,10 @@ class FmuRecipe:
 
 
 RECIPES = {
-    "thermal": FmuRecipe("thermal.fmu", "fmus/thermal/thermal_fmu.py", (),
+    "thermal": FmuRecipe("thermal.fmu", "fmus/thermal/thermal_fmu.py", ("fmus/thermal/thermal_facade.py",),
                          ("fmus/thermal/thermal_fe", "fmus/common/fmu_support"), "thermal_build.json"),
     "thermal_uncoupled": FmuRecipe("thermal_uncoupled.fmu", "fmus/thermal/thermal_uncoupled_fmu.py",
-                                   ("fmus/thermal/thermal_fmu.py",),
+                                   ("fmus/thermal/thermal_facade.py",),
                                    ("fmus/thermal/thermal_fe", "fmus/common/fmu_support"), "thermal_build.json"),
     "structure": FmuRecipe("structure.fmu", "fmus/structure/structure_fmu.py", (),
                            ("fmus/structure/beam_fe", "fmus/common/fmu_support"), "structure_build.json"),

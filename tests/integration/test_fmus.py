@@ -13,7 +13,7 @@ from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 from cosim_master.component import StepRejected
-from cosim_master.fmpy_component import FmpyComponent
+from cosim_master.fmpy_component import FmpyComponent, FmuError
 
 FMUS = ["thermal.fmu", "thermal_uncoupled.fmu", "structure.fmu"]
 
@@ -92,10 +92,28 @@ def test_restore_then_changed_input_changes_result(dist: Path) -> None:
     assert not np.array_equal(y1, y2)
 
 
-def test_foreign_serialized_state_is_rejected(dist: Path) -> None:
-    comp, *_ = _stepped(dist, "structure.fmu", 1)
-    with pytest.raises(Exception):  # noqa: B017 - fmpy raises a generic FMICallException
-        comp.deserialize_state(b"not a thermoflutter state" * 4)
+@pytest.mark.parametrize("blob", [b"not a thermoflutter state" * 4, b"TFSTATE\x00" + bytes(60)])
+def test_foreign_serialized_state_is_rejected_and_the_host_survives(dist: Path, blob: bytes) -> None:
+    comp, t, ins, outs = _stepped(dist, "structure.fmu", 1)
+    good = comp.save_state()
+    bad = comp.deserialize_state(blob)
+    with pytest.raises(FmuError, match="serialized state rejected"):
+        comp.restore_state(bad)
+    with pytest.raises(StepRejected, match="refused"):
+        comp.do_step(t, 0.1)
+    comp.restore_state(good)  # a valid state makes the instance usable again
+    comp.do_step(t, 0.1)
+    for s in (good, bad):
+        comp.free_state(s)
+    comp.terminate()
+
+
+def test_invalid_parameter_fails_initialization_with_the_parameter_named(dist: Path) -> None:
+    comp = FmpyComponent("x", dist / "thermal.fmu")
+    with pytest.raises(FmuError, match="epsilon"):
+        comp.setup(0.0, {"epsilon": 1.5})
+    with pytest.raises(StepRejected, match="epsilon"):
+        comp.do_step(0.0, 0.1)
     comp.terminate()
 
 
@@ -113,3 +131,34 @@ def test_do_step_at_the_wrong_time_is_refused(dist: Path) -> None:
     with pytest.raises(StepRejected, match="restore a state"):
         comp.do_step(t + 5.0, 0.1)
     comp.terminate()
+
+
+CYCLES_SCRIPT = """
+import sys
+import numpy as np
+from cosim_master.fmpy_component import FmpyComponent, FmuError
+dist = sys.argv[1]
+first = {}
+for k in range(int(sys.argv[2])):
+    for name in ("thermal", "thermal_uncoupled", "structure"):
+        c = FmpyComponent(name, f"{dist}/{name}.fmu")
+        c.setup(0.0, {})
+        for i in range(3):
+            c.do_step(0.1 * i, 0.1)
+        outs = np.array([c.reference(n) for n in c.variable_names("output")])
+        y = c.get(outs)
+        c.terminate()
+        assert np.array_equal(first.setdefault(name, y), y), name
+print("CYCLES OK")
+"""
+
+
+def test_fmus_survive_repeated_instantiate_free_cycles_in_one_process(dist: Path) -> None:
+    """pythonfmu 0.7 drops a reference to the script module's globals at every instantiation; without the
+    workaround (fmu_support.hold_module_dict) the second instantiation of a thin FMU script crashes."""
+    import subprocess
+    import sys
+
+    p = subprocess.run([sys.executable, "-c", CYCLES_SCRIPT, str(dist), "25"], capture_output=True, text=True,
+                       timeout=600)
+    assert p.returncode == 0 and "CYCLES OK" in p.stdout, p.stderr[-3000:]

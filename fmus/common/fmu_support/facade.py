@@ -13,6 +13,7 @@ Design rules (see ``fmi-notes.md`` §3):
 
 from __future__ import annotations
 
+import ctypes
 import json
 import math
 from pathlib import Path
@@ -31,6 +32,24 @@ def read_build_config(script_file: str, name: str) -> dict[str, Any]:
     if path.exists():
         return json.loads(path.read_text())
     return {}
+
+
+def hold_module_dict(module_globals: dict) -> None:
+    """Work around a reference-count bug of pythonfmu 0.7's C++ ``findClass`` (PySlaveInstance.cpp): on every
+    instantiation it re-executes the FMU script in the module's globals and then ``Py_DECREF``s that
+    *borrowed* dictionary. A thin script module holds only one reference to its dictionary, so the second
+    instantiation in a process finds it freed and crashes. Every FMU script calls this at top level: the
+    call runs at import and again at each re-execution, just before the stray ``Py_DECREF``, so the
+    dictionary never drops below its real owners (each instantiation leaks one reference, harmlessly)."""
+    ctypes.pythonapi.Py_IncRef(ctypes.py_object(module_globals))
+
+
+def _text(msg: str) -> np.ndarray:
+    return np.frombuffer(msg.encode(), dtype=np.uint8).copy()
+
+
+def _untext(arr: Any) -> str:
+    return bytes(np.asarray(arr, dtype=np.uint8)).decode(errors="replace")
 
 
 class FacadeBase(Fmi2Slave):
@@ -120,17 +139,24 @@ class FacadeBase(Fmi2Slave):
 
     # ----------------------------------------------------------------------------- FMI callbacks
     def exit_initialization_mode(self) -> None:
+        # no exception may leave a pythonfmu callback: it turns into fmi2Fatal *and* pythonfmu 0.7 releases
+        # the instance's objects, so the importer's later fmi2FreeInstance frees them twice (heap corruption).
+        # A failed initialization is logged as an error and every later doStep is discarded with the reason.
         try:
             self.model = self._build_model(self._param_values())
             self._refresh_outputs()
             self._lazy_dirty = True
-        except Exception as exc:
+            self.failed_message = ""
+        except Exception as exc:  # noqa: BLE001
+            self.model = None
             self.failed_message = f"{self.MODEL_ID}: initialization failed: {exc}"
             self.log(self.failed_message, Fmi2Status.error)
-            raise
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         try:
+            if self.failed_message:
+                self.log(f"{self.MODEL_ID}: doStep refused: {self.failed_message}", Fmi2Status.error)
+                return False
             if self.model is None:
                 self.log(f"{self.MODEL_ID}: doStep called before initialization", Fmi2Status.error)
                 return False
@@ -165,20 +191,28 @@ class FacadeBase(Fmi2Slave):
     # ----------------------------------------------------------------------------- state handling
     def _get_fmu_state(self) -> dict[str, Any]:
         if self.model is None:
-            raise RuntimeError(f"{self.MODEL_ID}: getFMUstate before initialization")
+            self.log(f"{self.MODEL_ID}: getFMUstate before initialization: the state is empty", Fmi2Status.error)
+            return {"__error__": _text("getFMUstate was called before initialization")}
         return {
             "model": self.model.get_state(),
             "inputs": {k: v.copy() for k, v in self._inputs.items()},
         }
 
     def _set_fmu_state(self, state: dict[str, Any]) -> None:
-        if self.model is None:
-            raise RuntimeError(f"{self.MODEL_ID}: setFMUstate before initialization")
-        self.model.set_state(state["model"])
-        for k, v in state["inputs"].items():
-            self._inputs[k][:] = v
-        self._refresh_outputs()
-        self._lazy_dirty = True
+        try:
+            if "__error__" in state:
+                raise ValueError(_untext(state["__error__"]))
+            if self.model is None:
+                raise RuntimeError("setFMUstate before initialization")
+            self.model.set_state(state["model"])
+            for k, v in state["inputs"].items():
+                self._inputs[k][:] = v
+            self._refresh_outputs()
+            self._lazy_dirty = True
+            self.failed_message = ""
+        except Exception as exc:  # noqa: BLE001 - see exit_initialization_mode
+            self.failed_message = f"{self.MODEL_ID}: setFMUstate rejected the state: {exc}"
+            self.log(self.failed_message, Fmi2Status.error)
 
     @classmethod
     def _fmu_state_to_bytes(cls, state: dict[str, Any]) -> bytes:
@@ -186,7 +220,12 @@ class FacadeBase(Fmi2Slave):
 
     @classmethod
     def _fmu_state_from_bytes(cls, blob: bytes) -> dict[str, Any]:
-        return decode_state(blob, cls.MODEL_ID)
+        """A foreign or damaged blob yields an error state: setFMUstate with it logs the reason and the
+        instance refuses to step until a valid state is set (no exception, see exit_initialization_mode)."""
+        try:
+            return decode_state(blob, cls.MODEL_ID)
+        except Exception as exc:  # noqa: BLE001
+            return {"__error__": _text(f"serialized state rejected: {exc}")}
 
     # ----------------------------------------------------------------------------- subclass hooks
     def _build_model(self, params: dict[str, Any]) -> Any:  # pragma: no cover - abstract

@@ -1,0 +1,91 @@
+"""FMI 2.0 co-simulation facade of the thermal FE solver (``thermal_fe``), shared by the coupled and the
+uncoupled thermal FMU (``thermal_fmu.py``, ``thermal_uncoupled_fmu.py``), built with pythonfmu.
+
+Inputs: the beam slopes ``slope_V[i]``, ``slope_W[i]`` at the stations (rad, inertial frame).
+Outputs: ``T_mean[i]``, ``T_pert[i]`` (K), thermal loads ``N_T[i]`` (N), ``M_T_V[i]``, ``M_T_W[i]`` (N m).
+Parameters: every field of :class:`thermal_fe.ThermalParams` except the build-time mesh sizes.
+The physics is eq. (1) of Ko & Kim; this file only moves numbers between FMI and the solver.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from fmu_support import FacadeBase, read_build_config
+from thermal_fe import ThermalModel, ThermalParams
+
+_CONFIG = read_build_config(__file__, "thermal_build.json")  # resources/thermal_build.json
+_BUILD_TIME = ("n_x", "n_phi", "coupled")
+# parameters that may be "not given" in the solver (NaN or None); in FMI the sentinel 0 stands for it
+_ZERO_MEANS_UNSET = {"T_root": math.nan, "T_ref": math.nan, "k_x": None, "k_s": None}
+
+
+class ThermalFacade(FacadeBase):
+    """Thermal FE solver of the thin-walled boom wall (Ko & Kim eq. (1)); ``COUPLED`` selects the heating
+    cos(beta - dV/dx) (coupled) or cos(beta) (uncoupled)."""
+
+    MODEL_ID = "ThermalFacade"
+    COUPLED = True
+    author = "thermoflutter"
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        defaults = ThermalParams()
+        self.n_x = int(_CONFIG.get("n_x", defaults.n_x))
+        self.n_phi = int(_CONFIG.get("n_phi", defaults.n_phi))
+        n_st = self.n_x + 1
+        for name, (unit, desc) in ThermalParams.PARAMETER_INFO.items():
+            if name in _BUILD_TIME:
+                continue
+            value = getattr(defaults, name)
+            if name in _ZERO_MEANS_UNSET:
+                value = 0.0
+                desc = f"{desc}; 0 means not given"
+            if isinstance(value, bool):
+                value = bool(value)
+            elif isinstance(value, int):
+                value = int(value)
+            else:
+                value = float(value)
+            self._param(name, value, unit, desc)
+        self._array_input("slope_V", n_st, "rad", "beam slope dV/dx in the sun plane (inertial)")
+        self._array_input("slope_W", n_st, "rad", "beam slope dW/dx out of the sun plane (inertial)")
+        self._array_output("T_mean", n_st, "K", "circumferential mean wall temperature")
+        self._array_output("T_pert", n_st, "K", "first-harmonic (perturbation) temperature amplitude")
+        self._array_output("N_T", n_st, "N", "thermal axial force int E alpha_T (T - T_ref) dA")
+        self._array_output("M_T_V", n_st, "N.m", "thermal moment int E alpha_T (T - T_ref) y dA (XY plane)")
+        self._array_output("M_T_W", n_st, "N.m", "thermal moment int E alpha_T (T - T_ref) z dA (XZ plane)")
+        self._scalar_output("T_max", "K", "maximum wall temperature")
+        self._scalar_output("T_min", "K", "minimum wall temperature")
+        self._scalar_output("absorbed_power", "W", "absorbed solar power")
+        self._scalar_output("emitted_power", "W", "net radiated power")
+        self._scalar_output("newton_iterations", "1", "Newton iterations of the last step")
+        self._iterations = 0
+
+    def _build_model(self, params: dict[str, Any]) -> ThermalModel:
+        values = dict(params)
+        for name, unset in _ZERO_MEANS_UNSET.items():
+            if values[name] == 0.0:
+                values[name] = unset
+        values.update(n_x=self.n_x, n_phi=self.n_phi, coupled=self.COUPLED)
+        model = ThermalModel(ThermalParams(**values))
+        model.initialize(0.0 if self._start_time is None else self._start_time,
+                         self._inputs["slope_V"], self._inputs["slope_W"])
+        return model
+
+    _start_time: float | None = None
+
+    def setup_experiment(self, start_time: float, stop_time: float | None, tolerance: float | None) -> None:
+        self._start_time = float(start_time)
+
+    def _step_model(self, dt: float) -> None:
+        self._iterations = self.model.step(dt, self._inputs["slope_V"], self._inputs["slope_W"])
+
+    def _refresh_outputs(self) -> None:
+        out = self.model.outputs()
+        for name in ("T_mean", "T_pert", "N_T", "M_T_V", "M_T_W"):
+            self._outputs[name][:] = out[name]
+
+    def _lazy_scalars(self) -> dict[str, float]:
+        return {**self.model.scalar_outputs(), "newton_iterations": float(self._iterations)}
