@@ -53,6 +53,8 @@ class ThermoflutterStructure(FacadeBase):
         for k in range(N_FREQUENCIES):
             self._scalar_output(f"frequency_hz[{k + 1}]", "Hz", f"natural frequency {k + 1}")
         self._start_time = 0.0
+        self._tips: dict[str, float] = {}
+        self._frequencies: dict[str, float] = {}
 
     def setup_experiment(self, start_time: float, stop_time: float | None, tolerance: float | None) -> None:
         self._start_time = float(start_time)
@@ -66,8 +68,8 @@ class ThermoflutterStructure(FacadeBase):
         model = BeamModel(BeamParams(**params, n_el=self.n_el))
         model.initialize(self._start_time, self._loads())
         freqs = model.frequencies_hz(N_FREQUENCIES)
-        for k in range(N_FREQUENCIES):
-            self._scalar_outputs[f"frequency_hz[{k + 1}]"] = float(freqs[k]) if k < len(freqs) else 0.0
+        self._frequencies = {f"frequency_hz[{k + 1}]": float(freqs[k]) if k < len(freqs) else 0.0
+                             for k in range(N_FREQUENCIES)}
         return model
 
     def _step_model(self, dt: float) -> None:
@@ -77,5 +79,7 @@ class ThermoflutterStructure(FacadeBase):
         out = self.model.outputs()
         self._outputs["slope_V"][:] = out["slope_V"]
         self._outputs["slope_W"][:] = out["slope_W"]
-        for name in ("tip_V", "tip_W", "tip_U", "tip_twist"):
-            self._scalar_outputs[name] = float(out[name])
+        self._tips = {name: float(out[name]) for name in ("tip_V", "tip_W", "tip_U", "tip_twist")}
+
+    def _lazy_scalars(self) -> dict[str, float]:
+        return {**self._tips, **self._frequencies}

@@ -67,6 +67,7 @@ class FacadeBase(Fmi2Slave):
         self._param_names: list[str] = []
         self.failed_message = ""
         self._lazy_dirty = True
+        self._real: np.ndarray | None = None  # flat store of the array/scalar variables, by value reference
 
     # ----------------------------------------------------------------------------- registration helpers
     def _param(self, name: str, value: Any, unit: str, description: str) -> None:
@@ -91,8 +92,8 @@ class FacadeBase(Fmi2Slave):
                     causality=Fmi2Causality.input,
                     variability=Fmi2Variability.continuous,
                     description=f"{description}, station {i + 1} [{unit}]",
-                    getter=lambda a=arr, i=i: a[i],
-                    setter=lambda v, a=arr, i=i: a.__setitem__(i, v),
+                    getter=lambda name=name, i=i: self._inputs[name][i],
+                    setter=lambda v, name=name, i=i: self._inputs[name].__setitem__(i, v),
                 ),
                 nested=False,
             )
@@ -124,10 +125,63 @@ class FacadeBase(Fmi2Slave):
             nested=False,
         )
 
+    # ----------------------------------------------------------------------------- fast value exchange
+    def _build_fast_path(self) -> None:
+        """One flat float array indexed by value reference holds every input and output; the named arrays
+        become views of it, so ``get_real``/``set_real`` of many values are one numpy gather/scatter instead
+        of pythonfmu's per-variable Python calls (about 1 us per value)."""
+        n = len(self.vars)
+        self._real = np.zeros(n)
+        self._get_mask = np.zeros(n, dtype=bool)
+        self._set_mask = np.zeros(n, dtype=bool)
+        self._lazy_mask = np.zeros(n, dtype=bool)
+        self._scalar_vr: dict[str, int] = {}
+        by_name = {v.name: vr for vr, v in self.vars.items()}
+        for store, settable in ((self._inputs, True), (self._outputs, False)):
+            for name, arr in list(store.items()):
+                vr0 = by_name[f"{name}[1]"]
+                view = self._real[vr0:vr0 + len(arr)]
+                view[:] = arr
+                store[name] = view
+                self._get_mask[vr0:vr0 + len(arr)] = True
+                if settable:
+                    self._set_mask[vr0:vr0 + len(arr)] = True
+        for name, value in self._scalar_outputs.items():
+            vr = by_name[name]
+            self._scalar_vr[name] = vr
+            self._real[vr] = value
+            self._get_mask[vr] = True
+            self._lazy_mask[vr] = True
+
+    def get_real(self, vrs: list[int]) -> list[float]:
+        if self._real is None:
+            self._build_fast_path()
+        idx = np.fromiter(vrs, dtype=np.intp, count=len(vrs))
+        if idx.size and idx.max() < len(self._real) and self._get_mask[idx].all():
+            if self._lazy_dirty and self.model is not None and self._lazy_mask[idx].any():
+                self._update_lazy()
+            return self._real[idx].tolist()
+        return super().get_real(vrs)
+
+    def set_real(self, vrs: list[int], values: list[float]) -> None:
+        if self._real is None:
+            self._build_fast_path()
+        idx = np.fromiter(vrs, dtype=np.intp, count=len(vrs))
+        if idx.size and idx.max() < len(self._real) and self._set_mask[idx].all():
+            self._real[idx] = values
+            return
+        super().set_real(vrs, values)
+
+    def _update_lazy(self) -> None:
+        self._scalar_outputs.update(self._lazy_scalars())  # every scalar output is computed on demand
+        self._lazy_dirty = False
+        if self._real is not None:
+            for name, vr in self._scalar_vr.items():
+                self._real[vr] = self._scalar_outputs[name]
+
     def _scalar(self, name: str) -> float:
         if self._lazy_dirty and self.model is not None:  # importers may read outputs before initialization
-            self._scalar_outputs.update(self._lazy_scalars())
-            self._lazy_dirty = False
+            self._update_lazy()
         return self._scalar_outputs[name]
 
     def _lazy_scalars(self) -> dict[str, float]:
