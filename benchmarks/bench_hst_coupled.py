@@ -31,9 +31,8 @@ def _tip(path: Path) -> np.ndarray:
 def breakdown(dist: Path, n: int = 300) -> dict[str, float]:
     """Time the pieces of a pass with the FMUs of dist/ (microseconds per call)."""
     from beam_fe import BeamModel, BeamParams
-    from thermal_fe import ThermalModel, ThermalParams
-
     from cosim_master.fmpy_component import FmpyComponent
+    from thermal_fe import ThermalModel, ThermalParams
 
     out: dict[str, float] = {}
     th = ThermalModel(ThermalParams(beta=np.radians(80)))
@@ -105,7 +104,7 @@ def main() -> None:
         if not r.ok:
             raise SystemExit(f"{coupling} run failed: {r.error}")
         res[coupling] = (r.summary, total)
-    gs, mono = res["gauss-seidel"][0], res["monolithic"][0]
+    gs = res["gauss-seidel"][0]
     v1, v2 = _tip(out / "gauss-seidel.csv"), _tip(out / "monolithic.csv")
     rel = float(np.max(np.abs(v1 - v2)) / np.max(np.abs(v2)))
     print(f"HST coupled, beta = 80 deg, {args.stop:g} s at {args.step:g} s macro steps ({gs['macro_steps']} steps), "

@@ -56,6 +56,8 @@ class ThermalFacade(FacadeBase):
         self._array_output("N_T", n_st, "N", "thermal axial force int E alpha_T (T - T_ref) dA")
         self._array_output("M_T_V", n_st, "N.m", "thermal moment int E alpha_T (T - T_ref) y dA (XY plane)")
         self._array_output("M_T_W", n_st, "N.m", "thermal moment int E alpha_T (T - T_ref) z dA (XZ plane)")
+        self._array_output("T_ring", self.n_phi, "K", "wall temperature around the mid-span section "
+                           "(phi_j = 2 pi (j - 1) / n_phi from +Y toward +Z)", label="node")
         self._scalar_output("T_max", "K", "maximum wall temperature")
         self._scalar_output("T_min", "K", "minimum wall temperature")
         self._scalar_output("absorbed_power", "W", "absorbed solar power")
@@ -84,7 +86,7 @@ class ThermalFacade(FacadeBase):
 
     def _refresh_outputs(self) -> None:
         out = self.model.outputs()
-        for name in ("T_mean", "T_pert", "N_T", "M_T_V", "M_T_W"):
+        for name in ("T_mean", "T_pert", "N_T", "M_T_V", "M_T_W", "T_ring"):
             self._outputs[name][:] = out[name]
 
     def _lazy_scalars(self) -> dict[str, float]:

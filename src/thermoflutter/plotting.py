@@ -68,6 +68,11 @@ def plot_run(csv_path: Path, stem: Path) -> list[Path]:
         fig.savefig(p, dpi=120)
         plt.close(fig)
         figs.append(p)
+    t_end = float(data[-1, 0])
+    ring = plot_ring(csv_path, Path(f"{stem}_ring.png"), tuple(x for x in (10.0, 60.0, 600.0) if x <= t_end)
+                     or (t_end,))
+    if ring is not None:
+        figs.append(ring)
     return figs
 
 
@@ -101,6 +106,31 @@ def plot_modes(rows: list[dict], out: Path) -> Path:
     ax.set_yscale("log")
     ax.set_xlabel("mode")
     ax.set_ylabel("natural frequency [Hz]")
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
+
+
+def plot_ring(csv_path: Path, out: Path, times: tuple[float, ...] = (60.0,)) -> Path | None:
+    """Temperature around the mid-span cross section at the given times (cf. Ko & Kim Fig. 5c)."""
+    head, data = read_csv(csv_path)
+    cols = [i for i, h in enumerate(head) if h.startswith("thermal.T_ring[")]
+    if not cols:
+        return None
+    plt = _mpl()
+    n = len(cols)
+    phi = np.degrees(2 * np.pi * np.arange(n) / n)
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for tq in times:
+        k = int(np.argmin(np.abs(data[:, 0] - tq)))
+        ax.plot(np.append(phi, 360.0), np.append(data[k, cols], data[k, cols[0]]), marker="o", ms=3,
+                label=f"t = {data[k, 0]:g} s")
+    ax.set_xlabel("circumferential angle phi from the +Y (sun) side [deg]")
+    ax.set_ylabel("wall temperature [K]")
+    ax.set_title("Temperature around the mid-span section (cf. Ko & Kim Fig. 5c)")
+    ax.grid(alpha=0.3)
+    ax.legend()
     fig.tight_layout()
     fig.savefig(out, dpi=120)
     plt.close(fig)

@@ -83,7 +83,8 @@ def recorded_variables(prepared: PreparedSystem, mode: str) -> list[tuple[str, s
         "structure": ["tip_V", "tip_W", "tip_U", f"slope_V[{n_st}]", f"slope_W[{n_st}]"],
         "thermal": [f"T_mean[{i}]" for i in sorted({1, (n_st + 1) // 2, n_st})]
         + [f"T_pert[{i}]" for i in sorted({1, (n_st + 1) // 2, n_st})]
-        + ["M_T_V[1]", "T_max", "T_min"],
+        + ["M_T_V[1]", "T_max", "T_min"]
+        + [f"T_ring[{j}]" for j in range(1, int(prepared.build_config.get("thermal", {}).get("n_phi", 0)) + 1)],
     }
     for comp, vars_ in picks.items():
         for v in vars_:
@@ -128,9 +129,27 @@ def _progress(total: int, enabled: bool | None):  # noqa: ANN202
     return tqdm(total=total, unit="step", disable=disable, file=sys.stderr, dynamic_ncols=True)
 
 
+def check_inner_tolerance(prepared: PreparedSystem, opts: RunOptions) -> None:
+    """The FMUs' inner (Newton) tolerance must be at least 100x tighter than the coupling tolerance
+    (preCICE's rule): the thermal solver stops at max|dT| <= newton_tol (K), i.e. a relative
+    newton_tol / T0 of the wall temperature."""
+    if opts.coupling == "monolithic" or opts.explicit:
+        return
+    for comp, model in prepared.model_names.items():
+        if model.startswith("ThermoflutterThermal"):
+            p = prepared.thermal_params(comp)
+            inner = p.newton_tol / p.T0
+            if opts.rtol > 0 and opts.rtol < 100 * inner:
+                raise InputError(
+                    f"rtol = {opts.rtol:g} is too tight for the thermal inner tolerance: {comp}.newton_tol = "
+                    f"{p.newton_tol:g} K is {inner:.2g} relative to T0 = {p.T0:g} K, and the coupling tolerance "
+                    f"must be >= 100x that ({100 * inner:.2g}); lower {comp}.newton_tol or raise --rtol")
+
+
 def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResult:
     """Run the prepared system; always returns a summary (``ok`` False with ``error`` on failure)."""
     opts.validate()
+    check_inner_tolerance(prepared, opts)
     rec_vars = recorded_variables(prepared, opts.record)
     columns = ["time [s]"] + [f"{c}.{v} [{prepared.unit(c, v)}]" for c, v in rec_vars]
     recorder = _CsvRecorder(out, columns)

@@ -68,6 +68,7 @@ def test_validate_exit_code_is_the_number_of_problems(dist: Path, tmp_path: Path
         (["--stop", "-5"], "stop"),
         (["--step", "0"], "step"),
         (["--rtol", "-1"], "rtol"),
+        (["--rtol", "1e-13"], "newton_tol"),
     ],
 )
 def test_bad_input_is_rejected_before_work_with_the_culprit_named(dist: Path, tmp_path: Path, args: list[str],
@@ -131,7 +132,7 @@ def test_failed_run_keeps_results_and_says_where_it_stopped(dist: Path, tmp_path
            "--out", str(out), "--json")
     assert p.returncode == 2 and "min_iterations" in p.stderr  # caught as bad option combination
     p = tf("run", str(dist / "hst_coupled.ssp"), "--stop", "5", "--step", "0.1", "--max-iterations", "2",
-           "--rtol", "1e-15", "--atol", "0", "--set", "thermal.beta=80deg", "--out", str(out), "--json")
+           "--rtol", "1e-11", "--atol", "0", "--set", "thermal.beta=80deg", "--out", str(out), "--json")
     assert p.returncode == 1
     s = json.loads(p.stdout)
     assert s["status"] == "failed" and "did not converge" in s["error"] and "2 iterations" in s["error"]

@@ -98,7 +98,7 @@ class FacadeBase(Fmi2Slave):
                 nested=False,
             )
 
-    def _array_output(self, name: str, n: int, unit: str, description: str) -> None:
+    def _array_output(self, name: str, n: int, unit: str, description: str, label: str = "station") -> None:
         self._outputs[name] = np.zeros(n)
         for i in range(n):
             self.register_variable(
@@ -106,7 +106,7 @@ class FacadeBase(Fmi2Slave):
                     f"{name}[{i + 1}]",
                     causality=Fmi2Causality.output,
                     variability=Fmi2Variability.continuous,
-                    description=f"{description}, station {i + 1} [{unit}]",
+                    description=f"{description}, {label} {i + 1} [{unit}]",
                     getter=lambda name=name, i=i: self._outputs[name][i],
                 ),
                 nested=False,

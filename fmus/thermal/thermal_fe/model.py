@@ -382,7 +382,8 @@ class ThermalModel:
 
     def outputs(self) -> dict[str, np.ndarray]:
         """Station outputs: T_mean, T_c, T_s (T ~ T_mean + T_c cos(phi) + T_s sin(phi)),
-        T_pert = hypot(T_c, T_s), N_T, M_T_V = pi E alpha_T R^2 h T_c, M_T_W = pi E alpha_T R^2 h T_s."""
+        T_pert = hypot(T_c, T_s), N_T, M_T_V = pi E alpha_T R^2 h T_c, M_T_W = pi E alpha_T R^2 h T_s; and
+        T_ring, the nodal temperatures around the mid-span section (station n_x // 2, at phi_nodes)."""
         Tm = self.T.reshape(self.n_stations, self.n_phi)
         T_mean = Tm @ self._w0 / (2.0 * np.pi)
         T_c = Tm @ self._wc / np.pi
@@ -397,6 +398,7 @@ class ThermalModel:
             "N_T": loads[:n].copy(),
             "M_T_V": loads[n:2 * n].copy(),
             "M_T_W": loads[2 * n:].copy(),
+            "T_ring": Tm[self.n_stations // 2].copy(),
         }
 
     def scalar_outputs(self) -> dict[str, float]:
