@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup_env.sh
 TF=.venv/bin/thermoflutter
-STOP=${STOP:-300}
+STOP=${STOP:-600}
 mkdir -p results
 $TF build
 $TF modes dist/hst_coupled.ssp --count 6 --plot results/modes.png

@@ -12,12 +12,13 @@ from .plotting import column, plot_comparison, read_csv
 
 
 def oscillation_amplitude(t: np.ndarray, v: np.ndarray, t0: float, t1: float, period: float) -> float:
-    """Half the peak-to-peak deviation of v from its moving average (one structural period wide)."""
+    """Half the peak-to-peak deviation of v from its moving average (one structural period wide) in
+    [t0, t1]; points closer than half a window to either end of the record are left out."""
     dt = t[1] - t[0]
     w = max(1, int(round(period / dt)))
     kernel = np.ones(w) / w
     mean = np.convolve(v, kernel, mode="same")
-    sel = (t >= t0) & (t <= t1)
+    sel = (t >= t0) & (t <= t1) & (t >= t[0] + 0.5 * w * dt) & (t <= t[-1] - 0.5 * w * dt)
     dev = (v - mean)[sel]
     return 0.5 * float(dev.max() - dev.min())
 
@@ -35,9 +36,9 @@ def main(argv: list[str] | None = None) -> int:
         t, v = data[:, 0], column(head, data, "structure.tip_V")
         if t[-1] > 150:
             a1 = oscillation_amplitude(t, v, 120, 150, 1 / 0.19)
-            a2 = oscillation_amplitude(t, v, t[-1] - 30, t[-1], 1 / 0.19)
-            print(f"{label}: oscillation amplitude about the quasi-static path {a1 * 100:.3f} cm (120-150 s), "
-                  f"{a2 * 100:.3f} cm (last 30 s)")
+            a2 = oscillation_amplitude(t, v, t[-1] - 40, t[-1], 1 / 0.19)
+            print(f"{label}: oscillation amplitude about the quasi-static path {a1 * 100:.4f} cm (120-150 s), "
+                  f"{a2 * 100:.4f} cm (the last 40 s)")
     print(f"figure: {args.out}")
     return 0
 
