@@ -34,6 +34,7 @@ class ThermoflutterStructure(FacadeBase):
         defaults = BeamParams()
         self.n_el = int(_CONFIG.get("n_el", defaults.n_el))
         n_st = self.n_el + 1
+        self._build_constant("n_el", self.n_el, "number of 3-node beam elements")
         for name, (unit, desc) in BeamParams.PARAMETER_INFO.items():
             if name in _BUILD_TIME:
                 continue

@@ -35,6 +35,8 @@ class ThermalFacade(FacadeBase):
         self.n_x = int(_CONFIG.get("n_x", defaults.n_x))
         self.n_phi = int(_CONFIG.get("n_phi", defaults.n_phi))
         n_st = self.n_x + 1
+        self._build_constant("n_x", self.n_x, "number of axial elements")
+        self._build_constant("n_phi", self.n_phi, "number of circumferential elements")
         for name, (unit, desc) in ThermalParams.PARAMETER_INFO.items():
             if name in _BUILD_TIME:
                 continue

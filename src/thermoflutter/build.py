@@ -233,6 +233,18 @@ def build_all(dist: Path, n_el: int = DEFAULT_ELEMENTS, n_phi: int = DEFAULT_CIR
     return built
 
 
+def write_ssp_sources(root: Path) -> list[Path]:
+    """(Re)write the committed SSP sources of ``ssp/``: the parameter sets and the system structures of
+    the default mesh (the build regenerates the SSDs for the mesh it builds)."""
+    write_default_ssv(root)
+    out = [root / "ssp" / "hst_thermal.ssv", root / "ssp" / "hst_structure.ssv"]
+    for name, fmu in (("hst_coupled", "thermal.fmu"), ("hst_uncoupled", "thermal_uncoupled.fmu")):
+        p = root / "ssp" / f"{name}.ssd"
+        p.write_text(system_to_ssd(hst_system(fmu, DEFAULT_ELEMENTS + 1, name)))
+        out.append(p)
+    return out
+
+
 def write_default_ssv(root: Path) -> None:
     """(Re)write ``ssp/hst_*.ssv`` from the solvers' HST defaults (paper Table 2)."""
     from beam_fe import BeamParams

@@ -49,8 +49,12 @@ def _print_json(obj: Any) -> None:
 
 # ----------------------------------------------------------------------------------------------- build
 def cmd_build(args: argparse.Namespace) -> int:
-    from .build import BuildError, build_all
+    from .build import BuildError, build_all, source_root, write_ssp_sources
 
+    if args.write_sources:
+        for p in write_ssp_sources(source_root()):
+            print(f"wrote {p}")
+        return 0
     try:
         built = build_all(Path(args.dist), n_el=args.elements, n_phi=args.circumferential,
                           log=(lambda m: None) if args.json else print)
@@ -233,6 +237,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--elements", type=int, default=30, help="axial elements of both FE models (default 30)")
     b.add_argument("--circumferential", type=int, default=24,
                    help="circumferential elements of the thermal model (default 24)")
+    b.add_argument("--write-sources", action="store_true",
+                   help="only rewrite the committed ssp/ sources (parameter sets, default-mesh SSDs)")
     b.add_argument("--json", action="store_true")
     b.set_defaults(func=cmd_build)
 

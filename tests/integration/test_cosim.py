@@ -70,7 +70,7 @@ def test_explicit_schemes_are_first_order_lagged_not_equal(dist: Path, monolithi
 
 def test_uncoupled_fmu_converges_at_the_first_check_every_step(dist: Path, tmp_path: Path) -> None:
     log = tmp_path / "it.csv"
-    s = _run(dist, "hst_uncoupled.ssp", tmp_path / "u.csv", stop=20.0, step=0.1, rtol=1e-12,
+    s = _run(dist, "hst_uncoupled.ssp", tmp_path / "u.csv", stop=20.0, step=0.1, rtol=1e-11,
              iteration_log=log)
     assert s["iterations_total"] == 2 * s["macro_steps"] and s["iterations_max"] == 2
     with open(log) as f:

@@ -82,6 +82,13 @@ class FacadeBase(Fmi2Slave):
             self.register_variable(Real(name, **common))
         self._param_names.append(name)
 
+    def _build_constant(self, name: str, value: int, description: str) -> None:
+        """A build-time structural size (mesh), visible to importers as a constant."""
+        setattr(self, name, int(value))
+        self.register_variable(Integer(name, causality=Fmi2Causality.local, variability=Fmi2Variability.constant,
+                                       description=f"{description} (fixed when the FMU is built: "
+                                                   "thermoflutter build --elements/--circumferential)"))
+
     def _array_input(self, name: str, n: int, unit: str, description: str) -> None:
         arr = np.zeros(n)
         self._inputs[name] = arr
