@@ -35,13 +35,7 @@ class ThermoflutterStructure(FacadeBase):
         self.n_el = int(_CONFIG.get("n_el", defaults.n_el))
         n_st = self.n_el + 1
         self._build_constant("n_el", self.n_el, "number of 3-node beam elements")
-        for name, (unit, desc) in BeamParams.PARAMETER_INFO.items():
-            if name in _BUILD_TIME:
-                continue
-            value = getattr(defaults, name)
-            value = bool(value) if isinstance(value, bool) else (int(value) if isinstance(value, int)
-                                                                  else float(value))
-            self._param(name, value, unit, desc)
+        self._params_from(BeamParams.PARAMETER_INFO, defaults, skip=_BUILD_TIME)
         self._array_input("N_T", n_st, "N", "thermal axial force")
         self._array_input("M_T_V", n_st, "N.m", "thermal moment int E alpha_T (T - T_ref) y dA (XY plane)")
         self._array_input("M_T_W", n_st, "N.m", "thermal moment int E alpha_T (T - T_ref) z dA (XZ plane)")

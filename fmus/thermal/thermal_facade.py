@@ -37,20 +37,8 @@ class ThermalFacade(FacadeBase):
         n_st = self.n_x + 1
         self._build_constant("n_x", self.n_x, "number of axial elements")
         self._build_constant("n_phi", self.n_phi, "number of circumferential elements")
-        for name, (unit, desc) in ThermalParams.PARAMETER_INFO.items():
-            if name in _BUILD_TIME:
-                continue
-            value = getattr(defaults, name)
-            if name in _ZERO_MEANS_UNSET:
-                value = 0.0
-                desc = f"{desc}; 0 means not given"
-            if isinstance(value, bool):
-                value = bool(value)
-            elif isinstance(value, int):
-                value = int(value)
-            else:
-                value = float(value)
-            self._param(name, value, unit, desc)
+        self._params_from(ThermalParams.PARAMETER_INFO, defaults, skip=_BUILD_TIME,
+                          unset_as_zero=tuple(_ZERO_MEANS_UNSET))
         self._array_input("slope_V", n_st, "rad", "beam slope dV/dx in the sun plane (inertial)")
         self._array_input("slope_W", n_st, "rad", "beam slope dW/dx out of the sun plane (inertial)")
         self._array_output("T_mean", n_st, "K", "circumferential mean wall temperature")

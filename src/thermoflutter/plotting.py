@@ -18,6 +18,15 @@ def _mpl():
     return plt
 
 
+def _save(fig, out: Path) -> Path:  # noqa: ANN001
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return Path(out)
+
+
 def read_csv(path: Path) -> tuple[list[str], np.ndarray]:
     with open(path) as f:
         rows = list(csv.reader(f))
@@ -46,11 +55,7 @@ def plot_run(csv_path: Path, stem: Path) -> list[Path]:
         ax.set_ylabel("tip deflection V [cm]")
         ax.set_title("Tip deflection (cf. Ko & Kim Figs. 5a, 7)")
         ax.grid(alpha=0.3)
-        p = Path(f"{stem}_tip.png")
-        fig.tight_layout()
-        fig.savefig(p, dpi=120)
-        plt.close(fig)
-        figs.append(p)
+        figs.append(_save(fig, Path(f"{stem}_tip.png")))
     tcols = [(i, h) for i, h in enumerate(head) if h.startswith("thermal.T_mean") or h.startswith("thermal.T_pert")]
     if tcols:
         fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
@@ -63,11 +68,7 @@ def plot_run(csv_path: Path, stem: Path) -> list[Path]:
             a.grid(alpha=0.3)
             a.legend(fontsize=8)
         fig.suptitle("Wall temperatures (cf. Ko & Kim Fig. 5b)")
-        p = Path(f"{stem}_temperature.png")
-        fig.tight_layout()
-        fig.savefig(p, dpi=120)
-        plt.close(fig)
-        figs.append(p)
+        figs.append(_save(fig, Path(f"{stem}_temperature.png")))
     t_end = float(data[-1, 0])
     ring = plot_ring(csv_path, Path(f"{stem}_ring.png"), tuple(x for x in (10.0, 60.0, 600.0) if x <= t_end)
                      or (t_end,))
@@ -88,10 +89,7 @@ def plot_comparison(runs: dict[str, Path], out: Path, title: str) -> Path:
     ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return _save(fig, out)
 
 
 def plot_modes(rows: list[dict], out: Path) -> Path:
@@ -106,10 +104,7 @@ def plot_modes(rows: list[dict], out: Path) -> Path:
     ax.set_yscale("log")
     ax.set_xlabel("mode")
     ax.set_ylabel("natural frequency [Hz]")
-    fig.tight_layout()
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return _save(fig, out)
 
 
 def plot_ring(csv_path: Path, out: Path, times: tuple[float, ...] = (60.0,)) -> Path | None:
@@ -131,7 +126,4 @@ def plot_ring(csv_path: Path, out: Path, times: tuple[float, ...] = (60.0,)) -> 
     ax.set_title("Temperature around the mid-span section (cf. Ko & Kim Fig. 5c)")
     ax.grid(alpha=0.3)
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return _save(fig, out)

@@ -82,6 +82,21 @@ class FacadeBase(Fmi2Slave):
             self.register_variable(Real(name, **common))
         self._param_names.append(name)
 
+    def _params_from(self, info: dict[str, tuple[str, str]], defaults: Any, skip: tuple[str, ...] = (),
+                     unset_as_zero: tuple[str, ...] = ()) -> None:
+        """Register every field of a parameter dataclass (``info``: name -> (unit, description)) as an FMI
+        parameter with the dataclass default as start value; ``unset_as_zero`` fields (NaN/None = "not
+        given" in the solver) get the FMI sentinel 0."""
+        for name, (unit, desc) in info.items():
+            if name in skip:
+                continue
+            value = getattr(defaults, name)
+            if name in unset_as_zero:
+                value, desc = 0.0, f"{desc}; 0 means not given"
+            value = bool(value) if isinstance(value, bool) else (int(value) if isinstance(value, int)
+                                                                  else float(value))
+            self._param(name, value, unit, desc)
+
     def _build_constant(self, name: str, value: int, description: str) -> None:
         """A build-time structural size (mesh), visible to importers as a constant."""
         setattr(self, name, int(value))
