@@ -113,3 +113,13 @@ def test_libcosim_fixed_step_matches_our_explicit_jacobi(dist: Path, tmp_path: P
     _, v = _tip(out)
     assert abs(v[-1]) > 1e-3
     assert abs(theirs - v[-1]) <= 1e-9 * abs(v[-1])
+
+
+@pytest.mark.parametrize("kw", [{"order": ("structure", "thermal")}, {"coupling": "jacobi"}])
+def test_reversed_order_and_iterative_jacobi_also_reproduce_monolithic(dist: Path, monolithic_200: Path,
+                                                                       tmp_path: Path, kw: dict) -> None:
+    out = tmp_path / "x.csv"
+    _run(dist, "hst_coupled.ssp", out, stop=30.0, step=0.1, rtol=1e-10, **kw)
+    _, v1 = _tip(out)
+    _, v2 = _tip(monolithic_200)
+    assert np.max(np.abs(v1 - v2[: len(v1)])) / np.max(np.abs(v2)) <= 1e-8
