@@ -9,7 +9,6 @@ The physics is eq. (1) of Ko & Kim; this file only moves numbers between FMI and
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 from fmu_support import FacadeBase, read_build_config
@@ -18,7 +17,7 @@ from thermal_fe import ThermalModel, ThermalParams
 _CONFIG = read_build_config(__file__, "thermal_build.json")  # resources/thermal_build.json
 _BUILD_TIME = ("n_x", "n_phi", "coupled")
 # parameters that may be "not given" in the solver (NaN or None); in FMI the sentinel 0 stands for it
-_ZERO_MEANS_UNSET = {"T_root": math.nan, "T_ref": math.nan, "k_x": None, "k_s": None}
+_ZERO_MEANS_UNSET = ThermalParams.OPTIONAL
 
 
 class ThermalFacade(FacadeBase):

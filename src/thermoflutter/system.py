@@ -17,7 +17,7 @@ from .units import parse_value
 
 THERMAL_MODELS = {"ThermoflutterThermal": True, "ThermoflutterThermalUncoupled": False}
 STRUCTURE_MODELS = {"ThermoflutterStructure"}
-ZERO_MEANS_UNSET = {"T_root": math.nan, "T_ref": math.nan, "k_x": None, "k_s": None}
+
 
 
 class InputError(ValueError):
@@ -45,7 +45,7 @@ class PreparedSystem:
         from thermal_fe import ThermalParams
 
         values = dict(self.parameters[component])
-        for name, unset in ZERO_MEANS_UNSET.items():
+        for name, unset in ThermalParams.OPTIONAL.items():  # FMI/SSP sentinel 0 = not given
             if values.get(name, 0.0) == 0.0:
                 values[name] = unset
         cfg = self.build_config[component]

@@ -107,7 +107,9 @@ class ThermalModel:
         w0, wc, ws = first_harmonic_weights(self.n_phi)
         self._w0, self._wc, self._ws = w0, wc, ws
         eye = sp.identity(self.n_stations, format="csr")
-        ea = p.E * p.alpha_T * p.h
+        # n_T: axial thermal force of the wall per unit contour length and kelvin (isotropic E alpha_T h; a
+        # composite laminate's reduced thermal resultant, computed by beam_fe.laminate and passed as a parameter)
+        ea = p.E * p.alpha_T * p.h if p.n_T is None else p.n_T
         self._Lmat = sp.vstack([
             ea * p.R * sp.kron(eye, sp.csr_matrix(w0[None, :])),
             ea * p.R ** 2 * sp.kron(eye, sp.csr_matrix(wc[None, :])),

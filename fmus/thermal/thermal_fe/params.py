@@ -44,6 +44,7 @@ class ThermalParams:
     T_ref: float = math.nan
     E: float = 1.93e11
     alpha_T: float = 1.692e-5
+    n_T: float | None = None
     coupled: bool = True
     theta: float = 0.5
     n_x: int = 30
@@ -72,6 +73,8 @@ class ThermalParams:
         "T_ref": ("K", "stress-free reference temperature of the thermal loads; NaN: T0"),
         "E": ("Pa", "Young's modulus (thermal loads)"),
         "alpha_T": ("1/K", "coefficient of thermal expansion"),
+        "n_T": ("N/(m.K)", "axial thermal force of the wall laminate per unit contour length and kelvin, "
+                "reduced with N_ss = 0 (composite walls; None: E alpha_T h, isotropic)"),
         "coupled": ("1", "True: flux factor cos(beta - V'); False: cos(beta)"),
         "theta": ("1", "theta of the time integrator (0.5 Crank-Nicolson, 1 backward Euler)"),
         "n_x": ("1", "number of axial elements (n_x + 1 stations)"),
@@ -92,6 +95,7 @@ class ThermalParams:
         "k": (lambda v: v > 0.0, "must be > 0"),
         "k_x": (lambda v: v > 0.0, "must be > 0 (or None)"),
         "k_s": (lambda v: v > 0.0, "must be > 0 (or None)"),
+        "n_T": (lambda v: True, "must be finite (or None)"),
         "R": (lambda v: v > 0.0, "must be > 0"),
         "L": (lambda v: v > 0.0, "must be > 0"),
         "beta": (lambda v: -math.pi / 2 <= v <= math.pi / 2, "must be in [-pi/2, pi/2]"),
@@ -105,8 +109,11 @@ class ThermalParams:
         "theta": (lambda v: 0.5 <= v <= 1.0, "must be in [0.5, 1]"),
         "newton_tol": (lambda v: v > 0.0, "must be > 0"),
     }
+    # optional parameters and their "not given" value (the FMUs and SSP files write 0 for it)
+    OPTIONAL: ClassVar[dict[str, float | None]] = {"T_root": math.nan, "T_ref": math.nan, "k_x": None, "k_s": None,
+                                                    "n_T": None}
     _NAN_ALLOWED: ClassVar[tuple[str, ...]] = ("T_root", "T_ref")
-    _NONE_ALLOWED: ClassVar[tuple[str, ...]] = ("k_x", "k_s")
+    _NONE_ALLOWED: ClassVar[tuple[str, ...]] = ("k_x", "k_s", "n_T")
 
     def _fail(self, name: str, value, rule: str) -> None:
         unit = self.PARAMETER_INFO[name][0]
