@@ -224,6 +224,30 @@ def cmd_modes(args: argparse.Namespace) -> int:
     return 0
 
 
+# --------------------------------------------------------------------------------------------- section
+def cmd_section(args: argparse.Namespace) -> int:
+    from .sections import SectionFileError, section_summary
+
+    try:
+        summary = section_summary(args.file)
+    except SectionFileError as exc:
+        _err(str(exc))
+        return 2
+    if args.json:
+        _print_json(summary)
+        return 0
+    u = summary["units"]
+    print(f"cross section {args.file}")
+    for key in ("EA", "GA_lateral", "GA_transverse", "EI_lateral", "EI_transverse", "GJ", "extension_twist",
+                "mass_per_length", "rotary_inertia_V", "rotary_inertia_W", "polar_inertia", "warping_inertia"):
+        print(f"  {key:<18} {summary[key]:>14.6g} {u[key]}")
+    names = summary["dofs"]
+    print("  stiffness matrix a (rows/columns: " + ", ".join(names) + ")")
+    for name, row in zip(names, summary["a"], strict=True):
+        print(f"  {name:>10} " + " ".join(f"{x:>12.5g}" for x in row))
+    return 0
+
+
 # ------------------------------------------------------------------------------------------------ main
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="thermoflutter", description=__doc__.split("\n")[0],
@@ -270,6 +294,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--plot", action="store_true", help="write PNG figures next to the CSV")
     r.add_argument("--json", action="store_true", help="print the summary as JSON")
     r.set_defaults(func=cmd_run)
+
+    c = sub.add_parser("section", help="stiffness and mass coefficients of a thin-walled cross section (TOML)")
+    c.add_argument("file", help="section description, e.g. examples/sections/chandra_cus_box.toml")
+    c.add_argument("--json", action="store_true", help="print a, dofs, EA, GJ, EI_lateral, ... as JSON")
+    c.set_defaults(func=cmd_section)
 
     m = sub.add_parser("modes", help="natural frequencies and mode types of the structure of an SSP system")
     m.add_argument("ssp")

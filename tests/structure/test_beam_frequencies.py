@@ -33,7 +33,7 @@ def tip_mass_roots(mass_ratio: float, count: int) -> list[float]:
 def eb_frequencies_hz(p: BeamParams, count: int) -> np.ndarray:
     sec = p.section()
     m = sec.mass_per_length
-    ei = sec.stiffness[4, 4]
+    ei = sec.stiffness[1, 1]  # bending_V in STRAIN_NAMES_7
     lam = np.array(tip_mass_roots(p.tip_mass / (m * p.L), count))
     return lam**2 / p.L**2 * math.sqrt(ei / m) / (2.0 * math.pi)
 
@@ -79,7 +79,7 @@ def test_cantilever_without_tip_mass_eb_roots(rotary_inertia):
     """Slender cantilever (L/R = 541): Euler-Bernoulli roots 1.8751, 4.6941, 7.8548 within 0.1 %."""
     p = BeamParams(tip_mass=0.0, rotary_inertia=rotary_inertia)
     sec = p.section()
-    m, ei = sec.mass_per_length, sec.stiffness[4, 4]
+    m, ei = sec.mass_per_length, sec.stiffness[1, 1]
     roots = np.array([1.8751040687, 4.6940911330, 7.8547574382])
     exact = roots**2 / p.L**2 * math.sqrt(ei / m) / (2 * math.pi)
     model = BeamModel(p)
@@ -100,6 +100,6 @@ def test_axial_and_torsion_frequencies_closed_form():
     torsion = [mo["frequency_hz"] for mo in modes if mo["type"] == "torsion"][:2]
     n = np.array([1, 2])
     f_axial = (2 * n - 1) / (4 * p.L) * math.sqrt(sec.stiffness[0, 0] / sec.mass_per_length)
-    f_torsion = (2 * n - 1) / (4 * p.L) * math.sqrt(sec.stiffness[3, 3] / sec.polar_inertia)
+    f_torsion = (2 * n - 1) / (4 * p.L) * math.sqrt(sec.stiffness[6, 6] / sec.polar_inertia)
     np.testing.assert_allclose(axial, f_axial, rtol=1e-4)
     np.testing.assert_allclose(torsion, f_torsion, rtol=1e-4)

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from beam_fe import STRAIN_NAMES, BeamModel, BeamParams, circular_tube
+from beam_fe import STRAIN_NAMES, STRAIN_NAMES_7, BeamModel, BeamParams, CrossSection, circular_tube
 from beam_fe.element import element_stiffness
 
 ALPHA_T = 1.692e-5  # 1/K, Ko & Kim Table 2
@@ -22,14 +22,25 @@ def test_section_of_the_isotropic_tube():
     sec = circular_tube(E=1.93e11, nu=0.3, rho=7010.0, R=1.092e-2, h=2.35e-4)
     area, inertia = 2 * math.pi * 1.092e-2 * 2.35e-4, math.pi * 1.092e-2**3 * 2.35e-4
     g = 1.93e11 / 2.6
+    legacy = [1.93e11 * area, 0.5 * g * area, 0.5 * g * area, 2 * g * inertia, 1.93e11 * inertia,
+              1.93e11 * inertia]
+    np.testing.assert_allclose(np.diag(sec.stiffness6), legacy, rtol=1e-14)
+    # canonical 7x7 order [extension, bending_V, bending_W, shear_V, shear_W, warping, twist]; F_w = 0
     np.testing.assert_allclose(np.diag(sec.stiffness),
-                               [1.93e11 * area, 0.5 * g * area, 0.5 * g * area, 2 * g * inertia,
-                                1.93e11 * inertia, 1.93e11 * inertia], rtol=1e-14)
+                               [1.93e11 * area, 1.93e11 * inertia, 1.93e11 * inertia, 0.5 * g * area,
+                                0.5 * g * area, 0.0, 2 * g * inertia], rtol=1e-14)
     assert np.count_nonzero(sec.stiffness - np.diag(np.diag(sec.stiffness))) == 0
+    assert sec.warping_rigidity == 0.0 and sec.warping_inertia == 0.0
     # notes thermal §1.4: EI = 185.5 N m^2, m = 0.1130 kg/m
-    assert sec.stiffness[4, 4] == pytest.approx(185.5, rel=1e-3)
+    assert sec.stiffness[1, 1] == pytest.approx(185.5, rel=1e-3)
     assert sec.mass_per_length == pytest.approx(0.1130, rel=1e-3)
     assert len(STRAIN_NAMES) == 6 and STRAIN_NAMES[4] == "kappa_V"
+    assert STRAIN_NAMES_7 == ("extension", "bending_V", "bending_W", "shear_V", "shear_W", "warping", "twist")
+    # a legacy 6x6 (old order) is converted to the same 7x7
+    old = CrossSection(np.diag(legacy), sec.mass_per_length, sec.rotary_inertia_V, sec.rotary_inertia_W,
+                       sec.polar_inertia)
+    np.testing.assert_array_equal(old.stiffness, sec.stiffness)
+    assert old.info["legacy_6x6"]
 
 
 def test_uniform_thermal_moment_tip_deflection_is_exact():
@@ -68,44 +79,46 @@ def test_short_thick_beam_tip_load_timoshenko():
     force = 2.0
     u = np.linalg.solve(model.K, force * model.tip["tip_V"])
     delta = float(model.tip["tip_V"] @ u)
-    bending, shear = force * p.L**3 / (3 * a[4, 4]), force * p.L / a[1, 1]
+    bending, shear = force * p.L**3 / (3 * a[1, 1]), force * p.L / a[3, 3]
     assert delta == pytest.approx(bending + shear, rel=5e-3)
     assert shear / (bending + shear) > 0.05  # here 46 %
     assert delta > 1.05 * bending
 
 
-def _tip_deflection_plane(n_el, length, a, n_gauss):
-    """Tip V under a unit tip load with an arbitrarily integrated stiffness (test-side assembly)."""
-    ke = element_stiffness(a, np.full(n_el, length / n_el), n_gauss=n_gauss)
-    nd = 6 * (2 * n_el + 1)
+def _tip_deflection_plane(n_el, length, a, assumed_shear):
+    """Tip V under a unit tip load, assumed (B-bar) or displacement-compatible shear (test-side assembly)."""
+    ke = element_stiffness(a, np.full(n_el, length / n_el), assumed_shear=assumed_shear)
+    nd = 7 * (2 * n_el + 1)
     k = np.zeros((nd, nd))
     for e in range(n_el):
-        d = np.arange(12 * e, 12 * e + 18)
+        d = np.arange(14 * e, 14 * e + 21)
         k[np.ix_(d, d)] += ke[e]
     f = np.zeros(nd)
-    f[nd - 6 + 1] = 1.0
-    u = np.linalg.solve(k[6:, 6:], f[6:])
-    return u[nd - 6 + 1 - 6]
+    f[nd - 7 + 1] = 1.0
+    u = np.linalg.solve(k[7:, 7:], f[7:])  # root warping DOF clamped too: torsion is not loaded here
+    return u[nd - 7 + 1 - 7]
 
 
 @pytest.mark.parametrize("slenderness", [10.0, 100.0, 1000.0])
 def test_no_shear_locking_slenderness_sweep(slenderness):
-    """4 elements, L/R up to 1000: tip deflection = EB + shear value within 0.5 % (reduced 2-pt rule).
+    """4 elements, L/R up to 1000: tip deflection = EB + shear value within 0.5 % (assumed shear strain,
+    identical to the uniform 2-point reduced rule for the uncoupled Timoshenko terms).
 
-    Contrast: the fully integrated (3-point) quadratic element locks (mildly, being quadratic): with 4
-    elements at L/R = 1000 it is ~1.6 % too stiff, against < 1e-6 for the reduced rule.
+    Contrast: the displacement-compatible (fully integrated) quadratic element locks (mildly, being
+    quadratic): with 4 elements at L/R = 1000 it is ~1.6 % too stiff, against < 1e-6 for the assumed strain.
     """
     r = 1.092e-2
     p = BeamParams(L=slenderness * r, tip_mass=0.0, n_el=4)
     model = BeamModel(p)
     a = p.section().stiffness
     delta = float(model.tip["tip_V"] @ np.linalg.solve(model.K, model.tip["tip_V"]))
-    eb = p.L**3 / (3 * a[4, 4])
-    assert delta == pytest.approx(eb + p.L / a[1, 1], rel=5e-3)
-    assert delta == pytest.approx(eb + p.L / a[1, 1], rel=1e-6)  # measured: < 2e-12 (nodally exact)
+    eb = p.L**3 / (3 * a[1, 1])
+    assert delta == pytest.approx(eb + p.L / a[3, 3], rel=5e-3)
+    assert delta == pytest.approx(eb + p.L / a[3, 3], rel=1e-6)  # measured: < 2e-12 (nodally exact)
+    assert _tip_deflection_plane(4, p.L, a, assumed_shear=True) == pytest.approx(delta, rel=1e-9)
     if slenderness >= 1000.0:
         assert delta == pytest.approx(eb, rel=5e-3)
-        locked = _tip_deflection_plane(4, p.L, a, n_gauss=3)
+        locked = _tip_deflection_plane(4, p.L, a, assumed_shear=False)
         assert locked < 0.99 * eb
 
 
@@ -116,7 +129,8 @@ def test_load_and_slope_operators_virtual_work():
     ns = model.n_stations
     assert model.G.shape == (model.n_free, 3 * ns)
     assert model.S.shape == (2 * ns, model.n_free)
-    assert model.n_free == 12 * p.n_el
+    assert model.n_free == 14 * p.n_el + 1  # 7 DOFs per node; tube: no warping rigidity, root theta_w free
+    assert model.G_B.shape == (model.n_free, ns) and not model.warping_restrained
     np.testing.assert_allclose(model.x_stations, np.arange(ns) * p.L / p.n_el, rtol=0, atol=1e-15)
     x = np.linspace(0.0, p.L, 2 * p.n_el + 1)[1:]
     f = model.dof_field

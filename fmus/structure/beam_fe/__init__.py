@@ -1,6 +1,7 @@
 """Structural FE model of a thin-walled spacecraft boom (pure numpy/scipy).
 
-Quadratic 3-node shear-deformable (Timoshenko) beam elements driven by a section stiffness matrix (Ko & Kim,
+3-node shear-deformable (Timoshenko) beam elements with restrained (Vlasov) warping, driven by a 7x7 section
+stiffness matrix over ``STRAIN_NAMES_7`` (Ko & Kim,
 AIAA J. ~2003, eqs. (3)-(6), (11), (13); Librescu & Song, *Thin-Walled Composite Beams*, 2006), thermal
 resultant loads, modal damping and Newmark average-acceleration time integration.
 """
@@ -8,7 +9,15 @@ resultant loads, modal damping and Newmark average-acceleration time integration
 from .modal import MODE_TYPES, modes
 from .model import BeamModel, BeamSolverError
 from .params import BeamParams, ParameterError
-from .section import DOF_NAMES, STRAIN_NAMES, CrossSection, circular_tube
+from .section import (
+    DOF_NAMES,
+    INERTIA_FIELDS,
+    STRAIN_NAMES,
+    STRAIN_NAMES_7,
+    CrossSection,
+    circular_tube,
+    legacy_to_7,
+)
 
 __all__ = [
     "BeamParams",
@@ -18,6 +27,9 @@ __all__ = [
     "ParameterError",
     "BeamSolverError",
     "STRAIN_NAMES",
+    "STRAIN_NAMES_7",
+    "INERTIA_FIELDS",
+    "legacy_to_7",
     "DOF_NAMES",
     "MODE_TYPES",
     "modes",

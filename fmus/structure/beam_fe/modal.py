@@ -5,7 +5,7 @@ mass-normalized eigenvectors (``Phi^T M Phi = I``). DOFs without mass (rotations
 switched off) are statically condensed: ``K_c = K_mm - K_ms K_ss^-1 K_sm``, ``phi_s = -K_ss^-1 K_sm phi_m``.
 
 Modes are classified by the kinetic-energy share ``e_g = phi_g . (M phi)_g`` of the DOF groups
-(extension: u; lateral: V, psi_V; transverse: W, psi_W; torsion: phi); the shares sum to 1. The isotropic
+(extension: u; lateral: V, psi_V; transverse: W, psi_W; torsion: phi, theta_w); the shares sum to 1. The isotropic
 tube has degenerate lateral/transverse pairs: inside each cluster of relatively equal eigenvalues the
 eigenvectors are rotated (mass-orthogonally) to diagonalize the lateral-group mass, so each member of a pair
 is pure V or pure W bending before it is classified.
@@ -17,8 +17,8 @@ import numpy as np
 import scipy.linalg as sla
 
 MODE_TYPES: tuple[str, ...] = ("extension", "lateral", "transverse", "torsion")
-# DOF field index (u, V, W, psi_V, psi_W, phi) -> mode group index in MODE_TYPES
-FIELD_GROUP = np.array([0, 1, 2, 1, 2, 3])
+# DOF field index (u, V, W, psi_V, psi_W, phi, theta_w) -> mode group index in MODE_TYPES
+FIELD_GROUP = np.array([0, 1, 2, 1, 2, 3, 3])
 
 
 def eigensolve(K: np.ndarray, M: np.ndarray, n_modes: int | None = None) -> tuple[np.ndarray, np.ndarray]:

@@ -8,9 +8,15 @@ obtained from Hamilton's principle, Ko & Kim eq. (11), with the strain energy of
 generalized strains of eq. (4) (see ``section.py``; Librescu & Song 2006, ch. 2-4).
 
 Mesh: ``n_el`` 3-node elements, node ``2e`` / ``2e+1`` / ``2e+2`` for element ``e``; the *stations* are the
-element end nodes ``x_i = i L / n_el`` (``n_el + 1`` of them); mid-nodes are internal DOFs. Node 0 is clamped
-(all six DOFs removed); a point mass ``tip_mass`` acts on u, V and W of the tip node (no tip rotary inertia).
-Free-DOF vectors have length ``n_free = 12 n_el``, ordered node by node ``[u, V, W, psi_V, psi_W, phi]``.
+element end nodes ``x_i = i L / n_el`` (``n_el + 1`` of them); mid-nodes are internal DOFs. Each node carries
+the 7 fields ``DOF_NAMES = [u, V, W, psi_V, psi_W, phi, theta_w]`` (``theta_w = phi'``, the warping amplitude;
+see ``element.py``). Node 0 is clamped: u, V, W, psi_V, psi_W, phi = 0 and, if the warping is restrained
+(default: the section has warping rigidity a66 > 0), also theta_w = phi' = 0 (Librescu-Song clamp, notes
+§2.6). Without warping rigidity (circular tube) a clamp cannot carry a bimoment and the root theta_w stays a
+free DOF. At the free tip the bimoment B_w = -a66 phi'' (+ couplings) vanishes naturally. A point mass
+``tip_mass`` acts on u, V and W of the tip node (no tip rotary inertia).
+Free-DOF vectors have length ``n_free = 14 n_el`` (restrained warping) or ``14 n_el + 1`` (root theta_w
+free, then it is entry 0), otherwise ordered node by node ``[u, V, W, psi_V, psi_W, phi, theta_w]``.
 
 Time integration: Newmark average acceleration (gamma = 1/2, beta = 1/4), unconditionally stable and without
 numerical damping; with ``K_eff = K + (2/dt) C + (4/dt^2) M``::
@@ -30,6 +36,8 @@ import scipy.sparse as sp
 from .element import (
     N_EDOF,
     N_FIELDS,
+    THETA,
+    element_bimoment_load,
     element_mass,
     element_stiffness,
     element_thermal_load,
@@ -63,14 +71,20 @@ class BeamModel:
     """Finite-element model of the clamped-free tube boom with tip mass.
 
     Attributes: ``n_stations``, ``x_stations``, ``n_free``, dense ``K``, ``M``, ``C`` (n_free x n_free), ``G``
-    (n_free x 3 n_stations, thermal load operator), ``S`` (2 n_stations x n_free, slope operator), ``tip``
-    (name -> selector row of length n_free for "tip_U", "tip_V", "tip_W", "tip_twist"), and the state ``t``,
-    ``u``, ``v``, ``a``.
+    (n_free x 3 n_stations, thermal load operator), ``G_B`` (n_free x n_stations, thermal bimoment operator:
+    ``f = G_B @ B_w^T`` at the stations, N m^2), ``S`` (2 n_stations x n_free, slope operator), ``tip``
+    (name -> selector row of length n_free for "tip_U", "tip_V", "tip_W", "tip_twist" and "tip_twist_rate"
+    = phi'(L), the tip warping amplitude), ``dof_field`` (field index in DOF_NAMES of every free DOF),
+    ``free_dofs`` (global DOF index of every free DOF), ``warping_restrained`` and the state ``t``, ``u``,
+    ``v``, ``a``.
+
+    ``warping_restrained`` (keyword) overrides the root warping condition; default ``a66 > 0``.
     """
 
     KEFF_CACHE_SIZE = 8
 
-    def __init__(self, params: BeamParams, section: CrossSection | None = None) -> None:
+    def __init__(self, params: BeamParams, section: CrossSection | None = None, *,
+                 warping_restrained: bool | None = None) -> None:
         params.validate()
         self.params = params
         self.section = params.section() if section is None else section
@@ -79,11 +93,17 @@ class BeamModel:
         self.n_el = n_el
         self.n_nodes = 2 * n_el + 1
         self.n_dof = N_FIELDS * self.n_nodes
-        self.n_free = self.n_dof - N_FIELDS
+        if warping_restrained is None:
+            warping_restrained = self.section.warping_rigidity > 0.0
+        self.warping_restrained = bool(warping_restrained)
+        fixed = np.arange(N_FIELDS) if self.warping_restrained else np.arange(N_FIELDS - 1)
+        free_dofs = np.setdiff1d(np.arange(self.n_dof), fixed)
+        self.free_dofs = free_dofs
+        self.n_free = free_dofs.size
         self.n_stations = n_el + 1
         self.x_nodes = np.linspace(0.0, length, self.n_nodes)
         self.x_stations = self.x_nodes[::2].copy()
-        self.dof_field = np.tile(np.arange(N_FIELDS), self.n_nodes)[N_FIELDS:]
+        self.dof_field = np.tile(np.arange(N_FIELDS), self.n_nodes)[free_dofs]
         le = np.diff(self.x_stations)
 
         # element DOF index arrays (built once)
@@ -108,6 +128,8 @@ class BeamModel:
         c_idx = np.arange(3)[None, None, :]
         gcols = (c_idx * ns + e[:, None, None] + s_idx).reshape(n_el, 6)
         g_full = _assemble(element_thermal_load(le), edofs, gcols, (nd, 3 * ns))
+        bcols = (e[:, None] + np.arange(2)[None, :]).reshape(n_el, 2)
+        gb_full = _assemble(element_bimoment_load(le), edofs, bcols, (nd, ns))
 
         # slope operator: mean of the adjacent elements' end slopes (one-sided at root and tip)
         wl, wr = end_slope_weights(le)
@@ -121,15 +143,18 @@ class BeamModel:
             np.add.at(s_full, (rows_l, cols), wl / n_adj[e][:, None])
             np.add.at(s_full, (rows_r, cols), wr / n_adj[e + 1][:, None])
 
-        free = slice(N_FIELDS, None)
-        self.K = np.ascontiguousarray(0.5 * (k_full[free, free] + k_full[free, free].T))
-        self.M = np.ascontiguousarray(0.5 * (m_full[free, free] + m_full[free, free].T))
-        self.G = np.ascontiguousarray(g_full[free])
-        self.S = np.ascontiguousarray(s_full[:, free])
+        free = np.ix_(free_dofs, free_dofs)
+        self.K = np.ascontiguousarray(0.5 * (k_full[free] + k_full[free].T))
+        self.M = np.ascontiguousarray(0.5 * (m_full[free] + m_full[free].T))
+        self.G = np.ascontiguousarray(g_full[free_dofs])
+        self.G_B = np.ascontiguousarray(gb_full[free_dofs])
+        self.S = np.ascontiguousarray(s_full[:, free_dofs])
+        position = np.full(self.n_dof, -1)
+        position[free_dofs] = np.arange(self.n_free)
         self.tip: dict[str, np.ndarray] = {}
-        for name, f in (("tip_U", 0), ("tip_V", 1), ("tip_W", 2), ("tip_twist", 5)):
+        for name, f in (("tip_U", 0), ("tip_V", 1), ("tip_W", 2), ("tip_twist", 5), ("tip_twist_rate", THETA)):
             row = np.zeros(self.n_free)
-            row[N_FIELDS * tip_node + f - N_FIELDS] = 1.0
+            row[position[N_FIELDS * tip_node + f]] = 1.0
             self.tip[name] = row
         self._tip_index = {name: int(np.argmax(row)) for name, row in self.tip.items()}
 
@@ -165,8 +190,16 @@ class BeamModel:
                              f"got {loads.size}")
         return self.G @ loads
 
+    def bimoment_load_vector(self, bimoments: np.ndarray) -> np.ndarray:
+        """``f = G_B @ B_w^T`` with the thermal bimoment ``B_w^T`` (N m^2) at the stations."""
+        bimoments = np.asarray(bimoments, dtype=float).ravel()
+        if bimoments.size != self.n_stations:
+            raise ValueError(f"bimoments must have length n_stations = {self.n_stations}, got {bimoments.size}")
+        return self.G_B @ bimoments
+
     def outputs(self) -> dict:
-        """Station slopes ``slope_V``/``slope_W`` (rad), ``tip_V``/``tip_W``/``tip_U`` (m), ``tip_twist``."""
+        """Station slopes ``slope_V``/``slope_W`` (rad), ``tip_V``/``tip_W``/``tip_U`` (m), ``tip_twist`` (rad),
+        ``tip_twist_rate`` (phi'(L), rad/m)."""
         slopes = self.S @ self.u
         ns = self.n_stations
         out = {"slope_V": slopes[:ns].copy(), "slope_W": slopes[ns:].copy()}
@@ -177,11 +210,11 @@ class BeamModel:
     def _k_matvec_ext(self, u: np.ndarray) -> np.ndarray:
         """``K @ u`` in extended precision (np.longdouble), element by element (vectorized)."""
         uf = np.zeros(self.n_dof, dtype=np.longdouble)
-        uf[N_FIELDS:] = u
+        uf[self.free_dofs] = u
         fe = np.einsum("eij,ej->ei", self._ke_ext, uf[self._edofs])
         out = np.zeros(self.n_dof, dtype=np.longdouble)
         np.add.at(out, self._edofs, fe)
-        return out[N_FIELDS:]
+        return out[self.free_dofs]
 
     def static_solve(self, loads: np.ndarray, refine: int = 2) -> np.ndarray:
         """Static displacement ``U`` with ``K U = G @ loads``.
