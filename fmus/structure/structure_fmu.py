@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import Any
 
 from beam_fe import BeamModel, BeamParams
+from beam_fe.coefficients import coefficient_names, section_from_parameters
 from fmu_support import FacadeBase, hold_module_dict, read_build_config
 
 hold_module_dict(globals())  # pythonfmu 0.7 findClass reference-count bug, see fmu_support.facade
@@ -36,6 +37,11 @@ class ThermoflutterStructure(FacadeBase):
         n_st = self.n_el + 1
         self._build_constant("n_el", self.n_el, "number of 3-node beam elements")
         self._params_from(BeamParams.PARAMETER_INFO, defaults, skip=_BUILD_TIME)
+        self._param("section_given", False, "", "true: the section is given by a[i,j] and the inertia terms "
+                    "(a composite section computed by thermoflutter); false: isotropic tube from E, nu, rho, R, h")
+        self._coefficient_names = list(coefficient_names())
+        for name, (unit, desc) in coefficient_names().items():
+            self._param(name, 0.0, unit, desc)
         self._array_input("N_T", n_st, "N", "thermal axial force")
         self._array_input("M_T_V", n_st, "N.m", "thermal moment int E alpha_T (T - T_ref) y dA (XY plane)")
         self._array_input("M_T_W", n_st, "N.m", "thermal moment int E alpha_T (T - T_ref) z dA (XZ plane)")
@@ -60,7 +66,13 @@ class ThermoflutterStructure(FacadeBase):
         return np.concatenate([self._inputs["N_T"], self._inputs["M_T_V"], self._inputs["M_T_W"]])
 
     def _build_model(self, params: dict[str, Any]) -> BeamModel:
-        model = BeamModel(BeamParams(**params, n_el=self.n_el))
+        params = dict(params)
+        section = None
+        given = params.pop("section_given")
+        coeffs = {k: params.pop(k) for k in self._coefficient_names}
+        if given:
+            section = section_from_parameters(coeffs)
+        model = BeamModel(BeamParams(**params, n_el=self.n_el), section=section)
         model.initialize(self._start_time, self._loads())
         freqs = model.frequencies_hz(N_FREQUENCIES)
         self._frequencies = {f"frequency_hz[{k + 1}]": float(freqs[k]) if k < len(freqs) else 0.0

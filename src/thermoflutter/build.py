@@ -172,11 +172,13 @@ def validate_fmus(paths: list[Path]) -> dict[str, list[str]]:
 
 
 # ------------------------------------------------------------------------------------------ systems
-def hst_system(thermal_fmu: str, n_stations: int, name: str) -> SystemSpec:
-    """The HST boom system: ``thermal`` and ``structure`` with slope -> thermal, loads -> structure."""
-    th = ComponentSpec("thermal", f"resources/{thermal_fmu}", parameter_sources=["resources/hst_thermal.ssv"])
+def hst_system(thermal_fmu: str, n_stations: int, name: str, parameter_set: str = "hst") -> SystemSpec:
+    """The boom system: ``thermal`` and ``structure`` with slope -> thermal, loads -> structure, parameters
+    from ``resources/<parameter_set>_thermal.ssv`` and ``..._structure.ssv``."""
+    th = ComponentSpec("thermal", f"resources/{thermal_fmu}",
+                       parameter_sources=[f"resources/{parameter_set}_thermal.ssv"])
     st = ComponentSpec("structure", "resources/structure.fmu",
-                       parameter_sources=["resources/hst_structure.ssv"])
+                       parameter_sources=[f"resources/{parameter_set}_structure.ssv"])
     conns: list[Connection] = []
     for i in range(1, n_stations + 1):
         for var in ("slope_V", "slope_W"):
@@ -199,9 +201,13 @@ def hst_system(thermal_fmu: str, n_stations: int, name: str) -> SystemSpec:
                                 "atol": "1e-14", "maxIterations": "50", "order": "thermal,structure"})
 
 
-def ssv_sources(root: Path) -> dict[str, Path]:
-    return {"hst_thermal.ssv": root / "ssp" / "hst_thermal.ssv",
-            "hst_structure.ssv": root / "ssp" / "hst_structure.ssv"}
+# composite booms of the paper (Fig. 9): parameter set name -> TOML cross section
+COMPOSITE_SYSTEMS = {"gr_ep_30": "examples/sections/gr_ep_tube_30.toml",
+                     "gr_ep_45": "examples/sections/gr_ep_tube_45.toml"}
+
+
+def ssv_sources(root: Path, parameter_set: str = "hst") -> dict[str, Path]:
+    return {f"{parameter_set}_{c}.ssv": root / "ssp" / f"{parameter_set}_{c}.ssv" for c in ("thermal", "structure")}
 
 
 def build_all(dist: Path, n_el: int = DEFAULT_ELEMENTS, n_phi: int = DEFAULT_CIRCUMFERENTIAL,
@@ -230,14 +236,34 @@ def build_all(dist: Path, n_el: int = DEFAULT_ELEMENTS, n_phi: int = DEFAULT_CIR
         resources = {built[thermal_kind].name: built[thermal_kind], "structure.fmu": built["structure"], **ssv}
         built[ssp_name] = pack_ssp(dist / f"{ssp_name}.ssp", ssd, resources)
         log(f"packed {built[ssp_name]}")
+    for pset in COMPOSITE_SYSTEMS:
+        ssp_name = f"{pset}_coupled"
+        ssd = system_to_ssd(hst_system(built["thermal"].name, n_el + 1, ssp_name, parameter_set=pset))
+        resources = {built["thermal"].name: built["thermal"], "structure.fmu": built["structure"],
+                     **ssv_sources(root, pset)}
+        built[ssp_name] = pack_ssp(dist / f"{ssp_name}.ssp", ssd, resources)
+        log(f"packed {built[ssp_name]}")
     return built
 
 
 def write_ssp_sources(root: Path) -> list[Path]:
     """(Re)write the committed SSP sources of ``ssp/``: the parameter sets and the system structures of
     the default mesh (the build regenerates the SSDs for the mesh it builds)."""
-    write_default_ssv(root)
+    thermal, structure = write_default_ssv(root)
     out = [root / "ssp" / "hst_thermal.ssv", root / "ssp" / "hst_structure.ssv"]
+    from beam_fe.coefficients import coefficient_names
+    from thermal_fe import ThermalParams
+
+    from .composite import composite_parameter_sets
+
+    tunits = {k: u for k, (u, _d) in ThermalParams.PARAMETER_INFO.items()}
+    sunits = {**_beam_units(), **{k: u for k, (u, _d) in coefficient_names().items()}}
+    for pset, toml in COMPOSITE_SYSTEMS.items():
+        th, st = composite_parameter_sets(root / toml, thermal, structure)
+        for comp, params, units in (("thermal", th, tunits), ("structure", st, sunits)):
+            p = root / "ssp" / f"{pset}_{comp}.ssv"
+            p.write_text(params_to_ssv(f"{pset}_{comp}", params, units))
+            out.append(p)
     for name, fmu in (("hst_coupled", "thermal.fmu"), ("hst_uncoupled", "thermal_uncoupled.fmu")):
         p = root / "ssp" / f"{name}.ssd"
         p.write_text(system_to_ssd(hst_system(fmu, DEFAULT_ELEMENTS + 1, name)))
@@ -245,7 +271,7 @@ def write_ssp_sources(root: Path) -> list[Path]:
     return out
 
 
-def write_default_ssv(root: Path) -> None:
+def write_default_ssv(root: Path) -> tuple[dict, dict]:
     """(Re)write ``ssp/hst_*.ssv`` from the solvers' HST defaults (paper Table 2)."""
     from beam_fe import BeamParams
     from thermal_fe import ThermalParams
@@ -271,3 +297,10 @@ def write_default_ssv(root: Path) -> None:
         bunits[name] = unit
     (root / "ssp" / "hst_thermal.ssv").write_text(params_to_ssv("hst_thermal", tparams, tunits))
     (root / "ssp" / "hst_structure.ssv").write_text(params_to_ssv("hst_structure", bparams, bunits))
+    return tparams, bparams
+
+
+def _beam_units() -> dict[str, str]:
+    from beam_fe import BeamParams
+
+    return {k: u for k, (u, _d) in BeamParams.PARAMETER_INFO.items()}

@@ -205,7 +205,16 @@ def cmd_modes(args: argparse.Namespace) -> int:
         _err(str(exc))
         return 2
     try:
-        model = BeamModel(prepared.beam_params())
+        section = prepared.beam_section()
+        if args.section:
+            from .sections import SectionFileError, cross_section_from_file
+
+            try:
+                section = cross_section_from_file(args.section)
+            except SectionFileError as exc:
+                _err(str(exc))
+                return 2
+        model = BeamModel(prepared.beam_params(), section=section)
         modes = model.modes(args.count)
     finally:
         prepared.close()
@@ -304,6 +313,7 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("ssp")
     m.add_argument("--set", action="append", default=[], metavar="COMPONENT.PARAMETER=VALUE")
     m.add_argument("--count", type=int, default=6)
+    m.add_argument("--section", help="use this TOML cross section (examples/sections/) instead of the SSP's")
     m.add_argument("--plot", help="write a PNG of the frequencies")
     m.add_argument("--json", action="store_true")
     m.set_defaults(func=cmd_modes)

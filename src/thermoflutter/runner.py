@@ -280,7 +280,8 @@ def _run_monolithic(prepared: PreparedSystem, opts: RunOptions, n_steps: int, re
 
     from .monolithic import MonolithicSolver
 
-    solver = MonolithicSolver(ThermalModel(prepared.thermal_params()), BeamModel(prepared.beam_params()))
+    solver = MonolithicSolver(ThermalModel(prepared.thermal_params()),
+                              BeamModel(prepared.beam_params(), section=prepared.beam_section()))
     solver.initialize(opts.start)
     def sample() -> np.ndarray:
         return solver.sample(rec_vars)

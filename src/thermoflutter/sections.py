@@ -179,3 +179,14 @@ def section_summary(path: str | Path) -> dict[str, Any]:
                   "rotary_inertia_W": "kg.m", "polar_inertia": "kg.m", "warping_inertia": "kg.m3",
                   "a": "SI, conjugate to the generalized strains in dofs (1/m, 1, 1/m^2)"},
     }
+
+
+def cross_section_from_file(path: str | Path):  # noqa: ANN201 - beam_fe.CrossSection
+    """The beam_fe CrossSection of a TOML section file (stiffness and inertia per length)."""
+    from beam_fe import CrossSection
+    from beam_fe.thinwall import section_properties
+
+    section, include_A44 = load_section(path)
+    p = section_properties(section, include_A44=include_A44)
+    return CrossSection(p.a, p.mass_per_length, p.rotary_inertia_V, p.rotary_inertia_W, p.polar_inertia,
+                        info={"file": str(path)}, warping_inertia=p.warping_inertia)

@@ -54,9 +54,23 @@ class PreparedSystem:
         return ThermalParams(**values)
 
     def beam_params(self, component: str = "structure"):  # noqa: ANN201
+        from dataclasses import fields
+
         from beam_fe import BeamParams
 
-        return BeamParams(**self.parameters[component], n_el=int(self.build_config[component]["n_el"]))
+        names = {f.name for f in fields(BeamParams)}
+        values = {k: v for k, v in self.parameters[component].items() if k in names}
+        return BeamParams(**values, n_el=int(self.build_config[component]["n_el"]))
+
+    def beam_section(self, component: str = "structure"):  # noqa: ANN201
+        """The CrossSection given by the section coefficients (``section_given``), or None (isotropic tube)."""
+        from beam_fe.coefficients import coefficient_names, section_from_parameters
+
+        p = self.parameters[component]
+        if not p.get("section_given", False):
+            return None
+        defaults = {k: 0.0 for k in coefficient_names()}
+        return section_from_parameters({**defaults, **{k: v for k, v in p.items() if k in defaults}})
 
     def close(self) -> None:
         self.ssp.close()
@@ -152,9 +166,10 @@ def validate(prepared: PreparedSystem) -> None:
                 prepared.thermal_params(comp).validate()
             elif model in STRUCTURE_MODELS:
                 prepared.beam_params(comp).validate()
+                prepared.beam_section(comp)
             else:
                 for pname, value in prepared.parameters.get(comp, {}).items():
                     if isinstance(value, float) and not math.isfinite(value):
                         raise InputError(f"{comp}.{pname} = {value!r} is not finite")
-        except (ThermalParameterError, BeamParameterError, TypeError) as exc:
+        except (ThermalParameterError, BeamParameterError, TypeError, ValueError) as exc:
             raise InputError(f"component {comp!r}: {exc}") from None
