@@ -31,6 +31,28 @@ from .component import StepRejected
 _LABELS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
 
 
+_EXTRACTED: dict[str, str] = {}
+
+
+def _shared_extraction(fmu: Path) -> str:
+    """One extraction folder per distinct FMU (by content) and process.
+
+    Every extraction of a pythonfmu FMU is a separate copy of its shared library, and each copy keeps a
+    thread and an interpreter hook alive after ``fmi2FreeInstance``; many copies in one process corrupt the
+    heap at exit, and re-extracting over a loaded copy crashes at once. Re-using the folder makes the loader
+    hand out the already loaded library. The folders are removed at exit.
+    """
+    import hashlib
+
+    digest = hashlib.sha256(fmu.read_bytes()).hexdigest()
+    folder = _EXTRACTED.get(digest)
+    if folder is None or not Path(folder).exists():
+        folder = str(safe_extract(fmu, tempfile.mkdtemp(prefix=f"fmu_{fmu.stem}_")))
+        _EXTRACTED[digest] = folder
+        atexit.register(shutil.rmtree, folder, True)
+    return folder
+
+
 class FmuError(RuntimeError):
     """An FMI call failed outside a time step (instantiation, parameters, state handling)."""
 
@@ -42,11 +64,11 @@ class FmpyComponent:
         self.name = name
         self.fmu_path = Path(fmu_path)
         self.model_description = read_model_description(str(self.fmu_path))
-        # a fresh folder per instance: re-extracting over a loaded shared library crashes the process
         self._own_dir = unzip_dir is None
         if unzip_dir is None:
-            unzip_dir = tempfile.mkdtemp(prefix=f"fmu_{name}_")
-        self.unzip_dir = str(safe_extract(self.fmu_path, unzip_dir))
+            self.unzip_dir = _shared_extraction(self.fmu_path)
+        else:
+            self.unzip_dir = str(safe_extract(self.fmu_path, unzip_dir))
         self._vars = {v.name: v for v in self.model_description.modelVariables}
         self.messages: list[str] = []
         self._callbacks = fmi2CallbackFunctions()
@@ -211,6 +233,3 @@ class FmpyComponent:
                 if not self._fatal:
                     self.slave.freeInstance()
                 self._instantiated = False
-                if self._own_dir:
-                    # not now: the embedded interpreter keeps modules imported from this folder
-                    atexit.register(shutil.rmtree, self.unzip_dir, True)
