@@ -219,7 +219,8 @@ def cmd_modes(args: argparse.Namespace) -> int:
     finally:
         prepared.close()
     rows = [{"index": i + 1, "frequency_hz": float(m["frequency_hz"]), "omega_rad_s": float(m["omega_rad_s"]),
-             "type": m["type"]} for i, m in enumerate(modes)]
+             "type": m["type"], "whirl": m.get("whirl", "none"), "stable": bool(m.get("stable", True)),
+             "growth_rate_1_s": float(m.get("growth_rate_1_s", 0.0))} for i, m in enumerate(modes)]
     if args.plot:
         from .plotting import plot_modes
 
@@ -227,9 +228,13 @@ def cmd_modes(args: argparse.Namespace) -> int:
     if args.json:
         _print_json({"modes": rows})
     else:
-        print(f"{'mode':>4}  {'frequency [Hz]':>15}  {'omega [rad/s]':>14}  type")
+        if model.Omega != 0.0:
+            print(f"spin rate Omega = {model.Omega:g} rad/s: frequencies in the rotating frame")
+        print(f"{'mode':>4}  {'frequency [Hz]':>15}  {'omega [rad/s]':>14}  {'growth [1/s]':>13}  "
+              f"{'type':<11} {'whirl':<9} stable")
         for r in rows:
-            print(f"{r['index']:>4}  {r['frequency_hz']:>15.6g}  {r['omega_rad_s']:>14.6g}  {r['type']}")
+            print(f"{r['index']:>4}  {r['frequency_hz']:>15.6g}  {r['omega_rad_s']:>14.6g}  "
+                  f"{r['growth_rate_1_s']:>13.4g}  {r['type']:<11} {r['whirl']:<9} {r['stable']}")
     return 0
 
 

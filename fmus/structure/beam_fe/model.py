@@ -60,6 +60,13 @@ class BeamSolverError(RuntimeError):
     """Failure of the structural solver (non-finite state, singular system)."""
 
 
+def _fsolve(fac: tuple, rhs: np.ndarray) -> np.ndarray:
+    kind, f = fac
+    if kind == "lu":
+        return sla.lu_solve(f, rhs, check_finite=False)
+    return sla.cho_solve(f, rhs, check_finite=False)
+
+
 def _assemble(ke: np.ndarray, rows: np.ndarray, cols: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     """Dense sum of element blocks ``ke[e]`` into ``(rows[e], cols[e])`` (vectorized, via COO)."""
     r = np.broadcast_to(rows[:, :, None], ke.shape).ravel()
@@ -167,7 +174,13 @@ class BeamModel:
             self.C = modal_damping_matrix(self.M, omega, phi, self.zeta)
         else:
             self.C = np.zeros_like(self.M)
-        self._damped = self.zeta > 0.0
+        self.K_E = self.K  # elastic stiffness (non-rotating modes, modal damping)
+        self.C_D = self.C  # modal damping
+        self.Omega = float(params.Omega)
+        self._nonsymmetric = False
+        if self.Omega != 0.0:
+            self._add_spin(params, le, edofs, nd, tip_node, free)
+        self._damped = self.zeta > 0.0 or self.Omega != 0.0
         self._keff_cache: dict[float, tuple] = {}
         self._k_factor = None
         self._m_factor = None
@@ -225,12 +238,15 @@ class BeamModel:
         np.longdouble is wider than double (x86).
         """
         if self._k_factor is None:
-            self._k_factor = sla.cho_factor(self.K)
+            if self._nonsymmetric:  # spinning: K_E + K_Omega may be indefinite above a critical speed
+                self._k_factor = ("lu", sla.lu_factor(self.K))
+            else:
+                self._k_factor = ("cho", sla.cho_factor(self.K))
         f = self.load_vector(loads)
-        u = sla.cho_solve(self._k_factor, f)
+        u = _fsolve(self._k_factor, f)
         for _ in range(int(refine)):
             r = np.asarray(f.astype(np.longdouble) - self._k_matvec_ext(u), dtype=float)
-            u = u + sla.cho_solve(self._k_factor, r)
+            u = u + _fsolve(self._k_factor, r)
         return u
 
     def energy(self) -> float:
@@ -289,7 +305,8 @@ class BeamModel:
             if self._damped:
                 keff = keff + (2.0 / dt) * self.C
             try:
-                fac = sla.cho_factor(keff)
+                # spinning: the gyroscopic matrix makes K_eff unsymmetric -> LU instead of Cholesky
+                fac = ("lu", sla.lu_factor(keff)) if self._nonsymmetric else ("cho", sla.cho_factor(keff))
             except (np.linalg.LinAlgError, ValueError) as exc:
                 raise BeamSolverError(
                     f"effective matrix for dt = {dt!r} s is not positive definite: {exc}") from exc
@@ -301,6 +318,32 @@ class BeamModel:
             entry = (fac, indptr, cols, ext)
             self._keff_cache[dt] = entry
         return entry
+
+    def _add_spin(self, params: BeamParams, le: np.ndarray, edofs: np.ndarray, nd: int, tip_node: int,
+                  free: tuple) -> None:
+        """Gyroscopic and spin-stiffness matrices (beam_fe.spin): K = K_E + Omega^2 K_1 (+ Omega C_D J),
+        C = C_D + Omega G_1."""
+        from .spin import element_spin_matrices, rotation_generator, tip_spin_terms
+
+        sec = self.section
+        g_e, k_e = element_spin_matrices(sec.mass_per_length, sec.rotary_inertia_V, sec.rotary_inertia_W, le)
+        g_full = _assemble(g_e, edofs, edofs, (nd, nd))
+        k_full = _assemble(k_e, edofs, edofs, (nd, nd))
+        g_tip, k_tip = tip_spin_terms(nd, tip_node, float(params.tip_mass))
+        g_full += g_tip
+        k_full += k_tip
+        g1 = g_full[free]
+        k1 = k_full[free]
+        self.G_spin = np.ascontiguousarray(0.5 * (g1 - g1.T))  # per unit Omega, skew
+        self.K_spin = np.ascontiguousarray(0.5 * (k1 + k1.T))  # per unit Omega^2, symmetric
+        self.C_G = self.Omega * self.G_spin
+        self.K_Omega = self.Omega**2 * self.K_spin
+        self.K = self.K_E + self.K_Omega
+        self.C = self.C_D + self.C_G
+        self._nonsymmetric = True
+        if params.inertial_damping and self.zeta > 0.0:
+            self.J = rotation_generator(self.dof_field)
+            self.K = self.K + self.Omega * (self.C_D @ self.J)
 
     def _km_nonzeros(self):
         """Common sparsity pattern of K and M (row-sorted) with their values in extended precision."""
@@ -322,7 +365,7 @@ class BeamModel:
         dt = self._check_dt(dt)
         fac, indptr, cols, ext = self._effective(dt)
         rhs = np.asarray(rhs, dtype=float)
-        x = sla.cho_solve(fac, rhs, check_finite=False)
+        x = _fsolve(fac, rhs)
         for _ in range(int(self.refine_solves)):
             if not np.all(np.isfinite(x)):
                 break
@@ -332,7 +375,7 @@ class BeamModel:
             r = np.asarray(r, dtype=float)
             if self._damped:
                 r -= (2.0 / dt) * (self.C @ x)
-            x = x + sla.cho_solve(fac, r, check_finite=False)
+            x = x + _fsolve(fac, r)
         return x
 
     def predictor_rhs(self, dt: float) -> np.ndarray:
@@ -392,13 +435,16 @@ class BeamModel:
         need = n_avail if count is None else min(int(count), n_avail)
         if self._eig is None or self._eig[0].size < need:
             full = count is None or need >= n_avail
-            self._eig = eigensolve(self.K, self.M, None if full else need)
+            self._eig = eigensolve(self.K_E, self.M, None if full else need)
             self._eig_full = full
         omega, phi = self._eig
         return omega[:need], phi[:, :need]
 
     def frequencies_hz(self, count: int) -> np.ndarray:
-        """Lowest ``count`` natural frequencies (Hz)."""
+        """Lowest ``count`` natural frequencies (Hz); spinning: rotating-frame frequencies of the
+        gyroscopic problem."""
+        if self.Omega != 0.0:
+            return np.array([m["frequency_hz"] for m in self.modes(count)])
         omega, _ = self.eigensolution(count)
         return omega / (2.0 * math.pi)
 
@@ -425,5 +471,15 @@ class BeamModel:
         }
 
     def modes(self, count: int) -> list[dict]:
-        """Lowest ``count`` modes as dicts ``frequency_hz``, ``omega_rad_s``, ``type``, ``energy_share``."""
-        return _modes(self, count)
+        """Lowest ``count`` modes as dicts ``frequency_hz``, ``omega_rad_s``, ``type``, ``energy_share``,
+        ``whirl`` and ``stable`` (spinning: the quadratic eigenproblem in the rotating frame)."""
+        if self.Omega != 0.0:
+            from .spin_modes import spinning_modes
+
+            return spinning_modes(self, count)
+        out = _modes(self, count)
+        for m in out:
+            m.setdefault("whirl", "none")
+            m.setdefault("stable", True)
+            m.setdefault("growth_rate_1_s", -self.zeta * m["omega_rad_s"])
+        return out

@@ -39,6 +39,8 @@ class BeamParams:
     zeta: float = 0.0
     shear_correction: float = 0.5
     rotary_inertia: bool = True
+    Omega: float = 0.0
+    inertial_damping: bool = False
     n_el: int = 30
 
     PARAMETER_INFO: ClassVar[dict[str, tuple[str, str]]] = {
@@ -52,6 +54,9 @@ class BeamParams:
         "zeta": ("1", "modal damping ratio applied to every mode"),
         "shear_correction": ("1", "transverse shear correction factor k (0.5 for a thin circular tube)"),
         "rotary_inertia": ("1", "include the rotary inertia rho*I of the section rotations"),
+        "Omega": ("rad/s", "spin rate about the boom axis X (sign = sense; equations in the rotating frame)"),
+        "inertial_damping": ("1", "modal damping acting on the inertial velocity (default: on the body-frame "
+                             "velocity, material damping)"),
         "n_el": ("1", "number of 3-node beam elements"),
     }
 
@@ -72,6 +77,7 @@ class BeamParams:
             "tip_mass": ("must be >= 0", lambda v: v >= 0.0),
             "zeta": ("must be 0 <= zeta < 1", lambda v: 0.0 <= v < 1.0),
             "shear_correction": ("must be > 0", lambda v: v > 0.0),
+            "Omega": ("must be finite", lambda v: True),
         }
         for name, (rule, ok) in rules.items():
             value = getattr(self, name)
@@ -81,8 +87,10 @@ class BeamParams:
                 raise self._fail(name, value, f"must be finite and {rule[5:]}")
             if not ok(float(value)):
                 raise self._fail(name, value, rule)
-        if not isinstance(self.rotary_inertia, bool | int) or self.rotary_inertia not in (0, 1):
-            raise self._fail("rotary_inertia", self.rotary_inertia, "must be True or False")
+        for flag in ("rotary_inertia", "inertial_damping"):
+            value = getattr(self, flag)
+            if not isinstance(value, bool | int) or value not in (0, 1):
+                raise self._fail(flag, value, "must be True or False")
         n_el = self.n_el
         if isinstance(n_el, bool) or not isinstance(n_el, numbers.Integral) or int(n_el) < 1:
             raise self._fail("n_el", n_el, "must be an integer >= 1")
