@@ -146,10 +146,22 @@ def check_inner_tolerance(prepared: PreparedSystem, opts: RunOptions) -> None:
                     f"must be >= 100x that ({100 * inner:.2g}); lower {comp}.newton_tol or raise --rtol")
 
 
+def check_no_spin(prepared: PreparedSystem) -> None:
+    """Coupled runs of a spinning boom need the body-to-inertial slope transformation of the heating and a
+    common Omega for both FMUs (issue 4, not yet built): refuse them rather than compute a wrong answer."""
+    for comp, params in prepared.parameters.items():
+        om = params.get("Omega", 0.0)
+        if isinstance(om, float) and om != 0.0:
+            raise InputError(f"{comp}.Omega = {om:g} rad/s: coupled runs of a spinning boom are not supported yet "
+                             "(the heating needs the inertial slope from the body-frame slopes and the spin angle); "
+                             "use `thermoflutter modes` for the spinning eigen-analysis")
+
+
 def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResult:
     """Run the prepared system; always returns a summary (``ok`` False with ``error`` on failure)."""
     opts.validate()
     check_inner_tolerance(prepared, opts)
+    check_no_spin(prepared)
     rec_vars = recorded_variables(prepared, opts.record)
     columns = ["time [s]"] + [f"{c}.{v} [{prepared.unit(c, v)}]" for c, v in rec_vars]
     recorder = _CsvRecorder(out, columns)
