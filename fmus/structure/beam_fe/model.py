@@ -152,6 +152,7 @@ class BeamModel:
 
         free = np.ix_(free_dofs, free_dofs)
         self.K = np.ascontiguousarray(0.5 * (k_full[free] + k_full[free].T))
+        self.K_E = self.K  # elastic stiffness (non-rotating modes, modal damping); K gets the spin terms
         self.M = np.ascontiguousarray(0.5 * (m_full[free] + m_full[free].T))
         self.G = np.ascontiguousarray(g_full[free_dofs])
         self.G_B = np.ascontiguousarray(gb_full[free_dofs])
@@ -174,7 +175,6 @@ class BeamModel:
             self.C = modal_damping_matrix(self.M, omega, phi, self.zeta)
         else:
             self.C = np.zeros_like(self.M)
-        self.K_E = self.K  # elastic stiffness (non-rotating modes, modal damping)
         self.C_D = self.C  # modal damping
         self.Omega = float(params.Omega)
         self._nonsymmetric = False
@@ -212,13 +212,33 @@ class BeamModel:
 
     def outputs(self) -> dict:
         """Station slopes ``slope_V``/``slope_W`` (rad), ``tip_V``/``tip_W``/``tip_U`` (m), ``tip_twist`` (rad),
-        ``tip_twist_rate`` (phi'(L), rad/m)."""
+        ``tip_twist_rate`` (phi'(L), rad/m), all in the **inertial** frame (V along Y, W along Z). Spinning
+        (Omega != 0): the model works in the body frame; its slopes and tip displacements are turned by the
+        spin angle Omega t (``beam_fe.spin.body_to_inertial``) and also returned as ``*_body``."""
         slopes = self.S @ self.u
         ns = self.n_stations
         out = {"slope_V": slopes[:ns].copy(), "slope_W": slopes[ns:].copy()}
         for name, i in self._tip_index.items():
             out[name] = float(self.u[i])
+        if self.Omega != 0.0:
+            from .spin import body_to_inertial
+
+            angle = self.Omega * self.t
+            for a, b in (("slope_V", "slope_W"), ("tip_V", "tip_W")):
+                out[a + "_body"], out[b + "_body"] = out[a], out[b]
+                out[a], out[b] = body_to_inertial(angle, out[a + "_body"], out[b + "_body"])
         return out
+
+    def inertial_slope_operator(self, t: float) -> np.ndarray:
+        """``S_in(t)`` with ``concat(slope_V, slope_W)`` (inertial) ``= S_in(t) @ U``: the slope operator turned
+        by the spin angle Omega t (equal to ``S`` without spin); used by the monolithic solver."""
+        if self.Omega == 0.0:
+            return self.S
+        from .spin import body_to_inertial
+
+        ns = self.n_stations
+        sv, sw = body_to_inertial(self.Omega * t, self.S[:ns], self.S[ns:])
+        return np.vstack([sv, sw])
 
     def _k_matvec_ext(self, u: np.ndarray) -> np.ndarray:
         """``K @ u`` in extended precision (np.longdouble), element by element (vectorized)."""

@@ -62,6 +62,14 @@ def rotation_generator(dof_field: np.ndarray) -> np.ndarray:
     return J
 
 
+def body_to_inertial(angle: float, a_V, a_W):  # noqa: ANN001, ANN201 - floats or arrays
+    """Components along the inertial Y, Z of a body-frame (V, W) pair, the body frame being turned by
+    ``angle`` = Omega t about X (at t = 0 the frames coincide; thermal_fe heats with cos(phi + Omega t),
+    i.e. the sub-solar generator is at phi = -Omega t in the body). The one place of this transformation."""
+    c, s = np.cos(angle), np.sin(angle)
+    return c * a_V - s * a_W, s * a_V + c * a_W
+
+
 def tip_spin_terms(n_dof: int, tip_node: int, tip_mass: float) -> tuple[np.ndarray, np.ndarray]:
     """(G_1, K_1) contributions of the tip point mass on the full DOF vector."""
     g = np.zeros((n_dof, n_dof))
