@@ -121,6 +121,8 @@ def load_section(path: str | Path):  # noqa: ANN201 - returns a beam_fe.thinwall
 
     walls_doc = doc.get("walls")
     include_A44 = bool(_get(sec, "include_A44", where, bool, True))
+    shear_model = _choice(sec, "shear_model", where, ("librescu", "shear-flow"), "librescu")
+    options = {"include_A44": include_A44, "shear_model": shear_model}
     layup = _choice(sec, "layup", where, ("CUS", "CAS"), "CUS")
     try:
         if shape == "circle":
@@ -128,7 +130,7 @@ def load_section(path: str | Path):  # noqa: ANN201 - returns a beam_fe.thinwall
             lam = laminate(doc.get("laminate") or {}, f"{path.name} [laminate]")
             if _choice(sec, "dimensions", where, ("midline", "outer"), "midline") == "outer":
                 R -= 0.5 * lam.thickness
-            return CircularSection(R, lam, layup=layup), include_A44
+            return CircularSection(R, lam, layup=layup), options
         width = float(_get(sec, "width", where)) * lu
         height = float(_get(sec, "height", where)) * lu
         dims = _choice(sec, "dimensions", where, ("midline", "outer"), "midline")
@@ -137,24 +139,38 @@ def load_section(path: str | Path):  # noqa: ANN201 - returns a beam_fe.thinwall
             missing = {"top", "bottom", "left", "right"} - set(walls)
             if missing:
                 raise SectionFileError(f"{path.name} [walls]: missing wall(s) {', '.join(sorted(missing))}")
-            return BoxSection(width, height, walls=walls, dimensions=dims), include_A44
+            return BoxSection(width, height, walls=walls, dimensions=dims), options
         lam = laminate(doc.get("laminate") or {}, f"{path.name} [laminate]")
-        return BoxSection(width, height, laminate=lam, layup=layup, dimensions=dims), include_A44
+        return BoxSection(width, height, laminate=lam, layup=layup, dimensions=dims), options
     except (ValueError, LaminateError) as exc:
         if isinstance(exc, SectionFileError):
             raise
         raise SectionFileError(f"{path.name}: {exc}") from None
 
 
-def section_summary(path: str | Path) -> dict[str, Any]:
-    """The stiffness and mass coefficients of a TOML section, as printed by ``thermoflutter section``."""
+def section_stiffness(path: str | Path):  # noqa: ANN201 - (SectionProperties, 7x7 ndarray, options)
+    """Section properties of a TOML file and the 7x7 stiffness of its ``shear_model``."""
     from beam_fe.thinwall import section_properties
 
-    section, include_A44 = load_section(path)
-    props = section_properties(section, include_A44=include_A44)
+    section, options = load_section(path)
+    props = section_properties(section, include_A44=options["include_A44"])
+    a = props.a
+    if options["shear_model"] == "shear-flow":
+        from beam_fe.shearflow import ShearFlowError, timoshenko_7x7
+
+        try:
+            a = timoshenko_7x7(section, include_warping_from=props)
+        except ShearFlowError as exc:
+            raise SectionFileError(f"{path}: shear_model = 'shear-flow': {exc}") from None
+    return props, a, options
+
+
+def section_summary(path: str | Path) -> dict[str, Any]:
+    """The stiffness and mass coefficients of a TOML section, as printed by ``thermoflutter section``."""
     import numpy as np
 
-    a = np.array(props.a, dtype=float)
+    props, a_raw, options = section_stiffness(path)
+    a = np.array(a_raw, dtype=float)
     scale = np.sqrt(np.abs(np.outer(np.diag(a), np.diag(a))))
     a[np.abs(a) < 1e-12 * scale] = 0.0  # contour-integration round-off of couplings that vanish exactly
     a = [[float(x) for x in row] for row in a]
@@ -162,13 +178,14 @@ def section_summary(path: str | Path) -> dict[str, Any]:
         "file": str(path),
         "dofs": list(props.strain_names),
         "a": a,
-        "EA": float(props.EA),
-        "GJ": float(props.GJ),
-        "EI_lateral": float(props.EI_lateral),
-        "EI_transverse": float(props.EI_transverse),
-        "extension_twist": float(props.extension_twist),
-        "GA_lateral": float(props.GA_lateral),
-        "GA_transverse": float(props.GA_transverse),
+        "shear_model": options["shear_model"],
+        "EA": a[0][0],
+        "GJ": a[6][6],
+        "EI_lateral": a[1][1],
+        "EI_transverse": a[2][2],
+        "extension_twist": a[0][6],
+        "GA_lateral": a[3][3],
+        "GA_transverse": a[4][4],
         "mass_per_length": float(props.mass_per_length),
         "rotary_inertia_V": float(props.rotary_inertia_V),
         "rotary_inertia_W": float(props.rotary_inertia_W),
@@ -184,9 +201,7 @@ def section_summary(path: str | Path) -> dict[str, Any]:
 def cross_section_from_file(path: str | Path):  # noqa: ANN201 - beam_fe.CrossSection
     """The beam_fe CrossSection of a TOML section file (stiffness and inertia per length)."""
     from beam_fe import CrossSection
-    from beam_fe.thinwall import section_properties
 
-    section, include_A44 = load_section(path)
-    p = section_properties(section, include_A44=include_A44)
-    return CrossSection(p.a, p.mass_per_length, p.rotary_inertia_V, p.rotary_inertia_W, p.polar_inertia,
+    p, a, _options = section_stiffness(path)
+    return CrossSection(a, p.mass_per_length, p.rotary_inertia_V, p.rotary_inertia_W, p.polar_inertia,
                         info={"file": str(path)}, warping_inertia=p.warping_inertia)

@@ -74,3 +74,16 @@ def test_bad_section_files_name_the_culprit(tmp_path: Path, case: str) -> None:
     p = tf("section", str(f))
     assert p.returncode == 2, p.stdout
     assert culprit in p.stderr and "Traceback" not in p.stderr
+
+
+def test_shear_flow_model_brings_the_shear_terms_to_vabs() -> None:
+    """shear_model = "shear-flow" (beam_fe.shearflow): the Chandra box's transverse shear stiffnesses against
+    VABS S22 = 9.026e4 lb = 4.0149e5 N and S33 = 3.941e4 lb = 1.7531e5 N within 10 % (Librescu's form is 41 % and
+    161 % too stiff), bending within 5 %."""
+    d = json.loads(tf("section", str(EXAMPLES / "chandra_cus_box_shearflow.toml"), "--json").stdout)
+    lb = 4.4482216152605
+    assert d["shear_model"] == "shear-flow"
+    assert d["GA_lateral"] == pytest.approx(9.026e4 * lb, rel=0.10)
+    assert d["GA_transverse"] == pytest.approx(3.941e4 * lb, rel=0.10)
+    assert d["EI_lateral"] == pytest.approx(495.0, rel=0.05) and d["EI_transverse"] == pytest.approx(190.0, rel=0.05)
+    assert d["EA"] == pytest.approx(6.392e6, rel=5e-3)
