@@ -54,12 +54,9 @@ class MonolithicSolver:
         self.tol_T = tol_T
         self.tol_u = tol_u
         self.max_iterations = max_iterations
-        n_st = beam.n_stations
         self.L, self.l0 = thermal.load_operator()
         self.L = sp.csr_matrix(self.L)
-        S = np.asarray(beam.S.toarray() if sp.issparse(beam.S) else beam.S)
-        self.S_V = sp.csr_matrix(S[:n_st])
-        self.S_W = sp.csr_matrix(S[n_st:])
+        self._set_slope_operator(0.0)
         G = beam.G.toarray() if sp.issparse(beam.G) else np.asarray(beam.G)
         self.G = sp.csr_matrix(G)
         self.GL = sp.csr_matrix(self.G @ self.L)
@@ -71,9 +68,19 @@ class MonolithicSolver:
         self.t = 0.0
         self.last_iterations = 0
 
+    def _set_slope_operator(self, t: float) -> None:
+        """Inertial slopes = S_in(t) u: the beam works in the body frame when it spins, the heating needs
+        the inertial slope (beam_fe.spin.body_to_inertial, the same transformation the structural FMU applies
+        to its outputs)."""
+        n_st = self.beam.n_stations
+        S = np.asarray(self.beam.inertial_slope_operator(t))
+        self.S_V = sp.csr_matrix(S[:n_st])
+        self.S_W = sp.csr_matrix(S[n_st:])
+
     def initialize(self, t0: float) -> None:
         """Thermal first (undeformed beam: zero slopes), then the beam with the thermal loads at t0."""
         n_st = self.beam.n_stations
+        self._set_slope_operator(t0)
         self.thermal.initialize(t0, np.zeros(n_st), np.zeros(n_st))
         self.beam.initialize(t0, self.loads(self.thermal.T))
         self.t = float(t0)
@@ -97,6 +104,8 @@ class MonolithicSolver:
     def step(self, dt: float) -> int:
         """One coupled step; returns the number of Newton iterations."""
         th, bm = self.thermal, self.beam
+        if bm.Omega != 0.0:
+            self._set_slope_operator(self.t + dt)
         b = bm.predictor_rhs(dt)
         Keff = self._keff(dt)
         T1 = th.T.copy()

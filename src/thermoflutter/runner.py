@@ -146,22 +146,35 @@ def check_inner_tolerance(prepared: PreparedSystem, opts: RunOptions) -> None:
                     f"must be >= 100x that ({100 * inner:.2g}); lower {comp}.newton_tol or raise --rtol")
 
 
-def check_no_spin(prepared: PreparedSystem) -> None:
-    """Coupled runs of a spinning boom need the body-to-inertial slope transformation of the heating and a
-    common Omega for both FMUs (issue 4, not yet built): refuse them rather than compute a wrong answer."""
-    for comp, params in prepared.parameters.items():
-        om = params.get("Omega", 0.0)
-        if isinstance(om, float) and om != 0.0:
-            raise InputError(f"{comp}.Omega = {om:g} rad/s: coupled runs of a spinning boom are not supported yet "
-                             "(the heating needs the inertial slope from the body-frame slopes and the spin angle); "
-                             "use `thermoflutter modes` for the spinning eigen-analysis")
+def check_common_spin(prepared: PreparedSystem, step: float | None = None) -> None:
+    """A spinning boom has one spin rate: every component with a parameter ``Omega`` must have the same."""
+    values = {comp: float(p["Omega"]) for comp, p in prepared.parameters.items()
+              if "Omega" in prepared.variables.get(comp, {})
+              and prepared.variables[comp]["Omega"].causality == "parameter" and "Omega" in p}
+    for comp, v in prepared.variables.items():
+        if "Omega" in v and v["Omega"].causality == "parameter" and comp not in values:
+            values[comp] = float(v["Omega"].start or 0.0)
+    for comp, model in prepared.model_names.items():
+        if model.startswith("ThermoflutterThermal") and values.get(comp):
+            from thermal_fe import ThermalModel
+
+            om = abs(values[comp])
+            dt_max = 2 * math.pi / om / ThermalModel.MIN_STEPS_PER_REVOLUTION
+            if step is not None and step > dt_max * (1 + 1e-12):
+                raise InputError(f"step = {step:g} s is too coarse for the spin rate {comp}.Omega = {values[comp]:g} "
+                                 f"rad/s: at most {dt_max:g} s ({ThermalModel.MIN_STEPS_PER_REVOLUTION} steps per "
+                                 "revolution of the heated side)")
+    if len(set(values.values())) > 1:
+        raise InputError("the spin rate must be the same in every component: "
+                         + ", ".join(f"{c}.Omega = {v:g} rad/s" for c, v in values.items())
+                         + " (set both, e.g. --set thermal.Omega=0.3 --set structure.Omega=0.3)")
 
 
 def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResult:
     """Run the prepared system; always returns a summary (``ok`` False with ``error`` on failure)."""
     opts.validate()
     check_inner_tolerance(prepared, opts)
-    check_no_spin(prepared)
+    check_common_spin(prepared, opts.step)
     rec_vars = recorded_variables(prepared, opts.record)
     columns = ["time [s]"] + [f"{c}.{v} [{prepared.unit(c, v)}]" for c, v in rec_vars]
     recorder = _CsvRecorder(out, columns)

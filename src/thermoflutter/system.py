@@ -111,6 +111,16 @@ def prepare(ssp_path: str | Path, sets: list[str] | None = None) -> PreparedSyst
                 raise InputError(f"{ssp_path}: the parameter set of {comp!r} names {pname!r}, "
                                  f"which is not a parameter of {model_names[comp]}")
     for item in sets or []:
+        key = item.split("=", 1)[0].strip()
+        if "=" in item and "." not in key:
+            # NAME=value without a component: every component that has the parameter (e.g. Omega)
+            owners = [c for c, v in variables.items() if key in v and v[key].causality == "parameter"]
+            if not owners:
+                raise InputError(f"--set {item!r}: no component has a parameter {key!r}")
+            for comp in owners:
+                _, pname, value = _parse_set(f"{comp}.{item}", variables)
+                params.setdefault(comp, {})[pname] = value
+            continue
         comp, pname, value = _parse_set(item, variables)
         params.setdefault(comp, {})[pname] = value
     # connections must name existing variables
@@ -129,7 +139,8 @@ def prepare(ssp_path: str | Path, sets: list[str] | None = None) -> PreparedSyst
 
 def _parse_set(item: str, variables: dict[str, dict[str, Any]]) -> tuple[str, str, Any]:
     if "=" not in item or "." not in item.split("=", 1)[0]:
-        raise InputError(f"--set {item!r}: expected component.parameter=value (e.g. thermal.beta=80deg)")
+        raise InputError(f"--set {item!r}: expected component.parameter=value (e.g. thermal.beta=80deg) or "
+                         "parameter=value for every component that has it (e.g. Omega=0.3)")
     key, raw = item.split("=", 1)
     comp, pname = key.strip().split(".", 1)
     if comp not in variables:

@@ -123,3 +123,35 @@ def test_reversed_order_and_iterative_jacobi_also_reproduce_monolithic(dist: Pat
     _, v1 = _tip(out)
     _, v2 = _tip(monolithic_200)
     assert np.max(np.abs(v1 - v2[: len(v1)])) / np.max(np.abs(v2)) <= 1e-8
+
+
+def test_spinning_cosimulation_equals_monolithic(dist: Path, tmp_path: Path) -> None:
+    """Issue 4: a spinning HST boom (Omega = 0.3 rad/s in both FMUs through --set Omega=..., beta = 80 deg,
+    60 s): the structure works in the body frame and outputs inertial slopes (beam_fe.spin.body_to_inertial),
+    the thermal loads act in the body frame; co-simulation = monolithic to 1e-8 of the peak."""
+    sets = ["Omega=0.3", "thermal.beta=80deg"]
+    a, b = tmp_path / "gs.csv", tmp_path / "mono.csv"
+    _run(dist, "hst_coupled.ssp", a, sets=sets, stop=60.0, step=0.1, rtol=1e-10)
+    _run(dist, "hst_coupled.ssp", b, sets=sets, stop=60.0, step=0.1, coupling="monolithic")
+    _, v1 = _tip(a)
+    _, v2 = _tip(b)
+    peak = np.max(np.abs(v2))
+    assert peak > 1e-3
+    assert np.max(np.abs(v1 - v2)) / peak <= 1e-8
+
+
+@pytest.mark.parametrize("sets, culprit", [
+    (["structure.Omega=0.5"], "same in every component"),
+    (["Omega=100"], "too coarse"),
+    (["Omega=nan"], "Omega"),
+])
+def test_bad_spin_input_is_refused_before_work(dist: Path, tmp_path: Path, sets: list[str], culprit: str) -> None:
+    from thermoflutter.system import InputError
+
+    with pytest.raises(InputError, match=culprit):
+        p = prepare(dist / "hst_coupled.ssp", sets)
+        try:
+            run(p, RunOptions(stop=1.0, step=0.1, progress=False), tmp_path / "x.csv")
+        finally:
+            p.close()
+    assert not (tmp_path / "x.csv").exists()

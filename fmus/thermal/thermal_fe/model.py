@@ -133,6 +133,21 @@ class ThermalModel:
         except ValueError:
             raise ValueError(f"{name} must have shape ({self.n_stations},), got {a.shape}") from None
 
+    MIN_STEPS_PER_REVOLUTION = 20
+
+    def _check_spin_step(self, dt: float) -> None:
+        """The heated side moves with the spin (cos(phi + Omega t)): a step must resolve the spin period.
+        Refuse steps longer than 1/20 of a revolution (a coarser step would smear the moving heating into a
+        wrong mean and phase) and say which step would do."""
+        om = abs(self.params.Omega)
+        if om > 0.0:
+            dt_max = 2.0 * math.pi / om / self.MIN_STEPS_PER_REVOLUTION
+            if dt > dt_max * (1 + 1e-12):
+                raise ThermalSolverError(
+                    f"time step dt = {dt:g} s is too coarse for the spin rate Omega = {self.params.Omega:g} rad/s "
+                    f"(period {2 * math.pi / om:g} s): at most {dt_max:g} s "
+                    f"({self.MIN_STEPS_PER_REVOLUTION} steps per revolution)", time=self.t + dt, iteration=0)
+
     @staticmethod
     def _check_dt(dt) -> float:
         dt = float(dt)
@@ -278,6 +293,7 @@ class ThermalModel:
         """Advance one theta-method step t -> t + dt with the slope inputs of the new time; return the number
         of chord-Newton iterations.  Raises ThermalSolverError on NaN/inf or non-convergence."""
         dt = self._check_dt(dt)
+        self._check_spin_step(dt)
         sV = self._slope(slope_V, "slope_V")
         sW = self._slope(slope_W, "slope_W")
         theta = self.theta
@@ -333,6 +349,7 @@ class ThermalModel:
     def residual(self, T1, slope_V1, dt: float) -> np.ndarray:
         """R(T1) of the theta-step from the stored state to t + dt (root rows: T1 - T_root)."""
         dt = self._check_dt(dt)
+        self._check_spin_step(dt)
         T1 = np.asarray(T1, dtype=float)
         A, _, _, _ = self._ops(dt, self.theta)
         b = self._rhs(dt, self.theta, self._slope(slope_V1, "slope_V1"))
