@@ -206,6 +206,11 @@ COMPOSITE_SYSTEMS = {"gr_ep_30": "examples/sections/gr_ep_tube_30.toml",
                      "gr_ep_45": "examples/sections/gr_ep_tube_45.toml"}
 
 
+# spinning booms: parameter set -> (base parameter set, spin rate Omega in rad/s, written into both FMUs' sets)
+SPINNING_SYSTEMS = {"hst_spinning": ("hst", 0.59694),        # Omega = omega_1 / 2 of the HST boom
+                    "gr_ep_45_spinning": ("gr_ep_45", 0.19)}  # Omega ~ omega_1 / 2 of the [45/-45]s boom
+
+
 def ssv_sources(root: Path, parameter_set: str = "hst") -> dict[str, Path]:
     return {f"{parameter_set}_{c}.ssv": root / "ssp" / f"{parameter_set}_{c}.ssv" for c in ("thermal", "structure")}
 
@@ -236,8 +241,8 @@ def build_all(dist: Path, n_el: int = DEFAULT_ELEMENTS, n_phi: int = DEFAULT_CIR
         resources = {built[thermal_kind].name: built[thermal_kind], "structure.fmu": built["structure"], **ssv}
         built[ssp_name] = pack_ssp(dist / f"{ssp_name}.ssp", ssd, resources)
         log(f"packed {built[ssp_name]}")
-    for pset in COMPOSITE_SYSTEMS:
-        ssp_name = f"{pset}_coupled"
+    for pset in [*COMPOSITE_SYSTEMS, *SPINNING_SYSTEMS]:
+        ssp_name = f"{pset}_coupled" if pset in COMPOSITE_SYSTEMS else pset
         ssd = system_to_ssd(hst_system(built["thermal"].name, n_el + 1, ssp_name, parameter_set=pset))
         resources = {built["thermal"].name: built["thermal"], "structure.fmu": built["structure"],
                      **ssv_sources(root, pset)}
@@ -257,12 +262,20 @@ def write_ssp_sources(root: Path) -> list[Path]:
     from .composite import composite_parameter_sets
 
     tunits = {k: u for k, (u, _d) in ThermalParams.PARAMETER_INFO.items()}
+    sets: dict[str, tuple[dict, dict]] = {"hst": (thermal, structure)}
     sunits = {**_beam_units(), **{k: u for k, (u, _d) in coefficient_names().items()}}
     for pset, toml in COMPOSITE_SYSTEMS.items():
         th, st = composite_parameter_sets(root / toml, thermal, structure)
+        sets[pset] = (th, st)
         for comp, params, units in (("thermal", th, tunits), ("structure", st, sunits)):
             p = root / "ssp" / f"{pset}_{comp}.ssv"
             p.write_text(params_to_ssv(f"{pset}_{comp}", params, units))
+            out.append(p)
+    for pset, (base, omega) in SPINNING_SYSTEMS.items():
+        th, st = sets[base]
+        for comp, params, units in (("thermal", th, tunits), ("structure", st, sunits)):
+            p = root / "ssp" / f"{pset}_{comp}.ssv"
+            p.write_text(params_to_ssv(f"{pset}_{comp}", {**params, "Omega": omega}, units))
             out.append(p)
     for name, fmu in (("hst_coupled", "thermal.fmu"), ("hst_uncoupled", "thermal_uncoupled.fmu")):
         p = root / "ssp" / f"{name}.ssd"

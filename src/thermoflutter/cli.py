@@ -214,6 +214,8 @@ def cmd_modes(args: argparse.Namespace) -> int:
             except SectionFileError as exc:
                 _err(str(exc))
                 return 2
+        if args.spin_sweep is not None:
+            return _spin_sweep(args, prepared.beam_params(), section)
         model = BeamModel(prepared.beam_params(), section=section)
         modes = model.modes(args.count)
     finally:
@@ -235,6 +237,35 @@ def cmd_modes(args: argparse.Namespace) -> int:
         for r in rows:
             print(f"{r['index']:>4}  {r['frequency_hz']:>15.6g}  {r['omega_rad_s']:>14.6g}  "
                   f"{r['growth_rate_1_s']:>13.4g}  {r['type']:<11} {r['whirl']:<9} {r['stable']}")
+    return 0
+
+
+def _spin_sweep(args: argparse.Namespace, params, section) -> int:  # noqa: ANN001
+    """Frequencies versus spin rate, dimensionless (Ko & Kim Fig. 4): omega/omega_1 against mu = Omega/omega_1."""
+    import dataclasses
+
+    import numpy as np
+
+    from beam_fe import BeamModel
+    from beam_fe.spin_modes import spin_sweep
+
+    base = BeamModel(dataclasses.replace(params, Omega=0.0), section=section)
+    omega1 = float(base.modes(1)[0]["omega_rad_s"])
+    mu = np.linspace(0.0, float(args.spin_sweep), int(args.points))
+    w = spin_sweep(params, section, mu * omega1, args.count)
+    ratio = w / omega1
+    if args.plot:
+        from .plotting import plot_spin_sweep
+
+        plot_spin_sweep(mu, ratio, Path(args.plot))
+    if args.json:
+        _print_json({"omega1_rad_s": omega1, "mu": mu.tolist(), "frequency_ratio": ratio.tolist(),
+                     "frame": "rotating"})
+    else:
+        print(f"rotating-frame frequencies / omega_1 (omega_1 = {omega1:.6g} rad/s) against mu = Omega / omega_1")
+        print(f"{'mu':>6}  " + "  ".join(f"{'mode ' + str(k + 1):>9}" for k in range(args.count)))
+        for m_, row in zip(mu, ratio, strict=True):
+            print(f"{m_:>6.3f}  " + "  ".join(f"{x:>9.4f}" for x in row))
     return 0
 
 
@@ -319,6 +350,9 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--set", action="append", default=[], metavar="COMPONENT.PARAMETER=VALUE")
     m.add_argument("--count", type=int, default=6)
     m.add_argument("--section", help="use this TOML cross section (examples/sections/) instead of the SSP's")
+    m.add_argument("--spin-sweep", type=float, metavar="MU_MAX",
+                   help="frequencies versus spin rate, mu = Omega/omega_1 from 0 to MU_MAX (Ko & Kim Fig. 4)")
+    m.add_argument("--points", type=int, default=21, help="spin rates of --spin-sweep (default 21)")
     m.add_argument("--plot", help="write a PNG of the frequencies")
     m.add_argument("--json", action="store_true")
     m.set_defaults(func=cmd_modes)

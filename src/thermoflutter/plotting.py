@@ -127,3 +127,19 @@ def plot_ring(csv_path: Path, out: Path, times: tuple[float, ...] = (60.0,)) -> 
     ax.grid(alpha=0.3)
     ax.legend()
     return _save(fig, out)
+
+
+def plot_spin_sweep(mu: np.ndarray, ratio: np.ndarray, out: Path) -> Path:
+    """Dimensionless rotating-frame frequencies against the dimensionless spin rate (cf. Ko & Kim Fig. 4)."""
+    plt = _mpl()
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for k in range(ratio.shape[1]):
+        ax.plot(mu, ratio[:, k], marker="o", ms=2, lw=1, label=f"mode {k + 1}")
+    ax.plot(mu, np.abs(1 - mu), "k:", lw=0.8, label="|1 - mu|, 1 + mu (axisymmetric beam)")
+    ax.plot(mu, 1 + mu, "k:", lw=0.8)
+    ax.set_xlabel("spin rate mu = Omega / omega_1")
+    ax.set_ylabel("omega / omega_1 (rotating frame)")
+    ax.set_title("Frequencies of the spinning beam (cf. Ko & Kim Fig. 4)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save(fig, out)

@@ -49,7 +49,7 @@ def test_modes_json_lists_frequencies_and_types(dist: Path) -> None:
 def test_validate_exit_code_is_the_number_of_problems(dist: Path, tmp_path: Path) -> None:
     p = tf("validate", "--dist", str(dist))
     assert p.returncode == 0, p.stdout + p.stderr
-    assert "0 problem(s) in 7 file(s)" in p.stdout  # 3 FMUs, 4 SSPs
+    assert "0 problem(s) in 9 file(s)" in p.stdout  # 3 FMUs, 6 SSPs
     bad = tmp_path / "bad.fmu"
     bad.write_bytes(b"not a zip")
     p = tf("validate", str(bad))
@@ -138,3 +138,37 @@ def test_failed_run_keeps_results_and_says_where_it_stopped(dist: Path, tmp_path
     assert s["status"] == "failed" and "did not converge" in s["error"] and "2 iterations" in s["error"]
     assert "t = 0.1" in s["error"] and s["rows_written"] == 1 and math.isclose(s["reached_time_s"], 0.0)
     assert out.read_text().count("\n") == 2
+
+
+def test_modes_of_a_spinning_boom_list_whirl_and_stability(dist: Path) -> None:
+    """issue 4: `modes SSP --set structure.Omega=...` in the rotating frame: 0.09500 / 0.28501 Hz for the HST
+    tube at Omega = omega_1 / 2 (|omega_1 -+ Omega|), forward / backward whirl, stable."""
+    p = tf("modes", str(dist / "hst_coupled.ssp"), "--set", "structure.Omega=0.59694", "--count", "4", "--json")
+    assert p.returncode == 0, p.stderr
+    modes = json.loads(p.stdout)["modes"]
+    assert modes[0]["frequency_hz"] == pytest.approx(0.09500, rel=5e-3) and modes[0]["whirl"] == "forward"
+    assert modes[1]["frequency_hz"] == pytest.approx(0.28501, rel=5e-3) and modes[1]["whirl"] == "backward"
+    assert all(m["stable"] for m in modes) and {"type", "whirl", "stable"} <= set(modes[0])
+
+
+def test_spin_sweep_gives_the_dimensionless_frequency_chart(dist: Path, tmp_path: Path) -> None:
+    """Ko & Kim Fig. 4 analogue: omega/omega_1 = |1 - mu| and 1 + mu for the axisymmetric tube (0.1 %)."""
+    png = tmp_path / "fig4.png"
+    p = tf("modes", str(dist / "hst_coupled.ssp"), "--spin-sweep", "2", "--points", "5", "--count", "2",
+           "--plot", str(png), "--json")
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    for mu, (lo, hi) in zip(d["mu"], d["frequency_ratio"], strict=True):
+        assert lo == pytest.approx(abs(1 - mu), abs=1e-3) and hi == pytest.approx(1 + mu, rel=1e-3)
+    assert png.stat().st_size > 1000
+
+
+def test_spinning_systems_are_built_with_one_spin_rate_in_both_components(dist: Path) -> None:
+    from thermoflutter.system import prepare
+
+    for name in ("hst_spinning.ssp", "gr_ep_45_spinning.ssp"):
+        prep = prepare(dist / name)
+        try:
+            assert prep.parameters["thermal"]["Omega"] == prep.parameters["structure"]["Omega"] > 0
+        finally:
+            prep.close()

@@ -463,8 +463,10 @@ class BeamModel:
     def frequencies_hz(self, count: int) -> np.ndarray:
         """Lowest ``count`` natural frequencies (Hz); spinning: rotating-frame frequencies of the
         gyroscopic problem."""
-        if self.Omega != 0.0:
-            return np.array([m["frequency_hz"] for m in self.modes(count)])
+        if self.Omega != 0.0:  # Galerkin projection on the lowest non-rotating modes (fast; modes() is exact)
+            from .spin_modes import spin_sweep
+
+            return spin_sweep(self.params, self.section, np.array([self.Omega]), count)[0] / (2.0 * math.pi)
         omega, _ = self.eigensolution(count)
         return omega / (2.0 * math.pi)
 

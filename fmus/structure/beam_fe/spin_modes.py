@@ -69,3 +69,29 @@ def spinning_modes(model, count: int) -> list[dict]:  # noqa: ANN001 - BeamModel
             "energy_share": share,
         })
     return out
+
+
+def spin_sweep(params, section, spin_rates: np.ndarray, count: int, n_basis: int = 40) -> np.ndarray:  # noqa: ANN001
+    """Rotating-frame frequencies (rad/s, shape (len(spin_rates), count)) for a sweep of spin rates, by a
+    Galerkin projection of eq. (13) on the lowest ``n_basis`` non-rotating modes (M-orthonormal):
+    (I s^2 + (Phi^T C Phi + Omega Phi^T G_1 Phi) s + diag(omega^2) + Omega^2 Phi^T K_1 Phi) y = 0.
+    Used for the frequency-versus-spin-rate plot (Ko & Kim Fig. 4); ``spinning_modes`` solves the full
+    problem for one spin rate."""
+    import dataclasses
+
+    from .model import BeamModel
+
+    ref = BeamModel(dataclasses.replace(params, Omega=1.0, inertial_damping=False), section=section)
+    omega, phi = ref.eigensolution(min(n_basis, int(ref._massive.sum())))
+    g1 = phi.T @ ref.G_spin @ phi
+    k1 = phi.T @ ref.K_spin @ phi
+    cd = phi.T @ ref.C_D @ phi
+    m = omega.size
+    out = np.zeros((len(spin_rates), count))
+    for i, om in enumerate(spin_rates):
+        A = np.block([[np.zeros((m, m)), np.eye(m)],
+                      [-(np.diag(omega**2) + om**2 * k1), -(cd + om * g1)]])
+        s = np.linalg.eigvals(A)
+        w = np.sort(np.abs(s[s.imag >= -1e-12 * np.max(np.abs(s))].imag))
+        out[i, :] = w[:count]
+    return out
