@@ -11,12 +11,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from ssp_run import run_ssp
 
 from thermoflutter.build import COMPOSITE_SYSTEMS, source_root
 from thermoflutter.composite import composite_parameter_sets
-from thermoflutter.runner import RunOptions, run
 from thermoflutter.ssp import read_ssv
-from thermoflutter.system import prepare
 
 ROOT = source_root()
 
@@ -29,14 +28,7 @@ def _cols(path: Path, *names: str) -> list[np.ndarray]:
     return [data[:, head.index(n)] for n in names]
 
 
-def _run(dist: Path, ssp: str, out: Path, sets: list[str], **kw) -> dict:  # noqa: ANN003
-    p = prepare(dist / ssp, sets)
-    try:
-        res = run(p, RunOptions(progress=False, **kw), out)
-    finally:
-        p.close()
-    assert res.ok, res.summary.get("message")
-    return res.summary
+_run = run_ssp
 
 
 def test_committed_composite_parameter_sets_are_current() -> None:

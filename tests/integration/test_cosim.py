@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from ssp_run import run_ssp
 
 from thermoflutter.runner import RunOptions, run
 from thermoflutter.system import prepare
@@ -23,14 +24,8 @@ def _tip(path: Path) -> tuple[np.ndarray, np.ndarray]:
     return data[:, 0], data[:, head.index("structure.tip_V [m]")]
 
 
-def _run(dist: Path, ssp: str, out: Path, sets=BETA80, **kw) -> dict:  # noqa: ANN001
-    prepared = prepare(dist / ssp, sets)
-    try:
-        res = run(prepared, RunOptions(progress=False, **kw), out)
-    finally:
-        prepared.close()
-    assert res.ok, res.summary.get("message")
-    return res.summary
+def _run(dist: Path, ssp: str, out: Path, sets=BETA80, **kw) -> dict:  # noqa: ANN001, ANN003
+    return run_ssp(dist, ssp, out, sets, **kw)
 
 
 @pytest.fixture(scope="module")

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from abdbeam_oracle import abdbeam_4x4, in_abdbeam_order
 
 from beam_fe.laminate import Laminate, Material, Ply, parse_stacking
 from beam_fe.shearflow import (
@@ -225,7 +226,7 @@ def _abdbeam_4x4(sec, n_poly=120):
     """abdbeam 0.2.1 [Px, My, Mz, Tx] stiffness about the centroid for a thinwall section: the box walls, or a
     perimeter-preserving n_poly-gon for the circle; abdbeam laminate x = beam axis, theta_axis = 90 - theta_s
     (B = 0 laminates: the normal sense is moot)."""
-    ab = pytest.importorskip("abdbeam")
+    pytest.importorskip("abdbeam")
     pts, lams = [], []
     for seg in sec.segments():
         if seg.kind == "line":
@@ -237,28 +238,11 @@ def _abdbeam_4x4(sec, n_poly=120):
             rp = seg.radius * (np.pi / n_poly) / np.sin(np.pi / n_poly)
             pts += list(zip(rp * np.cos(t), rp * np.sin(t), strict=True))
             lams += [seg.laminate] * m
-    sc = ab.Section()
-    mts = {}
-    for i, lam in enumerate(lams):
-        ablam = ab.Laminate()
-        for j, p in enumerate(lam.plies):
-            m = p.material
-            ablam.ply_materials[j + 1] = ab.PlyMaterial(p.thickness, m.E1, m.E2, m.G12, m.nu12)
-        ablam.plies = [[90.0 - p.angle, j + 1] for j, p in enumerate(lam.plies)]
-        ablam.symmetry = "T"
-        mts[i + 1] = ablam
-    n = len(pts)
-    sc.materials = mts
-    sc.points = {i + 1: ab.Point(p[0], p[1]) for i, p in enumerate(pts)}
-    sc.segments = {i + 1: ab.Segment(i + 1, (i + 1) % n + 1, i + 1) for i in range(n)}
-    with np.errstate(divide="ignore", invalid="ignore"):
-        sc.calculate_properties()
-    return np.abs(sc.p_c)
+    return abdbeam_4x4(pts, lams)
 
 
 def _ours_4x4(k6):
-    c = classical_from_6x6(k6)  # [extension, bending_V, bending_W, twist]
-    return np.abs(c[np.ix_([0, 2, 1, 3], [0, 2, 1, 3])])  # abdbeam order: My <-> Z (bending_W), Mz <-> Y
+    return in_abdbeam_order(classical_from_6x6(k6))
 
 
 ABD_CASES = ["chandra_cus_box", "chandra_cas_box", "cas_box", "gr_ep_tube_45", "gr_ep_tube_30"]

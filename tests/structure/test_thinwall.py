@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from abdbeam_oracle import abdbeam_4x4, in_abdbeam_order
 
 from beam_fe.laminate import Laminate, LaminateError, Material, Ply, parse_stacking
 from beam_fe.thinwall import STRAIN_NAMES_7, BoxSection, CircularSection, SectionError, section_properties
@@ -312,29 +313,12 @@ def test_other_errors():
 
 
 def _abdbeam_4x4(points, angle_lists, material, t_ply):
-    """abdbeam (Kollar & Springer) 4x4 [Px, My, Mz, Tx] stiffness about the centroid; laminate x = beam axis,
-    angles from the beam axis: theta_axis = 90 - theta_s (B = 0 laminates only, so the normal sense is moot)."""
-    ab = pytest.importorskip("abdbeam")
-    sc = ab.Section()
-    mts = {}
-    for i, angles in enumerate(angle_lists):
-        lam = ab.Laminate()
-        lam.ply_materials[1] = ab.PlyMaterial(t_ply, material.E1, material.E2, material.G12, material.nu12)
-        lam.plies = [[90.0 - a, 1] for a in angles]
-        lam.symmetry = "T"
-        mts[i + 1] = lam
-    n = len(points)
-    sc.materials = mts
-    sc.points = {i + 1: ab.Point(p[0], p[1]) for i, p in enumerate(points)}
-    sc.segments = {i + 1: ab.Segment(i + 1, (i + 1) % n + 1, i + 1) for i in range(n)}
-    with np.errstate(divide="ignore", invalid="ignore"):
-        sc.calculate_properties()
-    return np.abs(sc.p_c)
+    """abdbeam 4x4 for one laminate of plies t_ply at the given angles (from s) per segment."""
+    return abdbeam_4x4(points, [Laminate([Ply(material, t_ply, a) for a in angles]) for angles in angle_lists])
 
 
 def _ours_4x4(sp):
-    c = sp.classical_stiffness()  # [extension, bending_V, bending_W, twist]
-    return np.abs(c[np.ix_([0, 2, 1, 3], [0, 2, 1, 3])])  # abdbeam order: My <-> Z (bending_W), Mz <-> Y
+    return in_abdbeam_order(sp.classical_stiffness())
 
 
 def test_against_abdbeam():
