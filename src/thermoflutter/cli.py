@@ -269,6 +269,39 @@ def _spin_sweep(args: argparse.Namespace, params, section) -> int:  # noqa: ANN0
     return 0
 
 
+# ------------------------------------------------------------------------------------------- stability
+def cmd_stability(args: argparse.Namespace) -> int:
+    from .stability import one_mode_stability
+    from .system import InputError, prepare
+
+    try:
+        if not Path(args.ssp).exists():
+            raise InputError(f"SSP file {args.ssp!r} does not exist")
+        prepared = prepare(args.ssp, args.set)
+    except InputError as exc:
+        _err(str(exc))
+        return 2
+    try:
+        if prepared.parameters.get("structure", {}).get("Omega", 0.0):
+            _err("the one-mode criterion of eq. (15) is for the non-spinning boom (structure.Omega = 0)")
+            return 2
+        r = one_mode_stability(prepared.thermal_params(), prepared.beam_params(), prepared.beam_section(),
+                               T_mean=args.T_mean)
+    finally:
+        prepared.close()
+    d = r.as_dict()
+    if args.json:
+        _print_json(d)
+    else:
+        units = {"omega1_rad_s": "rad/s", "tau_s": "s", "theta_star_K": "K", "T_mean_K": "K", "B_m": "m",
+                 "flutter_frequency_rad_s": "rad/s", "growth_rate_one_mode_1_s": "1/s"}
+        print("one-mode thermal-flutter criterion (Ko & Kim eq. (15))")
+        for k, v in d.items():
+            print(f"  {k:<26} {v!s:>14} {units.get(k, '')}")
+        print(f"  -> {'stable' if r.stable else 'UNSTABLE'}: eta = {r.eta:.4g} against eta_crit = {r.eta_critical:.4g}")
+    return 0
+
+
 # --------------------------------------------------------------------------------------------- section
 def cmd_section(args: argparse.Namespace) -> int:
     from .sections import SectionFileError, section_summary
@@ -339,6 +372,14 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--plot", action="store_true", help="write PNG figures next to the CSV")
     r.add_argument("--json", action="store_true", help="print the summary as JSON")
     r.set_defaults(func=cmd_run)
+
+    st = sub.add_parser("stability", help="one-mode thermal-flutter criterion (eq. (15)) from the FE models")
+    st.add_argument("ssp")
+    st.add_argument("--set", action="append", default=[], metavar="COMPONENT.PARAMETER=VALUE")
+    st.add_argument("--T-mean", dest="T_mean", type=float, default=None,
+                    help="mean wall temperature of the linearization [K] (default: steady state at beta)")
+    st.add_argument("--json", action="store_true")
+    st.set_defaults(func=cmd_stability)
 
     c = sub.add_parser("section", help="stiffness and mass coefficients of a thin-walled cross section (TOML)")
     c.add_argument("file", help="section description, e.g. examples/sections/chandra_cus_box.toml")

@@ -1,0 +1,76 @@
+"""The one-mode thermal-flutter criterion (Ko & Kim eqs. (14)-(15), issue 5 part 1) against the cubic, the
+paper's HST statements and the coupled time-domain simulation."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from beam_fe import BeamParams
+from thermal_fe import ThermalParams
+from thermoflutter.stability import critical_damping, cubic_roots, eta_critical, one_mode_stability
+
+
+@pytest.mark.parametrize("kappa", [0.0353, 0.3, 1.0, 3.0])
+@pytest.mark.parametrize("zeta", [1e-4, 1e-3, 1e-2])
+def test_routh_hurwitz_boundary_is_where_the_cubic_roots_cross_the_axis(kappa: float, zeta: float) -> None:
+    ec = eta_critical(kappa, zeta)
+    assert ec == pytest.approx(2 * zeta * (kappa + 1 / kappa + 2 * zeta), rel=1e-14)
+    on = cubic_roots(kappa, ec, zeta)
+    assert np.max(on.real) == pytest.approx(0.0, abs=1e-9)
+    # the crossing pair sits at the flutter frequency sqrt(1 + 2 zeta kappa)
+    assert np.max(np.abs(on.imag)) == pytest.approx(math.sqrt(1 + 2 * zeta * kappa), rel=1e-9)
+    assert np.max(cubic_roots(kappa, 0.99 * ec, zeta).real) < 0 < np.max(cubic_roots(kappa, 1.01 * ec, zeta).real)
+    assert critical_damping(kappa, ec) == pytest.approx(zeta, rel=1e-9)
+
+
+def test_least_stable_kappa_is_one() -> None:
+    kappas = np.logspace(-2, 2, 2001)
+    for zeta in (1e-4, 1e-3, 1e-2):
+        ec = eta_critical(kappas, zeta)
+        assert kappas[np.argmin(ec)] == pytest.approx(1.0, rel=5e-3)
+        assert np.min(ec) == pytest.approx(4 * zeta * (1 + zeta), rel=1e-5)
+
+
+def test_hst_time_ratio_and_eta_against_the_one_mode_analytic_values() -> None:
+    """thermal-notes §1.4, §3.1: omega_1 tau = 28.36 (linearized at Tbar = 413.2 K), eta = 0.0328 sin(beta)."""
+    beta = math.radians(80)
+    r = one_mode_stability(ThermalParams(beta=beta), BeamParams(), T_mean=413.2)
+    assert 1 / r.kappa == pytest.approx(28.36, rel=0.01)
+    assert r.B_m == pytest.approx(2.186, rel=2e-3)
+    assert r.eta == pytest.approx(0.0328 * math.sin(beta), rel=0.02)
+    # the default linearizes at the FE steady mean temperature at beta (266.7 K here): a few per cent apart
+    r2 = one_mode_stability(ThermalParams(beta=beta), BeamParams())
+    assert r2.eta == pytest.approx(0.0328 * math.sin(beta), rel=0.06)
+
+
+def test_paper_fig6_case_is_unstable_and_1e3_damping_is_enough() -> None:
+    beta = math.radians(80)
+    assert not one_mode_stability(ThermalParams(beta=beta), BeamParams(zeta=1e-4)).stable  # Ko & Kim Fig. 6
+    r = one_mode_stability(ThermalParams(beta=beta), BeamParams(zeta=1e-3))
+    assert r.stable and 4e-4 < r.zeta_critical < 7e-4  # thermal-notes §3.4: ~0.057 %
+
+
+def test_one_mode_growth_rate_matches_the_coupled_fe_time_history() -> None:
+    """The coupled FE simulation (tests/integration/test_coupled_physics.py) grows at 6.79e-4 1/s over
+    120-340 s (beta = 80 deg, zeta = 0, mean wall temperature ~340 K there): the one-mode growth rate
+    linearized at 340 K within 5 %."""
+    r = one_mode_stability(ThermalParams(beta=math.radians(80)), BeamParams(zeta=0.0), T_mean=340.0)
+    assert r.growth_rate_one_mode_1_s == pytest.approx(6.79e-4, rel=0.05)
+
+
+def test_stability_command_json(dist: Path) -> None:
+    p = subprocess.run([sys.executable, "-m", "thermoflutter.cli", "stability", str(dist / "hst_coupled.ssp"),
+                        "--set", "thermal.beta=80deg", "--set", "structure.zeta=1e-4", "--json"],
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    for key in ("omega1_rad_s", "tau_s", "theta_star_K", "B_m", "kappa", "eta", "eta_critical", "stable"):
+        assert key in d
+    assert d["stable"] is False and d["eta"] > d["eta_critical"]
