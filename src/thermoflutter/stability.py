@@ -125,3 +125,67 @@ def steady_mean_temperature(thermal_params) -> float:  # noqa: ANN001
     for dt in [1.0] * 20 + [10.0] * 50 + [100.0] * 50 + [1000.0] * 20:
         m.step(dt, z, z)
     return float(np.mean(m.outputs()["T_mean"]))
+
+
+# ------------------------------------------------------------------------------------ spinning, two modes
+_J = np.array([[0.0, -1.0], [1.0, 0.0]])
+
+
+def _feedback_rotating(t: float, mu: float, feedback: str) -> np.ndarray:
+    """F(t) of the heating perturbation in the rotating frame: n n^T with n = (cos mu t, -sin mu t) (KK: the
+    flux magnitude sees only the inertial in-plane slope) or I (ISO: exact first-order geometry)."""
+    if feedback == "ISO":
+        return np.eye(2)
+    n = np.array([math.cos(mu * t), -math.sin(mu * t)])
+    return np.outer(n, n)
+
+
+def rotating_frame_matrix(t: float, kappa: float, eta: float, zeta: float, mu: float, feedback: str = "KK",
+                          damping: str = "rotating") -> np.ndarray:
+    """A(t) of x' = A(t) x, x = (q1, q2, q1', q2', p1, p2), time in units of 1/omega_1: Ko & Kim eq. (16)
+    in the rotating frame (thermal-notes §4.1),
+
+        q'' + 2 zeta (q' [+ mu J q]) + 2 mu J q' + (1 - mu^2) q = -p,   kappa^-1 p' + p = eta F(t) q
+
+    ([+ mu J q] with damping on the inertial velocity, damping="inertial"); F periodic with period pi/mu (KK)."""
+    I2, Z2 = np.eye(2), np.zeros((2, 2))
+    F = _feedback_rotating(t, mu, feedback)
+    K = (1 - mu**2) * I2 + (2 * zeta * mu * _J if damping == "inertial" else Z2)
+    C = 2 * zeta * I2 + 2 * mu * _J
+    return np.block([[Z2, I2, Z2], [-K, -C, -I2], [kappa * eta * F, Z2, -kappa * I2]])
+
+
+def inertial_frame_matrix(kappa: float, eta: float, zeta: float, mu: float, feedback: str = "KK",
+                          damping: str = "rotating") -> np.ndarray:
+    """The same system in the inertial frame (Q = R(mu t) q, P = R(mu t) p), constant coefficients:
+    Q'' + 2 zeta (Q' [- mu J Q]) + Q = -P,  kappa^-1 (P' - mu J P) + P = eta E Q, E = e_Y e_Y^T (KK) or I (ISO);
+    [- mu J Q] with damping in the rotating frame (material damping)."""
+    I2, Z2 = np.eye(2), np.zeros((2, 2))
+    E = np.diag([1.0, 0.0]) if feedback == "KK" else I2
+    K = I2 - (2 * zeta * mu * _J if damping == "rotating" else Z2)
+    return np.block([[Z2, I2, Z2], [-K, -2 * zeta * I2, -I2], [kappa * eta * E, Z2, -kappa * I2 + mu * _J]])
+
+
+def floquet_multipliers(kappa: float, eta: float, zeta: float, mu: float, feedback: str = "KK",
+                        damping: str = "rotating", period: float | None = None, rtol: float = 1e-12) -> np.ndarray:
+    """Floquet multipliers: eigenvalues of the monodromy matrix of the rotating-frame periodic system over
+    ``period`` (default 2 pi / mu, a whole turn, over which the frame returns to itself), by integrating the
+    fundamental matrix (DOP853)."""
+    from scipy.integrate import solve_ivp
+
+    if mu == 0:
+        raise ValueError("mu = 0: the system has constant coefficients; use the eigenvalues of A")
+    T = 2 * math.pi / abs(mu) if period is None else period
+
+    def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        X = y.reshape(6, 6)
+        return (rotating_frame_matrix(t, kappa, eta, zeta, mu, feedback, damping) @ X).ravel()
+
+    sol = solve_ivp(rhs, (0.0, T), np.eye(6).ravel(), method="DOP853", rtol=rtol, atol=rtol * 1e-2)
+    return np.linalg.eigvals(sol.y[:, -1].reshape(6, 6))
+
+
+def spinning_growth_rate(kappa: float, eta: float, zeta: float, mu: float, feedback: str = "KK",
+                         damping: str = "rotating") -> float:
+    """Largest real part (units of omega_1) of the inertial-frame LTI system: > 0 unstable."""
+    return float(np.max(np.linalg.eigvals(inertial_frame_matrix(kappa, eta, zeta, mu, feedback, damping)).real))
