@@ -93,3 +93,16 @@ def test_undamped_spinning_beam_conserves_the_jacobi_integral(omega1: float) -> 
         es.append(b.energy())
     assert abs(b.outputs()["tip_W"]) > 1e-3 * abs(b.outputs()["tip_V"])  # the Coriolis coupling is active
     assert np.max(np.abs(np.array(es) - e0)) <= 1e-9 * e0
+
+
+def test_damping_frame_decides_supercritical_whirl_stability(omega1: float) -> None:
+    """Above the critical speed (Omega = 1.5 omega_1) material (rotating-frame) damping destabilizes the
+    forward whirl (the classical internal-damping whirl instability), damping on the inertial velocity
+    (inertial_damping = True) does not (structure-notes §4.3, thermal-notes §4.2)."""
+    common = dict(n_el=N_EL, zeta=0.01, Omega=1.5 * omega1)
+    rot = BeamModel(BeamParams(**common)).modes(4)
+    ine = BeamModel(BeamParams(**common, inertial_damping=True)).modes(4)
+    assert not all(m["stable"] for m in rot)
+    assert all(m["stable"] for m in ine)
+    below = BeamModel(BeamParams(n_el=N_EL, zeta=0.01, Omega=0.5 * omega1)).modes(4)
+    assert all(m["stable"] for m in below)
