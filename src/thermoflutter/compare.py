@@ -28,10 +28,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("coupled")
     p.add_argument("uncoupled")
     p.add_argument("--out", required=True)
+    p.add_argument("--labels", default="coupled,uncoupled", help="legend labels of the two runs")
+    p.add_argument("--title", default="HST boom, beta = 80 deg, zeta = 0: coupled vs uncoupled (cf. Ko & Kim Fig. 7)")
     args = p.parse_args(argv)
-    plot_comparison({"coupled": Path(args.coupled), "uncoupled": Path(args.uncoupled)}, Path(args.out),
-                    "HST boom, beta = 80 deg, zeta = 0: coupled vs uncoupled (cf. Ko & Kim Fig. 7)")
-    for label, path in (("coupled", args.coupled), ("uncoupled", args.uncoupled)):
+    labels = args.labels.split(",")
+    runs = {labels[0]: Path(args.coupled), labels[1]: Path(args.uncoupled)}
+    plot_comparison(runs, Path(args.out), args.title)
+    for label, path in runs.items():
         head, data = read_csv(Path(path))
         t, v = data[:, 0], column(head, data, "structure.tip_V")
         if t[-1] > 150:
