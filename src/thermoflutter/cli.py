@@ -287,14 +287,23 @@ def cmd_stability(args: argparse.Namespace) -> int:
             return 2
         r = one_mode_stability(prepared.thermal_params(), prepared.beam_params(), prepared.beam_section(),
                                T_mean=args.T_mean)
+        full = None
+        if not args.one_mode_only:
+            from .linear_stability import linear_stability
+
+            full = linear_stability(prepared.thermal_params(), prepared.beam_params(), prepared.beam_section())
     finally:
         prepared.close()
     d = r.as_dict()
+    if full is not None:
+        d.update(growth_rate_1_s=full.growth_rate_1_s, full_model_frequency_rad_s=full.frequency_rad_s,
+                 full_model_T_mean_K=full.T_mean_K, full_model_stable=bool(full.growth_rate_1_s <= 0.0))
     if args.json:
         _print_json(d)
     else:
         units = {"omega1_rad_s": "rad/s", "tau_s": "s", "theta_star_K": "K", "T_mean_K": "K", "B_m": "m",
-                 "flutter_frequency_rad_s": "rad/s", "growth_rate_one_mode_1_s": "1/s"}
+                 "flutter_frequency_rad_s": "rad/s", "growth_rate_one_mode_1_s": "1/s", "growth_rate_1_s": "1/s",
+                 "full_model_frequency_rad_s": "rad/s", "full_model_T_mean_K": "K"}
         print("one-mode thermal-flutter criterion (Ko & Kim eq. (15))")
         for k, v in d.items():
             print(f"  {k:<26} {v!s:>14} {units.get(k, '')}")
@@ -378,6 +387,8 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--set", action="append", default=[], metavar="COMPONENT.PARAMETER=VALUE")
     st.add_argument("--T-mean", dest="T_mean", type=float, default=None,
                     help="mean wall temperature of the linearization [K] (default: steady state at beta)")
+    st.add_argument("--one-mode-only", action="store_true",
+                    help="skip the full-model linear stability (eigenvalues of the linearized coupled FE model)")
     st.add_argument("--json", action="store_true")
     st.set_defaults(func=cmd_stability)
 

@@ -71,6 +71,34 @@ def test_stability_command_json(dist: Path) -> None:
                        capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
-    for key in ("omega1_rad_s", "tau_s", "theta_star_K", "B_m", "kappa", "eta", "eta_critical", "stable"):
+    for key in ("omega1_rad_s", "tau_s", "theta_star_K", "B_m", "kappa", "eta", "eta_critical", "stable",
+                "growth_rate_1_s"):
         assert key in d
     assert d["stable"] is False and d["eta"] > d["eta_critical"]
+    assert d["growth_rate_1_s"] > 0 and d["full_model_stable"] is False
+
+
+def test_full_model_growth_rate_agrees_with_the_one_mode_estimate() -> None:
+    """Issue 5 part 3: the least stable eigenvalue of the coupled FE model linearized about its coupled steady
+    state (beta = 80 deg, zeta = 0) against the one-mode cubic at the same mean temperature: 0.7 % apart here
+    (the paper reports about 2 % between its analytical and FE results); the structural modal basis converged
+    (20 vs 40 modes)."""
+    from thermoflutter.linear_stability import linear_stability
+
+    beta = math.radians(80)
+    full = linear_stability(ThermalParams(beta=beta), BeamParams(zeta=0.0), n_modes=40)
+    coarse = linear_stability(ThermalParams(beta=beta), BeamParams(zeta=0.0), n_modes=20)
+    assert full.growth_rate_1_s == pytest.approx(coarse.growth_rate_1_s, rel=1e-5)  # measured 2e-6
+    one = one_mode_stability(ThermalParams(beta=beta), BeamParams(zeta=0.0), T_mean=full.T_mean_K)
+    assert full.growth_rate_1_s == pytest.approx(one.growth_rate_one_mode_1_s, rel=0.02)
+    assert full.frequency_rad_s == pytest.approx(one.omega1_rad_s, rel=1e-3)
+
+
+def test_full_model_boundary_is_at_the_one_mode_critical_damping() -> None:
+    from thermoflutter.linear_stability import linear_stability
+
+    beta = math.radians(80)
+    full0 = linear_stability(ThermalParams(beta=beta), BeamParams(zeta=0.0))
+    zc = one_mode_stability(ThermalParams(beta=beta), BeamParams(zeta=0.0), T_mean=full0.T_mean_K).zeta_critical
+    assert linear_stability(ThermalParams(beta=beta), BeamParams(zeta=0.95 * zc)).growth_rate_1_s > 0
+    assert linear_stability(ThermalParams(beta=beta), BeamParams(zeta=1.05 * zc)).growth_rate_1_s < 0
