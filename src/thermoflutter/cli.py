@@ -311,6 +311,24 @@ def cmd_stability(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_stability_map(args: argparse.Namespace) -> int:
+    from .stability_maps import figure_data, plot_figure
+
+    try:
+        data = figure_data(args.figure)
+    except ValueError as exc:
+        _err(str(exc))
+        return 2
+    if args.out:
+        plot_figure(args.figure, data, Path(args.out))
+    if args.json:
+        _print_json(data)
+    elif "points" in data:
+        for p in data["points"]:
+            print(f"{p['label']:<28} kappa = {p['kappa']:.4g}  eta = {p['eta']:.4g}")
+    return 0
+
+
 # --------------------------------------------------------------------------------------------- section
 def cmd_section(args: argparse.Namespace) -> int:
     from .sections import SectionFileError, section_summary
@@ -391,6 +409,12 @@ def build_parser() -> argparse.ArgumentParser:
                     help="skip the full-model linear stability (eigenvalues of the linearized coupled FE model)")
     st.add_argument("--json", action="store_true")
     st.set_defaults(func=cmd_stability)
+
+    sm = sub.add_parser("stability-map", help="stability boundaries of Ko & Kim Figs. 10, 11, 13-16")
+    sm.add_argument("figure", type=int, choices=[10, 11, 13, 14, 15, 16])
+    sm.add_argument("--out", help="PNG of the map")
+    sm.add_argument("--json", action="store_true")
+    sm.set_defaults(func=cmd_stability_map)
 
     c = sub.add_parser("section", help="stiffness and mass coefficients of a thin-walled cross section (TOML)")
     c.add_argument("file", help="section description, e.g. examples/sections/chandra_cus_box.toml")
