@@ -329,6 +329,32 @@ def cmd_stability_map(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from .sweep import plot_sweep, run_sweep
+    from .system import InputError
+
+    try:
+        summary = run_sweep(args.ssp, args.grid, args.set, args.mode, Path(args.out), scheduler=args.scheduler,
+                            workers=args.workers, stop=args.stop, step=args.step,
+                            progress=False if args.json else None)
+    except InputError as exc:
+        _err(str(exc))
+        return 2
+    if args.plot and summary["points"] > summary["failed"]:
+        axes = [g.split("=", 1)[0] for g in args.grid]
+        value = "growth_rate_1_s" if args.mode == "criterion" else "growth_rate_measured_1_s"
+        plot_sweep(Path(args.out), Path(args.plot), axes[0], axes[1] if len(axes) > 1 else None, value)
+        summary["plot"] = args.plot
+    if args.json:
+        _print_json(summary)
+    else:
+        print(f"{summary['points']} points, {summary['failed']} failed, {summary['wall_time_s']:.1f} s; "
+              f"results in {summary['results_csv']}")
+        for f in summary["failures"]:
+            print(f"  failed: {f}")
+    return 0
+
+
 # --------------------------------------------------------------------------------------------- section
 def cmd_section(args: argparse.Namespace) -> int:
     from .sections import SectionFileError, section_summary
@@ -415,6 +441,21 @@ def build_parser() -> argparse.ArgumentParser:
     sm.add_argument("--out", help="PNG of the map")
     sm.add_argument("--json", action="store_true")
     sm.set_defaults(func=cmd_stability_map)
+
+    sw = sub.add_parser("sweep", help="parameter grids on Dask (criterion or co-simulation per point)")
+    sw.add_argument("ssp")
+    sw.add_argument("--grid", action="append", default=[], metavar="COMPONENT.PARAMETER=a,b,c|start:stop:n",
+                    help="a grid axis, e.g. --grid thermal.beta=10deg:80deg:8 --grid structure.zeta=1e-4,1e-3")
+    sw.add_argument("--set", action="append", default=[], metavar="COMPONENT.PARAMETER=VALUE")
+    sw.add_argument("--mode", default="criterion", choices=["criterion", "cosim"])
+    sw.add_argument("--stop", type=float, default=300.0, help="cosim: stop time [s]")
+    sw.add_argument("--step", type=float, default=0.1, help="cosim: macro step [s]")
+    sw.add_argument("--scheduler", help="address of a Dask scheduler (default: a local cluster)")
+    sw.add_argument("--workers", type=int, default=2, help="local cluster worker processes (default 2)")
+    sw.add_argument("--out", required=True, help="results CSV")
+    sw.add_argument("--plot", help="PNG stability map of the sweep")
+    sw.add_argument("--json", action="store_true")
+    sw.set_defaults(func=cmd_sweep)
 
     c = sub.add_parser("section", help="stiffness and mass coefficients of a thin-walled cross section (TOML)")
     c.add_argument("file", help="section description, e.g. examples/sections/chandra_cus_box.toml")

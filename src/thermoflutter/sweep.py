@@ -1,0 +1,188 @@
+"""``thermoflutter sweep``: grids of parameters evaluated in parallel on Dask.
+
+Each point of the grid is a set of ``--set``-style overrides of an SSP system. ``criterion`` evaluates the
+one-mode criterion (eq. (15)) and the full-model linear stability (``linear_stability``); ``cosim`` runs the
+coupled co-simulation through the FMUs and measures the growth rate of the oscillation about the
+quasi-static path. Points run in separate worker *processes* (a pythonfmu FMU has one interpreter per
+process), on a local cluster by default or on a Dask scheduler given by address. A failing point is
+recorded with its error and does not stop the others; results go to a CSV written as points complete.
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import math
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .system import InputError
+from .units import parse_value
+
+MODES = ("criterion", "cosim")
+RESULT_FIELDS = {
+    "criterion": ["kappa", "eta", "eta_critical", "stable", "growth_rate_one_mode_1_s", "growth_rate_1_s"],
+    "cosim": ["growth_rate_measured_1_s", "tip_deflection_peak_m", "iterations_per_step"],
+}
+
+
+def parse_grid(spec: str) -> tuple[str, list[str]]:
+    """``thermal.beta=10deg:80deg:8`` (start:stop:count, linear) or ``structure.zeta=1e-4,1e-3`` (a list)."""
+    if "=" not in spec:
+        raise InputError(f"--grid {spec!r}: expected component.parameter=values (a,b,c or start:stop:count)")
+    key, values = spec.split("=", 1)
+    if ":" in values:
+        parts = values.split(":")
+        if len(parts) != 3:
+            raise InputError(f"--grid {spec!r}: a range is start:stop:count")
+        try:
+            a, b = parse_value(parts[0], key), parse_value(parts[1], key)
+            n = int(parts[2])
+        except ValueError as exc:
+            raise InputError(f"--grid {spec!r}: {exc}") from None
+        if n < 1:
+            raise InputError(f"--grid {spec!r}: count = {n} must be >= 1")
+        return key, [repr(float(x)) for x in np.linspace(float(a), float(b), n)]
+    return key, [v.strip() for v in values.split(",") if v.strip()]
+
+
+def grid_points(grids: list[str]) -> list[dict[str, str]]:
+    axes = [parse_grid(g) for g in grids]
+    return [dict(zip([k for k, _ in axes], combo, strict=True)) for combo in itertools.product(*[v for _, v in axes])]
+
+
+def evaluate_point(ssp: str, base_sets: list[str], point: dict[str, str], mode: str, stop: float,
+                   step: float) -> dict[str, Any]:
+    """One grid point; never raises: failures come back as ``status = failed`` with the message."""
+    from .system import prepare
+
+    row: dict[str, Any] = dict(point)
+    t0 = time.perf_counter()
+    try:
+        sets = list(base_sets) + [f"{k}={v}" for k, v in point.items()]
+        prepared = prepare(ssp, sets)
+        try:
+            if mode == "criterion":
+                from .linear_stability import linear_stability
+                from .stability import one_mode_stability
+
+                one = one_mode_stability(prepared.thermal_params(), prepared.beam_params(), prepared.beam_section())
+                full = linear_stability(prepared.thermal_params(), prepared.beam_params(), prepared.beam_section())
+                row.update(kappa=one.kappa, eta=one.eta, eta_critical=one.eta_critical, stable=one.stable,
+                           growth_rate_one_mode_1_s=one.growth_rate_one_mode_1_s,
+                           growth_rate_1_s=full.growth_rate_1_s)
+            else:
+                row.update(_cosim_growth(prepared, stop, step))
+        finally:
+            prepared.close()
+        row["status"] = "ok"
+    except Exception as exc:  # noqa: BLE001 - a failing point is data, not the end of the sweep
+        row["status"] = f"failed: {exc}"
+    row["wall_time_s"] = time.perf_counter() - t0
+    return row
+
+
+def _cosim_growth(prepared, stop: float, step: float) -> dict[str, Any]:  # noqa: ANN001
+    import tempfile
+
+    from .compare import oscillation_amplitude
+    from .runner import RunOptions, run
+
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "run.csv"
+        res = run(prepared, RunOptions(stop=stop, step=step, progress=False), out)
+        if not res.ok:
+            raise RuntimeError(res.summary.get("message", res.error))
+        with open(out) as f:
+            rows = list(csv.reader(f))
+    i = rows[0].index("structure.tip_V [m]")
+    data = np.array([[float(r[0]), float(r[i])] for r in rows[1:]])
+    t, v = data[:, 0], data[:, 1]
+    period = 1 / 0.19
+    t1 = min(0.4 * stop, stop - 3 * period)
+    a1 = oscillation_amplitude(t, v, t1 - 2 * period, t1, period)
+    a2 = oscillation_amplitude(t, v, stop - 3 * period, stop - period, period)
+    growth = math.log(a2 / a1) / ((stop - 2 * period) - (t1 - period)) if a1 > 0 and a2 > 0 else math.nan
+    return {"growth_rate_measured_1_s": growth, "tip_deflection_peak_m": res.summary["tip_deflection_peak_m"],
+            "iterations_per_step": res.summary["iterations_per_step"]}
+
+
+def run_sweep(ssp: str, grids: list[str], base_sets: list[str], mode: str, out: Path, scheduler: str | None = None,
+              workers: int = 2, stop: float = 300.0, step: float = 0.1, progress: bool | None = None) -> dict[str, Any]:
+    """Evaluate the grid on Dask; returns a summary. The CSV is written as points complete."""
+    if mode not in MODES:
+        raise InputError(f"mode = {mode!r} is not one of {', '.join(MODES)}")
+    if not Path(ssp).exists():
+        raise InputError(f"SSP file {ssp!r} does not exist")
+    points = grid_points(grids)
+    if not points:
+        raise InputError("the grid is empty: give at least one --grid")
+    from .system import prepare  # validate the first point before starting workers
+
+    prepare(ssp, list(base_sets) + [f"{k}={v}" for k, v in points[0].items()]).close()
+    from dask.distributed import Client, LocalCluster, as_completed
+    from tqdm import tqdm
+
+    cluster = None
+    if scheduler:
+        client = Client(scheduler)
+    else:
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+        client = Client(cluster)
+    t0 = time.perf_counter()
+    results = []
+    out.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        futures = [client.submit(evaluate_point, ssp, base_sets, p, mode, stop, step, pure=False) for p in points]
+        bar = tqdm(total=len(futures), unit="point", file=sys.stderr,
+                   disable=(not sys.stderr.isatty()) if progress is None else not progress)
+        with open(out, "w", newline="") as f:
+            fields = list(points[0]) + RESULT_FIELDS[mode] + ["status", "wall_time_s"]
+            writer = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
+            writer.writeheader()
+            for fut in as_completed(futures):
+                row = fut.result()
+                results.append(row)
+                writer.writerow(row)
+                f.flush()
+                bar.update(1)
+        bar.close()
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    failed = [r for r in results if r["status"] != "ok"]
+    return {"points": len(points), "failed": len(failed), "wall_time_s": time.perf_counter() - t0,
+            "results_csv": str(out), "failures": [{k: r[k] for k in (*points[0], "status")} for r in failed]}
+
+
+def plot_sweep(csv_path: Path, out: Path, x: str, y: str | None, value: str) -> Path:
+    """A stability map of a sweep: colour = ``value`` (e.g. growth_rate_1_s) over one or two grid axes."""
+    from .plotting import _mpl, _save
+
+    with open(csv_path) as f:
+        rows = [r for r in csv.DictReader(f) if r["status"] == "ok"]
+    plt = _mpl()
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    xs = np.array([parse_value(r[x], x) for r in rows], dtype=float)
+    vs = np.array([float(r[value]) for r in rows])
+    if y is None:
+        order = np.argsort(xs)
+        ax.plot(xs[order], vs[order], "o-")
+        ax.axhline(0.0, color="k", lw=0.8)
+        ax.set_ylabel(value)
+    else:
+        ys = np.array([parse_value(r[y], y) for r in rows], dtype=float)
+        sc = ax.scatter(xs, ys, c=np.sign(vs), cmap="coolwarm", vmin=-1, vmax=1, s=60)
+        fig.colorbar(sc, ax=ax, label=f"sign of {value} (red: unstable)")
+        ax.set_ylabel(y)
+        if np.all(ys > 0) and ys.max() / ys.min() > 20:
+            ax.set_yscale("log")
+    ax.set_xlabel(x)
+    ax.grid(alpha=0.3)
+    ax.set_title(f"Sweep: {value}")
+    return _save(fig, out)

@@ -1,0 +1,42 @@
+"""``thermoflutter sweep`` on a local Dask cluster: every grid point evaluated in a worker process, a failing
+point reported without losing the others, results in a CSV, a map PNG."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+
+def test_criterion_sweep_with_a_failing_point(dist: Path, tmp_path: Path) -> None:
+    out, png = tmp_path / "s.csv", tmp_path / "s.png"
+    p = subprocess.run([sys.executable, "-m", "thermoflutter.cli", "sweep", str(dist / "hst_coupled.ssp"),
+                        "--grid", "thermal.beta=40deg:80deg:2", "--grid", "structure.zeta=1e-4,1e-3,-1",
+                        "--out", str(out), "--plot", str(png), "--json"], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-2000:]
+    s = json.loads(p.stdout)
+    assert s["points"] == 6 and s["failed"] == 2
+    assert all("zeta = -1" in f["status"] for f in s["failures"])
+    rows = list(csv.DictReader(open(out)))
+    assert len(rows) == 6
+    ok = [r for r in rows if r["status"] == "ok"]
+    # zeta = 1e-4 flutters at both angles, 1e-3 is stable (eq. (15); the full model agrees in sign)
+    for r in ok:
+        unstable = float(r["structure.zeta"]) < 5e-4
+        assert (r["stable"] == "False") == unstable
+        assert (float(r["growth_rate_1_s"]) > 0) == unstable
+    assert png.stat().st_size > 1000
+
+
+def test_cosim_sweep_point_measures_a_growth_rate(dist: Path, tmp_path: Path) -> None:
+    from thermoflutter.sweep import run_sweep
+
+    s = run_sweep(str(dist / "hst_coupled.ssp"), ["structure.zeta=0"], ["thermal.beta=80deg"], "cosim",
+                  tmp_path / "c.csv", workers=1, stop=120.0, step=0.1, progress=False)
+    assert s["failed"] == 0
+    row = next(csv.DictReader(open(tmp_path / "c.csv")))
+    assert float(row["growth_rate_measured_1_s"]) == pytest.approx(6.8e-4, rel=0.5)  # transient window: rough
