@@ -451,7 +451,8 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--stop", type=float, default=300.0, help="cosim: stop time [s]")
     sw.add_argument("--step", type=float, default=0.1, help="cosim: macro step [s]")
     sw.add_argument("--scheduler", help="address of a Dask scheduler (default: a local cluster)")
-    sw.add_argument("--workers", type=int, default=2, help="local cluster worker processes (default 2)")
+    sw.add_argument("--workers", type=int, default=2,
+                    help="local cluster worker processes (default 2; 0 = serial in this process)")
     sw.add_argument("--out", required=True, help="results CSV")
     sw.add_argument("--plot", help="PNG stability map of the sweep")
     sw.add_argument("--json", action="store_true")

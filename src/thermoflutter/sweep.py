@@ -112,8 +112,11 @@ def _cosim_growth(prepared, stop: float, step: float) -> dict[str, Any]:  # noqa
 
 
 def run_sweep(ssp: str, grids: list[str], base_sets: list[str], mode: str, out: Path, scheduler: str | None = None,
-              workers: int = 2, stop: float = 300.0, step: float = 0.1, progress: bool | None = None) -> dict[str, Any]:
-    """Evaluate the grid on Dask; returns a summary. The CSV is written as points complete."""
+              workers: int = 2, stop: float = 300.0, step: float = 0.1, progress: bool | None = None,
+              on_result=None) -> dict[str, Any]:  # noqa: ANN001
+    """Evaluate the grid on Dask (``workers = 0``: serially in this process); returns a summary. The CSV is
+    written and flushed as points complete, so a sweep that dies keeps its finished points. ``on_result(row,
+    client)`` is called after each point (tests use it to kill a worker mid-sweep)."""
     if mode not in MODES:
         raise InputError(f"mode = {mode!r} is not one of {', '.join(MODES)}")
     if not Path(ssp).exists():
@@ -124,8 +127,18 @@ def run_sweep(ssp: str, grids: list[str], base_sets: list[str], mode: str, out: 
     from .system import prepare  # validate the first point before starting workers
 
     prepare(ssp, list(base_sets) + [f"{k}={v}" for k, v in points[0].items()]).close()
-    from dask.distributed import Client, LocalCluster, as_completed
     from tqdm import tqdm
+
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fields = list(points[0]) + RESULT_FIELDS[mode] + ["status", "wall_time_s"]
+    if workers == 0 and not scheduler:
+        # one BLAS thread, like the Dask workers (distributed sets OMP/OPENBLAS/MKL_NUM_THREADS = 1), so that
+        # the dense LAPACK calls sum in the same order and the serial run equals the parallel one to the bit
+        from threadpoolctl import threadpool_limits
+
+        with threadpool_limits(limits=1):
+            return _serial(ssp, base_sets, points, mode, stop, step, progress, out, fields)
+    from dask.distributed import Client, LocalCluster, as_completed
 
     cluster = None
     if scheduler:
@@ -135,13 +148,11 @@ def run_sweep(ssp: str, grids: list[str], base_sets: list[str], mode: str, out: 
         client = Client(cluster)
     t0 = time.perf_counter()
     results = []
-    out.parent.mkdir(parents=True, exist_ok=True)
     try:
         futures = [client.submit(evaluate_point, ssp, base_sets, p, mode, stop, step, pure=False) for p in points]
         bar = tqdm(total=len(futures), unit="point", file=sys.stderr,
                    disable=(not sys.stderr.isatty()) if progress is None else not progress)
         with open(out, "w", newline="") as f:
-            fields = list(points[0]) + RESULT_FIELDS[mode] + ["status", "wall_time_s"]
             writer = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
             writer.writeheader()
             for fut in as_completed(futures):
@@ -150,11 +161,34 @@ def run_sweep(ssp: str, grids: list[str], base_sets: list[str], mode: str, out: 
                 writer.writerow(row)
                 f.flush()
                 bar.update(1)
+                if on_result is not None:
+                    on_result(row, client)
         bar.close()
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
+    return _summary(points, results, t0, out)
+
+
+def _serial(ssp, base_sets, points, mode, stop, step, progress, out, fields) -> dict[str, Any]:  # noqa: ANN001
+    from tqdm import tqdm
+
+    t0 = time.perf_counter()
+    results = []
+    with open(out, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
+        writer.writeheader()
+        for p in tqdm(points, unit="point", file=sys.stderr,
+                      disable=(not sys.stderr.isatty()) if progress is None else not progress):
+            row = evaluate_point(ssp, base_sets, p, mode, stop, step)
+            results.append(row)
+            writer.writerow(row)
+            f.flush()
+    return _summary(points, results, t0, out)
+
+
+def _summary(points: list[dict], results: list[dict], t0: float, out: Path) -> dict[str, Any]:
     failed = [r for r in results if r["status"] != "ok"]
     return {"points": len(points), "failed": len(failed), "wall_time_s": time.perf_counter() - t0,
             "results_csv": str(out), "failures": [{k: r[k] for k in (*points[0], "status")} for r in failed]}

@@ -40,3 +40,45 @@ def test_cosim_sweep_point_measures_a_growth_rate(dist: Path, tmp_path: Path) ->
     assert s["failed"] == 0
     row = next(csv.DictReader(open(tmp_path / "c.csv")))
     assert float(row["growth_rate_measured_1_s"]) == pytest.approx(6.8e-4, rel=0.5)  # transient window: rough
+
+
+GRID = ["thermal.beta=30deg:80deg:3", "structure.zeta=1e-4,1e-3"]
+
+
+def _rows(path: Path) -> dict[tuple, dict]:
+    return {(r["thermal.beta"], r["structure.zeta"]): r for r in csv.DictReader(open(path))}
+
+
+def test_two_worker_sweep_equals_the_serial_sweep(dist: Path, tmp_path: Path) -> None:
+    from thermoflutter.sweep import RESULT_FIELDS, run_sweep
+
+    run_sweep(str(dist / "hst_coupled.ssp"), GRID, [], "criterion", tmp_path / "par.csv", workers=2, progress=False)
+    run_sweep(str(dist / "hst_coupled.ssp"), GRID, [], "criterion", tmp_path / "ser.csv", workers=0, progress=False)
+    par, ser = _rows(tmp_path / "par.csv"), _rows(tmp_path / "ser.csv")
+    assert set(par) == set(ser) and len(par) == 6
+    for k in par:
+        for field in RESULT_FIELDS["criterion"]:
+            assert par[k][field] == ser[k][field], (k, field)  # identical to the last digit
+
+
+def test_killing_a_worker_mid_sweep_loses_no_finished_point(dist: Path, tmp_path: Path) -> None:
+    import os
+
+    from thermoflutter.sweep import run_sweep
+
+    killed = []
+
+    import signal
+
+    def kill_one(row, client):  # noqa: ANN001, ANN202
+        if not killed:
+            pids = client.run(os.getpid)  # worker address -> process id
+            addr = sorted(pids)[0]
+            killed.append(addr)
+            os.kill(pids[addr], signal.SIGKILL)  # the nanny restarts it; its task is rescheduled
+
+    s = run_sweep(str(dist / "hst_coupled.ssp"), GRID, [], "criterion", tmp_path / "k.csv", workers=2,
+                  progress=False, on_result=kill_one)
+    assert killed and s["points"] == 6 and s["failed"] == 0
+    rows = _rows(tmp_path / "k.csv")
+    assert len(rows) == 6 and all(r["status"] == "ok" for r in rows.values())
