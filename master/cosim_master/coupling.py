@@ -38,6 +38,7 @@ from .component import Component
 
 SCHEMES = ("gauss-seidel", "jacobi")
 NONCONVERGENCE = ("error", "warn")
+ACCELERATIONS = ("none", "constant", "aitken")
 
 
 @dataclass(frozen=True)
@@ -63,6 +64,8 @@ class CouplingOptions:
     min_iterations: int = 2
     on_nonconvergence: str = "error"
     extrapolation: int = 1
+    acceleration: str = "none"
+    relaxation: float = 0.5
 
     def validate(self) -> None:
         if self.scheme not in SCHEMES:
@@ -81,6 +84,10 @@ class CouplingOptions:
         if self.extrapolation not in (0, 1):
             raise ValueError(f"extrapolation = {self.extrapolation!r} is out of range: must be 0 (previous value) "
                              "or 1 (linear extrapolation of the last two steps)")
+        if self.acceleration not in ACCELERATIONS:
+            raise ValueError(f"acceleration = {self.acceleration!r} is not one of {', '.join(ACCELERATIONS)}")
+        if not (isinstance(self.relaxation, (int, float)) and 0.0 < self.relaxation <= 1.0):
+            raise ValueError(f"relaxation = {self.relaxation!r} is out of range: must be in (0, 1]")
         if self.on_nonconvergence not in NONCONVERGENCE:
             raise ValueError(f"on_nonconvergence = {self.on_nonconvergence!r} is not one of "
                              f"{', '.join(NONCONVERGENCE)}")
@@ -250,6 +257,9 @@ class CoSimulation:
         states = {n: c.save_state() for n, c in self.components.items()}
         history: list[dict[str, float]] = []
         delivered_prev: dict[str, np.ndarray] = {}
+        relaxed: dict[str, np.ndarray] = {}  # accelerated inputs of the next pass (fed-back fields)
+        r_prev: dict[str, np.ndarray] = {}
+        omega: dict[str, float] = {}
         converged = False
         k = 0
         try:
@@ -260,6 +270,8 @@ class CoSimulation:
                 source = dict(self._latest)  # values the pass starts from
                 if k == 1:
                     source = self._predict(h)
+                else:
+                    source.update(relaxed)
                 delivered: dict[str, np.ndarray] = {}
                 for name in self.order:
                     comp = self.components[name]
@@ -291,6 +303,8 @@ class CoSimulation:
                     if not (diff <= opts.atol or diff <= opts.rtol * norm):
                         ok = False
                 history.append(res)
+                if opts.acceleration != "none":
+                    self._accelerate(source, delivered, relaxed, r_prev, omega)
                 delivered_prev = {f.name: source[f.name] for f in self.fields}
                 if k == 1:
                     accepted_before = self._latest
@@ -312,6 +326,26 @@ class CoSimulation:
         self._previous = accepted_before
         self._h_previous = h
         return StepRecord(self.step_index, t + h, h, k, converged, history)
+
+    def _accelerate(self, source: dict, delivered: dict, relaxed: dict, r_prev: dict, omega: dict) -> None:
+        """Under-relaxation of the fed-back fields (preCICE ``constant`` and ``aitken``): the next pass gets
+        x + w (H(x) - x) instead of H(x); Aitken's dynamic w_k = -w_(k-1) r_(k-1).(r_k - r_(k-1)) /
+        |r_k - r_(k-1)|^2 (Irons & Tuck), starting from ``relaxation``."""
+        opts = self.options
+        for f in self.fields:
+            if not (opts.scheme == "jacobi" or self._feeds_back(f)):
+                continue
+            x = delivered[f.name]
+            r = source[f.name] - x
+            w = opts.relaxation
+            if opts.acceleration == "aitken" and f.name in r_prev:
+                dr = r - r_prev[f.name]
+                denom = float(dr @ dr)
+                if denom > 0:
+                    w = -omega[f.name] * float(r_prev[f.name] @ dr) / denom
+            omega[f.name] = w
+            r_prev[f.name] = r
+            relaxed[f.name] = x + w * r
 
     def _predict(self, h: float) -> dict[str, np.ndarray]:
         """First guess of the values delivered from a previous pass (preCICE ``extrapolation-order``):

@@ -152,7 +152,8 @@ def cmd_run(args: argparse.Namespace) -> int:
                       on_nonconvergence="warn" if args.accept_nonconverged else "error",
                       order=tuple(args.order.split(",")), record=args.record,
                       output_interval=args.output_interval, progress=False if args.json else None,
-                      iteration_log=Path(args.log_iterations) if args.log_iterations else None)
+                      iteration_log=Path(args.log_iterations) if args.log_iterations else None,
+                      acceleration=args.acceleration, relaxation=args.relaxation)
     try:
         opts.validate()
         if not Path(args.ssp).exists():
@@ -413,6 +414,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--rtol", type=float, default=1e-8, help="relative coupling tolerance (default 1e-8)")
     r.add_argument("--atol", type=float, default=1e-14, help="absolute coupling tolerance (default 1e-14)")
     r.add_argument("--max-iterations", type=int, default=50, help="coupling iterations per step (default 50)")
+    r.add_argument("--acceleration", default="none", choices=["none", "constant", "aitken"],
+                   help="relaxation of the fed-back field (preCICE constant / aitken; default none)")
+    r.add_argument("--relaxation", type=float, default=0.5, help="constant or initial Aitken relaxation (0, 1]")
     r.add_argument("--accept-nonconverged", action="store_true",
                    help="accept a step that did not converge, with a warning (default: error)")
     r.add_argument("--order", default="thermal,structure", help="Gauss-Seidel order (default thermal,structure)")

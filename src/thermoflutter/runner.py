@@ -38,6 +38,8 @@ class RunOptions:
     output_interval: int = 1
     progress: bool | None = None
     iteration_log: Path | None = None
+    acceleration: str = "none"
+    relaxation: float = 0.5
 
     def validate(self) -> None:
         if not (isinstance(self.step, (int, float)) and math.isfinite(self.step) and self.step > 0):
@@ -60,7 +62,8 @@ class RunOptions:
         scheme = self.coupling if self.coupling != "monolithic" else "gauss-seidel"
         return CouplingOptions(scheme=scheme, iterative=not self.explicit, order=self.order, rtol=self.rtol,
                                atol=self.atol, max_iterations=self.max_iterations,
-                               on_nonconvergence=self.on_nonconvergence)
+                               on_nonconvergence=self.on_nonconvergence, acceleration=self.acceleration,
+                               relaxation=self.relaxation)
 
 
 @dataclass

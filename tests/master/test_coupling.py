@@ -197,3 +197,26 @@ def test_connection_to_missing_variable_is_named() -> None:
         CoSimulation(comps, [Connection("A", "nope", "B", "u")])
     with pytest.raises(ValueError, match="no component named 'C'"):
         CoSimulation(comps, [Connection("C", "z", "B", "u")])
+
+
+@pytest.mark.parametrize("acceleration, relaxation, d", [("constant", 0.2, -30.0), ("aitken", 0.5, -30.0),
+                                                         ("aitken", 0.5, 30.0)])
+def test_acceleration_converges_where_plain_gauss_seidel_diverges(acceleration: str, relaxation: float,
+                                                                  d: float) -> None:
+    """Strong coupling (b = 30, d = +-30, h = 0.1): the GS fixed-point map x -> H(x) has the factor
+    rho = (h d/(1+2h)) (h b/(1+h)) = +-6.8, so plain GS diverges. Constant under-relaxation w converges when
+    |1 + w (rho - 1)| < 1 (rho = -6.8, w = 0.2: -0.56), Aitken's dynamic relaxation for either sign; both to
+    the monolithic solution."""
+    comps = make(b=30.0, d=d)
+    co = CoSimulation(comps, CONNS, CouplingOptions(rtol=1e-12, max_iterations=200, acceleration=acceleration,
+                                                    relaxation=relaxation))
+    co.setup(0.0, {})
+    ref = monolithic(1.0, 30.0, 2.0, d, 1.0, 0.1, 5)
+    iters = []
+    for k in range(5):
+        rec = co.step(0.1)
+        assert rec.converged
+        iters.append(rec.iterations)
+        np.testing.assert_allclose([comps["A"].z, comps["B"].z], ref[k], rtol=1e-9)
+    if acceleration == "aitken":
+        assert max(iters) <= 10
