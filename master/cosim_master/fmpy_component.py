@@ -64,7 +64,6 @@ class FmpyComponent:
         self.name = name
         self.fmu_path = Path(fmu_path)
         self.model_description = read_model_description(str(self.fmu_path))
-        self._own_dir = unzip_dir is None
         if unzip_dir is None:
             self.unzip_dir = _shared_extraction(self.fmu_path)
         else:

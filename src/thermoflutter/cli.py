@@ -156,8 +156,6 @@ def cmd_run(args: argparse.Namespace) -> int:
                       acceleration=args.acceleration, relaxation=args.relaxation)
     try:
         opts.validate()
-        if not Path(args.ssp).exists():
-            raise InputError(f"SSP file {args.ssp!r} does not exist")
         prepared = prepare(args.ssp, args.set)
     except InputError as exc:
         _err(str(exc))
@@ -197,8 +195,6 @@ def cmd_modes(args: argparse.Namespace) -> int:
     from .system import InputError, prepare
 
     try:
-        if not Path(args.ssp).exists():
-            raise InputError(f"SSP file {args.ssp!r} does not exist")
         if args.count < 1:
             raise InputError(f"count = {args.count} is out of range: must be >= 1")
         prepared = prepare(args.ssp, args.set)
@@ -276,8 +272,6 @@ def cmd_stability(args: argparse.Namespace) -> int:
     from .system import InputError, prepare
 
     try:
-        if not Path(args.ssp).exists():
-            raise InputError(f"SSP file {args.ssp!r} does not exist")
         prepared = prepare(args.ssp, args.set)
     except InputError as exc:
         _err(str(exc))

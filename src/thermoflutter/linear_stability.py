@@ -42,11 +42,10 @@ def coupled_steady_state(thermal, beam, tol: float = 1e-9, max_iterations: int =
     Newton runs on T alone with the exact Jacobian J_T + J_s S_V K^-1 G L (dense, n_T x n_T)."""
     import scipy.linalg as sla
 
+    from .stability import march_to_steady
+
     n_st = beam.n_stations
-    z = np.zeros(n_st)
-    thermal.initialize(0.0, z, z)
-    for dt in [1.0] * 20 + [10.0] * 50 + [100.0] * 50 + [1000.0] * 20:
-        thermal.step(dt, z, z)
+    march_to_steady(thermal)
     L, l0 = thermal.load_operator()
     L = np.asarray(L.toarray())
     S_V = np.asarray(beam.S)[:n_st]

@@ -149,21 +149,17 @@ def check_inner_tolerance(prepared: PreparedSystem, opts: RunOptions) -> None:
                     f"must be >= 100x that ({100 * inner:.2g}); lower {comp}.newton_tol or raise --rtol")
 
 
-def check_common_spin(prepared: PreparedSystem, step: float | None = None) -> None:
-    """A spinning boom has one spin rate: every component with a parameter ``Omega`` must have the same."""
-    values = {comp: float(p["Omega"]) for comp, p in prepared.parameters.items()
-              if "Omega" in prepared.variables.get(comp, {})
-              and prepared.variables[comp]["Omega"].causality == "parameter" and "Omega" in p}
-    for comp, v in prepared.variables.items():
-        if "Omega" in v and v["Omega"].causality == "parameter" and comp not in values:
-            values[comp] = float(v["Omega"].start or 0.0)
+def check_common_spin(prepared: PreparedSystem, step: float) -> None:
+    """A spinning boom has one spin rate: every component with a parameter ``Omega`` must have the same (the
+    set value, else the FMU's start value), and the macro step must resolve a revolution of the heated side."""
+    from thermal_fe import ThermalModel
+
+    values = {comp: float(prepared.parameters.get(comp, {}).get("Omega", v["Omega"].start or 0.0))
+              for comp, v in prepared.variables.items() if "Omega" in v and v["Omega"].causality == "parameter"}
     for comp, model in prepared.model_names.items():
         if model.startswith("ThermoflutterThermal") and values.get(comp):
-            from thermal_fe import ThermalModel
-
-            om = abs(values[comp])
-            dt_max = 2 * math.pi / om / ThermalModel.MIN_STEPS_PER_REVOLUTION
-            if step is not None and step > dt_max * (1 + 1e-12):
+            dt_max = 2 * math.pi / abs(values[comp]) / ThermalModel.MIN_STEPS_PER_REVOLUTION
+            if step > dt_max * (1 + 1e-12):
                 raise InputError(f"step = {step:g} s is too coarse for the spin rate {comp}.Omega = {values[comp]:g} "
                                  f"rad/s: at most {dt_max:g} s ({ThermalModel.MIN_STEPS_PER_REVOLUTION} steps per "
                                  "revolution of the heated side)")

@@ -120,11 +120,18 @@ def steady_mean_temperature(thermal_params) -> float:  # noqa: ANN001
 
     p = dataclasses.replace(thermal_params, n_x=1, Omega=0.0, coupled=False, newton_tol=1e-8)
     m = ThermalModel(p)
-    z = np.zeros(m.n_stations)
-    m.initialize(0.0, z, z)
-    for dt in [1.0] * 20 + [10.0] * 50 + [100.0] * 50 + [1000.0] * 20:
-        m.step(dt, z, z)
+    march_to_steady(m)
     return float(np.mean(m.outputs()["T_mean"]))
+
+
+def march_to_steady(thermal) -> None:  # noqa: ANN001 - thermal_fe.ThermalModel
+    """Drive a thermal model from its initial condition to the steady state of the undeformed boom (zero
+    slopes) by implicit steps of growing length (1 s to 1000 s, ~2.3e4 s in all, many times the
+    mean-temperature time constant of ~400 s)."""
+    z = np.zeros(thermal.n_stations)
+    thermal.initialize(0.0, z, z)
+    for dt in [1.0] * 20 + [10.0] * 50 + [100.0] * 50 + [1000.0] * 20:
+        thermal.step(dt, z, z)
 
 
 # ------------------------------------------------------------------------------------ spinning, two modes

@@ -119,8 +119,6 @@ def run_sweep(ssp: str, grids: list[str], base_sets: list[str], mode: str, out: 
     client)`` is called after each point (tests use it to kill a worker mid-sweep)."""
     if mode not in MODES:
         raise InputError(f"mode = {mode!r} is not one of {', '.join(MODES)}")
-    if not Path(ssp).exists():
-        raise InputError(f"SSP file {ssp!r} does not exist")
     points = grid_points(grids)
     if not points:
         raise InputError("the grid is empty: give at least one --grid")

@@ -92,15 +92,20 @@ def test_missing_file_and_zero_elements(tmp_path: Path) -> None:
     assert p.returncode != 0 and "elements = 0" in p.stderr and "Traceback" not in p.stderr
 
 
-def test_connection_to_a_missing_variable_is_named(dist: Path, tmp_path: Path) -> None:
-    src = dist / "hst_coupled.ssp"
-    bad = tmp_path / "bad.ssp"
-    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(bad, "w") as zout:
+def _with_edited_ssd(src: Path, dst: Path, old: bytes, new: bytes) -> Path:
+    """A copy of the SSP archive src with the first ``old`` in SystemStructure.ssd replaced by ``new``."""
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
         for item in zin.infolist():
             data = zin.read(item.filename)
             if item.filename == "SystemStructure.ssd":
-                data = data.replace(b'endConnector="slope_V[1]"', b'endConnector="slope_X[1]"', 1)
+                data = data.replace(old, new, 1)
             zout.writestr(item, data)
+    return dst
+
+
+def test_connection_to_a_missing_variable_is_named(dist: Path, tmp_path: Path) -> None:
+    bad = _with_edited_ssd(dist / "hst_coupled.ssp", tmp_path / "bad.ssp", b'endConnector="slope_V[1]"',
+                           b'endConnector="slope_X[1]"')
     p = tf("run", str(bad), "--stop", "1", "--step", "0.1")
     assert p.returncode == 2 and "slope_X[1]" in p.stderr and "Traceback" not in p.stderr
 
@@ -113,13 +118,8 @@ def test_path_traversal_and_entity_bomb_are_refused(dist: Path, tmp_path: Path) 
     p = tf("run", str(evil), "--stop", "1", "--step", "0.1", cwd=tmp_path)
     assert p.returncode == 2 and "path traversal" in p.stderr
     assert not (tmp_path.parent / "escaped.txt").exists()
-    bomb = tmp_path / "bomb.ssp"
-    with zipfile.ZipFile(dist / "hst_coupled.ssp") as zin, zipfile.ZipFile(bomb, "w") as zout:
-        for item in zin.infolist():
-            data = zin.read(item.filename)
-            if item.filename == "SystemStructure.ssd":
-                data = data.replace(b"?>", b'?>\n<!DOCTYPE x [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;">]>', 1)
-            zout.writestr(item, data)
+    bomb = _with_edited_ssd(dist / "hst_coupled.ssp", tmp_path / "bomb.ssp", b"?>",
+                            b'?>\n<!DOCTYPE x [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;">]>')
     p = tf("run", str(bomb), "--stop", "1", "--step", "0.1")
     assert p.returncode == 2 and "DOCTYPE" in p.stderr
 
