@@ -7,17 +7,30 @@ Semantics follow preCICE's implicit coupling (``serial-implicit`` = Gauss–Seid
 2. pass k = 1, 2, ...: (k > 1: restore every state) each component gets its inputs from the latest
    values of the connected outputs and steps — in Gauss–Seidel order the components later in the order
    see the outputs of this pass, in Jacobi they see the previous pass (pass 1: the values at t);
-3. after pass k >= ``min_iterations`` the convergence measure is evaluated on every exchanged field
-   g (one field per pair of connected components): with x_g^k the values delivered in pass k,
+3. after pass k >= ``min_iterations`` the convergence measure is evaluated on every field whose values
+   this pass took from a previous pass or from the prediction (Gauss–Seidel: the fields fed back to an
+   earlier component; Jacobi: every field): with x_g^k the values delivered in pass k and x~_g^k = H(x^k)
+   the values the pass produced for the same connections,
 
-       ||x_g^k - x_g^(k-1)||_2 <= atol   or   ||x_g^k - x_g^(k-1)||_2 <= rtol ||x_g^k||_2   for all g
+       ||x~_g^k - x_g^k||_2 <= atol   or   ||x~_g^k - x_g^k||_2 <= rtol ||x~_g^k||_2   for all g
 
-   (preCICE's absolute-or-relative measure; for the field fed back to the first component this is the
-   fixed-point residual H(x) - x). Pass 1 is fed from the previous step's values, so by default the
-   first check comes after pass 2: a component whose outputs do not depend on its inputs (the
-   uncoupled thermal FMU) makes the first check succeed with a residual of exactly zero.
+   (preCICE's absolute-or-relative measure on the fixed-point residual of the pass just made). The fields
+   passed forward within a Gauss–Seidel pass are consistent with their sources by construction and carry
+   no residual. A well-predicted step therefore costs one pass; a component whose outputs do not depend
+   on its inputs (the uncoupled thermal FMU) converges in the second pass with a residual of exactly zero.
 4. non-convergence after ``max_iterations`` passes raises :class:`CouplingError` (time, step,
-   iterations, residual history) unless ``on_nonconvergence="warn"``, which accepts with a warning.
+   iterations, residual history) unless ``on_nonconvergence="warn"``, which accepts with a warning, or
+   ``step_cut``, which rolls the step back and retries it with h/2, h/5, h/10, ... (the same when a
+   component rejects the step) down to ``min_step``, then raises with every attempt listed.
+
+The input of pass k + 1 is chosen by the acceleration scheme (:mod:`cosim_master.acceleration`: none,
+constant, Aitken, IQN-ILS). With ``adaptive`` the macro step is error-controlled
+(:meth:`CoSimulation.adaptive_step`): the local error is estimated by the difference between the
+extrapolated prediction and the converged values of the exchanged fields (``error_estimate =
+"extrapolation"``, cheap) or by step doubling (``"doubling"``, the Richardson estimate of the FMUs' time
+integration error); steps whose error exceeds the tolerance are rolled back and retried, and the next
+step is ``h * clip(safety * err^(-1/q), shrink, growth)``, bounded by ``min_step`` and ``max_step``.
+Variable steps are refused unless every component declares ``canHandleVariableCommunicationStepSize``.
 
 Explicit coupling (``iterative=False``) makes one pass per step without rollback: Gauss–Seidel
 (sequential, later components see this step's outputs) or Jacobi (every component steps with the others'
@@ -34,11 +47,20 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .component import Component
+from .acceleration import ACCELERATIONS, AccelerationStats, make_acceleration
+from .component import Component, StepRejected
 
 SCHEMES = ("gauss-seidel", "jacobi")
 NONCONVERGENCE = ("error", "warn")
-ACCELERATIONS = ("none", "constant", "aitken")
+ERROR_ESTIMATES = ("extrapolation", "doubling")
+
+
+def cut_sequence() -> Callable[[int], float]:
+    """Step-cut factors 1/2, 1/5, 1/10, 1/20, 1/50, ... (the 1-2-5 sequence) of the attempted macro step."""
+    def factor(n: int) -> float:
+        decade, pos = divmod(n, 3)
+        return (0.5, 0.2, 0.1)[pos] * 10.0 ** (-decade)
+    return factor
 
 
 @dataclass(frozen=True)
@@ -51,9 +73,28 @@ class Connection:
     dst_var: str
 
 
+def _finite_positive(name: str, v: object, allow_none: bool = False, allow_zero: bool = False) -> None:
+    if v is None and allow_none:
+        return
+    ok = isinstance(v, (int, float)) and math.isfinite(v) and (v >= 0 if allow_zero else v > 0)
+    if not ok:
+        raise ValueError(f"{name} = {v!r} is out of range: must be a finite number {'>=' if allow_zero else '>'} 0")
+
+
 @dataclass
 class CouplingOptions:
-    """Coupling configuration (preCICE-style convergence measures)."""
+    """Coupling configuration (preCICE-style convergence measures, acceleration and MasterSim-style step control).
+
+    Convergence: ``rtol``/``atol`` on the fixed-point residual of every fed-back field, ``min_iterations`` ..
+    ``max_iterations`` passes per step, ``on_nonconvergence`` "error" or "warn". Acceleration: ``acceleration``
+    (none | constant | aitken | iqn-ils), ``relaxation`` (constant w, Aitken's and IQN-ILS's initial w),
+    ``iqn_reuse`` (past steps whose columns IQN-ILS reuses), ``iqn_columns`` (maximum columns), ``iqn_filter``
+    (QR2 filter limit). Predictor: ``extrapolation`` 0 or 1. Step cut: ``step_cut`` retries a failed step with
+    h/2, h/5, h/10, ... down to ``min_step`` (default: the nominal step / 1000). Adaptive step (``adaptive``):
+    ``error_estimate``, ``error_rtol``/``error_atol`` (local error tolerance on the exchanged fields),
+    ``max_step``, ``growth``/``shrink`` (limits of the step ratio), ``safety``, ``order`` (of the components'
+    time integrators, for step doubling).
+    """
 
     scheme: str = "gauss-seidel"
     iterative: bool = True
@@ -61,19 +102,31 @@ class CouplingOptions:
     rtol: float = 1e-8
     atol: float = 1e-14
     max_iterations: int = 50
-    min_iterations: int = 2
+    min_iterations: int = 1
     on_nonconvergence: str = "error"
     extrapolation: int = 1
     acceleration: str = "none"
     relaxation: float = 0.5
+    iqn_reuse: int = 8
+    iqn_columns: int = 50
+    iqn_filter: float = 1e-2
+    step_cut: bool = False
+    min_step: float | None = None
+    adaptive: bool = False
+    error_estimate: str = "extrapolation"
+    error_rtol: float = 1e-3
+    error_atol: float = 1e-12
+    max_step: float | None = None
+    growth: float = 2.0
+    shrink: float = 0.2
+    safety: float = 0.9
+    integrator_order: int = 2
 
     def validate(self) -> None:
         if self.scheme not in SCHEMES:
             raise ValueError(f"coupling scheme {self.scheme!r} is not one of {', '.join(SCHEMES)}")
-        for name in ("rtol", "atol"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
-                raise ValueError(f"{name} = {v!r} is out of range: must be a finite number >= 0")
+        for name in ("rtol", "atol", "error_atol"):
+            _finite_positive(name, getattr(self, name), allow_zero=True)
         if self.rtol == 0 and self.atol == 0:
             raise ValueError("rtol = 0 and atol = 0: at least one convergence tolerance must be > 0")
         if not (isinstance(self.max_iterations, int) and self.max_iterations >= 1):
@@ -88,22 +141,57 @@ class CouplingOptions:
             raise ValueError(f"acceleration = {self.acceleration!r} is not one of {', '.join(ACCELERATIONS)}")
         if not (isinstance(self.relaxation, (int, float)) and 0.0 < self.relaxation <= 1.0):
             raise ValueError(f"relaxation = {self.relaxation!r} is out of range: must be in (0, 1]")
+        if not (isinstance(self.iqn_reuse, int) and self.iqn_reuse >= 0):
+            raise ValueError(f"iqn_reuse = {self.iqn_reuse!r} is out of range: must be an integer >= 0 (steps)")
+        if not (isinstance(self.iqn_columns, int) and self.iqn_columns >= 1):
+            raise ValueError(f"iqn_columns = {self.iqn_columns!r} is out of range: must be an integer >= 1")
+        if not (isinstance(self.iqn_filter, (int, float)) and 0.0 <= self.iqn_filter < 1.0):
+            raise ValueError(f"iqn_filter = {self.iqn_filter!r} is out of range: must be in [0, 1)")
         if self.on_nonconvergence not in NONCONVERGENCE:
             raise ValueError(f"on_nonconvergence = {self.on_nonconvergence!r} is not one of "
                              f"{', '.join(NONCONVERGENCE)}")
+        _finite_positive("min_step", self.min_step, allow_none=True)
+        _finite_positive("max_step", self.max_step, allow_none=True)
+        _finite_positive("error_rtol", self.error_rtol)
+        if self.error_estimate not in ERROR_ESTIMATES:
+            raise ValueError(f"error_estimate = {self.error_estimate!r} is not one of {', '.join(ERROR_ESTIMATES)}")
+        if not (isinstance(self.growth, (int, float)) and 1.0 <= self.growth <= 10.0):
+            raise ValueError(f"growth = {self.growth!r} is out of range: must be in [1, 10]")
+        if not (isinstance(self.shrink, (int, float)) and 0.01 <= self.shrink < 1.0):
+            raise ValueError(f"shrink = {self.shrink!r} is out of range: must be in [0.01, 1)")
+        if not (isinstance(self.safety, (int, float)) and 0.1 <= self.safety <= 1.0):
+            raise ValueError(f"safety = {self.safety!r} is out of range: must be in [0.1, 1]")
+        if not (isinstance(self.integrator_order, int) and self.integrator_order >= 1):
+            raise ValueError(f"integrator_order = {self.integrator_order!r} is out of range: must be an integer >= 1")
+        if self.adaptive and not self.iterative and self.error_estimate == "extrapolation":
+            raise ValueError("adaptive steps with error_estimate = 'extrapolation' need iterative coupling "
+                             "(the prediction is compared with the converged values); use 'doubling'")
 
 
 @dataclass
 class StepRecord:
-    """What happened in one macro step (for the per-step iteration log)."""
+    """What happened in one macro step (for the per-step and per-iteration logs).
+
+    ``residuals`` has one dict per pass (field -> relative fixed-point residual), ``pass_times_s`` the wall
+    time of each pass; ``attempts`` lists the rejected attempts (h, reason) before this step was accepted;
+    ``error`` is the adaptive step's normalized error estimate (<= 1 accepted), ``qn`` the IQN-ILS columns
+    used and deleted in the last pass; ``component_time_s`` the time spent in each component's doStep.
+    """
 
     step: int
     time: float
     h: float
     iterations: int
     converged: bool
-    residuals: list[dict[str, float]] = field(default_factory=list)  # per pass: field -> relative residual
+    residuals: list[dict[str, float]] = field(default_factory=list)
     wall_time_s: float = 0.0
+    pass_times_s: list[float] = field(default_factory=list)
+    attempts: list[tuple[float, str]] = field(default_factory=list)
+    error: float = math.nan
+    qn: AccelerationStats = field(default_factory=AccelerationStats)
+    component_time_s: dict[str, float] = field(default_factory=dict)
+    h_next: float = math.nan
+    substeps: int = 1
 
 
 class CouplingError(RuntimeError):
@@ -131,6 +219,18 @@ class _Field:
     dst_vars: list[str]
 
 
+@dataclass
+class Timers:
+    """Accumulated wall time (s) of the master's work, by kind (for the run summary)."""
+
+    do_step: dict[str, float] = field(default_factory=dict)
+    exchange: float = 0.0  # get/set of the coupled variables
+    state: float = 0.0  # get/set/free FMU state
+    acceleration: float = 0.0
+    total: float = 0.0
+    passes: int = 0
+
+
 class CoSimulation:
     """Couple components (by name) with the given connections and options."""
 
@@ -146,11 +246,32 @@ class CoSimulation:
                              f"(components: {', '.join(self.components)})")
         self.order = tuple(order)
         self.fields = self._group(connections)
+        if self.options.adaptive or self.options.step_cut:
+            for name, comp in self.components.items():
+                caps = getattr(comp, "capabilities", {})
+                if caps and not caps.get("canHandleVariableCommunicationStepSize", False):
+                    raise ValueError(f"component {name!r} declares canHandleVariableCommunicationStepSize = false: "
+                                     "adaptive steps and step cuts need variable communication steps")
+        self._into = {n: [f for f in self.fields if f.dst == n] for n in self.order}
+        self._out_of = {n: [f for f in self.fields if f.src == n] for n in self.order}
+        gs = self.options.scheme == "gauss-seidel"
+        self._iterated = [f for f in self.fields if not gs or self._feeds_back(f)]  # fields with a residual
+        self._slices: dict[str, slice] = {}
+        start = 0
+        for f in self._iterated:
+            self._slices[f.name] = slice(start, start + len(f.src_refs))
+            start += len(f.src_refs)
+        self.acceleration = make_acceleration(self.options.acceleration, list(self._slices.values()),
+                                              self.options.relaxation, reuse=self.options.iqn_reuse,
+                                              max_columns=self.options.iqn_columns,
+                                              filter_limit=self.options.iqn_filter)
         self._latest: dict[str, np.ndarray] = {}
         self._previous: dict[str, np.ndarray] = {}  # accepted values one step before _latest
+        self._prediction: dict[str, np.ndarray] = {}
         self.step_index = 0
         self.t: float | None = None
         self._h_previous = 1.0
+        self.timers = Timers()
 
     def _group(self, connections: Sequence[Connection]) -> list[_Field]:
         groups: dict[tuple[str, str], list[Connection]] = {}
@@ -188,7 +309,7 @@ class CoSimulation:
         for name in self.order:
             comp = self.components[name]
             comp.enter_initialization(t0, parameters.get(name, {}))
-            for f in self._fields_into(name):
+            for f in self._into[name]:
                 if f.src in done:
                     comp.set(f.dst_refs, self.components[f.src].get(f.src_refs))
             comp.exit_initialization()
@@ -202,25 +323,105 @@ class CoSimulation:
             self._latest[f.name] = self.components[f.src].get(f.src_refs)
 
     def step(self, h: float) -> StepRecord:
-        """Advance every component by one macro step h; returns the step record."""
+        """Advance every component by one macro step h; returns the step record.
+
+        With ``step_cut`` a failed step (no convergence, or a component rejecting it) is rolled back and
+        the interval [t, t + h] is covered by sub-steps h/2, h/5, h/10, ... instead; the record then
+        summarizes the sub-steps (``substeps``, ``attempts``)."""
         if self.t is None:
             raise RuntimeError("CoSimulation.initialize(t0) must be called before step()")
-        t = self.t
         start = _time.perf_counter()
-        if self.options.iterative:
-            record = self._implicit_step(t, h)
+        if not self.options.step_cut:
+            record = self._attempt(self.t, h)
+            self._accept(h)
         else:
-            record = self._explicit_step(t, h)
+            record = self._step_with_cuts(h)
         record.wall_time_s = _time.perf_counter() - start
-        self.t = t + h
-        self.step_index += 1
+        self.timers.total += record.wall_time_s
+        return record
+
+    def adaptive_step(self, h_try: float, h_limit: float) -> StepRecord:
+        """One error-controlled macro step: tries ``min(h_try, h_limit)``, rolls back and retries smaller
+        while the normalized error estimate exceeds 1 (or the step fails), and returns the record of the
+        accepted step with the proposed next step in ``record.h_next``."""
+        if self.t is None:
+            raise RuntimeError("CoSimulation.initialize(t0) must be called before adaptive_step()")
+        opts = self.options
+        start = _time.perf_counter()
+        h_min = opts.min_step if opts.min_step is not None else 1e-6 * max(h_try, 1e-300)
+        h = min(h_try, h_limit)
+        if opts.max_step is not None:
+            h = min(h, opts.max_step)
+        attempts: list[tuple[float, str]] = []
+        q = 1.0 + (opts.integrator_order if opts.error_estimate == "doubling" else opts.extrapolation)
+        while True:
+            snap = self._snapshot()
+            states = self._save_states()
+            try:
+                if opts.error_estimate == "doubling":
+                    record, err = self._doubling(h, states, snap)
+                else:
+                    had_history = bool(self._previous) and opts.extrapolation == 1
+                    record = self._attempt(self.t, h)
+                    # the first step has no extrapolated prediction to compare with: it is taken as given
+                    err = self._extrapolation_error() if had_history else math.nan
+                failure = ""
+            except (CouplingError, StepRejected) as exc:
+                failure = str(exc)
+                err = math.inf
+            if failure or err > 1.0:
+                self._restore_states(states)
+                self._free_states(states)
+                self._restore_snapshot(snap)
+                reason = failure or f"error estimate {err:.3g} > 1"
+                attempts.append((h, reason))
+                factor = opts.shrink if failure else max(opts.shrink, opts.safety * err ** (-1.0 / q))
+                h_new = h * min(factor, 0.9)
+                if h_new < h_min * (1 - 1e-12):
+                    raise CouplingError(
+                        f"adaptive step failed at t = {self.t:g} s (step {self.step_index + 1}): the step would "
+                        f"go below min_step = {h_min:g} s; attempts: "
+                        + "; ".join(f"h = {hh:g} s: {why}" for hh, why in attempts),
+                        self.t + h, self.step_index + 1, 0, [])
+                h = h_new
+                continue
+            self._free_states(states)
+            if opts.error_estimate != "doubling":
+                self._accept(h)
+            break
+        if math.isnan(err):
+            factor = 1.0
+        elif err == 0.0:
+            factor = opts.growth
+        else:
+            factor = min(opts.growth, max(opts.shrink, opts.safety * err ** (-1.0 / q)))
+        h_next = h * factor
+        if attempts:
+            h_next = min(h_next, h)  # no growth right after a rejection
+        if opts.max_step is not None:
+            h_next = min(h_next, opts.max_step)
+        record.error = err
+        record.attempts = attempts
+        record.h_next = max(h_next, h_min)
+        record.wall_time_s = _time.perf_counter() - start
+        self.timers.total += record.wall_time_s
         return record
 
     def run(self, t0: float, t_end: float, h: float,
             on_step: Callable[[float, StepRecord], None] | None = None) -> list[StepRecord]:
-        """Initialize and advance from t0 to t_end with macro steps h (the last one may be shorter)."""
+        """Initialize and advance from t0 to t_end with macro steps h (the last one may be shorter); with
+        ``adaptive`` h is the first step and the steps follow the error control."""
         self.initialize(t0)
         records = []
+        if self.options.adaptive:
+            h_try = h
+            while self.t < t_end - 1e-12 * max(1.0, abs(t_end)):
+                rec = self.adaptive_step(h_try, t_end - self.t)
+                h_try = rec.h_next
+                records.append(rec)
+                if on_step is not None:
+                    on_step(self.t, rec)
+            return records
         n = max(1, int(math.ceil((t_end - t0) / h - 1e-9)))
         for k in range(n):
             hk = min(h, t_end - (t0 + k * h))
@@ -230,122 +431,262 @@ class CoSimulation:
                 on_step(self.t, rec)
         return records
 
+    # ----------------------------------------------------------------------------- step control
+    def _accept(self, h: float) -> None:
+        self.t = self.t + h
+        self.step_index += 1
+
+    def _snapshot(self) -> tuple:
+        return (dict(self._latest), dict(self._previous), self._h_previous, self.t, self.step_index,
+                self.acceleration.snapshot())
+
+    def _restore_snapshot(self, snap: tuple) -> None:
+        latest, previous, h_prev, t, step, acc = snap
+        self._latest, self._previous, self._h_previous, self.t, self.step_index = latest, previous, h_prev, t, step
+        self.acceleration.restore(acc)
+
+    def _save_states(self) -> dict:
+        t0 = _time.perf_counter()
+        states = {n: c.save_state() for n, c in self.components.items()}
+        self.timers.state += _time.perf_counter() - t0
+        return states
+
+    def _restore_states(self, states: dict) -> None:
+        t0 = _time.perf_counter()
+        for n, c in self.components.items():
+            c.restore_state(states[n])
+        self.timers.state += _time.perf_counter() - t0
+
+    def _free_states(self, states: dict) -> None:
+        t0 = _time.perf_counter()
+        for n, c in self.components.items():
+            try:
+                c.free_state(states[n])
+            except Exception:  # noqa: BLE001 - freeing after a failed component must not hide the failure
+                pass
+        self.timers.state += _time.perf_counter() - t0
+
+    def _step_with_cuts(self, h: float) -> StepRecord:
+        """Cover [t, t + h]: one step h, or after a failure sub-steps h f_n (f = 1/2, 1/5, 1/10, ...), each
+        retried with the next smaller factor when it fails, down to ``min_step``."""
+        opts = self.options
+        h_min = opts.min_step if opts.min_step is not None else h / 1000.0
+        t_end = self.t + h
+        factor = cut_sequence()
+        attempts: list[tuple[float, str]] = []
+        records: list[StepRecord] = []
+        n_cut = -1  # -1: the full step
+        while self.t < t_end - 1e-12 * max(1.0, abs(t_end)):
+            hk = h if n_cut < 0 else h * factor(n_cut)
+            hk = min(hk, t_end - self.t)
+            snap = self._snapshot()
+            states = None if opts.iterative else self._save_states()  # the implicit step rolls back itself
+            try:
+                rec = self._attempt(self.t, hk)
+            except (CouplingError, StepRejected) as exc:
+                if states is not None:
+                    self._restore_states(states)
+                    self._free_states(states)
+                self._restore_snapshot(snap)
+                attempts.append((hk, str(exc)))
+                n_cut += 1
+                if h * factor(n_cut) < h_min * (1 - 1e-12):
+                    raise CouplingError(
+                        f"step cut failed at t = {self.t:g} s (step {self.step_index + 1}): no step down to "
+                        f"min_step = {h_min:g} s succeeded; attempts: "
+                        + "; ".join(f"h = {hh:g} s: {why}" for hh, why in attempts),
+                        self.t + hk, self.step_index + 1, 0, []) from exc
+                continue
+            if states is not None:
+                self._free_states(states)
+            self.t = self.t + hk
+            records.append(rec)
+        self.step_index += 1
+        last = records[-1]
+        last.h = h
+        last.step = self.step_index - 1
+        last.attempts = attempts
+        last.substeps = len(records)
+        last.iterations = sum(r.iterations for r in records)
+        last.converged = all(r.converged for r in records)
+        if len(records) > 1:
+            last.residuals = [res for r in records for res in r.residuals]
+            last.pass_times_s = [p for r in records for p in r.pass_times_s]
+        return last
+
+    def _extrapolation_error(self) -> float:
+        """Normalized local error (the predictor–corrector difference)
+        ``max_g |x_g - x_g^pred| / (error_atol sqrt(n_g) + error_rtol |x_g|)`` of the
+        predicted fields: the difference of the extrapolated prediction and the converged values."""
+        opts = self.options
+        err = 0.0
+        for f in self._iterated:
+            x = self._latest[f.name]
+            d = float(np.linalg.norm(x - self._prediction[f.name]))
+            scale = opts.error_atol * math.sqrt(x.size) + opts.error_rtol * float(np.linalg.norm(x))
+            err = max(err, d / scale if scale > 0 else (0.0 if d == 0 else math.inf))
+        return err
+
+    def _doubling(self, h: float, states: dict, snap: tuple) -> tuple[StepRecord, float]:
+        """Step doubling: one step h, then (rolled back) two steps h/2; the normalized Richardson estimate
+        ``|y_h - y_(h/2,h/2)| / (2^p - 1)`` of the exchanged fields. The two half steps are kept."""
+        opts = self.options
+        full = self._attempt(self.t, h)
+        y_full = {f.name: self._latest[f.name] for f in self.fields}
+        self._restore_states(states)
+        self._restore_snapshot(snap)
+        first = self._attempt(self.t, h / 2)
+        self._accept(h / 2)
+        second = self._attempt(self.t, h / 2)
+        self._accept(h / 2)
+        self.step_index -= 1  # the pair counts as one macro step
+        err = 0.0
+        for f in self.fields:
+            y = self._latest[f.name]
+            d = float(np.linalg.norm(y_full[f.name] - y)) / (2 ** opts.integrator_order - 1)
+            scale = opts.error_atol * math.sqrt(y.size) + opts.error_rtol * float(np.linalg.norm(y))
+            err = max(err, d / scale if scale > 0 else (0.0 if d == 0 else math.inf))
+        second.h = h
+        second.iterations = full.iterations + first.iterations + second.iterations
+        second.residuals = full.residuals + first.residuals + second.residuals
+        second.pass_times_s = full.pass_times_s + first.pass_times_s + second.pass_times_s
+        second.substeps = 2
+        return second, err
+
     # ----------------------------------------------------------------------------- algorithms
-    def _fields_into(self, name: str) -> list[_Field]:
-        return [f for f in self.fields if f.dst == name]
+    def _attempt(self, t: float, h: float) -> StepRecord:
+        """One macro step attempt from t (state and master memory at t); does not advance ``self.t``."""
+        if self.options.iterative:
+            return self._implicit_step(t, h)
+        return self._explicit_step(t, h)
+
+    def _do_step(self, name: str, t: float, h: float) -> None:
+        t0 = _time.perf_counter()
+        self.components[name].do_step(t, h)
+        dt = _time.perf_counter() - t0
+        self.timers.do_step[name] = self.timers.do_step.get(name, 0.0) + dt
 
     def _explicit_step(self, t: float, h: float) -> StepRecord:
         gs = self.options.scheme == "gauss-seidel"
         old = dict(self._latest)
+        t0 = _time.perf_counter()
         for name in self.order:
             comp = self.components[name]
-            for f in self._fields_into(name):
+            for f in self._into[name]:
                 comp.set(f.dst_refs, self._latest[f.name] if gs else old[f.name])
-            comp.do_step(t, h)
+            self._do_step(name, t, h)
             if gs:
-                for f in self.fields:
-                    if f.src == name:
-                        self._latest[f.name] = comp.get(f.src_refs)
+                for f in self._out_of[name]:
+                    self._latest[f.name] = self._get_finite(f, t + h, 1)
         if not gs:
             for f in self.fields:
-                self._latest[f.name] = self.components[f.src].get(f.src_refs)
-        return StepRecord(self.step_index, t + h, h, 1, True)
+                self._latest[f.name] = self._get_finite(f, t + h, 1)
+        self.timers.passes += 1
+        return StepRecord(self.step_index, t + h, h, 1, True, pass_times_s=[_time.perf_counter() - t0])
 
     def _implicit_step(self, t: float, h: float) -> StepRecord:
         opts = self.options
         gs = opts.scheme == "gauss-seidel"
-        states = {n: c.save_state() for n, c in self.components.items()}
+        timers = self.timers
+        states = self._save_states()
         history: list[dict[str, float]] = []
-        delivered_prev: dict[str, np.ndarray] = {}
-        relaxed: dict[str, np.ndarray] = {}  # accelerated inputs of the next pass (fed-back fields)
-        r_prev: dict[str, np.ndarray] = {}
-        omega: dict[str, float] = {}
+        pass_times: list[float] = []
+        acc = self.acceleration
+        acc.start_step(h)
         converged = False
+        accepted_before = self._latest
+        next_input: np.ndarray | None = None
         k = 0
         try:
             for k in range(1, opts.max_iterations + 1):
+                t_pass = _time.perf_counter()
                 if k > 1:
-                    for n, c in self.components.items():
-                        c.restore_state(states[n])
-                source = dict(self._latest)  # values the pass starts from
+                    self._restore_states(states)
+                source = self._predict(h) if k == 1 else dict(self._latest)
                 if k == 1:
-                    source = self._predict(h)
-                else:
-                    source.update(relaxed)
+                    self._prediction = {f.name: source[f.name] for f in self._iterated}
+                elif next_input is not None:
+                    for f in self._iterated:
+                        source[f.name] = next_input[self._slices[f.name]]
                 delivered: dict[str, np.ndarray] = {}
                 for name in self.order:
                     comp = self.components[name]
-                    for f in self._fields_into(name):
+                    t0 = _time.perf_counter()
+                    for f in self._into[name]:
                         x = source[f.name]
                         comp.set(f.dst_refs, x)
                         delivered[f.name] = x
-                    comp.do_step(t, h)
+                    timers.exchange += _time.perf_counter() - t0
+                    self._do_step(name, t, h)
                     if gs:
-                        for f in self.fields:
-                            if f.src == name:
-                                source[f.name] = comp.get(f.src_refs)
+                        t0 = _time.perf_counter()
+                        for f in self._out_of[name]:
+                            source[f.name] = self._get_finite(f, t + h, k)
+                        timers.exchange += _time.perf_counter() - t0
                 if not gs:
+                    t0 = _time.perf_counter()
                     for f in self.fields:
-                        source[f.name] = self.components[f.src].get(f.src_refs)
-                # residual of this pass: change of the delivered values against the previous pass
-                # (for k = 1: against the values at t); the next pass would deliver `source`
+                        source[f.name] = self._get_finite(f, t + h, k)
+                    timers.exchange += _time.perf_counter() - t0
+                # fixed-point residual H(x) - x of this pass on every iterated field
                 res: dict[str, float] = {}
                 ok = True
-                for f in self.fields:
+                for f in self._iterated:
                     new = source[f.name]
-                    if (gs and self._feeds_back(f)) or not gs:
-                        ref = delivered[f.name]  # fixed-point residual H(x) - x of this pass
-                    else:
-                        ref = delivered_prev.get(f.name, self._latest[f.name])
-                    diff = float(np.linalg.norm(new - ref))
+                    diff = float(np.linalg.norm(new - delivered[f.name]))
                     norm = float(np.linalg.norm(new))
                     res[f.name] = diff / norm if norm > 0 else (0.0 if diff == 0 else math.inf)
                     if not (diff <= opts.atol or diff <= opts.rtol * norm):
                         ok = False
                 history.append(res)
-                if opts.acceleration != "none":
-                    self._accelerate(source, delivered, relaxed, r_prev, omega)
-                delivered_prev = {f.name: source[f.name] for f in self.fields}
-                if k == 1:
-                    accepted_before = self._latest
                 self._latest = source
+                pass_times.append(_time.perf_counter() - t_pass)
+                timers.passes += 1
                 if ok and k >= opts.min_iterations:
                     converged = True
                     break
+                if k < opts.max_iterations and self._iterated:
+                    t0 = _time.perf_counter()
+                    x = np.concatenate([delivered[f.name] for f in self._iterated])
+                    xt = np.concatenate([source[f.name] for f in self._iterated])
+                    next_input = acc.next_input(k, x, xt)
+                    timers.acceleration += _time.perf_counter() - t0
             if not converged:
                 msg = (f"coupling did not converge at t = {t + h:g} s (step {self.step_index + 1}, "
-                       f"h = {h:g} s) within {opts.max_iterations} iterations; last residuals: "
-                       + ", ".join(f"{n} {v:.3e}" for n, v in history[-1].items())
+                       f"h = {h:g} s) within {opts.max_iterations} iterations; residual history: "
+                       + "; ".join(f"pass {i}: " + ", ".join(f"{n} {v:.3e}" for n, v in r.items())
+                                   for i, r in list(enumerate(history, start=1))[-4:])
                        + f" (rtol {opts.rtol:g}, atol {opts.atol:g})")
-                if opts.on_nonconvergence == "error":
+                if opts.on_nonconvergence == "error" or opts.step_cut or opts.adaptive:
                     raise CouplingError(msg, t + h, self.step_index + 1, k, history)
-                warnings.warn(msg + "; accepted (on_nonconvergence='warn')", RuntimeWarning, stacklevel=2)
-        finally:
-            for n, c in self.components.items():
-                c.free_state(states[n])
+                warnings.warn(msg + "; accepted (on_nonconvergence='warn')", RuntimeWarning, stacklevel=3)
+        except BaseException:
+            self._latest = accepted_before
+            acc.end_step(False)
+            if opts.step_cut or opts.adaptive:
+                try:
+                    self._restore_states(states)
+                except Exception:  # noqa: BLE001 - the caller reports the original failure
+                    pass
+            self._free_states(states)
+            raise
+        self._free_states(states)
+        acc.end_step(True)
         self._previous = accepted_before
         self._h_previous = h
-        return StepRecord(self.step_index, t + h, h, k, converged, history)
+        return StepRecord(self.step_index, t + h, h, k, converged, history, pass_times_s=pass_times,
+                          qn=acc.stats)
 
-    def _accelerate(self, source: dict, delivered: dict, relaxed: dict, r_prev: dict, omega: dict) -> None:
-        """Under-relaxation of the fed-back fields (preCICE ``constant`` and ``aitken``): the next pass gets
-        x + w (H(x) - x) instead of H(x); Aitken's dynamic w_k = -w_(k-1) r_(k-1).(r_k - r_(k-1)) /
-        |r_k - r_(k-1)|^2 (Irons & Tuck), starting from ``relaxation``."""
-        opts = self.options
-        for f in self.fields:
-            if not (opts.scheme == "jacobi" or self._feeds_back(f)):
-                continue
-            x = delivered[f.name]
-            r = source[f.name] - x
-            w = opts.relaxation
-            if opts.acceleration == "aitken" and f.name in r_prev:
-                dr = r - r_prev[f.name]
-                denom = float(dr @ dr)
-                if denom > 0:
-                    w = -omega[f.name] * float(r_prev[f.name] @ dr) / denom
-            omega[f.name] = w
-            r_prev[f.name] = r
-            relaxed[f.name] = x + w * r
+    def _get_finite(self, f: _Field, t: float, k: int) -> np.ndarray:
+        """The outputs of field f; non-finite values are an error naming the component and the variables."""
+        values = self.components[f.src].get(f.src_refs)
+        if not np.isfinite(values).all():
+            bad = [f"{v} = {float(val)!r}" for v, val in zip(f.src_vars, values, strict=True) if not math.isfinite(val)]
+            raise CouplingError(
+                f"component {f.src!r} produced non-finite outputs at t = {t:g} s (step {self.step_index + 1}, "
+                f"pass {k}): " + ", ".join(bad[:5]) + (f" (+{len(bad) - 5} more)" if len(bad) > 5 else ""),
+                t, self.step_index + 1, k)
+        return values
 
     def _predict(self, h: float) -> dict[str, np.ndarray]:
         """First guess of the values delivered from a previous pass (preCICE ``extrapolation-order``):
@@ -353,8 +694,8 @@ class CoSimulation:
         guess = dict(self._latest)
         if self.options.extrapolation == 1 and self._previous:
             r = h / self._h_previous
-            for f in self.fields:
-                if f.name in self._previous and (self.options.scheme == "jacobi" or self._feeds_back(f)):
+            for f in self._iterated:
+                if f.name in self._previous:
                     guess[f.name] = self._latest[f.name] + r * (self._latest[f.name] - self._previous[f.name])
         return guess
 

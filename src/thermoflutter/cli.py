@@ -153,7 +153,11 @@ def cmd_run(args: argparse.Namespace) -> int:
                       order=tuple(args.order.split(",")), record=args.record,
                       output_interval=args.output_interval, progress=False if args.json else None,
                       iteration_log=Path(args.log_iterations) if args.log_iterations else None,
-                      acceleration=args.acceleration, relaxation=args.relaxation)
+                      acceleration=args.acceleration, relaxation=args.relaxation, iqn_reuse=args.iqn_reuse,
+                      iqn_columns=args.iqn_columns, iqn_filter=args.iqn_filter, step_cut=args.step_cut,
+                      min_step=args.min_step, adaptive=args.adaptive, error_estimate=args.error_estimate,
+                      error_rtol=args.error_rtol, max_step=args.max_step,
+                      step_log=Path(args.log_steps) if args.log_steps else None)
     try:
         opts.validate()
         prepared = prepare(args.ssp, args.set)
@@ -182,10 +186,22 @@ def cmd_run(args: argparse.Namespace) -> int:
               f"{s['iterations_total']} iterations ({s['iterations_per_step']:.2f}/step, max "
               f"{s['iterations_max']}); peak |tip_V| = {s['tip_deflection_peak_m']:.6g} m"
               + (f"; results in {out}" if out else ""))
+        if s.get("timing"):
+            print(format_timing(s["timing"]))
     if not result.ok:
         _err(s["message"])
         return 1
     return 0
+
+
+def format_timing(timing: dict) -> str:
+    """The run summary's timing table as text."""
+    lines = [f"{'where the time went':<46}{'s':>9}{'ms/step':>10}{'share':>8}"]
+    for name, row in timing.items():
+        if not name.startswith("_"):
+            lines.append(f"  {name:<44}{row['s']:>9.3f}{row['ms_per_step']:>10.3f}{100 * row['share']:>7.1f}%")
+    lines.append(f"  coupling passes: {timing.get('_passes', 0)}")
+    return "\n".join(lines)
 
 
 # ----------------------------------------------------------------------------------------------- modes
@@ -408,9 +424,22 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--rtol", type=float, default=1e-8, help="relative coupling tolerance (default 1e-8)")
     r.add_argument("--atol", type=float, default=1e-14, help="absolute coupling tolerance (default 1e-14)")
     r.add_argument("--max-iterations", type=int, default=50, help="coupling iterations per step (default 50)")
-    r.add_argument("--acceleration", default="none", choices=["none", "constant", "aitken"],
+    r.add_argument("--acceleration", default="none", choices=["none", "constant", "aitken", "iqn-ils"],
                    help="relaxation of the fed-back field (preCICE constant / aitken; default none)")
-    r.add_argument("--relaxation", type=float, default=0.5, help="constant or initial Aitken relaxation (0, 1]")
+    r.add_argument("--relaxation", type=float, default=0.5,
+                   help="constant relaxation, or the initial one of Aitken and IQN-ILS, in (0, 1] (default 0.5)")
+    r.add_argument("--iqn-reuse", type=int, default=8, help="IQN-ILS: past steps whose columns are reused (default 8)")
+    r.add_argument("--iqn-columns", type=int, default=50, help="IQN-ILS: maximum columns (default 50)")
+    r.add_argument("--iqn-filter", type=float, default=1e-2, help="IQN-ILS: QR2 filter limit (default 1e-2)")
+    r.add_argument("--step-cut", action="store_true",
+                   help="retry a failed macro step (no convergence, FMU rejected it) with h/2, h/5, h/10, ...")
+    r.add_argument("--min-step", type=float, default=None,
+                   help="smallest step of --step-cut / --adaptive [s] (default: step/1000, adaptive step*1e-6)")
+    r.add_argument("--adaptive", action="store_true", help="error-controlled macro step (--step is the first step)")
+    r.add_argument("--error-estimate", default="extrapolation", choices=["extrapolation", "doubling"],
+                   help="adaptive: predictor-corrector difference (cheap) or step doubling (default extrapolation)")
+    r.add_argument("--error-rtol", type=float, default=1e-3, help="adaptive: local error tolerance (default 1e-3)")
+    r.add_argument("--max-step", type=float, default=None, help="adaptive: largest macro step [s]")
     r.add_argument("--accept-nonconverged", action="store_true",
                    help="accept a step that did not converge, with a warning (default: error)")
     r.add_argument("--order", default="thermal,structure", help="Gauss-Seidel order (default thermal,structure)")
@@ -419,7 +448,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", help="results CSV (time and one column per variable, with units)")
     r.add_argument("--record", default="default", choices=["default", "all"], help="which outputs go to the CSV")
     r.add_argument("--output-interval", type=int, default=1, help="write every N-th macro step (default 1)")
-    r.add_argument("--log-iterations", help="per-step, per-iteration residual log (CSV)")
+    r.add_argument("--log-iterations", help="per-pass residual and timing log (CSV)")
+    r.add_argument("--log-steps", help="per-step log: h, passes, cuts, error estimate, timings (CSV)")
     r.add_argument("--plot", action="store_true", help="write PNG figures next to the CSV")
     r.add_argument("--json", action="store_true", help="print the summary as JSON")
     r.set_defaults(func=cmd_run)

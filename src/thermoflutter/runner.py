@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from cosim_master import CoSimulation, CouplingError, CouplingOptions, StepRejected
+from cosim_master import CoSimulation, CouplingError, CouplingOptions, StepRecord, StepRejected
 from cosim_master.fmpy_component import FmpyComponent, FmuError
 
 from .system import InputError, PreparedSystem
@@ -40,6 +40,16 @@ class RunOptions:
     iteration_log: Path | None = None
     acceleration: str = "none"
     relaxation: float = 0.5
+    iqn_reuse: int = 8
+    iqn_columns: int = 50
+    iqn_filter: float = 1e-2
+    step_cut: bool = False
+    min_step: float | None = None
+    adaptive: bool = False
+    error_estimate: str = "extrapolation"
+    error_rtol: float = 1e-3
+    max_step: float | None = None
+    step_log: Path | None = None
 
     def validate(self) -> None:
         if not (isinstance(self.step, (int, float)) and math.isfinite(self.step) and self.step > 0):
@@ -51,6 +61,9 @@ class RunOptions:
                              f"start time {self.start!r} s")
         if self.coupling not in COUPLINGS:
             raise InputError(f"coupling = {self.coupling!r} is not one of {', '.join(COUPLINGS)}")
+        if self.coupling == "monolithic" and (self.adaptive or self.step_cut):
+            raise InputError("adaptive steps and step cuts are options of the co-simulation master; the monolithic "
+                             "reference runs fixed steps (drop --adaptive/--step-cut or use --coupling gauss-seidel)")
         if self.output_interval < 1:
             raise InputError(f"output interval = {self.output_interval} is out of range: must be >= 1 step")
         try:
@@ -63,7 +76,10 @@ class RunOptions:
         return CouplingOptions(scheme=scheme, iterative=not self.explicit, order=self.order, rtol=self.rtol,
                                atol=self.atol, max_iterations=self.max_iterations,
                                on_nonconvergence=self.on_nonconvergence, acceleration=self.acceleration,
-                               relaxation=self.relaxation)
+                               relaxation=self.relaxation, iqn_reuse=self.iqn_reuse, iqn_columns=self.iqn_columns,
+                               iqn_filter=self.iqn_filter, step_cut=self.step_cut, min_step=self.min_step,
+                               adaptive=self.adaptive, error_estimate=self.error_estimate,
+                               error_rtol=self.error_rtol, max_step=self.max_step)
 
 
 @dataclass
@@ -121,13 +137,13 @@ class _CsvRecorder:
             self._f = None
 
 
-def _progress(total: int, enabled: bool | None):  # noqa: ANN202
+def _progress(total: int | None, enabled: bool | None, span: float):  # noqa: ANN202
     try:
         from tqdm import tqdm
     except ImportError:  # pragma: no cover - tqdm is a dependency
         return None
     disable = (not sys.stderr.isatty()) if enabled is None else (not enabled)
-    if total < 200 and enabled is None:
+    if total is not None and total < 200 and enabled is None:
         disable = True
     return tqdm(total=total, unit="step", disable=disable, file=sys.stderr, dynamic_ncols=True)
 
@@ -149,9 +165,11 @@ def check_inner_tolerance(prepared: PreparedSystem, opts: RunOptions) -> None:
                     f"must be >= 100x that ({100 * inner:.2g}); lower {comp}.newton_tol or raise --rtol")
 
 
-def check_common_spin(prepared: PreparedSystem, step: float) -> None:
+def check_common_spin(prepared: PreparedSystem, step: float) -> float:
     """A spinning boom has one spin rate: every component with a parameter ``Omega`` must have the same (the
-    set value, else the FMU's start value), and the macro step must resolve a revolution of the heated side."""
+    set value, else the FMU's start value), and the macro step must resolve a revolution of the heated side.
+    Returns the largest allowed macro step (inf without spin)."""
+    dt_allowed = math.inf
     from thermal_fe import ThermalModel
 
     values = {comp: float(prepared.parameters.get(comp, {}).get("Omega", v["Omega"].start or 0.0))
@@ -159,6 +177,7 @@ def check_common_spin(prepared: PreparedSystem, step: float) -> None:
     for comp, model in prepared.model_names.items():
         if model.startswith("ThermoflutterThermal") and values.get(comp):
             dt_max = 2 * math.pi / abs(values[comp]) / ThermalModel.MIN_STEPS_PER_REVOLUTION
+            dt_allowed = min(dt_allowed, dt_max)
             if step > dt_max * (1 + 1e-12):
                 raise InputError(f"step = {step:g} s is too coarse for the spin rate {comp}.Omega = {values[comp]:g} "
                                  f"rad/s: at most {dt_max:g} s ({ThermalModel.MIN_STEPS_PER_REVOLUTION} steps per "
@@ -167,45 +186,53 @@ def check_common_spin(prepared: PreparedSystem, step: float) -> None:
         raise InputError("the spin rate must be the same in every component: "
                          + ", ".join(f"{c}.Omega = {v:g} rad/s" for c, v in values.items())
                          + " (set both, e.g. --set thermal.Omega=0.3 --set structure.Omega=0.3)")
+    return dt_allowed
 
 
 def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResult:
-    """Run the prepared system; always returns a summary (``ok`` False with ``error`` on failure)."""
+    """Run the prepared system; always returns a summary (``ok`` False with ``error`` on failure).
+
+    Logs (optional): ``opts.iteration_log`` one row per coupling pass (residual of every fed-back field, pass
+    wall time), ``opts.step_log`` one row per macro step (step size, passes, sub-steps and rejected attempts,
+    error estimate, IQN-ILS columns, wall time and time in each component's doStep), both written progressively
+    like preCICE's convergence and iteration logs. The summary has a ``timing`` table (where the time went)."""
     opts.validate()
     check_inner_tolerance(prepared, opts)
-    check_common_spin(prepared, opts.step)
+    dt_allowed = check_common_spin(prepared, opts.step if opts.max_step is None else max(opts.step, opts.max_step))
+    if opts.adaptive and opts.max_step is None and math.isfinite(dt_allowed):
+        opts.max_step = dt_allowed  # the adaptive step may not outgrow the spin resolution
     rec_vars = recorded_variables(prepared, opts.record)
     columns = ["time [s]"] + [f"{c}.{v} [{prepared.unit(c, v)}]" for c, v in rec_vars]
     recorder = _CsvRecorder(out, columns)
     n_steps = max(1, int(math.ceil((opts.stop - opts.start) / opts.step - 1e-9)))
     tip_col = next((i for i, (c, v) in enumerate(rec_vars) if (c, v) == ("structure", "tip_V")), None)
     tipw_col = next((i for i, (c, v) in enumerate(rec_vars) if (c, v) == ("structure", "tip_W")), None)
-    stats = {"iterations_total": 0, "iterations_max": 0, "peak": 0.0, "peak_W": 0.0, "t": opts.start,
-             "steps": 0, "nonconverged": 0}
-    log_rows: list[list[Any]] = []
-    bar = _progress(n_steps, opts.progress)
+    stats: dict[str, Any] = {"iterations_total": 0, "iterations_max": 0, "peak": 0.0, "peak_W": 0.0,
+                             "t": opts.start, "steps": 0, "nonconverged": 0, "rejected": 0, "timing": {}}
+    logs = _Logs(opts.iteration_log, opts.step_log)
+    bar = _progress(None if opts.adaptive else n_steps, opts.progress, opts.stop - opts.start)
     t_wall = time.perf_counter()
     error = ""
 
-    def record(t: float, values: np.ndarray, step_index: int, iterations: int) -> None:
+    def record(t: float, values: np.ndarray, step_index: int, iterations: int, last: bool = False) -> None:
         if tip_col is not None:
             stats["peak"] = max(stats["peak"], abs(float(values[tip_col])))
         if tipw_col is not None:
             stats["peak_W"] = max(stats["peak_W"], abs(float(values[tipw_col])))
-        if step_index % opts.output_interval == 0 or step_index == n_steps:
+        if step_index % opts.output_interval == 0 or last or step_index == n_steps:
             recorder.write(t, values)
         stats["t"] = t
         stats["steps"] = step_index
         stats["iterations_total"] += iterations
         stats["iterations_max"] = max(stats["iterations_max"], iterations)
-        if bar is not None:
+        if bar is not None and step_index > 0:
             bar.update(1)
 
     try:
         if opts.coupling == "monolithic":
             _run_monolithic(prepared, opts, n_steps, rec_vars, record)
         else:
-            _run_cosim(prepared, opts, n_steps, rec_vars, record, log_rows, stats)
+            _run_cosim(prepared, opts, n_steps, rec_vars, record, logs, stats)
     except (CouplingError, StepRejected, FmuError, RuntimeError, ValueError) as exc:
         error = str(exc)
     except KeyboardInterrupt:
@@ -214,13 +241,14 @@ def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResu
         if bar is not None:
             bar.close()
         recorder.close()
-        if opts.iteration_log is not None and log_rows:
-            _write_iteration_log(opts.iteration_log, log_rows)
+        logs.close()
     wall = time.perf_counter() - t_wall
     steps = stats["steps"]
     summary: dict[str, Any] = {
         "status": "completed" if not error else "failed",
         "coupling": opts.coupling + (" (explicit)" if opts.explicit and opts.coupling != "monolithic" else ""),
+        "acceleration": opts.acceleration if opts.coupling != "monolithic" else None,
+        "adaptive": opts.adaptive,
         "start_s": opts.start,
         "stop_s": opts.stop,
         "step_s": opts.step,
@@ -231,10 +259,12 @@ def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResu
         "iterations_total": stats["iterations_total"],
         "iterations_per_step": stats["iterations_total"] / steps if steps else math.nan,
         "iterations_max": stats["iterations_max"],
+        "rejected_attempts": stats["rejected"],
         "tip_deflection_peak_m": stats["peak"],
         "tip_W_peak_m": stats["peak_W"],
         "results_csv": str(out) if out else None,
         "rows_written": recorder.rows,
+        "timing": stats["timing"],
     }
     if error:
         summary["error"] = error
@@ -243,18 +273,80 @@ def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResu
     return RunResult(summary, not error, error, columns)
 
 
-def _write_iteration_log(path: Path, rows: list[list[Any]]) -> None:
-    fields = sorted({k for r in rows for k in r[4].keys()})
-    with open(path, "w", newline="") as f:
+class _Logs:
+    """Progressive iteration and step logs (CSV, flushed every 200 rows and at the end)."""
+
+    def __init__(self, iteration_log: Path | None, step_log: Path | None) -> None:
+        self._files = []
+        self.iterations = self.steps = None
+        self._fields: list[str] | None = None
+        self._components: list[str] | None = None
+        self._it_path, self._step_path = iteration_log, step_log
+        self.rows = 0
+
+    def _open(self, path: Path, header: list[str]):  # noqa: ANN202
+        path.parent.mkdir(parents=True, exist_ok=True)
+        f = open(path, "w", newline="")  # noqa: SIM115 - closed in close()
+        self._files.append(f)
         w = csv.writer(f)
-        w.writerow(["step", "time [s]", "iteration", "converged"] + [f"residual {k} [1]" for k in fields])
-        for step, t, it, conv, res in rows:
-            w.writerow([step, repr(t), it, int(conv)] + [repr(res.get(k, math.nan)) for k in fields])
+        w.writerow(header)
+        return w
+
+    def write(self, rec: StepRecord, do_step_times: dict[str, float]) -> None:
+        if self._it_path is not None:
+            if self.iterations is None:
+                self._fields = list(rec.residuals[0]) if rec.residuals else []
+                self.iterations = self._open(self._it_path, [
+                    "step", "time [s]", "h [s]", "iteration", "converged", "pass wall time [s]",
+                    *[f"residual {k} [1]" for k in self._fields]])
+            times = rec.pass_times_s or [math.nan] * len(rec.residuals)
+            for i, (res, pt) in enumerate(zip(rec.residuals, times, strict=False), start=1):
+                conv = rec.converged and i == len(rec.residuals)
+                self.iterations.writerow([rec.step + 1, repr(rec.time), repr(rec.h), i, int(conv), f"{pt:.6e}",
+                                          *[repr(res.get(k, math.nan)) for k in self._fields]])
+        if self._step_path is not None:
+            if self.steps is None:
+                self._components = list(do_step_times)
+                self.steps = self._open(self._step_path, [
+                    "step", "time [s]", "h [s]", "iterations", "converged", "substeps", "rejected attempts",
+                    "error estimate [1]", "qn columns", "qn deleted columns", "final residual [1]",
+                    "wall time [s]", *[f"{c} doStep time [s]" for c in self._components]])
+            final = max(rec.residuals[-1].values(), default=0.0) if rec.residuals else math.nan
+            self.steps.writerow([rec.step + 1, repr(rec.time), repr(rec.h), rec.iterations, int(rec.converged),
+                                 rec.substeps, len(rec.attempts), repr(rec.error), rec.qn.columns,
+                                 rec.qn.deleted_columns, repr(final), f"{rec.wall_time_s:.6e}",
+                                 *[f"{do_step_times.get(c, 0.0):.6e}" for c in self._components]])
+        self.rows += 1
+        if self.rows % 200 == 0:
+            for f in self._files:
+                f.flush()
+
+    def close(self) -> None:
+        for f in self._files:
+            f.flush()
+            f.close()
+        self._files = []
 
 
-def _run_cosim(prepared: PreparedSystem, opts: RunOptions, n_steps: int, rec_vars, record, log_rows,  # noqa: ANN001
+def timing_table(timers, wall: float, steps: int) -> dict[str, Any]:  # noqa: ANN001
+    """Where the time went: per component doStep, exchange (get/set), FMU state, acceleration, and the rest
+    of the master (Python bookkeeping), in seconds, milliseconds per step and share of the wall time."""
+    rows = {f"{c} doStep": t for c, t in timers.do_step.items()}
+    rows["get/set coupled variables"] = timers.exchange
+    rows["FMU state get/set/free"] = timers.state
+    rows["acceleration"] = timers.acceleration
+    rows["master bookkeeping"] = max(0.0, timers.total - sum(rows.values()))
+    rows["outside the coupling (sampling, CSV, setup)"] = max(0.0, wall - timers.total)
+    return {name: {"s": t, "ms_per_step": 1e3 * t / steps if steps else math.nan,
+                   "share": t / wall if wall > 0 else math.nan} for name, t in rows.items()} | {
+        "_passes": timers.passes}
+
+
+def _run_cosim(prepared: PreparedSystem, opts: RunOptions, n_steps: int, rec_vars, record, logs,  # noqa: ANN001
                stats) -> None:  # noqa: ANN001
     comps: dict[str, FmpyComponent] = {}
+    t_start = time.perf_counter()
+    co = None
     try:
         for name in prepared.system.components:
             comps[name] = FmpyComponent(name, prepared.ssp.fmu_path(name))
@@ -273,19 +365,32 @@ def _run_cosim(prepared: PreparedSystem, opts: RunOptions, n_steps: int, rec_var
                     values[slots[c]] = comps[c].get(refs[c])
             return values
 
-        record_start = sample()
-        _write_first(record, opts.start, record_start)
-        t0 = opts.start
-        for k in range(n_steps):
-            h = min(opts.step, opts.stop - (t0 + k * opts.step))
-            rec = co.step(h)
-            if opts.iteration_log is not None:
-                for i, res in enumerate(rec.residuals or [{}], start=1):
-                    log_rows.append([rec.step + 1, rec.time, i, rec.converged and i == rec.iterations, res])
+        _write_first(record, opts.start, sample())
+
+        def after(rec: StepRecord, k: int, before: dict[str, float], last: bool) -> None:
+            logs.write(rec, {c: co.timers.do_step.get(c, 0.0) - before.get(c, 0.0) for c in comps})
             if not rec.converged and co.options.iterative:
                 stats["nonconverged"] += 1
-            record(co.t, sample(), k + 1, rec.iterations)
+            stats["rejected"] += len(rec.attempts)
+            record(co.t, sample(), k, rec.iterations, last)
+
+        if opts.adaptive:
+            h_try, k = opts.step, 0
+            while co.t < opts.stop - 1e-12 * max(1.0, abs(opts.stop)):
+                before = dict(co.timers.do_step)
+                rec = co.adaptive_step(h_try, opts.stop - co.t)
+                h_try, k = rec.h_next, k + 1
+                after(rec, k, before, last=co.t >= opts.stop - 1e-12 * max(1.0, abs(opts.stop)))
+        else:
+            t0 = opts.start
+            for k in range(n_steps):
+                h = min(opts.step, opts.stop - (t0 + k * opts.step))
+                before = dict(co.timers.do_step)
+                rec = co.step(h)
+                after(rec, k + 1, before, last=False)
     finally:
+        if co is not None:
+            stats["timing"] = timing_table(co.timers, time.perf_counter() - t_start, stats["steps"])
         for c in comps.values():
             try:
                 c.terminate()

@@ -125,12 +125,10 @@ def test_path_traversal_and_entity_bomb_are_refused(dist: Path, tmp_path: Path) 
 
 
 def test_failed_run_keeps_results_and_says_where_it_stopped(dist: Path, tmp_path: Path) -> None:
-    """max_iterations = 1 with min 2 checks cannot converge: the first step fails loudly, with the time,
-    the iteration count and the residuals, and the CSV keeps the initial row."""
+    """Two passes at rtol 1e-11 cannot converge (the first pass starts from the extrapolated guess): the
+    first step fails loudly, with the time, the iteration count and the residual history, and the CSV keeps
+    the initial row."""
     out = tmp_path / "f.csv"
-    p = tf("run", str(dist / "hst_coupled.ssp"), "--stop", "1", "--step", "0.1", "--max-iterations", "1",
-           "--out", str(out), "--json")
-    assert p.returncode == 2 and "min_iterations" in p.stderr  # caught as bad option combination
     p = tf("run", str(dist / "hst_coupled.ssp"), "--stop", "5", "--step", "0.1", "--max-iterations", "2",
            "--rtol", "1e-11", "--atol", "0", "--set", "thermal.beta=80deg", "--out", str(out), "--json")
     assert p.returncode == 1

@@ -157,7 +157,7 @@ def test_nonconvergence_is_an_error_with_time_iterations_and_residual() -> None:
         co.step(0.1)
     err = info.value
     assert err.iterations == 8 and err.time == pytest.approx(0.1) and len(err.residuals) == 8
-    assert "t = 0.1" in str(err) and "8 iterations" in str(err) and "A->B" in str(err)
+    assert "t = 0.1" in str(err) and "8 iterations" in str(err) and "B->A" in str(err)  # the fed-back field
 
 
 def test_nonconvergence_warn_mode_accepts_with_warning() -> None:
@@ -200,7 +200,8 @@ def test_connection_to_missing_variable_is_named() -> None:
 
 
 @pytest.mark.parametrize("acceleration, relaxation, d", [("constant", 0.2, -30.0), ("aitken", 0.5, -30.0),
-                                                         ("aitken", 0.5, 30.0)])
+                                                         ("aitken", 0.5, 30.0), ("iqn-ils", 0.5, 30.0),
+                                                         ("iqn-ils", 0.5, -30.0)])
 def test_acceleration_converges_where_plain_gauss_seidel_diverges(acceleration: str, relaxation: float,
                                                                   d: float) -> None:
     """Strong coupling (b = 30, d = +-30, h = 0.1): the GS fixed-point map x -> H(x) has the factor
@@ -220,3 +221,213 @@ def test_acceleration_converges_where_plain_gauss_seidel_diverges(acceleration: 
         np.testing.assert_allclose([comps["A"].z, comps["B"].z], ref[k], rtol=1e-9)
     if acceleration == "aitken":
         assert max(iters) <= 10
+    if acceleration == "iqn-ils":
+        # scalar linear map: the first step is relaxation + one secant step (exact) + the check; from the
+        # second step on the reused column makes the first quasi-Newton update exact
+        assert iters[0] <= 3 and max(iters[1:]) <= 2
+
+
+class VectorLinear:
+    """z' = -K z + G u + f (vectors), backward Euler; inputs u[i], outputs z[i]."""
+
+    def __init__(self, name: str, k: np.ndarray, g: np.ndarray, f: np.ndarray) -> None:
+        self.name, self.k, self.g, self.f = name, k, g, f
+        n = k.shape[0]
+        self.z = np.zeros(n)
+        self.u = np.zeros(g.shape[1])
+        self.t = 0.0
+        self.saved: dict[int, tuple] = {}
+        self.capabilities = {"canHandleVariableCommunicationStepSize": True}
+
+    def reference(self, variable: str) -> int:
+        kind, i = variable.split("[")
+        i = int(i.rstrip("]"))
+        if kind == "u":
+            return i
+        if kind == "z":
+            return 1000 + i
+        raise KeyError(variable)
+
+    def variable_names(self, causality=None):  # noqa: ANN001, ANN201
+        return []
+
+    def enter_initialization(self, start_time, parameters):  # noqa: ANN001, ANN201
+        self.t = start_time
+
+    def exit_initialization(self):  # noqa: ANN201
+        pass
+
+    def set(self, refs, values):  # noqa: ANN001, ANN201
+        self.u[np.asarray(refs)] = values
+
+    def get(self, refs):  # noqa: ANN001, ANN201
+        return self.z[np.asarray(refs) - 1000].copy()
+
+    def do_step(self, t, h):  # noqa: ANN001, ANN201
+        n = self.z.size
+        self.z = np.linalg.solve(np.eye(n) + h * self.k, self.z + h * (self.g @ self.u + self.f))
+        self.t = t + h
+
+    def save_state(self):  # noqa: ANN201
+        key = len(self.saved) + 1
+        while key in self.saved:
+            key += 1
+        self.saved[key] = (self.z.copy(), self.u.copy(), self.t)
+        return key
+
+    def restore_state(self, s):  # noqa: ANN001, ANN201
+        z, u, t = self.saved[s]
+        self.z, self.u, self.t = z.copy(), u.copy(), t
+
+    def free_state(self, s):  # noqa: ANN001, ANN201
+        del self.saved[s]
+
+    def terminate(self):  # noqa: ANN201
+        pass
+
+
+def _vector_pair(n: int = 6, gain: float = 25.0):  # noqa: ANN202
+    rng = np.random.default_rng(7)
+    ka = np.diag(rng.uniform(0.5, 2.0, n))
+    kb = np.diag(rng.uniform(1.0, 3.0, n))
+    ga = gain * rng.standard_normal((n, n)) / np.sqrt(n)
+    gb = gain * rng.standard_normal((n, n)) / np.sqrt(n)
+    fb = rng.standard_normal(n)
+    comps = {"A": VectorLinear("A", ka, ga, np.zeros(n)), "B": VectorLinear("B", kb, gb, fb)}
+    conns = [Connection("A", f"z[{i}]", "B", f"u[{i}]") for i in range(n)]
+    conns += [Connection("B", f"z[{i}]", "A", f"u[{i}]") for i in range(n)]
+    return comps, conns, (ka, kb, ga, gb, fb)
+
+
+def _vector_monolithic(mats, h: float, steps: list[float] | None = None, n_steps: int = 0) -> np.ndarray:
+    ka, kb, ga, gb, fb = mats
+    n = ka.shape[0]
+    x = np.zeros(2 * n)
+    hs = steps if steps is not None else [h] * n_steps
+    for hk in hs:
+        m = np.block([[np.eye(n) + hk * ka, -hk * ga], [-hk * gb, np.eye(n) + hk * kb]])
+        x = np.linalg.solve(m, x + hk * np.concatenate([np.zeros(n), fb]))
+    return x
+
+
+def test_iqn_ils_converges_on_a_strongly_coupled_vector_system_where_aitken_and_plain_gs_struggle() -> None:
+    """Six coupled states each side, random coupling gain 25 at h = 0.1: the GS map's spectral radius is
+    > 1 (plain GS diverges). IQN-ILS reproduces the monolithic backward-Euler solution, and with the reuse
+    of past steps each later step needs at most 3 passes (the map is linear and the same every step, so
+    the reused columns span it)."""
+    comps, conns, mats = _vector_pair()
+    ka, kb, ga, gb, _ = mats
+    h = 0.1
+    jac = np.linalg.solve(np.eye(6) + h * ka, h * ga)  # dx/du of A
+    jbc = np.linalg.solve(np.eye(6) + h * kb, h * gb)
+    rho = max(abs(np.linalg.eigvals(jbc @ jac)))
+    assert rho > 1.5  # plain Gauss-Seidel diverges
+    co = CoSimulation(comps, conns, CouplingOptions(rtol=1e-11, max_iterations=60, acceleration="iqn-ils"))
+    co.setup(0.0, {})
+    iters = [co.step(h).iterations for _ in range(20)]
+    ref = _vector_monolithic(mats, h, n_steps=20)
+    got = np.concatenate([comps["A"].z, comps["B"].z])
+    assert np.linalg.norm(got - ref) <= 1e-9 * np.linalg.norm(ref)  # the tolerance is on field norms
+    assert iters[0] <= 14 and max(iters[5:]) <= 3
+    plain = _vector_pair()[0]
+    co = CoSimulation(plain, conns, CouplingOptions(rtol=1e-11, max_iterations=60))
+    co.setup(0.0, {})
+    with pytest.raises(CouplingError):
+        co.step(h)
+
+
+def test_iqn_ils_without_reuse_and_with_column_limit_still_converges() -> None:
+    comps, conns, mats = _vector_pair()
+    co = CoSimulation(comps, conns, CouplingOptions(rtol=1e-11, max_iterations=60, acceleration="iqn-ils",
+                                                    iqn_reuse=0, iqn_columns=4))
+    co.setup(0.0, {})
+    for _ in range(3):
+        rec = co.step(0.1)
+        assert rec.converged and rec.qn.columns <= 4
+    ref = _vector_monolithic(mats, 0.1, n_steps=3)
+    got = np.concatenate([comps["A"].z, comps["B"].z])
+    assert np.linalg.norm(got - ref) <= 1e-9 * np.linalg.norm(ref)  # the tolerance is on field norms
+
+
+def test_step_cut_on_nonconvergence_covers_the_step_with_smaller_substeps() -> None:
+    """b = d = 30: the GS factor rho ~ 6.8 at h = 0.1, ~1.9 at h/2 and ~0.34 at h/5. With step_cut the master
+    tries h, then h/2, then covers [t, t + h] with five steps h/5: the result is the monolithic solution of
+    those five steps; without it the same step is an error."""
+    comps = make(b=30.0, d=30.0)
+    co = CoSimulation(comps, CONNS, CouplingOptions(rtol=1e-12, max_iterations=30, step_cut=True))
+    co.setup(0.0, {})
+    rec = co.step(0.1)
+    assert co.t == pytest.approx(0.1, abs=1e-15) and co.step_index == 1
+    assert rec.substeps == 5 and [round(h, 12) for h, _ in rec.attempts] == [0.1, 0.05]
+    assert all("did not converge" in why for _, why in rec.attempts)
+    ref = monolithic(1.0, 30.0, 2.0, 30.0, 1.0, 0.02, 5)[-1]
+    np.testing.assert_allclose([comps["A"].z, comps["B"].z], ref, rtol=1e-9)
+    assert comps["A"].saved == {} and comps["B"].saved == {}
+
+
+def test_step_cut_on_a_rejected_step_and_clear_error_below_min_step() -> None:
+    comps = make()
+    comps["B"].fail_at = 0.15  # B cannot step past t = 0.15 with a step that crosses it ... ever
+    co = CoSimulation(comps, CONNS, CouplingOptions(step_cut=True, min_step=0.01))
+    co.setup(0.0, {})
+    co.step(0.1)
+    with pytest.raises(CouplingError) as info:
+        co.step(0.1)
+    msg = str(info.value)
+    assert "min_step = 0.01" in msg and "h = 0.1 s" in msg and "h = 0.05 s" in msg and "h = 0.02 s" in msg
+    assert "h = 0.01 s" in msg and "Newton diverged" in msg
+    assert 0.14 - 1e-12 <= co.t <= 0.15 + 1e-12  # the substeps that succeeded are kept (0.12, 0.14, ...)
+
+
+def test_variable_steps_are_refused_for_a_component_that_cannot_handle_them() -> None:
+    comps, conns, _ = _vector_pair()
+    comps["B"].capabilities = {"canHandleVariableCommunicationStepSize": False}
+    with pytest.raises(ValueError, match="'B' declares canHandleVariableCommunicationStepSize = false"):
+        CoSimulation(comps, conns, CouplingOptions(adaptive=True))
+    CoSimulation(comps, conns, CouplingOptions())  # fixed steps are fine
+
+
+@pytest.mark.parametrize("estimate", ["extrapolation", "doubling"])
+def test_adaptive_step_follows_the_transient_and_meets_its_tolerance(estimate: str) -> None:
+    """Weak coupling (b = 0.5, d = 0.8), fast initial transient of B (c = 2): the adaptive master starts at
+    h = 1e-3 and ends with steps more than 10x larger; every accepted step has an error estimate <= 1; the
+    final state equals the monolithic backward Euler on the same (accepted) steps to the coupling tolerance,
+    and halving error_rtol takes more steps."""
+    counts = []
+    for tol in (1e-3, 2.5e-4):
+        comps = make()
+        co = CoSimulation(comps, CONNS, CouplingOptions(rtol=1e-13, atol=1e-15, adaptive=True,
+                                                        error_estimate=estimate, error_rtol=tol,
+                                                        integrator_order=1, max_step=1.0))
+        co.setup(0.0, {})
+        recs = co.run(0.0, 5.0, 1e-3)
+        assert co.t == pytest.approx(5.0, abs=1e-12)
+        assert all(r.error <= 1.0 for r in recs[1:])  # the first step has no extrapolation to compare
+        hs = [r.h for r in recs]
+        assert hs[-2] > 10 * hs[0]
+        steps = [hh for r in recs for hh in ([r.h / 2, r.h / 2] if estimate == "doubling" else [r.h])]
+        x = y = 0.0
+        for hk in steps:
+            m = np.array([[1 + hk * 1.0, -hk * 0.5], [-hk * 0.8, 1 + hk * 2.0]])
+            x, y = np.linalg.solve(m, [x, y + hk * 1.0])
+        np.testing.assert_allclose([comps["A"].z, comps["B"].z], [x, y], rtol=1e-10)
+        counts.append(len(recs))
+    assert counts[1] > counts[0]
+
+
+def test_adaptive_step_rejects_and_retries_after_a_failure() -> None:
+    comps = make(b=30.0, d=30.0)  # diverges at h >~ 0.05
+    co = CoSimulation(comps, CONNS, CouplingOptions(rtol=1e-12, max_iterations=30, adaptive=True, error_rtol=1.0))
+    co.setup(0.0, {})
+    rec = co.adaptive_step(0.1, 1.0)
+    assert rec.attempts and "did not converge" in rec.attempts[0][1] and rec.h < 0.05
+    assert rec.h_next <= rec.h
+
+
+def test_non_finite_outputs_name_the_component_and_the_variable() -> None:
+    comps = make()
+    comps["B"].f = math.nan
+    co = CoSimulation(comps, CONNS, CouplingOptions())
+    co.setup(0.0, {})
+    with pytest.raises(CouplingError, match=r"component 'B' produced non-finite outputs at t = 0.1 s .*z = nan"):
+        co.step(0.1)

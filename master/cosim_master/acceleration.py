@@ -1,0 +1,216 @@
+"""Acceleration of the coupling fixed-point iteration x -> H(x) (preCICE's ``<acceleration:...>``).
+
+Every scheme sees, after pass k of a macro step, the values ``x_k`` that were delivered to the components
+and the values ``x~_k = H(x_k)`` that the pass produced for the same connections (the fed-back fields of
+Gauss–Seidel, all fields of Jacobi, concatenated), and returns the input ``x_(k+1)`` of the next pass.
+With ``r_k = x~_k - x_k`` (the interface residual):
+
+* ``none``:     x_(k+1) = x~_k                                  (plain fixed-point iteration)
+* ``constant``: x_(k+1) = x_k + w r_k,  0 < w <= 1              (constant under-relaxation)
+* ``aitken``:   w_k = -w_(k-1) r_(k-1).(r_k - r_(k-1)) / |r_k - r_(k-1)|^2, starting each step from the
+                initial relaxation (Irons & Tuck 1969; Küttler & Wall 2008, eq. 44)
+* ``iqn-ils``:  interface quasi-Newton with an inverse Jacobian from least squares (Degroote, Bathe &
+                Vierendeels 2009, eq. 30): with the columns V = [r_(i+1) - r_i] and W = [x~_(i+1) - x~_i] of
+                this step and of up to ``reuse`` previous steps,
+
+                    alpha = argmin |V alpha + r_k|_2,    x_(k+1) = x~_k + W alpha,
+
+                solved by a QR decomposition of the (field-scaled) V with preCICE's QR2 filter: a column is
+                dropped when its part orthogonal to the newer columns is below ``filter_limit`` of its norm
+                (Haelterman et al. 2016). With no columns yet, x_(k+1) = x_k + w_0 r_k.
+
+Each field is scaled by the norm of its values in the first pass of the step (preCICE's ``value``
+preconditioner) so that fields of different units weigh alike in the least-squares problem; the stored
+columns are unscaled, the scaling is applied when solving.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+ACCELERATIONS = ("none", "constant", "aitken", "iqn-ils")
+
+
+@dataclass
+class AccelerationStats:
+    """Quasi-Newton bookkeeping of one macro step (for the iteration log)."""
+
+    columns: int = 0
+    deleted_columns: int = 0
+
+
+class Acceleration:
+    """Base: the plain fixed-point iteration (``none``)."""
+
+    def __init__(self, slices: list[slice]) -> None:
+        self.slices = slices
+        self.stats = AccelerationStats()
+
+    def start_step(self, h: float) -> None:
+        """A new macro step (or a retry of one) of size h begins."""
+        self.stats = AccelerationStats()
+
+    def next_input(self, k: int, x: np.ndarray, x_tilde: np.ndarray) -> np.ndarray:
+        """Input of pass k + 1 from the delivered ``x`` and the produced ``x_tilde`` of pass k."""
+        return x_tilde
+
+    def end_step(self, accepted: bool) -> None:
+        """The step was accepted (its information may be reused) or rejected (rolled back)."""
+
+    def snapshot(self) -> object:
+        """Opaque copy of the state kept across steps (restored when a step is rejected)."""
+        return None
+
+    def restore(self, snap: object) -> None:
+        """Undo every step after :meth:`snapshot`."""
+
+
+class ConstantRelaxation(Acceleration):
+    """x_(k+1) = x_k + w r_k."""
+
+    def __init__(self, slices: list[slice], relaxation: float) -> None:
+        super().__init__(slices)
+        self.w = relaxation
+
+    def next_input(self, k: int, x: np.ndarray, x_tilde: np.ndarray) -> np.ndarray:
+        return x + self.w * (x_tilde - x)
+
+
+class Aitken(Acceleration):
+    """Aitken's dynamic relaxation on the concatenated residual (preCICE ``aitken``)."""
+
+    def __init__(self, slices: list[slice], relaxation: float) -> None:
+        super().__init__(slices)
+        self.w0 = relaxation
+        self._r_prev: np.ndarray | None = None
+        self._w = relaxation
+
+    def start_step(self, h: float) -> None:
+        super().start_step(h)
+        self._r_prev = None
+        self._w = self.w0
+
+    def next_input(self, k: int, x: np.ndarray, x_tilde: np.ndarray) -> np.ndarray:
+        r = x_tilde - x
+        if self._r_prev is not None:
+            dr = r - self._r_prev
+            denom = float(dr @ dr)
+            if denom > 0.0:
+                self._w = -self._w * float(self._r_prev @ dr) / denom
+        self._r_prev = r
+        return x + self._w * r
+
+
+class IQNILS(Acceleration):
+    """Interface quasi-Newton, inverse Jacobian by least squares, with reuse of past steps and QR2 filter."""
+
+    def __init__(self, slices: list[slice], initial_relaxation: float, reuse: int = 8, max_columns: int = 50,
+                 filter_limit: float = 1e-2) -> None:
+        super().__init__(slices)
+        self.w0 = initial_relaxation
+        self.reuse = reuse
+        self.max_columns = max_columns
+        self.filter_limit = filter_limit
+        self._past: deque[tuple[np.ndarray, np.ndarray]] = deque()  # (V, W) of accepted steps, newest last
+        self._h: float | None = None
+        self._v: list[np.ndarray] = []  # this step's columns, oldest first
+        self._w: list[np.ndarray] = []
+        self._r_prev: np.ndarray | None = None
+        self._xt_prev: np.ndarray | None = None
+        self._scale: np.ndarray | None = None
+
+    def start_step(self, h: float) -> None:
+        super().start_step(h)
+        if self._h is not None and abs(h - self._h) > 1e-2 * self._h:
+            # the interface Jacobian depends on the step: columns of another step size mislead
+            self._past.clear()
+        self._h = h
+        self._v, self._w = [], []
+        self._r_prev = self._xt_prev = None
+        self._scale = None
+
+    def _weights(self, x_tilde: np.ndarray) -> np.ndarray:
+        w = np.ones_like(x_tilde)
+        for s in self.slices:
+            n = float(np.linalg.norm(x_tilde[s]))
+            w[s] = 1.0 / n if n > 0.0 and math.isfinite(n) else 1.0
+        return w
+
+    def next_input(self, k: int, x: np.ndarray, x_tilde: np.ndarray) -> np.ndarray:
+        r = x_tilde - x
+        if self._scale is None:
+            self._scale = self._weights(x_tilde)
+        if self._r_prev is not None:
+            self._v.append(r - self._r_prev)
+            self._w.append(x_tilde - self._xt_prev)
+        self._r_prev, self._xt_prev = r, x_tilde
+        # newest first: this step's columns, then the past steps' (newest step first)
+        v_cols = self._v[::-1]
+        w_cols = self._w[::-1]
+        for v_old, w_old in reversed(self._past):
+            v_cols.extend(v_old.T[::-1])
+            w_cols.extend(w_old.T[::-1])
+        v_cols, w_cols = v_cols[: self.max_columns], w_cols[: self.max_columns]
+        if not v_cols:
+            return x + self.w0 * r
+        alpha, kept = self._least_squares(v_cols, r)
+        self.stats.columns = len(kept)
+        self.stats.deleted_columns = len(v_cols) - len(kept)
+        if not kept:
+            return x + self.w0 * r
+        return x_tilde + np.column_stack([w_cols[i] for i in kept]) @ alpha
+
+    def _least_squares(self, v_cols: list[np.ndarray], r: np.ndarray) -> tuple[np.ndarray, list[int]]:
+        """alpha = argmin |D (V alpha + r)| over the columns that pass the QR2 filter; returns alpha and the
+        indices of the kept columns.
+
+        With the columns ordered newest first, |R_jj| of the QR decomposition is the norm of column j's part
+        orthogonal to the newer kept columns; columns with |R_jj| < ``filter_limit`` |v_j| are dropped and
+        the decomposition repeated until none is (LAPACK QR instead of column-wise Gram–Schmidt)."""
+        d = self._scale
+        vs = d[:, None] * np.column_stack(v_cols)
+        norms = np.linalg.norm(vs, axis=0)
+        kept = [i for i in range(vs.shape[1]) if norms[i] > 0.0 and math.isfinite(norms[i])]
+        kept = kept[: vs.shape[0]]  # at most as many independent columns as unknowns
+        while kept:
+            q, upper = np.linalg.qr(vs[:, kept])
+            ok = np.abs(np.diag(upper)) >= self.filter_limit * norms[kept]
+            if ok.all():
+                from scipy.linalg import solve_triangular
+
+                return solve_triangular(upper, -(q.T @ (d * r)), lower=False), kept
+            kept = [i for i, good in zip(kept, ok, strict=True) if good]
+        return np.zeros(0), kept
+
+    def end_step(self, accepted: bool) -> None:
+        if accepted and self._v and self.reuse > 0:
+            self._past.append((np.column_stack(self._v), np.column_stack(self._w)))
+            while len(self._past) > self.reuse:
+                self._past.popleft()
+        self._v, self._w = [], []
+
+    def snapshot(self) -> object:
+        return (list(self._past), self._h)
+
+    def restore(self, snap: object) -> None:
+        past, h = snap  # type: ignore[misc]
+        self._past = deque(past)
+        self._h = h
+
+
+def make_acceleration(name: str, slices: list[slice], relaxation: float, reuse: int = 8, max_columns: int = 50,
+                      filter_limit: float = 1e-2) -> Acceleration:
+    """The acceleration scheme ``name`` (one of :data:`ACCELERATIONS`) on a vector made of ``slices``."""
+    if name == "none":
+        return Acceleration(slices)
+    if name == "constant":
+        return ConstantRelaxation(slices, relaxation)
+    if name == "aitken":
+        return Aitken(slices, relaxation)
+    if name == "iqn-ils":
+        return IQNILS(slices, relaxation, reuse=reuse, max_columns=max_columns, filter_limit=filter_limit)
+    raise ValueError(f"acceleration = {name!r} is not one of {', '.join(ACCELERATIONS)}")
