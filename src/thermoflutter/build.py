@@ -82,6 +82,31 @@ def _ignore(_dir: str, names: list[str]) -> list[str]:
     return [n for n in names if n == "__pycache__" or n.endswith(".pyc")]
 
 
+# what the FMU scripts and their solver packages import besides the standard library and the pythonfmu copy
+# that every FMU carries: installed in the importing host's Python from resources/requirements.txt
+FMU_REQUIREMENTS = ("numpy", "scipy")
+
+
+def fmu_requirements(root: Path) -> str:
+    """The ``resources/requirements.txt`` of every FMU (``pythonfmu deploy -f X.fmu`` pip-installs it into the
+    Python that runs the FMU): the numpy and scipy version ranges of the project's ``pyproject.toml``.
+
+    Ranges rather than the build machine's exact versions: the FMU is deployed into someone else's
+    environment, where exact pins would make pip up- or downgrade packages the host also uses; the ranges are
+    what the project itself declares to work with.
+    """
+    import tomllib
+
+    deps = tomllib.loads((root / "pyproject.toml").read_text())["project"]["dependencies"]
+    by_name = {re.match(r"[A-Za-z0-9_.\-]+", d).group(0).lower(): d.replace(" ", "") for d in deps}
+    missing = [n for n in FMU_REQUIREMENTS if n not in by_name]
+    if missing:
+        raise BuildError(f"pyproject.toml declares no {', '.join(missing)}: cannot write the FMUs' requirements.txt")
+    lines = ["# Python packages this FMU imports in the host's interpreter; install them with",
+             "#   pythonfmu deploy -f <this FMU>", *(by_name[n] for n in FMU_REQUIREMENTS)]
+    return "\n".join(lines) + "\n"
+
+
 def build_fmu(kind: str, dist: Path, config: dict, root: Path | None = None) -> Path:
     """Build one FMU (``thermal``, ``thermal_uncoupled`` or ``structure``) into ``dist``."""
     root = root or source_root()
@@ -103,6 +128,9 @@ def build_fmu(kind: str, dist: Path, config: dict, root: Path | None = None) -> 
         cfg = staging / recipe.config_name
         cfg.write_text(json.dumps(config, indent=1))
         project.append(str(cfg))
+        requirements = staging / "requirements.txt"
+        requirements.write_text(fmu_requirements(root))
+        project.append(str(requirements))
         proc = subprocess.run([sys.executable, "-c", _BUILD_ONE, str(staging), str(script), str(out), *project],
                               capture_output=True, text=True, cwd=tmp)
         if proc.returncode != 0 or not out.exists():
