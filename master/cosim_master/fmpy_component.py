@@ -2,15 +2,20 @@
 
 Value exchange goes straight to ``fmi2GetReal``/``fmi2SetReal`` with preallocated ctypes buffers (the
 fmpy wrappers check the status and raise); the FMU's log messages are captured per instance so that a
-rejected step reports the FMU's own explanation.
+rejected step reports the FMU's own explanation. Every error raised here names the component (the instance
+name) and, where the FMU's message names one of its variables, carries that variable (``.variable``).
 """
 
 from __future__ import annotations
 
 import atexit
 import ctypes
+import itertools
+import re
 import shutil
 import tempfile
+import weakref
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -25,7 +30,7 @@ from fmpy.fmi2 import (
     fmi2CallbackLoggerTYPE,
 )
 
-from .archive import safe_extract
+from .archive import check_xml, safe_extract
 from .component import StepRejected
 
 _LABELS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
@@ -53,8 +58,56 @@ def _shared_extraction(fmu: Path) -> str:
     return folder
 
 
+_LIVE: dict[int, weakref.ref] = {}  # componentEnvironment token -> component
+_TOKENS = itertools.count(1)
+
+
+def _dispatch_log(env, instance_name, status, category, message) -> None:  # noqa: ANN001
+    """The one logger callback of every instance. fmpy's native logger proxy (``addLoggerProxy``, which formats
+    printf-style messages) keeps the Python logger in a single global slot: with per-instance callbacks every
+    FMU's messages would reach the most recently instantiated component (and a freed callback would crash the
+    process). The message goes to the component whose ``componentEnvironment`` token the FMU passes back."""
+    ref = _LIVE.get(int(env or 0))
+    comp = ref() if ref is not None else None
+    if comp is not None:
+        comp._log(env, instance_name, status, category, message)
+
+
+_LOGGER = fmi2CallbackLoggerTYPE(_dispatch_log)  # module level: never freed while an FMU may log
+_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_.]*(?:\[[0-9, ]+\])?")
+
+
 class FmuError(RuntimeError):
-    """An FMI call failed outside a time step (instantiation, parameters, state handling)."""
+    """An FMI call failed outside a time step (instantiation, parameters, values, state handling);
+    ``component`` is the instance name, ``variable`` the variable the FMU's message names (None if none)."""
+
+    def __init__(self, message: str, component: str | None = None, variable: str | None = None) -> None:
+        super().__init__(message)
+        self.component = component
+        self.variable = variable
+
+
+class FmuStepRejected(StepRejected):
+    """``doStep`` of an FMU returned Discard/Error; ``variable`` is the variable the FMU's message names."""
+
+    def __init__(self, component: str, time: float, message: str, variable: str | None = None) -> None:
+        super().__init__(component, time, message)
+        self.variable = variable
+
+
+def _read_model_description(fmu: Path):  # noqa: ANN202 - fmpy ModelDescription
+    """fmpy's model description of ``fmu`` after the XML passed :func:`~cosim_master.archive.check_xml`
+    (fmpy parses with lxml, which expands internal entities)."""
+    try:
+        with zipfile.ZipFile(fmu) as zf:
+            xml = zf.read("modelDescription.xml")
+    except (OSError, KeyError, zipfile.BadZipFile) as exc:
+        raise FmuError(f"{fmu.name}: not an FMU (no readable modelDescription.xml): {exc}") from None
+    try:
+        check_xml(xml, f"{fmu.name}:modelDescription.xml")
+    except ValueError as exc:
+        raise FmuError(str(exc)) from None
+    return read_model_description(str(fmu))
 
 
 class FmpyComponent:
@@ -63,7 +116,7 @@ class FmpyComponent:
     def __init__(self, name: str, fmu_path: str | Path, unzip_dir: str | Path | None = None) -> None:
         self.name = name
         self.fmu_path = Path(fmu_path)
-        self.model_description = read_model_description(str(self.fmu_path))
+        self.model_description = _read_model_description(self.fmu_path)
         if unzip_dir is None:
             self.unzip_dir = _shared_extraction(self.fmu_path)
         else:
@@ -71,8 +124,10 @@ class FmpyComponent:
         self._vars = {v.name: v for v in self.model_description.modelVariables}
         self.messages: list[str] = []
         self._callbacks = fmi2CallbackFunctions()
-        self._logger = fmi2CallbackLoggerTYPE(self._log)
-        self._callbacks.logger = self._logger
+        self._token = next(_TOKENS)
+        _LIVE[self._token] = weakref.ref(self, lambda _r, token=self._token: _LIVE.pop(token, None))
+        self._callbacks.componentEnvironment = self._token
+        self._callbacks.logger = _LOGGER
         self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         try:
@@ -116,6 +171,19 @@ class FmpyComponent:
     def last_message(self) -> str:
         return self.messages[-1] if self.messages else "(the FMU logged no message)"
 
+    def _variable_in(self, message: str) -> str | None:
+        """The first of this FMU's variables that ``message`` names, preferring a ``name = value`` form."""
+        names = _NAME.findall(message)
+        for m in re.finditer(r"([A-Za-z_][A-Za-z0-9_.]*(?:\[[0-9, ]+\])?) = ", message):
+            if m.group(1) in self._vars:
+                return m.group(1)
+        return next((n for n in names if n in self._vars and len(n) > 1), None)
+
+    def _error(self, what: str) -> FmuError:
+        """An :class:`FmuError` for a failed call, with the FMU's last message and the variable it names."""
+        msg = self.last_message()
+        return FmuError(f"component {self.name!r} {what}: {msg}", self.name, self._variable_in(msg))
+
     # ----------------------------------------------------------------------------- variables
     def variable_names(self, causality: str | None = None) -> list[str]:
         return [n for n, v in self._vars.items() if causality is None or v.causality == causality]
@@ -141,13 +209,25 @@ class FmpyComponent:
     def set(self, refs: np.ndarray, values: np.ndarray) -> None:
         vr, _ = self._buffer(refs)
         vals = np.ascontiguousarray(values, dtype=float)
-        self.slave.fmi2SetReal(self.slave.component, vr, len(refs),
-                               vals.ctypes.data_as(ctypes.POINTER(ctypes.c_double)))
+        errors = self._n_errors
+        try:
+            self.slave.fmi2SetReal(self.slave.component, vr, len(refs),
+                                   vals.ctypes.data_as(ctypes.POINTER(ctypes.c_double)))
+        except Exception as exc:
+            raise self._error("rejected fmi2SetReal") from exc
+        if self._n_errors > errors:  # pythonfmu FMUs report a refused value by logging an error
+            raise self._error("rejected fmi2SetReal")
 
     def get(self, refs: np.ndarray) -> np.ndarray:
         vr, buf = self._buffer(refs)
-        self.slave.fmi2GetReal(self.slave.component, vr, len(refs),
-                               buf.ctypes.data_as(ctypes.POINTER(ctypes.c_double)))
+        errors = self._n_errors
+        try:
+            self.slave.fmi2GetReal(self.slave.component, vr, len(refs),
+                                   buf.ctypes.data_as(ctypes.POINTER(ctypes.c_double)))
+        except Exception as exc:
+            raise self._error("rejected fmi2GetReal") from exc
+        if self._n_errors > errors:
+            raise self._error("rejected fmi2GetReal")
         return buf.copy()
 
     # ----------------------------------------------------------------------------- life cycle
@@ -160,6 +240,7 @@ class FmpyComponent:
             if var.causality != "parameter":
                 raise KeyError(f"variable {pname!r} of component {self.name!r} is a {var.causality}, "
                                "not a parameter")
+        errors = self._n_errors
         try:
             self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
             self._instantiated = True
@@ -177,17 +258,18 @@ class FmpyComponent:
                 else:
                     self.slave.setString(vr, [str(value)])
         except Exception as exc:
-            raise FmuError(f"component {self.name!r} failed to enter initialization: {self.last_message()}") \
-                from exc
+            raise self._error("failed to enter initialization") from exc
+        if self._n_errors > errors:  # a refused parameter value is logged as an error
+            raise self._error("refused a parameter")
 
     def exit_initialization(self) -> None:
         errors = self._n_errors
         try:
             self.slave.exitInitializationMode()
         except Exception as exc:
-            raise FmuError(f"component {self.name!r} failed to initialize: {self.last_message()}") from exc
+            raise self._error("failed to initialize") from exc
         if self._n_errors > errors:  # an FMU may report a failed initialization by logging an error
-            raise FmuError(f"component {self.name!r} failed to initialize: {self.last_message()}")
+            raise self._error("failed to initialize")
 
     def setup(self, start_time: float, parameters: dict[str, Any], stop_time: float | None = None) -> None:
         """Instantiate, apply parameters and initialize in one call."""
@@ -198,7 +280,8 @@ class FmpyComponent:
         try:
             self.slave.doStep(t, h, noSetFMUStatePriorToCurrentPoint=False)
         except Exception as exc:
-            raise StepRejected(self.name, t, self.last_message()) from exc
+            msg = self.last_message()
+            raise FmuStepRejected(self.name, t, msg, self._variable_in(msg)) from exc
 
     def save_state(self) -> Any:
         return self.slave.getFMUstate()
@@ -208,9 +291,9 @@ class FmpyComponent:
         try:
             self.slave.setFMUstate(state)
         except Exception as exc:
-            raise FmuError(f"component {self.name!r}: setFMUstate failed: {self.last_message()}") from exc
+            raise self._error("failed in setFMUstate") from exc
         if self._n_errors > errors:
-            raise FmuError(f"component {self.name!r}: setFMUstate failed: {self.last_message()}")
+            raise self._error("failed in setFMUstate")
 
     def free_state(self, state: Any) -> None:
         self.slave.freeFMUstate(state)

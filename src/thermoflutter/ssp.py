@@ -2,8 +2,8 @@
 
 Prefixes are the literal ``ssd:``, ``ssc:``, ``ssv:``, ``osp:`` with every namespace declared on the root
 element: libcosim's parser matches literal prefixes (``fmi-notes.md`` §3.10). Reading rejects XML with a
-DOCTYPE (entity bombs, external entities) and archive members that would land outside the extraction
-folder (zip-slip).
+DOCTYPE (entity bombs, external entities; detected by the parser itself, in any encoding) and archive members
+that would land outside the extraction folder (zip-slip) or are links.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from typing import Any
 from xml.etree import ElementTree as ET
 
 from cosim_master import Connection
-from cosim_master.archive import UnsafeArchiveError, safe_extract
+from cosim_master.archive import UnsafeArchiveError, check_xml, safe_extract
 
 from .units import BASE_UNITS
 
@@ -145,9 +145,12 @@ def params_to_ssv(name: str, params: dict[str, Any], units: dict[str, str] | Non
 
 # ------------------------------------------------------------------------------------------- reading
 def _safe_parse(data: bytes, what: str) -> ET.Element:
-    head = data[:4096].upper()
-    if b"<!DOCTYPE" in head or b"<!ENTITY" in data.upper():
-        raise SSPError(f"{what}: DOCTYPE/ENTITY declarations are not allowed (entity expansion is refused)")
+    """Parse untrusted XML: any DOCTYPE or entity declaration is refused before anything is expanded, in any
+    encoding expat reads (:func:`cosim_master.archive.check_xml`), then the document is parsed."""
+    try:
+        check_xml(data, what)
+    except ValueError as exc:  # UnsafeXMLError or malformed XML
+        raise SSPError(str(exc)) from None
     try:
         return ET.fromstring(data)
     except ET.ParseError as exc:

@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
 
 from .state_codec import decode_state, encode_state
@@ -52,6 +52,14 @@ def _untext(arr: Any) -> str:
     return bytes(np.asarray(arr, dtype=np.uint8)).decode(errors="replace")
 
 
+class _State(dict):
+    """An FMU state (the object behind an ``fmi2FMUstate`` handle). It is never modified after
+    ``fmi2GetFMUstate``, so its serialized form is computed once: fmpy (like most importers) calls
+    ``fmi2SerializedFMUstateSize`` and then ``fmi2SerializeFMUstate``, which both need the bytes."""
+
+    __slots__ = ("blob",)
+
+
 class FacadeBase(Fmi2Slave):
     """Common machinery of the thermoflutter FMUs. Subclasses implement ``_build_model``,
     ``_step_model`` and ``_refresh_outputs``."""
@@ -68,6 +76,10 @@ class FacadeBase(Fmi2Slave):
         self.failed_message = ""
         self._lazy_dirty = True
         self._real: np.ndarray | None = None  # flat store of the array/scalar variables, by value reference
+        self._mode = "instantiated"  # -> "initialization" -> "step"
+        # an error in a callback that cannot return a status (pythonfmu signals errors only by exceptions,
+        # which are fatal): logged at once, and the next doStep is discarded with it
+        self._pending_error = ""
 
     # ----------------------------------------------------------------------------- registration helpers
     def _param(self, name: str, value: Any, unit: str, description: str) -> None:
@@ -174,25 +186,113 @@ class FacadeBase(Fmi2Slave):
             self._real[vr] = value
             self._get_mask[vr] = True
             self._lazy_mask[vr] = True
+        self._input_block = self._block([by_name[f"{n}[{i + 1}]"] for n, a in self._inputs.items()
+                                         for i in range(len(a))])
+        self._output_block = self._block([by_name[f"{n}[{i + 1}]"] for n, a in self._outputs.items()
+                                          for i in range(len(a))])
+
+    def _block(self, vrs: list[int]) -> tuple[Any, np.ndarray]:
+        """(index, value references) of a group of array variables in the flat store: a slice when they are
+        contiguous (registration order), so that the finiteness check at doStep is one vectorized call on a
+        view."""
+        vrs_arr = np.asarray(sorted(vrs), dtype=np.intp)
+        if vrs_arr.size and vrs_arr[-1] - vrs_arr[0] + 1 == vrs_arr.size:
+            return slice(int(vrs_arr[0]), int(vrs_arr[-1]) + 1), vrs_arr
+        return vrs_arr, vrs_arr
+
+    def _first_nonfinite(self, block: tuple[Any, np.ndarray]) -> str | None:
+        """``name = value`` of the first non-finite variable of a block, or None when all are finite."""
+        index, vrs = block
+        values = self._real[index]
+        if np.isfinite(values).all():
+            return None
+        k = int(np.flatnonzero(~np.isfinite(values))[0])
+        vr = int(vrs[k])
+        return f"{self.vars[vr].name} = {float(self._real[vr])!r}"
 
     def get_real(self, vrs: list[int]) -> list[float]:
         if self._real is None:
             self._build_fast_path()
         idx = np.fromiter(vrs, dtype=np.intp, count=len(vrs))
-        if idx.size and idx.max() < len(self._real) and self._get_mask[idx].all():
+        if idx.size and 0 <= idx.min() and idx.max() < len(self._real) and self._get_mask[idx].all():
             if self._lazy_dirty and self.model is not None and self._lazy_mask[idx].any():
                 self._update_lazy()
             return self._real[idx].tolist()
-        return super().get_real(vrs)
+        return self._slow_get(vrs, Real, float, math.nan)
 
     def set_real(self, vrs: list[int], values: list[float]) -> None:
         if self._real is None:
             self._build_fast_path()
         idx = np.fromiter(vrs, dtype=np.intp, count=len(vrs))
-        if idx.size and idx.max() < len(self._real) and self._set_mask[idx].all():
+        if idx.size and 0 <= idx.min() and idx.max() < len(self._real) and self._set_mask[idx].all():
             self._real[idx] = values
             return
-        super().set_real(vrs, values)
+        self._slow_set(vrs, values, Real)
+
+    def get_integer(self, vrs: list[int]) -> list[int]:
+        return self._slow_get(vrs, Integer, int, 0)
+
+    def set_integer(self, vrs: list[int], values: list[int]) -> None:
+        self._slow_set(vrs, values, Integer)
+
+    def get_boolean(self, vrs: list[int]) -> list[bool]:
+        return self._slow_get(vrs, Boolean, bool, False)
+
+    def set_boolean(self, vrs: list[int], values: list[bool]) -> None:
+        self._slow_set(vrs, values, Boolean)
+
+    def get_string(self, vrs: list[int]) -> list[str]:
+        return self._slow_get(vrs, String, str, "")
+
+    def set_string(self, vrs: list[int], values: list[str]) -> None:
+        self._slow_set(vrs, values, String)
+
+    def _callback_error(self, message: str) -> None:
+        """Log an error of a callback that has no error status in pythonfmu; the next doStep reports it."""
+        msg = f"{self.MODEL_ID}: {message}"
+        self.log(msg, Fmi2Status.error)
+        if not self._pending_error:
+            self._pending_error = msg
+
+    def _slow_get(self, vrs: list[int], kind: type, cast: Any, invalid: Any) -> list[Any]:
+        """Per-variable get (parameters, constants, non-Real types). An unknown value reference or a type
+        mismatch is logged as an error and yields ``invalid`` (NaN for reals): an exception here would be
+        fmi2Fatal and release the instance (see exit_initialization_mode)."""
+        out = []
+        for vr in vrs:
+            var = self.vars.get(vr)
+            try:
+                if var is None:
+                    raise LookupError(f"unknown value reference {vr % 2**32}")  # pythonfmu passes it signed
+                if not isinstance(var, kind):
+                    raise TypeError(f"variable {var.name} (value reference {vr}) is not of type {kind.__name__}")
+                out.append(cast(var.getter()))
+            except Exception as exc:  # noqa: BLE001
+                self._callback_error(f"get{kind.__name__}: {exc}")
+                out.append(invalid)
+        return out
+
+    def _slow_set(self, vrs: list[int], values: list[Any], kind: type) -> None:
+        """Per-variable set with the FMI rules checked: unknown references, type mismatches, outputs and
+        constants, and fixed parameters after initialization are refused with a logged error naming the
+        variable and the value (the value is not applied; the next doStep is discarded with the reason)."""
+        for vr, value in zip(vrs, values, strict=False):
+            var = self.vars.get(vr)
+            try:
+                if var is None:
+                    raise LookupError(f"unknown value reference {vr % 2**32} (value {value!r})")
+                if not isinstance(var, kind):
+                    raise TypeError(f"variable {var.name} (value reference {vr}) is not of type {kind.__name__}")
+                if var.setter is None or var.causality not in (Fmi2Causality.parameter, Fmi2Causality.input):
+                    causality = getattr(var.causality, "name", "local")
+                    raise PermissionError(f"variable {var.name} (causality {causality}) cannot be set "
+                                          f"(value {value!r})")
+                if var.causality == Fmi2Causality.parameter and self._mode == "step":
+                    raise PermissionError(f"parameter {var.name} = {value!r} cannot be changed after "
+                                          "initialization (variability fixed)")
+                var.setter(value)
+            except Exception as exc:  # noqa: BLE001
+                self._callback_error(f"set{kind.__name__}: {exc}")
 
     def _update_lazy(self) -> None:
         self._scalar_outputs.update(self._lazy_scalars())  # every scalar output is computed on demand
@@ -214,13 +314,32 @@ class FacadeBase(Fmi2Slave):
         return {name: getattr(self, name) for name in self._param_names}
 
     # ----------------------------------------------------------------------------- FMI callbacks
+    def enter_initialization_mode(self) -> None:
+        if self._mode != "instantiated":
+            self._callback_error(f"enterInitializationMode called in {self._mode} mode (ignored)")
+            return
+        self._mode = "initialization"
+
     def exit_initialization_mode(self) -> None:
         # no exception may leave a pythonfmu callback: it turns into fmi2Fatal *and* pythonfmu 0.7 releases
         # the instance's objects, so the importer's later fmi2FreeInstance frees them twice (heap corruption).
         # A failed initialization is logged as an error and every later doStep is discarded with the reason.
+        if self._mode != "initialization":
+            self._callback_error(f"exitInitializationMode called in {self._mode} mode (ignored)")
+            return
+        self._mode = "step"
         try:
+            for name in self._param_names:
+                value = getattr(self, name)
+                if isinstance(value, float) and not math.isfinite(value):
+                    raise ValueError(f"parameter {name} = {value!r} is not finite")
             self.model = self._build_model(self._param_values())
             self._refresh_outputs()
+            if self._real is None:
+                self._build_fast_path()
+            bad = self._first_nonfinite(self._output_block)
+            if bad:
+                raise ValueError(f"initial output {bad} is not finite (check the parameters)")
             self._lazy_dirty = True
             self.failed_message = ""
         except Exception as exc:  # noqa: BLE001
@@ -230,6 +349,10 @@ class FacadeBase(Fmi2Slave):
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         try:
+            if self._pending_error:
+                msg, self._pending_error = self._pending_error, ""
+                self.log(f"{self.MODEL_ID}: doStep refused after an earlier error: {msg}", Fmi2Status.error)
+                return False
             if self.failed_message:
                 self.log(f"{self.MODEL_ID}: doStep refused: {self.failed_message}", Fmi2Status.error)
                 return False
@@ -240,25 +363,27 @@ class FacadeBase(Fmi2Slave):
                 self.log(f"{self.MODEL_ID}: communication step size {step_size!r} must be > 0", Fmi2Status.error)
                 return False
             tol = 1e-9 * max(1.0, abs(current_time))
-            if abs(current_time - self.model.t) > tol:
+            if not (math.isfinite(current_time) and abs(current_time - self.model.t) <= tol):
                 self.log(
                     f"{self.MODEL_ID}: doStep at t = {current_time!r} s but the model is at t = {self.model.t!r} s "
                     "(restore a state to go back in time)",
                     Fmi2Status.error,
                 )
                 return False
-            for name, arr in self._inputs.items():
-                bad = np.flatnonzero(~np.isfinite(arr))
-                if bad.size:
-                    self.log(
-                        f"{self.MODEL_ID}: input {name}[{bad[0] + 1}] = {float(arr[bad[0]])!r} is not finite "
-                        f"at t = {current_time} s",
-                        Fmi2Status.error,
-                    )
-                    return False
+            if self._real is None:
+                self._build_fast_path()
+            bad = self._first_nonfinite(self._input_block)  # one vectorized check of every input
+            if bad:
+                self.log(f"{self.MODEL_ID}: input {bad} is not finite at t = {current_time} s", Fmi2Status.error)
+                return False
             self._step_model(step_size)
             self._refresh_outputs()
             self._lazy_dirty = True
+            bad = self._first_nonfinite(self._output_block)
+            if bad:
+                self.log(f"{self.MODEL_ID}: the step from t = {current_time} s by {step_size} s gave the non-finite "
+                         f"output {bad} (restore a state before stepping again)", Fmi2Status.error)
+                return False
             return True
         except Exception as exc:  # never let an exception through: it is fatal in pythonfmu
             self.log(f"{self.MODEL_ID}: doStep failed at t = {current_time} s: {exc}", Fmi2Status.error)
@@ -268,11 +393,8 @@ class FacadeBase(Fmi2Slave):
     def _get_fmu_state(self) -> dict[str, Any]:
         if self.model is None:
             self.log(f"{self.MODEL_ID}: getFMUstate before initialization: the state is empty", Fmi2Status.error)
-            return {"__error__": _text("getFMUstate was called before initialization")}
-        return {
-            "model": self.model.get_state(),
-            "inputs": {k: v.copy() for k, v in self._inputs.items()},
-        }
+            return _State(__error__=_text("getFMUstate was called before initialization"))
+        return _State(model=self.model.get_state(), inputs={k: v.copy() for k, v in self._inputs.items()})
 
     def _set_fmu_state(self, state: dict[str, Any]) -> None:
         try:
@@ -286,13 +408,19 @@ class FacadeBase(Fmi2Slave):
             self._refresh_outputs()
             self._lazy_dirty = True
             self.failed_message = ""
+            self._pending_error = ""
         except Exception as exc:  # noqa: BLE001 - see exit_initialization_mode
             self.failed_message = f"{self.MODEL_ID}: setFMUstate rejected the state: {exc}"
             self.log(self.failed_message, Fmi2Status.error)
 
     @classmethod
     def _fmu_state_to_bytes(cls, state: dict[str, Any]) -> bytes:
-        return encode_state(state, cls.MODEL_ID)
+        blob = getattr(state, "blob", None)
+        if blob is None:
+            blob = encode_state(state, cls.MODEL_ID)
+            if isinstance(state, _State):
+                state.blob = blob
+        return blob
 
     @classmethod
     def _fmu_state_from_bytes(cls, blob: bytes) -> dict[str, Any]:

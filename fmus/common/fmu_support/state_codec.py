@@ -1,16 +1,23 @@
 """Serialized FMU states: a format that cannot execute code on load.
 
 Layout: ``MAGIC (8 bytes) | version (uint32 LE) | sha256 of payload (32 bytes) | payload``, where the
-payload is an uncompressed ``.npz`` archive (``numpy.savez``) read back with ``allow_pickle=False``.
-Nested state dictionaries are flattened with ``/`` separated keys. Only floats, ints, bools and numeric
-numpy arrays are allowed, so a state never goes through pickle.
+payload is an uncompressed ``.npz`` archive (``numpy.savez``). Nested state dictionaries are flattened with
+``/`` separated keys. Only floats, ints, bools and numeric numpy arrays are allowed, so a state never goes
+through pickle.
+
+Decoding trusts nothing but the format: the checksum only detects damage (anyone can compute a sha256), so
+every member is read by hand: stored (not compressed) ``.npy`` members only, a numeric dtype (no object or
+structured dtypes: nothing that could need pickle), and a declared shape that matches the member's size
+exactly (no memory bomb from a forged header).
 """
 
 from __future__ import annotations
 
 import hashlib
 import io
+import math
 import struct
+import zipfile
 from typing import Any
 
 import numpy as np
@@ -51,6 +58,57 @@ def _unflatten(flat: dict[str, np.ndarray]) -> dict[str, Any]:
     return state
 
 
+_HEADERS: dict[bytes, tuple[tuple[int, ...], bool, np.dtype]] = {}  # parsed .npy headers (they repeat)
+
+
+def _npy_header(data: bytes, member: str) -> tuple[tuple[int, ...], bool, np.dtype, int]:
+    """(shape, fortran_order, dtype, offset of the data) of an ``.npy`` member, parsed by numpy's own
+    (``ast.literal_eval``-based, code-free) header reader; parsed headers are cached by their bytes."""
+    major = data[6:7]
+    if data[:6] != b"\x93NUMPY" or major not in (b"\x01", b"\x02"):
+        raise StateFormatError(f"serialized state member {member!r} is not an .npy array of version 1 or 2")
+    offset = 10 + int.from_bytes(data[8:10], "little") if major == b"\x01" else 12 + int.from_bytes(data[8:12],
+                                                                                                     "little")
+    header = data[:offset]
+    hit = _HEADERS.get(header)
+    if hit is None:
+        f = io.BytesIO(header)
+        version = np.lib.format.read_magic(f)
+        read = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
+        shape, fortran, dtype = read(f)
+        hit = (tuple(int(n) for n in shape), bool(fortran), dtype)
+        if len(_HEADERS) > 1024:
+            _HEADERS.clear()
+        _HEADERS[header] = hit
+    return (*hit, offset)
+
+
+def _read_npz(payload: bytes) -> dict[str, np.ndarray]:
+    """The members of an uncompressed npz archive as numeric arrays, checked as described above."""
+    flat: dict[str, np.ndarray] = {}
+    with zipfile.ZipFile(io.BytesIO(payload)) as zf:
+        for info in zf.infolist():
+            if not info.filename.endswith(".npy"):
+                raise StateFormatError(f"serialized state member {info.filename!r} is not an .npy array")
+            if info.compress_type != zipfile.ZIP_STORED or info.file_size > len(payload):
+                raise StateFormatError(f"serialized state member {info.filename!r} is compressed or oversized")
+            data = zf.read(info)
+            shape, fortran, dtype, offset = _npy_header(data, info.filename)
+            name = info.filename[:-4]
+            if dtype.hasobject or dtype.kind not in "fiub" or dtype.fields is not None:
+                raise StateFormatError(f"serialized state entry {name!r} has dtype {dtype}: only numeric arrays "
+                                       "are accepted (no objects, no pickle)")
+            count = math.prod(shape)
+            body = data[offset:]
+            if count < 0 or count * dtype.itemsize != len(body):
+                raise StateFormatError(f"serialized state entry {name!r} declares shape {shape} but holds "
+                                       f"{len(body)} bytes")
+            arr = np.frombuffer(body, dtype=dtype, count=count)
+            arr = arr.reshape(shape[::-1]).T if fortran else arr.reshape(shape)
+            flat[name] = arr
+    return flat
+
+
 def encode_state(state: dict[str, Any], model_id: str) -> bytes:
     """Serialize a (nested) state dictionary; ``model_id`` is checked again on decode."""
     flat = _flatten(state)
@@ -75,8 +133,9 @@ def decode_state(blob: bytes, model_id: str) -> dict[str, Any]:
     if hashlib.sha256(payload).digest() != digest:
         raise StateFormatError("serialized state checksum mismatch (damaged or altered)")
     try:
-        with np.load(io.BytesIO(payload), allow_pickle=False) as npz:
-            flat = {k: npz[k] for k in npz.files}
+        flat = _read_npz(payload)
+    except StateFormatError:
+        raise
     except Exception as exc:  # noqa: BLE001 - any parse failure is a format error
         raise StateFormatError(f"serialized state payload unreadable: {exc}") from exc
     stored_id = bytes(flat.pop("__model_id__", np.zeros(0, np.uint8))).decode(errors="replace")
