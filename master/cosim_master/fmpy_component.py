@@ -52,7 +52,12 @@ def _shared_extraction(fmu: Path) -> str:
     digest = hashlib.sha256(fmu.read_bytes()).hexdigest()
     folder = _EXTRACTED.get(digest)
     if folder is None or not Path(folder).exists():
-        folder = str(safe_extract(fmu, tempfile.mkdtemp(prefix=f"fmu_{fmu.stem}_")))
+        tmp = tempfile.mkdtemp(prefix=f"fmu_{fmu.stem}_")
+        try:
+            folder = str(safe_extract(fmu, tmp))
+        except BaseException:  # an unsafe archive leaves nothing behind
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
         _EXTRACTED[digest] = folder
         atexit.register(shutil.rmtree, folder, True)
     return folder
