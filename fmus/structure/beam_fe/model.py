@@ -32,6 +32,7 @@ import math
 import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
+from scipy.linalg import lapack
 
 from .element import (
     N_EDOF,
@@ -60,11 +61,80 @@ class BeamSolverError(RuntimeError):
     """Failure of the structural solver (non-finite state, singular system)."""
 
 
+#: banded storage is used when the (lower + upper) bandwidth times this factor is below the matrix order
+_BAND_FACTOR = 4
+
+
 def _fsolve(fac: tuple, rhs: np.ndarray) -> np.ndarray:
+    """Solve with a factorization ``(kind, data)`` from :func:`_factor`.
+
+    ``kind``: "cho" / "lu" (dense, scipy.linalg), "band_cho" (LAPACK dpbtrf, upper banded storage),
+    "band_lu" (LAPACK dgbtrf, ``data = (lu, ipiv, kl, ku)``) or "inv" (dense explicit inverse).
+    """
     kind, f = fac
+    if kind == "inv":
+        return f @ rhs
+    if kind == "band_cho":
+        return lapack.dpbtrs(f, rhs)[0]
+    if kind == "band_lu":
+        lu, piv, kl, ku = f
+        return lapack.dgbtrs(lu, kl, ku, rhs, piv)[0]
     if kind == "lu":
         return sla.lu_solve(f, rhs, check_finite=False)
     return sla.cho_solve(f, rhs, check_finite=False)
+
+
+def _bandwidths(a: np.ndarray) -> tuple[int, int]:
+    """Lower and upper bandwidth ``(kl, ku)`` of the non-zero pattern of the square matrix ``a``."""
+    rows, cols = np.nonzero(a)
+    if rows.size == 0:
+        return 0, 0
+    return int(max(np.max(rows - cols), 0)), int(max(np.max(cols - rows), 0))
+
+
+def _factor(a: np.ndarray, symmetric: bool) -> tuple:
+    """Factorize the square matrix ``a`` for repeated solves: Cholesky if ``symmetric`` (positive definite),
+    else LU with partial pivoting. In LAPACK banded storage when the non-zero pattern is narrow (the
+    element-assembled K, M and the gyroscopic matrix are); a dense matrix (the modal damping matrix is dense)
+    is inverted once from its factorization, a solve is then one matrix-vector product (a dense triangular
+    solve pair costs ~4x a product). The inverse is less accurate than a backward-stable solve (error
+    ~cond eps ||A^-1|| ||b|| instead of ~cond eps ||x||); the callers follow it with extended-precision
+    refinement, which brings both to the same ~1e-12 (``BeamModel.effective_solve``).
+
+    Raises ``np.linalg.LinAlgError`` if a Cholesky factorization meets a non-positive pivot.
+    """
+    n = a.shape[0]
+    kl, ku = _bandwidths(a)
+    banded = _BAND_FACTOR * (kl + ku + 1) <= n
+    if symmetric:
+        if not banded:
+            inv = sla.cho_solve(sla.cho_factor(a), np.eye(n))
+            return "inv", np.ascontiguousarray(0.5 * (inv + inv.T))
+        kd = max(kl, ku)
+        ab = np.zeros((kd + 1, n))
+        for d in range(kd + 1):  # upper storage: ab[kd - d, j] = a[j - d, j]
+            ab[kd - d, d:] = np.diagonal(a, d)
+        c, info = lapack.dpbtrf(ab)
+        if info != 0:
+            raise np.linalg.LinAlgError(f"{info}-th leading minor not positive definite")
+        return "band_cho", c
+    if not banded:
+        return "inv", np.ascontiguousarray(sla.lu_solve(sla.lu_factor(a), np.eye(n)))
+    ab = np.zeros((2 * kl + ku + 1, n))
+    for d in range(-kl, ku + 1):  # ab[kl + ku + i - j, j] = a[i, j]
+        diag = np.diagonal(a, d)
+        if d >= 0:
+            ab[kl + ku - d, d:] = diag
+        else:
+            ab[kl + ku - d, :d] = diag
+    lu, piv, _ = lapack.dgbtrf(ab, kl, ku)  # an exactly singular pivot shows as inf/nan in the solve
+    return "band_lu", (lu, piv, kl, ku)
+
+
+def _sparse_or_dense(a: np.ndarray):
+    """``a`` as a CSR matrix if it is sparse (<= 25 % non-zeros), else ``a`` itself: for fast matvecs."""
+    nnz = np.count_nonzero(a)
+    return sp.csr_array(a) if 4 * nnz <= a.size else a
 
 
 def _assemble(ke: np.ndarray, rows: np.ndarray, cols: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
@@ -181,6 +251,10 @@ class BeamModel:
         if self.Omega != 0.0:
             self._add_spin(params, le, edofs, nd, tip_node, free)
         self._damped = self.zeta > 0.0 or self.Omega != 0.0
+        # matvec operators of the step (CSR where the matrix is sparse: M and S always, C without modal damping)
+        self._M_op = _sparse_or_dense(self.M)
+        self._C_op = _sparse_or_dense(self.C)
+        self._S_op = _sparse_or_dense(self.S)
         self._keff_cache: dict[float, tuple] = {}
         self._k_factor = None
         self._m_factor = None
@@ -201,7 +275,7 @@ class BeamModel:
         if loads.size != 3 * self.n_stations:
             raise ValueError(f"loads must have length 3 * n_stations = {3 * self.n_stations}, "
                              f"got {loads.size}")
-        return self.G @ loads
+        return self.G @ loads  # dense: bit-equal to ``model.G @ loads`` of callers that assemble rhs themselves
 
     def bimoment_load_vector(self, bimoments: np.ndarray) -> np.ndarray:
         """``f = G_B @ B_w^T`` with the thermal bimoment ``B_w^T`` (N m^2) at the stations."""
@@ -215,7 +289,7 @@ class BeamModel:
         ``tip_twist_rate`` (phi'(L), rad/m), all in the **inertial** frame (V along Y, W along Z). Spinning
         (Omega != 0): the model works in the body frame; its slopes and tip displacements are turned by the
         spin angle Omega t (``beam_fe.spin.body_to_inertial``) and also returned as ``*_body``."""
-        slopes = self.S @ self.u
+        slopes = self._S_op @ self.u
         ns = self.n_stations
         out = {"slope_V": slopes[:ns].copy(), "slope_W": slopes[ns:].copy()}
         for name, i in self._tip_index.items():
@@ -314,10 +388,16 @@ class BeamModel:
         return dt
 
     def effective_factor(self, dt: float):
-        """Cholesky factorization of ``K_eff = K + (2/dt) C + (4/dt^2) M``, cached by ``dt``."""
+        """Factorization ``(kind, data)`` of ``K_eff = K + (2/dt) C + (4/dt^2) M``, cached by ``dt``.
+
+        Cholesky (symmetric: non-spinning) or LU (spinning: the gyroscopic matrix makes K_eff unsymmetric), in
+        LAPACK banded storage when K_eff is banded (``C`` = 0 or gyroscopic only: bandwidth ~16 for the
+        node-by-node DOF order), dense with the (dense) modal damping matrix.
+        """
         return self._effective(dt)[0]
 
-    def _effective(self, dt: float):
+    def _effective(self, dt: float) -> tuple:
+        """Cached ``(factorization, K + 4/dt^2 M in extended precision as CSR)`` for ``dt``."""
         dt = self._check_dt(dt)
         entry = self._keff_cache.get(dt)
         if entry is None:
@@ -325,17 +405,17 @@ class BeamModel:
             if self._damped:
                 keff = keff + (2.0 / dt) * self.C
             try:
-                # spinning: the gyroscopic matrix makes K_eff unsymmetric -> LU instead of Cholesky
-                fac = ("lu", sla.lu_factor(keff)) if self._nonsymmetric else ("cho", sla.cho_factor(keff))
+                fac = _factor(keff, symmetric=not self._nonsymmetric)
             except (np.linalg.LinAlgError, ValueError) as exc:
                 raise BeamSolverError(
                     f"effective matrix for dt = {dt!r} s is not positive definite: {exc}") from exc
             rows, cols, kv, mv = self._km_nonzeros()
             ext = kv + (np.longdouble(4) / np.longdouble(dt) ** 2) * mv
-            indptr = np.searchsorted(rows, np.arange(self.n_free))
+            # scipy.sparse keeps np.longdouble data: the refinement residual is one compiled CSR matvec
+            ext_op = sp.csr_array((ext, (rows, cols)), shape=(self.n_free, self.n_free))
             if len(self._keff_cache) >= self.KEFF_CACHE_SIZE:
                 self._keff_cache.pop(next(iter(self._keff_cache)))
-            entry = (fac, indptr, cols, ext)
+            entry = (fac, ext_op)
             self._keff_cache[dt] = entry
         return entry
 
@@ -383,27 +463,24 @@ class BeamModel:
         undamped energy is conserved to ~1e-11 over 1000 steps. Set ``model.refine_solves = 0`` for speed.
         """
         dt = self._check_dt(dt)
-        fac, indptr, cols, ext = self._effective(dt)
+        fac, ext_op = self._effective(dt)
         rhs = np.asarray(rhs, dtype=float)
         x = _fsolve(fac, rhs)
         for _ in range(int(self.refine_solves)):
             if not np.all(np.isfinite(x)):
                 break
-            xl = x.astype(np.longdouble)
-            prod = ext * xl[cols] if x.ndim == 1 else ext[:, None] * xl[cols]
-            r = rhs.astype(np.longdouble) - np.add.reduceat(prod, indptr, axis=0)
-            r = np.asarray(r, dtype=float)
+            r = (rhs.astype(np.longdouble) - ext_op @ x.astype(np.longdouble)).astype(float)
             if self._damped:
-                r -= (2.0 / dt) * (self.C @ x)
+                r -= (2.0 / dt) * (self._C_op @ x)
             x = x + _fsolve(fac, r)
         return x
 
     def predictor_rhs(self, dt: float) -> np.ndarray:
         """``b`` such that the new displacement solves ``K_eff u1 = b + f1`` (``f1 = G @ loads1``)."""
         dt = self._check_dt(dt)
-        b = self.M @ ((4.0 / dt**2) * self.u + (4.0 / dt) * self.v + self.a)
+        b = self._M_op @ ((4.0 / dt**2) * self.u + (4.0 / dt) * self.v + self.a)
         if self._damped:
-            b += self.C @ ((2.0 / dt) * self.u + self.v)
+            b += self._C_op @ ((2.0 / dt) * self.u + self.v)
         return b
 
     def commit(self, u1: np.ndarray, dt: float) -> None:
