@@ -243,3 +243,94 @@ def test_the_host_survives_and_new_instances_work(dist: Path) -> None:
         outs = np.array([comp.reference(n) for n in comp.variable_names("output")])
         assert np.isfinite(comp.get(outs)).all()
         comp.terminate()
+
+
+# ------------------------------------------------------------------------------------------------- master
+def _coupled(dist: Path, sets: list[str]):  # noqa: ANN202 - (CoSimulation, prepared system)
+    from cosim_master import CoSimulation, CouplingOptions
+    from thermoflutter.system import prepare
+
+    prepared = prepare(dist / "hst_coupled.ssp", sets)
+    comps = {n: FmpyComponent(n, prepared.ssp.fmu_path(n)) for n in prepared.system.components}
+    co = CoSimulation(comps, prepared.system.connections, CouplingOptions())
+    return co, comps, prepared
+
+
+def _close(comps: dict[str, FmpyComponent], prepared) -> None:  # noqa: ANN001
+    for c in comps.values():
+        c.terminate()
+    prepared.close()
+
+
+def test_coupled_run_names_the_fmu_and_variable_that_failed_initialization(dist: Path) -> None:
+    """A parameter that passes the range checks but makes an initial output non-finite (alpha_T = 1e300:
+    N_T = 0 * inf)."""
+    co, comps, prepared = _coupled(dist, ["thermal.alpha_T=1e300"])
+    try:
+        with pytest.raises(FmuError) as info:
+            co.setup(0.0, prepared.parameters)
+        assert info.value.component == "thermal" and info.value.variable == "N_T[1]"
+        assert "component 'thermal'" in str(info.value) and "N_T[1] = nan" in str(info.value)
+    finally:
+        _close(comps, prepared)
+
+
+def _fmu_class(module: str, name: str) -> type:
+    """The class of a loaded FMU: pythonfmu runs the FMUs in the host's interpreter, so a test can patch it to
+    play a misbehaving FMU."""
+    import sys
+
+    return getattr(sys.modules[module], name)
+
+
+def test_coupled_run_names_the_fmu_and_variable_of_a_rejected_step(dist: Path, monkeypatch: pytest.MonkeyPatch
+                                                                   ) -> None:
+    """The structure's solver goes wrong in the third step (a NaN slope): the structure FMU discards the step,
+    and the master's error names the component and the variable."""
+    co, comps, prepared = _coupled(dist, ["thermal.beta=80deg"])
+    try:
+        co.setup(0.0, prepared.parameters)
+        cls = _fmu_class("structure_fmu", "ThermoflutterStructure")
+        original = cls._refresh_outputs
+
+        def bad_refresh(self) -> None:  # noqa: ANN001
+            original(self)
+            if self.model.t > 0.25:
+                self._outputs["slope_V"][7] = math.nan
+
+        monkeypatch.setattr(cls, "_refresh_outputs", bad_refresh)
+        with pytest.raises(StepRejected) as info:
+            for _ in range(5):
+                co.step(0.1)
+        exc = info.value
+        assert exc.component == "structure" and getattr(exc, "variable", None) == "slope_V[8]"
+        assert "component 'structure'" in str(exc) and "slope_V[8] = nan" in str(exc)
+    finally:
+        _close(comps, prepared)
+
+
+def test_coupled_run_names_the_fmu_and_variable_of_non_finite_outputs(dist: Path, monkeypatch: pytest.MonkeyPatch
+                                                                      ) -> None:
+    """A (third-party-like) FMU that returns OK with a NaN output: the master refuses to feed it to the other
+    FMU and names the producing component and variable (not the component that would have received it)."""
+    co, comps, prepared = _coupled(dist, ["thermal.beta=80deg"])
+    try:
+        co.setup(0.0, prepared.parameters)
+        cls = _fmu_class("thermal_fmu", "ThermoflutterThermal")
+        original = cls.do_step
+
+        def lying_step(self, current_time: float, step_size: float) -> bool:  # noqa: ANN001
+            ok = original(self, current_time, step_size)
+            if ok and current_time > 0.15:
+                self._outputs["M_T_V"][4] = math.nan  # after the FMU's own output check: status OK
+            return ok
+
+        monkeypatch.setattr(cls, "do_step", lying_step)
+        with pytest.raises(Exception) as info:  # noqa: PT011 - CouplingError or FmuError, the message matters
+            for _ in range(5):
+                co.step(0.1)
+        msg = str(info.value)
+        assert "'thermal'" in msg and "M_T_V[5] = nan" in msg, msg
+        assert "'structure'" not in msg, msg
+    finally:
+        _close(comps, prepared)
