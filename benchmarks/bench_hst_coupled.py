@@ -1,11 +1,16 @@
-"""Benchmark: the coupled HST case (beta = 80 deg) for 1000 s at 0.1 s macro steps, co-simulation through
-the FMUs (iterative Gauss–Seidel with rollback) and the monolithic Newton–Newmark reference, side by side.
+"""Benchmark: the coupled HST case (beta = 80 deg) for 1000 s at 0.1 s macro steps, co-simulation through the
+FMUs (iterative Gauss–Seidel with rollback, plain and IQN-ILS) and the monolithic Newton–Newmark reference,
+side by side in one run.
 
     python benchmarks/bench_hst_coupled.py [--stop 1000] [--step 0.1] [--rtol 1e-8] [--dist dist]
+                                           [--meshes 15x12,30x24,60x48] [--mesh-stop 100] [--quick]
 
-Prints wall times, time per macro step, coupling passes per step, the co-simulation/monolithic ratio and the
-agreement of the two tip-deflection histories, plus a breakdown of one macro step (FE solves, FMI calls,
-master overhead). Builds dist/ first if it is missing.
+Prints, for each run: wall time, time per macro step, coupling passes per step, the co-simulation/monolithic
+ratio and the agreement of the tip-deflection histories; the cost per step in the first and the last quarter
+of the run (linear in the number of steps means equal); where the time of a co-simulation step goes (each
+FMU's doStep, of which the in-process FE solve, FMI get/set, FMU state, acceleration, master); and the cost
+per step for three mesh sizes (near-linear in the number of unknowns). ``--quick`` runs 100 s and skips
+the mesh table.
 """
 
 from __future__ import annotations
@@ -17,64 +22,61 @@ from pathlib import Path
 
 import numpy as np
 
+from thermoflutter.build import build_all
 from thermoflutter.runner import RunOptions, run
 from thermoflutter.system import prepare
 
 
-def _tip(path: Path) -> np.ndarray:
+def _column(path: Path, name: str) -> np.ndarray:
     with open(path) as f:
         rows = list(csv.reader(f))
-    i = rows[0].index("structure.tip_V [m]")
+    i = rows[0].index(name)
     return np.array([float(r[i]) for r in rows[1:]])
 
 
-def breakdown(dist: Path, n: int = 300) -> dict[str, float]:
-    """Time the pieces of a pass with the FMUs of dist/ (microseconds per call)."""
+def run_case(dist: Path, out: Path, label: str, coupling: str, stop: float, step: float, rtol: float,
+             acceleration: str = "none") -> dict:
+    """One run of dist/hst_coupled.ssp at beta = 80 deg; returns the summary with the total wall time."""
+    prepared = prepare(dist / "hst_coupled.ssp", ["thermal.beta=80deg"])
+    t0 = time.perf_counter()
+    r = run(prepared, RunOptions(stop=stop, step=step, coupling=coupling, rtol=rtol, acceleration=acceleration,
+                                 progress=False, step_log=out / f"{label}_steps.csv" if coupling != "monolithic"
+                                 else None), out / f"{label}.csv")
+    total = time.perf_counter() - t0
+    prepared.close()
+    if not r.ok:
+        raise SystemExit(f"{label} run failed: {r.error}")
+    return {**r.summary, "total_s": total, "csv": out / f"{label}.csv"}
+
+
+def fe_step_times(n_el: int, n_phi: int, n: int = 300) -> dict[str, float]:
+    """In-process FE step cost (microseconds) of the two models at one mesh, for the breakdown."""
     from beam_fe import BeamModel, BeamParams
-    from cosim_master.fmpy_component import FmpyComponent
     from thermal_fe import ThermalModel, ThermalParams
 
-    out: dict[str, float] = {}
-    th = ThermalModel(ThermalParams(beta=np.radians(80)))
-    z = np.zeros(th.n_stations)
+    th = ThermalModel(ThermalParams(beta=np.radians(80), n_x=n_el, n_phi=n_phi))
+    z = np.full(th.n_stations, 1e-3)
     th.initialize(0.0, z, z)
+    th.step(0.1, z, z)
     t = time.perf_counter()
     for _ in range(n):
         th.step(0.1, z, z)
-    out["thermal FE step (in-process)"] = (time.perf_counter() - t) / n * 1e6
-    bm = BeamModel(BeamParams())
-    loads = np.zeros(3 * bm.n_stations)
+    thermal = (time.perf_counter() - t) / n * 1e6
+    bm = BeamModel(BeamParams(n_el=n_el))
+    loads = np.ones(3 * bm.n_stations)
     bm.initialize(0.0, loads)
+    bm.step(0.1, loads)
     t = time.perf_counter()
     for _ in range(n):
         bm.step(0.1, loads)
-    out["structural FE step (in-process)"] = (time.perf_counter() - t) / n * 1e6
-    comp = FmpyComponent("thermal", dist / "thermal.fmu")
-    comp.setup(0.0, {"beta": np.radians(80)})
-    refs = np.array([comp.reference(f"{v}[{i}]") for v in ("N_T", "M_T_V", "M_T_W")
-                     for i in range(1, th.n_stations + 1)])
-    ins = np.array([comp.reference(f"{v}[{i}]") for v in ("slope_V", "slope_W") for i in range(1, th.n_stations + 1)])
-    t = time.perf_counter()
-    for k in range(n):
-        comp.do_step(0.1 * k, 0.1)
-    out["thermal FMU doStep"] = (time.perf_counter() - t) / n * 1e6
-    t = time.perf_counter()
-    for _ in range(n):
-        comp.get(refs)
-    out[f"getReal of {len(refs)} loads"] = (time.perf_counter() - t) / n * 1e6
-    vals = np.zeros(len(ins))
-    t = time.perf_counter()
-    for _ in range(n):
-        comp.set(ins, vals)
-    out[f"setReal of {len(ins)} slopes"] = (time.perf_counter() - t) / n * 1e6
-    t = time.perf_counter()
-    for _ in range(n):
-        s = comp.save_state()
-        comp.restore_state(s)
-        comp.free_state(s)
-    out["thermal get+set+free state"] = (time.perf_counter() - t) / n * 1e6
-    comp.terminate()
-    return out
+    return {"thermal": thermal, "structure": (time.perf_counter() - t) / n * 1e6}
+
+
+def quarter_costs(step_log: Path) -> tuple[float, float]:
+    """Mean wall time per step (ms) in the first and the last quarter of a run (from its step log)."""
+    w = _column(step_log, "wall time [s]")
+    q = max(1, len(w) // 4)
+    return 1e3 * float(np.mean(w[:q])), 1e3 * float(np.mean(w[-q:]))
 
 
 def main() -> None:
@@ -84,39 +86,71 @@ def main() -> None:
     ap.add_argument("--rtol", type=float, default=1e-8)
     ap.add_argument("--dist", default="dist")
     ap.add_argument("--out", default="results/bench")
+    ap.add_argument("--meshes", default="15x12,30x24,60x48", help="axial x circumferential elements")
+    ap.add_argument("--mesh-stop", type=float, default=100.0, help="simulated time of each mesh run [s]")
+    ap.add_argument("--quick", action="store_true", help="100 s, no mesh table")
     args = ap.parse_args()
+    stop = 100.0 if args.quick else args.stop
     dist = Path(args.dist)
     if not (dist / "hst_coupled.ssp").exists():
-        from thermoflutter.build import build_all
-
-        build_all(dist)
+        build_all(dist, log=lambda m: None)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    sets = ["thermal.beta=80deg"]
-    res = {}
-    for coupling in ("gauss-seidel", "monolithic"):
-        prepared = prepare(dist / "hst_coupled.ssp", sets)
-        t0 = time.perf_counter()
-        r = run(prepared, RunOptions(stop=args.stop, step=args.step, coupling=coupling, rtol=args.rtol,
-                                     progress=False), out / f"{coupling}.csv")
-        total = time.perf_counter() - t0
-        prepared.close()
-        if not r.ok:
-            raise SystemExit(f"{coupling} run failed: {r.error}")
-        res[coupling] = (r.summary, total)
-    gs = res["gauss-seidel"][0]
-    v1, v2 = _tip(out / "gauss-seidel.csv"), _tip(out / "monolithic.csv")
-    rel = float(np.max(np.abs(v1 - v2)) / np.max(np.abs(v2)))
-    print(f"HST coupled, beta = 80 deg, {args.stop:g} s at {args.step:g} s macro steps ({gs['macro_steps']} steps), "
-          f"coupling rtol {args.rtol:g}")
-    print(f"{'':<28}{'wall [s]':>10}{'per step [ms]':>15}{'iterations/step':>17}")
-    for name, (s, total) in res.items():
-        print(f"{name:<28}{total:>10.2f}{s['time_per_step_ms']:>15.3f}{s['iterations_per_step']:>17.3f}")
-    print(f"co-simulation / monolithic: {res['gauss-seidel'][1] / res['monolithic'][1]:.2f}")
-    print(f"max |GS - monolithic| / peak tip deflection: {rel:.2e} (peak {np.max(np.abs(v2)):.4f} m)")
-    print("one macro step, pieces (microseconds per call):")
-    for k, v in breakdown(dist).items():
-        print(f"  {k:<40}{v:>10.1f}")
+
+    runs = {
+        "gauss-seidel": run_case(dist, out, "gauss-seidel", "gauss-seidel", stop, args.step, args.rtol),
+        "gauss-seidel + iqn-ils": run_case(dist, out, "iqn-ils", "gauss-seidel", stop, args.step, args.rtol,
+                                           "iqn-ils"),
+        "monolithic": run_case(dist, out, "monolithic", "monolithic", stop, args.step, args.rtol),
+    }
+    mono = runs["monolithic"]
+    ref = _column(mono["csv"], "structure.tip_V [m]")
+    print(f"HST coupled, beta = 80 deg, {stop:g} s at {args.step:g} s macro steps ({mono['macro_steps']} steps), "
+          f"coupling rtol {args.rtol:g}, 2 FMUs through fmpy")
+    print(f"{'run':<26}{'wall [s]':>10}{'ms/step':>10}{'passes/step':>13}{'vs mono':>9}{'max |dV|/peak':>15}"
+          f"{'ms/step 1st/last 1/4':>22}")
+    for name, s in runs.items():
+        dev = float(np.max(np.abs(_column(s["csv"], "structure.tip_V [m]") - ref)) / np.max(np.abs(ref)))
+        quarters = quarter_costs(out / f"{name.split(' + ')[-1]}_steps.csv") if name != "monolithic" else None
+        qtxt = f"{quarters[0]:.3f} / {quarters[1]:.3f}" if quarters else "-"
+        print(f"{name:<26}{s['total_s']:>10.2f}{1e3 * s['total_s'] / s['macro_steps']:>10.3f}"
+              f"{s['iterations_per_step']:>13.3f}{s['total_s'] / mono['total_s']:>9.2f}{dev:>15.2e}{qtxt:>22}")
+    print("(monolithic: Newton iterations per step in the passes column)")
+
+    fe = fe_step_times(30, 24)
+    for name in ("gauss-seidel", "gauss-seidel + iqn-ils"):
+        timing = runs[name]["timing"]
+        steps = runs[name]["macro_steps"]
+        passes = timing["_passes"]
+        print(f"\nwhere a co-simulation step goes ({name}, {passes / steps:.2f} passes/step):")
+        print(f"  {'':<48}{'ms/step':>9}{'share':>8}")
+        for key, row in timing.items():
+            if key.startswith("_"):
+                continue
+            print(f"  {key:<48}{row['ms_per_step']:>9.3f}{100 * row['share']:>7.1f}%")
+            comp = key.split(" ")[0]
+            if key.endswith("doStep") and comp in fe:
+                solve = fe[comp] * 1e-3 * passes / steps
+                print(f"    {'of which the FE solve (in-process step x passes)':<46}{solve:>9.3f}"
+                      f"{100 * solve / row['ms_per_step']:>7.1f}% of the doStep")
+
+    if args.quick:
+        return
+    print(f"\ncost per step vs mesh size ({args.mesh_stop:g} s runs, IQN-ILS co-simulation and monolithic):")
+    print(f"{'mesh (axial x circ.)':<22}{'thermal DOF':>12}{'beam DOF':>10}{'FE thermal us':>15}"
+          f"{'FE beam us':>12}{'cosim ms/step':>15}{'passes':>8}{'mono ms/step':>14}")
+    for spec in args.meshes.split(","):
+        n_el, n_phi = (int(v) for v in spec.lower().split("x"))
+        mdist = out / f"dist_{n_el}x{n_phi}"
+        if not (mdist / "hst_coupled.ssp").exists():
+            build_all(mdist, n_el=n_el, n_phi=n_phi, log=lambda m: None)
+        co = run_case(mdist, out, f"mesh_{spec}_cosim", "gauss-seidel", args.mesh_stop, args.step, args.rtol,
+                      "iqn-ils")
+        mo = run_case(mdist, out, f"mesh_{spec}_mono", "monolithic", args.mesh_stop, args.step, args.rtol)
+        fe = fe_step_times(n_el, n_phi)
+        print(f"{spec:<22}{(n_el + 1) * n_phi:>12}{7 * (2 * n_el + 1) - 7:>10}{fe['thermal']:>15.1f}"
+              f"{fe['structure']:>12.1f}{1e3 * co['total_s'] / co['macro_steps']:>15.3f}"
+              f"{co['iterations_per_step']:>8.2f}{1e3 * mo['total_s'] / mo['macro_steps']:>14.3f}")
 
 
 if __name__ == "__main__":

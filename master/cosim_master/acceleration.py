@@ -116,6 +116,8 @@ class IQNILS(Acceleration):
         self.max_columns = max_columns
         self.filter_limit = filter_limit
         self._past: deque[tuple[np.ndarray, np.ndarray]] = deque()  # (V, W) of accepted steps, newest last
+        self._past_v: np.ndarray | None = None  # the past columns side by side, newest first
+        self._past_w: np.ndarray | None = None
         self._h: float | None = None
         self._v: list[np.ndarray] = []  # this step's columns, oldest first
         self._w: list[np.ndarray] = []
@@ -128,6 +130,7 @@ class IQNILS(Acceleration):
         if self._h is not None and abs(h - self._h) > 1e-2 * self._h:
             # the interface Jacobian depends on the step: columns of another step size mislead
             self._past.clear()
+            self._past_v = self._past_w = None
         self._h = h
         self._v, self._w = [], []
         self._r_prev = self._xt_prev = None
@@ -136,7 +139,7 @@ class IQNILS(Acceleration):
     def _weights(self, x_tilde: np.ndarray) -> np.ndarray:
         w = np.ones_like(x_tilde)
         for s in self.slices:
-            n = float(np.linalg.norm(x_tilde[s]))
+            n = math.sqrt(float(x_tilde[s] @ x_tilde[s]))
             w[s] = 1.0 / n if n > 0.0 and math.isfinite(n) else 1.0
         return w
 
@@ -149,22 +152,23 @@ class IQNILS(Acceleration):
             self._w.append(x_tilde - self._xt_prev)
         self._r_prev, self._xt_prev = r, x_tilde
         # newest first: this step's columns, then the past steps' (newest step first)
-        v_cols = self._v[::-1]
-        w_cols = self._w[::-1]
-        for v_old, w_old in reversed(self._past):
-            v_cols.extend(v_old.T[::-1])
-            w_cols.extend(w_old.T[::-1])
-        v_cols, w_cols = v_cols[: self.max_columns], w_cols[: self.max_columns]
-        if not v_cols:
+        v_blocks = [np.column_stack(self._v[::-1])] if self._v else []
+        w_blocks = [np.column_stack(self._w[::-1])] if self._w else []
+        if self._past_v is not None:
+            v_blocks.append(self._past_v)
+            w_blocks.append(self._past_w)
+        if not v_blocks:
             return x + self.w0 * r
-        alpha, kept = self._least_squares(v_cols, r)
+        v = np.hstack(v_blocks)[:, : self.max_columns] if len(v_blocks) > 1 else v_blocks[0][:, : self.max_columns]
+        w = np.hstack(w_blocks)[:, : self.max_columns] if len(w_blocks) > 1 else w_blocks[0][:, : self.max_columns]
+        alpha, kept = self._least_squares(v, r)
         self.stats.columns = len(kept)
-        self.stats.deleted_columns = len(v_cols) - len(kept)
-        if not kept:
+        self.stats.deleted_columns = v.shape[1] - len(kept)
+        if not len(kept):
             return x + self.w0 * r
-        return x_tilde + np.column_stack([w_cols[i] for i in kept]) @ alpha
+        return x_tilde + w[:, kept] @ alpha
 
-    def _least_squares(self, v_cols: list[np.ndarray], r: np.ndarray) -> tuple[np.ndarray, list[int]]:
+    def _least_squares(self, v: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """alpha = argmin |D (V alpha + r)| over the columns that pass the QR2 filter; returns alpha and the
         indices of the kept columns.
 
@@ -172,26 +176,31 @@ class IQNILS(Acceleration):
         orthogonal to the newer kept columns; columns with |R_jj| < ``filter_limit`` |v_j| are dropped and
         the decomposition repeated until none is (LAPACK QR instead of column-wise Gram–Schmidt)."""
         d = self._scale
-        vs = d[:, None] * np.column_stack(v_cols)
-        norms = np.linalg.norm(vs, axis=0)
-        kept = [i for i in range(vs.shape[1]) if norms[i] > 0.0 and math.isfinite(norms[i])]
-        kept = kept[: vs.shape[0]]  # at most as many independent columns as unknowns
-        while kept:
+        vs = d[:, None] * v
+        norms = np.sqrt(np.einsum("ij,ij->j", vs, vs))
+        kept = np.flatnonzero((norms > 0.0) & np.isfinite(norms))[: vs.shape[0]]
+        while len(kept):
             q, upper = np.linalg.qr(vs[:, kept])
-            ok = np.abs(np.diag(upper)) >= self.filter_limit * norms[kept]
+            ok = np.abs(np.diagonal(upper)) >= self.filter_limit * norms[kept]
             if ok.all():
-                from scipy.linalg import solve_triangular
-
-                return solve_triangular(upper, -(q.T @ (d * r)), lower=False), kept
-            kept = [i for i, good in zip(kept, ok, strict=True) if good]
+                return np.linalg.solve(upper, -(q.T @ (d * r))), kept
+            kept = kept[ok]
         return np.zeros(0), kept
 
     def end_step(self, accepted: bool) -> None:
         if accepted and self._v and self.reuse > 0:
-            self._past.append((np.column_stack(self._v), np.column_stack(self._w)))
+            self._past.append((np.column_stack(self._v[::-1]), np.column_stack(self._w[::-1])))
             while len(self._past) > self.reuse:
                 self._past.popleft()
+            self._stack_past()
         self._v, self._w = [], []
+
+    def _stack_past(self) -> None:
+        if self._past:
+            self._past_v = np.hstack([v for v, _ in reversed(self._past)])[:, : self.max_columns]
+            self._past_w = np.hstack([w for _, w in reversed(self._past)])[:, : self.max_columns]
+        else:
+            self._past_v = self._past_w = None
 
     def snapshot(self) -> object:
         return (list(self._past), self._h)
@@ -200,6 +209,7 @@ class IQNILS(Acceleration):
         past, h = snap  # type: ignore[misc]
         self._past = deque(past)
         self._h = h
+        self._stack_past()
 
 
 def make_acceleration(name: str, slices: list[slice], relaxation: float, reuse: int = 8, max_columns: int = 50,

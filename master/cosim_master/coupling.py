@@ -63,6 +63,16 @@ def cut_sequence() -> Callable[[int], float]:
     return factor
 
 
+def _attempt_list(attempts: list[tuple[float, str]], width: int = 160) -> str:
+    """'h = ... s: reason' for every failed attempt; all but the last reason shortened to ``width`` characters."""
+    parts = []
+    for i, (h, why) in enumerate(attempts):
+        if i < len(attempts) - 1 and len(why) > width:
+            why = why[: width - 3] + "..."
+        parts.append(f"h = {h:g} s: {why}")
+    return "; ".join(parts)
+
+
 @dataclass(frozen=True)
 class Connection:
     """One scalar connection ``src.src_var -> dst.dst_var`` (SSP ``ssd:Connection``)."""
@@ -113,9 +123,9 @@ class CouplingOptions:
     step_cut: bool = False
     min_step: float | None = None
     adaptive: bool = False
-    error_estimate: str = "extrapolation"
+    error_estimate: str = "doubling"
     error_rtol: float = 1e-3
-    error_atol: float = 1e-12
+    error_atol: float = 1e-6
     max_step: float | None = None
     growth: float = 2.0
     shrink: float = 0.2
@@ -192,6 +202,7 @@ class StepRecord:
     component_time_s: dict[str, float] = field(default_factory=dict)
     h_next: float = math.nan
     substeps: int = 1
+    substep_sizes: list[float] = field(default_factory=list)
 
 
 class CouplingError(RuntimeError):
@@ -381,8 +392,7 @@ class CoSimulation:
                     raise CouplingError(
                         f"adaptive step failed at t = {self.t:g} s (step {self.step_index + 1}): the step would "
                         f"go below min_step = {h_min:g} s; attempts: "
-                        + "; ".join(f"h = {hh:g} s: {why}" for hh, why in attempts),
-                        self.t + h, self.step_index + 1, 0, [])
+                        + _attempt_list(attempts), self.t + h, self.step_index + 1, 0, [])
                 h = h_new
                 continue
             self._free_states(states)
@@ -494,8 +504,7 @@ class CoSimulation:
                     raise CouplingError(
                         f"step cut failed at t = {self.t:g} s (step {self.step_index + 1}): no step down to "
                         f"min_step = {h_min:g} s succeeded; attempts: "
-                        + "; ".join(f"h = {hh:g} s: {why}" for hh, why in attempts),
-                        self.t + hk, self.step_index + 1, 0, []) from exc
+                        + _attempt_list(attempts), self.t + hk, self.step_index + 1, 0, []) from exc
                 continue
             if states is not None:
                 self._free_states(states)
@@ -503,6 +512,7 @@ class CoSimulation:
             records.append(rec)
         self.step_index += 1
         last = records[-1]
+        last.substep_sizes = [r.h for r in records]
         last.h = h
         last.step = self.step_index - 1
         last.attempts = attempts
@@ -531,6 +541,7 @@ class CoSimulation:
         """Step doubling: one step h, then (rolled back) two steps h/2; the normalized Richardson estimate
         ``|y_h - y_(h/2,h/2)| / (2^p - 1)`` of the exchanged fields. The two half steps are kept."""
         opts = self.options
+        step = self.step_index
         full = self._attempt(self.t, h)
         y_full = {f.name: self._latest[f.name] for f in self.fields}
         self._restore_states(states)
@@ -547,10 +558,12 @@ class CoSimulation:
             scale = opts.error_atol * math.sqrt(y.size) + opts.error_rtol * float(np.linalg.norm(y))
             err = max(err, d / scale if scale > 0 else (0.0 if d == 0 else math.inf))
         second.h = h
+        second.step = step
         second.iterations = full.iterations + first.iterations + second.iterations
         second.residuals = full.residuals + first.residuals + second.residuals
         second.pass_times_s = full.pass_times_s + first.pass_times_s + second.pass_times_s
         second.substeps = 2
+        second.substep_sizes = [h / 2, h / 2]
         return second, err
 
     # ----------------------------------------------------------------------------- algorithms

@@ -156,7 +156,7 @@ def cmd_run(args: argparse.Namespace) -> int:
                       acceleration=args.acceleration, relaxation=args.relaxation, iqn_reuse=args.iqn_reuse,
                       iqn_columns=args.iqn_columns, iqn_filter=args.iqn_filter, step_cut=args.step_cut,
                       min_step=args.min_step, adaptive=args.adaptive, error_estimate=args.error_estimate,
-                      error_rtol=args.error_rtol, max_step=args.max_step,
+                      error_rtol=args.error_rtol, error_atol=args.error_atol, max_step=args.max_step,
                       step_log=Path(args.log_steps) if args.log_steps else None)
     try:
         opts.validate()
@@ -436,9 +436,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--min-step", type=float, default=None,
                    help="smallest step of --step-cut / --adaptive [s] (default: step/1000, adaptive step*1e-6)")
     r.add_argument("--adaptive", action="store_true", help="error-controlled macro step (--step is the first step)")
-    r.add_argument("--error-estimate", default="extrapolation", choices=["extrapolation", "doubling"],
-                   help="adaptive: predictor-corrector difference (cheap) or step doubling (default extrapolation)")
+    r.add_argument("--error-estimate", default="doubling", choices=["extrapolation", "doubling"],
+                   help="adaptive: step doubling (default) or the predictor-corrector difference (cheaper per step)")
     r.add_argument("--error-rtol", type=float, default=1e-3, help="adaptive: local error tolerance (default 1e-3)")
+    r.add_argument("--error-atol", type=float, default=1e-6,
+                   help="adaptive: absolute local error tolerance, in the units of each exchanged field (default 1e-6)")
     r.add_argument("--max-step", type=float, default=None, help="adaptive: largest macro step [s]")
     r.add_argument("--accept-nonconverged", action="store_true",
                    help="accept a step that did not converge, with a warning (default: error)")

@@ -46,8 +46,9 @@ class RunOptions:
     step_cut: bool = False
     min_step: float | None = None
     adaptive: bool = False
-    error_estimate: str = "extrapolation"
+    error_estimate: str = "doubling"
     error_rtol: float = 1e-3
+    error_atol: float = 1e-6
     max_step: float | None = None
     step_log: Path | None = None
 
@@ -79,7 +80,8 @@ class RunOptions:
                                relaxation=self.relaxation, iqn_reuse=self.iqn_reuse, iqn_columns=self.iqn_columns,
                                iqn_filter=self.iqn_filter, step_cut=self.step_cut, min_step=self.min_step,
                                adaptive=self.adaptive, error_estimate=self.error_estimate,
-                               error_rtol=self.error_rtol, max_step=self.max_step)
+                               error_rtol=self.error_rtol, error_atol=self.error_atol,
+                               max_step=self.max_step)
 
 
 @dataclass
@@ -310,12 +312,13 @@ class _Logs:
                 self.steps = self._open(self._step_path, [
                     "step", "time [s]", "h [s]", "iterations", "converged", "substeps", "rejected attempts",
                     "error estimate [1]", "qn columns", "qn deleted columns", "final residual [1]",
-                    "wall time [s]", *[f"{c} doStep time [s]" for c in self._components]])
+                    "wall time [s]", *[f"{c} doStep time [s]" for c in self._components], "substep sizes [s]"])
             final = max(rec.residuals[-1].values(), default=0.0) if rec.residuals else math.nan
             self.steps.writerow([rec.step + 1, repr(rec.time), repr(rec.h), rec.iterations, int(rec.converged),
                                  rec.substeps, len(rec.attempts), repr(rec.error), rec.qn.columns,
                                  rec.qn.deleted_columns, repr(final), f"{rec.wall_time_s:.6e}",
-                                 *[f"{do_step_times.get(c, 0.0):.6e}" for c in self._components]])
+                                 *[f"{do_step_times.get(c, 0.0):.6e}" for c in self._components],
+                                 " ".join(repr(x) for x in rec.substep_sizes) if rec.substeps > 1 else ""])
         self.rows += 1
         if self.rows % 200 == 0:
             for f in self._files:
@@ -328,15 +331,17 @@ class _Logs:
         self._files = []
 
 
-def timing_table(timers, wall: float, steps: int) -> dict[str, Any]:  # noqa: ANN001
-    """Where the time went: per component doStep, exchange (get/set), FMU state, acceleration, and the rest
-    of the master (Python bookkeeping), in seconds, milliseconds per step and share of the wall time."""
+def timing_table(timers, wall: float, steps: int, setup: float) -> dict[str, Any]:  # noqa: ANN001
+    """Where the time went: per component doStep, exchange (get/set), FMU state, acceleration, the rest of the
+    master (Python bookkeeping), sampling and CSV output, and the setup (loading, instantiating and initializing
+    the FMUs), in seconds, milliseconds per step and share of the wall time."""
     rows = {f"{c} doStep": t for c, t in timers.do_step.items()}
     rows["get/set coupled variables"] = timers.exchange
     rows["FMU state get/set/free"] = timers.state
     rows["acceleration"] = timers.acceleration
     rows["master bookkeeping"] = max(0.0, timers.total - sum(rows.values()))
-    rows["outside the coupling (sampling, CSV, setup)"] = max(0.0, wall - timers.total)
+    rows["sampling the outputs, CSV"] = max(0.0, wall - timers.total - setup)
+    rows["setup (load, instantiate, initialize)"] = setup
     return {name: {"s": t, "ms_per_step": 1e3 * t / steps if steps else math.nan,
                    "share": t / wall if wall > 0 else math.nan} for name, t in rows.items()} | {
         "_passes": timers.passes}
@@ -347,6 +352,7 @@ def _run_cosim(prepared: PreparedSystem, opts: RunOptions, n_steps: int, rec_var
     comps: dict[str, FmpyComponent] = {}
     t_start = time.perf_counter()
     co = None
+    t_setup = 0.0
     try:
         for name in prepared.system.components:
             comps[name] = FmpyComponent(name, prepared.ssp.fmu_path(name))
@@ -354,6 +360,7 @@ def _run_cosim(prepared: PreparedSystem, opts: RunOptions, n_steps: int, rec_var
         co = CoSimulation(comps, prepared.system.connections,
                           CouplingOptions(**{**opts.coupling_options().__dict__, "order": order}))
         co.setup(opts.start, prepared.parameters)
+        t_setup = time.perf_counter() - t_start
         refs = {c: np.array([comps[c].reference(v) for cc, v in rec_vars if cc == c], dtype=np.int64)
                 for c in comps}
         slots = {c: [i for i, (cc, _v) in enumerate(rec_vars) if cc == c] for c in comps}
@@ -390,7 +397,7 @@ def _run_cosim(prepared: PreparedSystem, opts: RunOptions, n_steps: int, rec_var
                 after(rec, k + 1, before, last=False)
     finally:
         if co is not None:
-            stats["timing"] = timing_table(co.timers, time.perf_counter() - t_start, stats["steps"])
+            stats["timing"] = timing_table(co.timers, time.perf_counter() - t_start, stats["steps"], t_setup)
         for c in comps.values():
             try:
                 c.terminate()

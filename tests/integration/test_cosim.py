@@ -111,7 +111,8 @@ def test_libcosim_fixed_step_matches_our_explicit_jacobi(dist: Path, tmp_path: P
 
 
 @pytest.mark.parametrize("kw", [{"order": ("structure", "thermal")}, {"coupling": "jacobi"},
-                                {"acceleration": "aitken"}, {"acceleration": "constant", "relaxation": 0.7}])
+                                {"acceleration": "aitken"}, {"acceleration": "constant", "relaxation": 0.7},
+                                {"acceleration": "iqn-ils"}])
 def test_reversed_order_and_iterative_jacobi_also_reproduce_monolithic(dist: Path, monolithic_200: Path,
                                                                        tmp_path: Path, kw: dict) -> None:
     out = tmp_path / "x.csv"
