@@ -21,6 +21,20 @@ def test_round_trip_is_exact() -> None:
     assert np.array_equal(back["inputs"]["u"], np.zeros(4))
 
 
+def test_round_trip_keeps_shapes_dtypes_and_layout_and_is_deterministic() -> None:
+    F = np.asfortranarray(np.arange(12.0).reshape(3, 4))
+    state = {"s": 2.5, "n": np.int64(-3), "b": True, "F": F, "e": np.zeros((0, 3)), "u8": np.arange(5, dtype=np.uint8)}
+    blob = encode_state(state, "M")
+    assert blob == encode_state(state, "M")  # equal states give equal bytes
+    back = decode_state(blob, "M")
+    for k, v in state.items():
+        v = np.asarray(v)
+        assert np.shape(back[k]) == v.shape and np.asarray(back[k]).dtype == v.dtype, k
+        assert np.array_equal(back[k], v), k
+    assert np.ndim(back["s"]) == 0 and float(back["s"]) == 2.5  # a scalar stays a scalar
+    assert back["F"].flags.writeable
+
+
 @pytest.mark.parametrize(
     "blob, match",
     [

@@ -214,7 +214,8 @@ class FacadeBase(Fmi2Slave):
         if self._real is None:
             self._build_fast_path()
         idx = np.fromiter(vrs, dtype=np.intp, count=len(vrs))
-        if idx.size and 0 <= idx.min() and idx.max() < len(self._real) and self._get_mask[idx].all():
+        # unsigned view: pythonfmu passes value references >= 2**31 as negative ints, which must not wrap around
+        if idx.size and idx.view(np.uintp).max() < len(self._real) and self._get_mask[idx].all():
             if self._lazy_dirty and self.model is not None and self._lazy_mask[idx].any():
                 self._update_lazy()
             return self._real[idx].tolist()
@@ -224,7 +225,7 @@ class FacadeBase(Fmi2Slave):
         if self._real is None:
             self._build_fast_path()
         idx = np.fromiter(vrs, dtype=np.intp, count=len(vrs))
-        if idx.size and 0 <= idx.min() and idx.max() < len(self._real) and self._set_mask[idx].all():
+        if idx.size and idx.view(np.uintp).max() < len(self._real) and self._set_mask[idx].all():
             self._real[idx] = values
             return
         self._slow_set(vrs, values, Real)

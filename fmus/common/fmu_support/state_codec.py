@@ -1,7 +1,8 @@
 """Serialized FMU states: a format that cannot execute code on load.
 
 Layout: ``MAGIC (8 bytes) | version (uint32 LE) | sha256 of payload (32 bytes) | payload``, where the
-payload is an uncompressed ``.npz`` archive (``numpy.savez``). Nested state dictionaries are flattened with
+payload is an uncompressed ``.npz`` archive (as ``numpy.savez`` writes it, readable by ``numpy.load``, with
+fixed member timestamps so that equal states give equal bytes). Nested state dictionaries are flattened with
 ``/`` separated keys. Only floats, ints, bools and numeric numpy arrays are allowed, so a state never goes
 through pickle.
 
@@ -109,12 +110,33 @@ def _read_npz(payload: bytes) -> dict[str, np.ndarray]:
     return flat
 
 
+_ENCODED_HEADERS: dict[tuple[str, tuple[int, ...]], bytes] = {}
+
+
+def _npy_bytes(arr: np.ndarray) -> bytes:
+    """``numpy.save`` of a numeric array (C order, format 1.0) without its per-call overhead."""
+    key = (arr.dtype.str, arr.shape)
+    head = _ENCODED_HEADERS.get(key)
+    if head is None:
+        f = io.BytesIO()
+        np.lib.format.write_array_header_1_0(f, {"descr": np.lib.format.dtype_to_descr(arr.dtype),
+                                                 "fortran_order": False, "shape": arr.shape})
+        head = f.getvalue()
+        if len(_ENCODED_HEADERS) > 1024:
+            _ENCODED_HEADERS.clear()
+        _ENCODED_HEADERS[key] = head
+    return head + arr.tobytes(order="C")  # shape () stays (): a scalar is not a 1-vector
+
+
 def encode_state(state: dict[str, Any], model_id: str) -> bytes:
     """Serialize a (nested) state dictionary; ``model_id`` is checked again on decode."""
     flat = _flatten(state)
     flat["__model_id__"] = np.frombuffer(model_id.encode(), dtype=np.uint8)
     buf = io.BytesIO()
-    np.savez(buf, **flat)
+    with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_STORED) as zf:
+        for name, arr in flat.items():
+            info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))  # same state, same bytes
+            zf.writestr(info, _npy_bytes(arr))
     payload = buf.getvalue()
     return _HEADER.pack(MAGIC, VERSION, hashlib.sha256(payload).digest()) + payload
 
