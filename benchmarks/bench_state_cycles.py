@@ -10,6 +10,11 @@ instance (stepped a few times so that the state is not trivial):
 * ``serialize/deserialize``: ``fmi2GetFMUstate`` -> ``fmi2SerializeFMUstate`` -> ``fmi2FreeFMUstate`` ->
   ``fmi2DeSerializeFMUstate`` -> ``fmi2SetFMUstate`` -> ``fmi2FreeFMUstate``.
 
+With ``--reuse-handle N`` a third loop passes the *same* non-NULL handle to ``fmi2GetFMUstate`` N times, as
+FMI 2.0 allows and OMSimulator does: pythonfmu 0.7 overwrites the handle without releasing the state it held
+(``fmi-notes.md`` §3.4), so this loop shows the leak of one state per call, which no FMU code can prevent
+(the FMU never sees the old handle). fmpy always passes a fresh handle, so the two loops above do not leak.
+
 The resident set size (``VmRSS`` of ``/proc/self/status``) is sampled at ``--samples`` points; the report gives
 the RSS at the start, after 10 % of the cycles and at the end, the growth per cycle after the first 10 %
 (the warm-up: allocator pools, first-touch pages) and the time per cycle. After both loops the instance
@@ -104,8 +109,9 @@ def stepped_component(dist: Path, fmu: str, steps: int = 5):  # noqa: ANN201 - F
     return comp, t, outs
 
 
-def bench_fmu(dist: Path, fmu: str, n: int, samples: int = 20) -> list[CycleReport]:
-    """Both loops on one instance of ``fmu``; checks that the instance still steps bit-identically after."""
+def bench_fmu(dist: Path, fmu: str, n: int, samples: int = 20, reuse_handle: int = 0) -> list[CycleReport]:
+    """Both loops on one instance of ``fmu`` (and the handle-reuse loop if ``reuse_handle``); checks that the
+    instance still steps bit-identically after each."""
     comp, t, outs = stepped_component(dist, fmu)
     ref_state = comp.save_state()
     comp.do_step(t, 0.1)
@@ -126,17 +132,28 @@ def bench_fmu(dist: Path, fmu: str, n: int, samples: int = 20) -> list[CycleRepo
         comp.restore_state(s2)
         comp.free_state(s2)
 
+    import ctypes
+
+    reused = comp.save_state()
+
+    def get_into_reused_handle() -> None:
+        comp.slave.fmi2GetFMUstate(comp.slave.component, ctypes.byref(reused))
+
     reports = []
-    for loop, fn in (("get/set/free", get_set_free), ("serialize/deserialize", serialize_deserialize)):
-        for _ in range(min(200, n)):  # warm the code paths before the first RSS sample
+    loops = [("get/set/free", get_set_free, n), ("serialize/deserialize", serialize_deserialize, n)]
+    if reuse_handle:
+        loops.append(("get into a reused handle", get_into_reused_handle, reuse_handle))
+    for loop, fn, cycles in loops:
+        for _ in range(min(200, cycles)):  # warm the code paths before the first RSS sample
             fn()
-        smp, sec = run_cycles(fn, n, samples)
-        reports.append(_summary(fmu, loop, n, len(blob), smp, sec))
+        smp, sec = run_cycles(fn, cycles, samples)
+        reports.append(_summary(fmu, loop, cycles, len(blob), smp, sec))
         comp.do_step(t, 0.1)
         y = comp.get(outs)
         if not np.array_equal(y, y_ref):
             raise AssertionError(f"{fmu}: after {n} {loop} cycles the next step differs from the reference")
         comp.restore_state(ref_state)
+    comp.free_state(reused)
     comp.free_state(ref_state)
     comp.terminate()
     return reports
@@ -152,6 +169,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--dist", type=Path, default=Path("dist"))
     ap.add_argument("--fmus", default=",".join(FMUS), help="comma-separated subset of " + ",".join(FMUS))
     ap.add_argument("--samples", type=int, default=20, help="RSS samples per loop")
+    ap.add_argument("--reuse-handle", type=int, default=0, metavar="N",
+                    help="also N calls of fmi2GetFMUstate into one reused handle (shows pythonfmu's leak)")
     ap.add_argument("--json", action="store_true", help="print the reports as JSON")
     args = ap.parse_args(argv)
     fmus = [f.strip() for f in args.fmus.split(",") if f.strip()]
@@ -164,10 +183,10 @@ def main(argv: list[str] | None = None) -> int:
         build_all(dist, log=lambda m: None)
     reports: list[CycleReport] = []
     for fmu in fmus:
-        for r in bench_fmu(dist, fmu, args.cycles, args.samples):
+        for r in bench_fmu(dist, fmu, args.cycles, args.samples, args.reuse_handle):
             reports.append(r)
             if not args.json:
-                print(f"{r.fmu:18s} {r.loop:22s} N={r.cycles}  state {r.state_bytes} B  "
+                print(f"{r.fmu:18s} {r.loop:24s} N={r.cycles}  state {r.state_bytes} B  "
                       f"RSS start {_mib(r.rss_start)}  10% {_mib(r.rss_10pct)}  end {_mib(r.rss_end)}  "
                       f"growth {r.growth_per_cycle_after_warmup:8.2f} B/cycle after 10% "
                       f"({r.growth_per_cycle_total:8.2f} total)  {r.time_per_cycle_us:7.1f} us/cycle",
