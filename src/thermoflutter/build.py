@@ -15,6 +15,7 @@ and every FMU must pass ``fmpy.validation.validate_fmu`` with zero problems.
 from __future__ import annotations
 
 import json
+import math
 import re
 import shutil
 import subprocess
@@ -239,6 +240,14 @@ SPINNING_SYSTEMS = {"hst_spinning": ("hst", 0.59694),        # Omega = omega_1 /
                     "gr_ep_45_spinning": ("gr_ep_45", 0.19)}  # Omega ~ omega_1 / 2 of the [45/-45]s boom
 
 
+# stress case of the coupling algorithms (issue 6): a physically stronger boom than HST - low conductivity
+# (k = 0.5 W/(m K), a polymer-like wall), ten-fold thermal expansion (3e-4 1/K), 15 m long, sun at grazing
+# incidence (beta = 89 deg), 5 % damping. At 50 s macro steps plain Gauss-Seidel needs ~34 passes per step,
+# Aitken ~18 and IQN-ILS ~6 (docs/coupling.md). Parameter set -> (base, thermal overrides, structure overrides).
+VARIANT_SYSTEMS = {"strong_coupling": ("hst", {"beta": math.radians(89.0), "k": 0.5, "alpha_T": 3e-4, "L": 15.0},
+                                       {"L": 15.0, "zeta": 0.05})}
+
+
 def ssv_sources(root: Path, parameter_set: str = "hst") -> dict[str, Path]:
     return {f"{parameter_set}_{c}.ssv": root / "ssp" / f"{parameter_set}_{c}.ssv" for c in ("thermal", "structure")}
 
@@ -269,7 +278,7 @@ def build_all(dist: Path, n_el: int = DEFAULT_ELEMENTS, n_phi: int = DEFAULT_CIR
         resources = {built[thermal_kind].name: built[thermal_kind], "structure.fmu": built["structure"], **ssv}
         built[ssp_name] = pack_ssp(dist / f"{ssp_name}.ssp", ssd, resources)
         log(f"packed {built[ssp_name]}")
-    for pset in [*COMPOSITE_SYSTEMS, *SPINNING_SYSTEMS]:
+    for pset in [*COMPOSITE_SYSTEMS, *SPINNING_SYSTEMS, *VARIANT_SYSTEMS]:
         ssp_name = f"{pset}_coupled" if pset in COMPOSITE_SYSTEMS else pset
         ssd = system_to_ssd(hst_system(built["thermal"].name, n_el + 1, ssp_name, parameter_set=pset))
         resources = {built["thermal"].name: built["thermal"], "structure.fmu": built["structure"],
@@ -304,6 +313,12 @@ def write_ssp_sources(root: Path) -> list[Path]:
         for comp, params, units in (("thermal", th, tunits), ("structure", st, sunits)):
             p = root / "ssp" / f"{pset}_{comp}.ssv"
             p.write_text(params_to_ssv(f"{pset}_{comp}", {**params, "Omega": omega}, units))
+            out.append(p)
+    for pset, (base, th_over, st_over) in VARIANT_SYSTEMS.items():
+        th, st = sets[base]
+        for comp, params, units in (("thermal", {**th, **th_over}, tunits), ("structure", {**st, **st_over}, sunits)):
+            p = root / "ssp" / f"{pset}_{comp}.ssv"
+            p.write_text(params_to_ssv(f"{pset}_{comp}", params, units))
             out.append(p)
     for name, fmu in (("hst_coupled", "thermal.fmu"), ("hst_uncoupled", "thermal_uncoupled.fmu")):
         p = root / "ssp" / f"{name}.ssd"

@@ -130,7 +130,12 @@ class MonolithicSolver:
             u1 -= du
             nT = float(np.max(np.abs(dT)))
             nu = float(np.max(np.abs(du)))
-            if nT <= self.tol_T and nu <= self.tol_u:
+            # at long steps K_eff ~ K is ill-conditioned and the double-precision structural residual has a
+            # rounding floor ~ eps cond(K) |u|: once the update stops contracting there (nT within 1e3 tol_T,
+            # du within 1e-8 |u|), the iterate is converged to rounding; u1 is recomputed below anyway
+            stalled = (k > 3 and nT / prev > 0.5 and nT <= 1e3 * self.tol_T
+                       and nu <= 1e-8 * float(np.max(np.abs(u1)))) if math.isfinite(prev) else False
+            if (nT <= self.tol_T and nu <= self.tol_u) or stalled:
                 self.last_iterations = k
                 # the structural block is linear: take u1 from the beam's own (refined) Newmark solve with
                 # the converged loads, exactly as the structural FMU computes it
