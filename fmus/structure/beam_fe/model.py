@@ -456,11 +456,12 @@ class BeamModel:
     def effective_solve(self, dt: float, rhs: np.ndarray) -> np.ndarray:
         """Solve ``K_eff x = rhs`` with the cached factorization (rhs may be (n_free,) or (n_free, k)).
 
-        ``refine_solves`` (default 1) steps of mixed-precision iterative refinement follow the Cholesky solve:
-        the residual ``rhs - (K + 4/dt^2 M) x`` is formed in extended precision from the sparse K and M (the
-        damping part in double). Without it the rounding of ``K_eff`` (shear-stiff Timoshenko terms) breaks
-        the exact energy conservation of the average-acceleration rule at the ~5e-9 level; with it the
-        undamped energy is conserved to ~1e-11 over 1000 steps. Set ``model.refine_solves = 0`` for speed.
+        ``refine_solves`` (default 1) steps of mixed-precision iterative refinement follow the solve with the
+        factorization of :meth:`effective_factor`: the residual ``rhs - (K + 4/dt^2 M) x`` is formed in extended
+        precision from the sparse K and M (one np.longdouble CSR matvec; the damping part in double). Without
+        it the rounding of ``K_eff`` (shear-stiff Timoshenko terms) breaks the exact energy conservation of the
+        average-acceleration rule at the ~5e-9 level; with it the undamped energy is conserved to ~1e-11 over
+        1000 steps. Set ``model.refine_solves = 0`` for speed.
         """
         dt = self._check_dt(dt)
         fac, ext_op = self._effective(dt)
@@ -489,6 +490,10 @@ class BeamModel:
         u1 = np.array(u1, dtype=float).reshape(self.n_free)
         if not np.all(np.isfinite(u1)):
             raise BeamSolverError(f"non-finite displacement committed at t = {self.t + dt!r} s")
+        self._advance(u1, dt)
+
+    def _advance(self, u1: np.ndarray, dt: float) -> None:
+        """:meth:`commit` of a checked, finite, model-owned ``u1`` (float64, shape (n_free,))."""
         du = u1 - self.u
         a1 = (4.0 / dt**2) * du - (4.0 / dt) * self.v - self.a
         v1 = (2.0 / dt) * du - self.v
@@ -498,7 +503,8 @@ class BeamModel:
     def step(self, dt: float, loads1: np.ndarray) -> None:
         """One Newmark step to ``t + dt`` under the thermal loads ``loads1`` at ``t + dt``."""
         dt = self._check_dt(dt)
-        rhs = self.predictor_rhs(dt) + self.load_vector(loads1)
+        rhs = self.predictor_rhs(dt)
+        rhs += self.load_vector(loads1)
         u1 = self.effective_solve(dt, rhs)
         if not np.all(np.isfinite(u1)):
             keff = self.K + (2.0 / dt) * self.C + (4.0 / dt**2) * self.M
@@ -507,7 +513,7 @@ class BeamModel:
             raise BeamSolverError(
                 f"Newmark step from t = {self.t!r} s to t = {self.t + dt!r} s failed: non-finite solution "
                 f"(residual norm {res!r}, load norm {float(np.linalg.norm(rhs))!r})")
-        self.commit(u1, dt)
+        self._advance(u1, dt)
 
     # ------------------------------------------------------------------ state
     def get_state(self) -> dict:

@@ -24,7 +24,24 @@ Time integration (theta-method, theta = 1/2 Crank-Nicolson, theta = 1 backward E
                            + (1 - theta) [K T0 + F_rad(T0) - F_sol(V'_0, t0)] = 0,
 
 rows of Dirichlet root nodes replaced by T1 - T_root.  R = 0 is solved by a chord (modified) Newton method
-with the matrix C/dt + theta (K + J_rad(T_lin)) factorized once (splu) and reused across iterations and steps.
+with the matrix C/dt + theta (K + J_rad(T_lin)) factorized once and reused across iterations and steps.
+
+Chord matrix.  J(T_lin) = A1 + theta sigma eps D M diag(c), c = 4 T_lin^3, is factorized with splu, unless its
+radiation part is nearly uniform around each ring: with c = cbar (x) 1 + d (cbar: ring means of c) the matrix
+
+    J_K = A1 + theta sigma eps D M diag(cbar (x) 1)
+        = [Dx (rho c h/dt Mx + theta h k_x Kx + theta sigma eps Mx diag(cbar))] (x) Mp
+          + [Dx theta h k_s Mx] (x) Kp + (I - Dx) (x) I
+
+is a sum of Kronecker products with circulant phi factors, diagonalized by the real orthogonal DFT basis Q of
+the ring: per circumferential mode k one (n_x + 1)-square axial matrix, inverted once.  A solve is then two
+small products with Q and one batched matrix-vector product, ~5x cheaper than the sparse LU solve.  Using J_K as
+the chord matrix adds ||J_K^-1 theta sigma eps D M diag(d)|| <= theta sigma eps max|d| / (rho c h / dt) to the
+contraction rate of the chord iteration; J_K is used only while this bound is below ``_KRONECKER_RATE_LIMIT``
+(1e-4; HST at dt = 0.1 s: ~1e-6, far below the ~1e-5 of a J(T_lin) that is stale by some kelvin), otherwise
+(long steps, strongly non-uniform radiation) the exact J(T_lin).  The converged T1 solves the same R(T1) = 0 to
+the same tolerance either way; the choice is a function of (T_lin, dt, theta) alone, so the solution path stays
+a deterministic function of the state (``get_state``/``set_state``).
 """
 
 from __future__ import annotations
@@ -43,6 +60,36 @@ __all__ = ["ThermalModel", "ThermalSolverError"]
 
 _CONTRACTION_LIMIT = 0.2  # refactorize when |dT_k| / |dT_{k-1}| exceeds this
 _ITER_PER_FACTOR = 8  # refactorize after this many chord iterations on the same factorization
+_KRONECKER_RATE_LIMIT = 1e-4  # ring-mean (Kronecker) chord matrix while its added contraction bound is below this
+
+
+def _ring_basis(n_phi: int) -> np.ndarray:
+    """Real orthogonal DFT basis of the ring (columns: constant, cos/sin pairs of mode k, alternating mode for
+    even ``n_phi``); it diagonalizes every symmetric circulant matrix of order ``n_phi``."""
+    j = np.arange(n_phi)
+    cols = [np.full(n_phi, 1.0 / math.sqrt(n_phi))]
+    for k in range(1, (n_phi - 1) // 2 + 1):
+        a = 2.0 * np.pi * k * j / n_phi
+        cols += [math.sqrt(2.0 / n_phi) * np.cos(a), math.sqrt(2.0 / n_phi) * np.sin(a)]
+    if n_phi % 2 == 0:
+        cols.append((-1.0) ** j / math.sqrt(n_phi))
+    return np.ascontiguousarray(np.column_stack(cols))
+
+
+class _KroneckerSolver:
+    """Solver of J_K z = r for the ring-mean chord matrix (module docstring): ``Tinv[k]`` is the inverse of the
+    axial matrix of circumferential mode k (column k of ``Q``)."""
+
+    def __init__(self, Q: np.ndarray, Tinv: np.ndarray) -> None:
+        self.Q = Q
+        self.Tinv = Tinv
+        self._shape = (Tinv.shape[1], Q.shape[0])
+
+    def solve(self, r: np.ndarray) -> np.ndarray:
+        """z with J_K z = r (r: nodal vector, node index i_x * n_phi + j_phi)."""
+        Y = self.Q.T @ r.reshape(self._shape).T  # (modes, stations)
+        Z = np.matmul(self.Tinv, Y[:, :, None])[:, :, 0]
+        return (Z.T @ self.Q.T).ravel()
 
 
 class ThermalSolverError(RuntimeError):
@@ -117,6 +164,21 @@ class ThermalModel:
         ], format="csr")
         self._Loffset = -(self._Lmat @ np.full(self.n_dof, p.T_reference))
 
+        # ring-mean chord matrix (module docstring): ring basis, eigenvalues of Mp and Kp, dense axial factors
+        Q = _ring_basis(self.n_phi)
+        mp_d, kp_d = Q.T @ (Mp @ Q), Q.T @ (Kp @ Q)
+        self._ring_Q = Q
+        self._ring_lam = (np.diag(mp_d).copy(), np.diag(kp_d).copy())
+        off = max(np.max(np.abs(mp_d - np.diag(self._ring_lam[0]))) / np.max(np.abs(mp_d)),
+                  np.max(np.abs(kp_d - np.diag(self._ring_lam[1]))) / np.max(np.abs(kp_d)))
+        self._kronecker_ok = bool(off < 1e-12)
+        self._Kx_dense = Kx.toarray()
+        self._Dx = np.ones(self.n_stations)
+        if self.dirichlet:
+            self._Dx[0] = 0.0
+        self._b0_key: tuple | None = None
+        self._b0: np.ndarray | None = None
+
         self._ops_cache: dict[tuple[bytes, bytes], tuple] = {}
         self._g_cache: dict[bytes, np.ndarray] = {}
         self._fsol_cache: dict[tuple[bytes, bytes], np.ndarray] = {}
@@ -128,6 +190,8 @@ class ThermalModel:
     # ------------------------------------------------------------------ helpers
     def _slope(self, s, name: str) -> np.ndarray:
         a = np.asarray(s, dtype=float)
+        if a.shape == (self.n_stations,):
+            return a.copy()
         try:
             return np.broadcast_to(a, (self.n_stations,)).copy()
         except ValueError:
@@ -177,14 +241,17 @@ class ThermalModel:
         """F_sol = alpha_s S0 (Mx c_nodes) kron g(t), c_nodes = cos(beta - V') (coupled) or cos(beta).
 
         Cached (pure function of the bits of V' and Omega t); callers must not modify the returned array."""
-        sV = self._slope(slope_V, "slope_V")
+        return self._solar(self._slope(slope_V, "slope_V"), t)
+
+    def _solar(self, sV: np.ndarray, t: float) -> np.ndarray:
+        """:meth:`solar_load` for a validated slope array ``sV`` (float64, shape (n_stations,))."""
         p = self.params
         key = (sV.tobytes() if p.coupled else b"", np.float64(p.Omega * t).tobytes())
         F = self._fsol_cache.get(key)
         if F is None:
             if len(self._fsol_cache) > 8:
                 self._fsol_cache.clear()
-            F = (self._q_sun * np.outer(self._Mx_dense @ self._c_nodes(sV), self._g(t))).ravel()
+            F = ((self._Mx_dense @ self._c_nodes(sV))[:, None] * self._g(t)).ravel() * self._q_sun
             F.flags.writeable = False
             self._fsol_cache[key] = F
         return F
@@ -213,21 +280,61 @@ class ThermalModel:
         return ops
 
     def _rhs(self, dt: float, theta: float, slope_V1: np.ndarray) -> np.ndarray:
-        """b with R(T1) = A [T1; T1^4] - b, from the stored state (t, T, slope_V_prev)."""
-        _, B, _, _ = self._ops(dt, theta)
-        T0 = self.T
-        Fs0 = self.solar_load(self.slope_V_prev, self.t)
-        Fs1 = self.solar_load(slope_V1, self.t + dt)
-        b = B @ np.concatenate([T0, T0 ** 4]) + self._free * (self._f_med + theta * Fs1 + (1.0 - theta) * Fs0)
+        """b with R(T1) = A [T1; T1^4] - b, from the stored state (t, T, slope_V_prev).
+
+        The part that depends on the stored state only, B [T0; T0^4] + D (F_med + (1 - theta) F_sol(V'_0, t0)),
+        is kept for the bits of (T, slope_V_prev, t, dt, theta): the passes of a co-simulation step that restart
+        from the same state (rollback) recompute only the new solar load."""
+        key = (self.T.tobytes(), self.slope_V_prev.tobytes(), self.t, dt, theta)
+        if self._b0_key != key:
+            _, B, _, _ = self._ops(dt, theta)
+            T0 = self.T
+            Fs0 = self._solar(self.slope_V_prev, self.t)
+            self._b0 = B @ np.concatenate([T0, T0 ** 4]) + self._free * (self._f_med + (1.0 - theta) * Fs0)
+            self._b0_key = key
+        Fs1 = self._solar(slope_V1, self.t + dt)
+        b = self._b0 + self._free * (theta * Fs1)
         if self.dirichlet:
             b[self._root] = self.params.T_root
         return b
 
+    def _kronecker_solver(self, c: np.ndarray, dt: float, theta: float) -> _KroneckerSolver | None:
+        """Solver of the ring-mean chord matrix J_K for the radiation tangent coefficients ``c`` (= 4 T_lin^3),
+        or None if its added contraction bound theta sigma eps max|c - cbar| / (rho c h / dt) exceeds
+        ``_KRONECKER_RATE_LIMIT`` (module docstring)."""
+        if not self._kronecker_ok:
+            return None
+        p = self.params
+        cr = c.reshape(self.n_stations, self.n_phi)
+        cbar = cr.mean(axis=1)
+        spread = float(np.max(np.abs(cr - cbar[:, None])))
+        cap = p.rho * p.c * p.h / dt
+        if not (math.isfinite(spread) and theta * self._sigeps * spread <= _KRONECKER_RATE_LIMIT * cap):
+            return None
+        Dx = self._Dx[:, None]
+        Mx = self._Mx_dense
+        P = Dx * (cap * Mx + (theta * p.k_axial * p.h) * self._Kx_dense
+                  + (theta * self._sigeps) * (Mx * cbar[None, :]))
+        Qx = Dx * ((theta * p.k_circ * p.h) * Mx)
+        lam_m, lam_k = self._ring_lam
+        Tk = lam_m[:, None, None] * P + lam_k[:, None, None] * Qx + np.diag(1.0 - self._Dx)[None, :, :]
+        try:
+            Tinv = np.linalg.inv(Tk)
+        except np.linalg.LinAlgError:
+            return None
+        if not np.all(np.isfinite(Tinv)):
+            return None
+        return _KroneckerSolver(self._ring_Q, np.ascontiguousarray(Tinv))
+
     def _factorize(self, T_lin: np.ndarray, dt: float, theta: float) -> None:
-        _, _, A1, Mr = self._ops(dt, theta)
-        J = (A1 + Mr @ sp.diags(4.0 * T_lin ** 3)).tocsc()
-        self._lu = spla.splu(J, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
-                             options={"SymmetricMode": True})
+        c = 4.0 * np.asarray(T_lin, dtype=float) ** 3
+        solver = self._kronecker_solver(c, dt, theta)
+        if solver is None:
+            _, _, A1, Mr = self._ops(dt, theta)
+            J = (A1 + Mr @ sp.diags(c)).tocsc()
+            solver = spla.splu(J, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
+                               options={"SymmetricMode": True})
+        self._lu = solver
         self.T_lin = np.array(T_lin, dtype=float)
         self._fact_dt = float(dt)
         self._fact_theta = float(theta)
@@ -311,12 +418,11 @@ class ThermalModel:
         tol = p.newton_tol
         prev = math.inf
         since = 0
-        rmax = math.nan
+        r = np.full(n, np.nan)
         nrm = math.nan
         for k in range(1, int(p.max_newton) + 1):
             np.power(Tk, 4, out=T4)
             r = A @ x - b
-            rmax = float(np.max(np.abs(r)))
             dT = self._lu.solve(r)
             nrm = float(np.max(np.abs(dT)))
             if since > 0 and (nrm > _CONTRACTION_LIMIT * prev or since >= _ITER_PER_FACTOR
@@ -327,8 +433,9 @@ class ThermalModel:
                 since = 0
                 dT = self._lu.solve(r)
                 nrm = float(np.max(np.abs(dT)))
-            if not math.isfinite(nrm) or not math.isfinite(rmax):
-                raise ThermalSolverError("thermal step produced NaN/inf", time=t1, iteration=k, residual=rmax)
+            if not math.isfinite(nrm):  # a non-finite residual gives a non-finite increment as well
+                raise ThermalSolverError("thermal step produced NaN/inf", time=t1, iteration=k,
+                                         residual=float(np.max(np.abs(r))))
             Tk -= dT
             since += 1
             # stop when the increment, or the error estimate of the contracting chord iteration
@@ -343,7 +450,7 @@ class ThermalModel:
             prev = nrm
         raise ThermalSolverError(f"thermal Newton did not converge to max|dT| <= {tol:g} K in "
                                  f"{int(p.max_newton)} iterations (last max|dT| = {nrm:.3e} K)",
-                                 time=t1, iteration=int(p.max_newton), residual=rmax)
+                                 time=t1, iteration=int(p.max_newton), residual=float(np.max(np.abs(r))))
 
     # ------------------------------------------------------------------ monolithic interface
     def residual(self, T1, slope_V1, dt: float) -> np.ndarray:
