@@ -268,7 +268,25 @@ def _states(dist: Path, tmp: Path) -> dict[str, tuple[bytes, str]]:
         "forged_shape": (_framed(_forged_shape_npz()), "declares shape"),
         "compressed": (_framed(compressed.getvalue()), "compressed"),
         "not_a_zip": (_framed(b"PK\x03\x04" + bytes(100)), "unreadable"),
+        # well-formed, right model, but forged contents: caught by the facade and the model, nothing broadcast
+        "input_shape": (_reencoded(good, lambda st: st["inputs"].__setitem__("N_T", np.zeros(1))),
+                        "input N_T has shape (1,)"),
+        "input_missing": (_reencoded(good, lambda st: st["inputs"].pop("M_T_W")), "are not this FMU's"),
+        "model_shape": (_reencoded(good, lambda st: st["model"].__setitem__("u", np.zeros(3))), "shape (3,)"),
+        "model_missing": (_reencoded(good, lambda st: st["model"].pop("v")), "'v'"),
     }
+
+
+def _reencoded(blob: bytes, edit) -> bytes:  # noqa: ANN001
+    """A structure state decoded, edited and encoded again with the FMU's own codec (valid checksum)."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "fmus" / "common"))
+    from fmu_support.state_codec import decode_state, encode_state
+
+    state = decode_state(blob, "ThermoflutterStructure")
+    edit(state)
+    return encode_state(state, "ThermoflutterStructure")
 
 
 def test_foreign_serialized_states_are_rejected_and_the_instance_recovers(dist: Path, tmp_path: Path) -> None:
@@ -281,7 +299,7 @@ def test_foreign_serialized_states_are_rejected_and_the_instance_recovers(dist: 
     good = comp.save_state()
     for case, (blob, reason) in blobs.items():
         bad = comp.deserialize_state(blob)
-        with pytest.raises(FmuError, match="serialized state rejected") as info:
+        with pytest.raises(FmuError, match="setFMUstate rejected the state") as info:
             comp.restore_state(bad)
         assert reason in str(info.value), (case, str(info.value))
         assert info.value.component == "target"

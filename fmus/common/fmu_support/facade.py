@@ -403,8 +403,15 @@ class FacadeBase(Fmi2Slave):
                 raise ValueError(_untext(state["__error__"]))
             if self.model is None:
                 raise RuntimeError("setFMUstate before initialization")
+            inputs = state["inputs"]
+            if inputs.keys() != self._inputs.keys():
+                raise ValueError(f"the state's inputs {sorted(inputs)} are not this FMU's {sorted(self._inputs)}")
+            for k, v in inputs.items():
+                if np.shape(v) != self._inputs[k].shape:  # no silent broadcasting of a forged state
+                    raise ValueError(f"the state's input {k} has shape {np.shape(v)}, expected "
+                                     f"{self._inputs[k].shape}")
             self.model.set_state(state["model"])
-            for k, v in state["inputs"].items():
+            for k, v in inputs.items():
                 self._inputs[k][:] = v
             self._refresh_outputs()
             self._lazy_dirty = True
