@@ -71,9 +71,14 @@ def _dispatch_log(env, instance_name, status, category, message) -> None:  # noq
     """The one logger callback of every instance. fmpy's native logger proxy (``addLoggerProxy``, which formats
     printf-style messages) keeps the Python logger in a single global slot: with per-instance callbacks every
     FMU's messages would reach the most recently instantiated component (and a freed callback would crash the
-    process). The message goes to the component whose ``componentEnvironment`` token the FMU passes back."""
+    process). The message goes to the component whose ``componentEnvironment`` token the FMU passes back, or,
+    for an FMU that does not pass it back, to the latest live component of that instance name."""
     ref = _LIVE.get(int(env or 0))
     comp = ref() if ref is not None else None
+    if comp is None:
+        name = instance_name.decode("utf-8", errors="replace") if isinstance(instance_name, bytes) else instance_name
+        live = [c for c in (r() for r in list(_LIVE.values())) if c is not None and c.name == name]
+        comp = live[-1] if live else None
     if comp is not None:
         comp._log(env, instance_name, status, category, message)
 

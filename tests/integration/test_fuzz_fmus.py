@@ -334,3 +334,21 @@ def test_coupled_run_names_the_fmu_and_variable_of_non_finite_outputs(dist: Path
         assert "'structure'" not in msg, msg
     finally:
         _close(comps, prepared)
+
+
+def test_each_fmu_log_reaches_its_own_component(dist: Path) -> None:
+    """fmpy's native logger proxy keeps one global Python logger: FmpyComponent routes every message by the
+    componentEnvironment token, so the error of the first of several live instances is reported by it."""
+    comps = [FmpyComponent(f"live_{f}", dist / f"{f}.fmu") for f in FMUS]
+    try:
+        for c in comps:
+            c.setup(0.0, {})
+        first = comps[0]
+        first.set(np.array([first.reference("slope_W[2]")]), np.array([math.inf]))
+        with pytest.raises(FmuStepRejected, match=r"slope_W\[2\] = inf") as info:
+            first.do_step(0.0, 0.1)
+        assert info.value.component == "live_thermal" and info.value.variable == "slope_W[2]"
+        assert all(not c.messages for c in comps[1:])
+    finally:
+        for c in comps:
+            c.terminate()
