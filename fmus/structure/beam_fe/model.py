@@ -84,14 +84,6 @@ def _fsolve(fac: tuple, rhs: np.ndarray) -> np.ndarray:
     return sla.cho_solve(f, rhs, check_finite=False)
 
 
-def _bandwidths(a: np.ndarray) -> tuple[int, int]:
-    """Lower and upper bandwidth ``(kl, ku)`` of the non-zero pattern of the square matrix ``a``."""
-    rows, cols = np.nonzero(a)
-    if rows.size == 0:
-        return 0, 0
-    return int(max(np.max(rows - cols), 0)), int(max(np.max(cols - rows), 0))
-
-
 def _factor(a: np.ndarray, symmetric: bool) -> tuple:
     """Factorize the square matrix ``a`` for repeated solves: Cholesky if ``symmetric`` (positive definite),
     else LU with partial pivoting. In LAPACK banded storage when the non-zero pattern is narrow (the
@@ -104,16 +96,18 @@ def _factor(a: np.ndarray, symmetric: bool) -> tuple:
     Raises ``np.linalg.LinAlgError`` if a Cholesky factorization meets a non-positive pivot.
     """
     n = a.shape[0]
-    kl, ku = _bandwidths(a)
+    rows, cols = np.nonzero(a)
+    kl = int(max(np.max(rows - cols, initial=0), 0))  # lower and upper bandwidth of the non-zero pattern
+    ku = int(max(np.max(cols - rows, initial=0), 0))
     banded = _BAND_FACTOR * (kl + ku + 1) <= n
     if symmetric:
         if not banded:
             inv = sla.cho_solve(sla.cho_factor(a), np.eye(n))
             return "inv", np.ascontiguousarray(0.5 * (inv + inv.T))
         kd = max(kl, ku)
+        up = rows <= cols
         ab = np.zeros((kd + 1, n))
-        for d in range(kd + 1):  # upper storage: ab[kd - d, j] = a[j - d, j]
-            ab[kd - d, d:] = np.diagonal(a, d)
+        ab[kd + rows[up] - cols[up], cols[up]] = a[rows[up], cols[up]]  # LAPACK upper band storage
         c, info = lapack.dpbtrf(ab)
         if info != 0:
             raise np.linalg.LinAlgError(f"{info}-th leading minor not positive definite")
@@ -121,12 +115,7 @@ def _factor(a: np.ndarray, symmetric: bool) -> tuple:
     if not banded:
         return "inv", np.ascontiguousarray(sla.lu_solve(sla.lu_factor(a), np.eye(n)))
     ab = np.zeros((2 * kl + ku + 1, n))
-    for d in range(-kl, ku + 1):  # ab[kl + ku + i - j, j] = a[i, j]
-        diag = np.diagonal(a, d)
-        if d >= 0:
-            ab[kl + ku - d, d:] = diag
-        else:
-            ab[kl + ku - d, :d] = diag
+    ab[kl + ku + rows - cols, cols] = a[rows, cols]  # LAPACK dgbtrf storage (kl extra rows for the fill)
     lu, piv, _ = lapack.dgbtrf(ab, kl, ku)  # an exactly singular pivot shows as inf/nan in the solve
     return "band_lu", (lu, piv, kl, ku)
 

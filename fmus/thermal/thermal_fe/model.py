@@ -35,11 +35,12 @@ radiation part is nearly uniform around each ring: with c = cbar (x) 1 + d (cbar
 
 is a sum of Kronecker products with circulant phi factors, diagonalized by the real orthogonal DFT basis Q of
 the ring: per circumferential mode k one (n_x + 1)-square axial matrix, inverted once.  A solve is then two
-small products with Q and one batched matrix-vector product, ~5x cheaper than the sparse LU solve.  Using J_K as
-the chord matrix adds ||J_K^-1 theta sigma eps D M diag(d)|| <= theta sigma eps max|d| / (rho c h / dt) to the
-contraction rate of the chord iteration; J_K is used only while this bound is below ``_KRONECKER_RATE_LIMIT``
-(1e-4; HST at dt = 0.1 s: ~1e-6, far below the ~1e-5 of a J(T_lin) that is stale by some kelvin), otherwise
-(long steps, strongly non-uniform radiation) the exact J(T_lin).  The converged T1 solves the same R(T1) = 0 to
+small products with Q and one batched matrix-vector product, ~4x cheaper than the sparse LU solve (744 nodes).
+Using J_K as the chord matrix adds ||J_K^-1 theta sigma eps D M diag(d)|| <~ theta sigma eps max|d| / (rho c h / dt)
+to the contraction rate of the chord iteration; J_K is used only while this bound is below
+``_KRONECKER_RATE_LIMIT`` (1e-4; the HST and GR/EP cases at dt = 0.1 s: <= 1e-5, the order of the contraction of
+a J(T_lin) that is stale by a few kelvin, same iteration counts), otherwise (long steps, strongly non-uniform
+radiation) the exact J(T_lin).  The converged T1 solves the same R(T1) = 0 to
 the same tolerance either way; the choice is a function of (T_lin, dt, theta) alone, so the solution path stays
 a deterministic function of the state (``get_state``/``set_state``).
 """
@@ -251,7 +252,9 @@ class ThermalModel:
         if F is None:
             if len(self._fsol_cache) > 8:
                 self._fsol_cache.clear()
-            F = ((self._Mx_dense @ self._c_nodes(sV))[:, None] * self._g(t)).ravel() * self._q_sun
+            F = np.multiply.outer(self._Mx_dense @ self._c_nodes(sV), self._g(t))
+            F *= self._q_sun
+            F = F.ravel()
             F.flags.writeable = False
             self._fsol_cache[key] = F
         return F
@@ -418,7 +421,7 @@ class ThermalModel:
         tol = p.newton_tol
         prev = math.inf
         since = 0
-        r = np.full(n, np.nan)
+        r = b
         nrm = math.nan
         for k in range(1, int(p.max_newton) + 1):
             np.power(Tk, 4, out=T4)
