@@ -25,7 +25,7 @@ def test_kronecker_solver_inverts_the_ring_mean_jacobian(kw):
     solver = m._kronecker_solver(c, 0.1, m.theta)
     assert solver is not None
     cbar = np.repeat(c.reshape(m.n_stations, m.n_phi).mean(axis=1), m.n_phi)
-    _, _, A1, Mr = m._ops(0.1, m.theta)
+    A1, Mr = m._ops(0.1, m.theta)[2:4]
     JK = A1 + Mr @ sp.diags(cbar)
     r = np.random.default_rng(1).normal(size=m.n_dof)
     assert np.max(np.abs(JK @ solver.solve(r) - r)) <= 1e-13 * np.max(np.abs(r))

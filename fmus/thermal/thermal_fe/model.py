@@ -179,8 +179,11 @@ class ThermalModel:
             self._Dx[0] = 0.0
         self._b0_key: tuple | None = None
         self._b0: np.ndarray | None = None
+        self._free_f_med = self._free * self._f_med
+        self._r0_key: tuple | None = None
+        self._r0: tuple[np.ndarray, np.ndarray] | None = None
 
-        self._ops_cache: dict[tuple[bytes, bytes], tuple] = {}
+        self._ops_cache: dict[tuple[float, float], tuple] = {}
         self._g_cache: dict[bytes, np.ndarray] = {}
         self._fsol_cache: dict[tuple[bytes, bytes], np.ndarray] = {}
         self._lu = None
@@ -266,8 +269,9 @@ class ThermalModel:
 
     def _ops(self, dt: float, theta: float):
         """Cached step operators for (dt, theta): A = [D(C/dt + theta K) + P_root, theta sigma eps D M],
-        B = D [C/dt - (1 - theta) K, -(1 - theta) sigma eps M]  (D: free-row selector, P_root: root rows)."""
-        key = (np.float64(dt).tobytes(), np.float64(theta).tobytes())
+        B = D [C/dt - (1 - theta) K, -(1 - theta) sigma eps M]  (D: free-row selector, P_root: root rows);
+        returns (A, B, A1, Mr, A - B) with A = [A1, Mr]."""
+        key = (float(dt), float(theta))  # positive finite floats: equal values <=> equal bits
         ops = self._ops_cache.get(key)
         if ops is None:
             if len(self._ops_cache) > 4:
@@ -278,7 +282,7 @@ class ThermalModel:
             A = sp.hstack([A1, Mr], format="csr")
             B = (D @ sp.hstack([self.C / dt - (1.0 - theta) * self.K,
                                 (-(1.0 - theta) * self._sigeps) * self.M])).tocsr()
-            ops = (A, B, A1, Mr)
+            ops = (A, B, A1, Mr, (A - B).tocsr())
             self._ops_cache[key] = ops
         return ops
 
@@ -290,7 +294,7 @@ class ThermalModel:
         from the same state (rollback) recompute only the new solar load."""
         key = (self.T.tobytes(), self.slope_V_prev.tobytes(), self.t, dt, theta)
         if self._b0_key != key:
-            _, B, _, _ = self._ops(dt, theta)
+            B = self._ops(dt, theta)[1]
             T0 = self.T
             Fs0 = self._solar(self.slope_V_prev, self.t)
             self._b0 = B @ np.concatenate([T0, T0 ** 4]) + self._free * (self._f_med + (1.0 - theta) * Fs0)
@@ -300,6 +304,32 @@ class ThermalModel:
         if self.dirichlet:
             b[self._root] = self.params.T_root
         return b
+
+    def _initial_residual(self, dt: float, theta: float, slope_V1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(r0, x0)``: x0 = [T0; T0^4] of the stored state and the residual r0 = A x0 - b of the step to
+        t + dt (b of :meth:`_rhs`), formed as (A - B) x0 - D (F_med + (1 - theta) F_sol0 + theta F_sol1) with
+        the root rows T0 - T_root. The state part is kept for the bits of (T, slope_V_prev, t, dt, theta), so
+        a rollback pass costs no matrix product for it; the chord iterates then need r(x) = r0 + A (x - x0)
+        only (one product per iteration after the first)."""
+        key = (self.T.tobytes(), self.slope_V_prev.tobytes(), self.t, dt, theta)
+        if self._r0_key != key:
+            T0 = self.T
+            x0 = np.concatenate([T0, T0 ** 4])
+            c0 = self._ops(dt, theta)[4] @ x0
+            c0 -= self._free_f_med
+            c0 -= self._free_solar(self.slope_V_prev, self.t, 1.0 - theta)
+            if self.dirichlet:
+                c0[self._root] -= self.params.T_root
+            self._r0 = (c0, x0)
+            self._r0_key = key
+        c0, x0 = self._r0
+        return c0 - self._free_solar(slope_V1, self.t + dt, theta), x0
+
+    def _free_solar(self, sV: np.ndarray, t: float, weight: float) -> np.ndarray:
+        """``weight D F_sol(V', t)`` (D: free-row selector) as one outer product
+        (Dx Mx c_nodes) (x) (weight alpha_s S0 g(t)); equal to ``weight * D @ solar_load(sV, t)`` up to rounding."""
+        return np.multiply.outer(self._Dx * (self._Mx_dense @ self._c_nodes(sV)),
+                                 (weight * self._q_sun) * self._g(t)).ravel()
 
     def _kronecker_solver(self, c: np.ndarray, dt: float, theta: float) -> _KroneckerSolver | None:
         """Solver of the ring-mean chord matrix J_K for the radiation tangent coefficients ``c`` (= 4 T_lin^3),
@@ -333,7 +363,7 @@ class ThermalModel:
         c = 4.0 * np.asarray(T_lin, dtype=float) ** 3
         solver = self._kronecker_solver(c, dt, theta)
         if solver is None:
-            _, _, A1, Mr = self._ops(dt, theta)
+            _, _, A1, Mr, _ = self._ops(dt, theta)
             J = (A1 + Mr @ sp.diags(c)).tocsc()
             solver = spla.splu(J, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
                                options={"SymmetricMode": True})
@@ -409,25 +439,28 @@ class ThermalModel:
         theta = self.theta
         p = self.params
         t1 = self.t + dt
-        A, _, _, _ = self._ops(dt, theta)
-        b = self._rhs(dt, theta, sV)
-        if self._lu is None or not _same_bits(dt, self._fact_dt) or not _same_bits(theta, self._fact_theta):
+        A = self._ops(dt, theta)[0]
+        r0, x0 = self._initial_residual(dt, theta, sV)
+        if self._lu is None or dt != self._fact_dt or theta != self._fact_theta:  # (NaN: never factorized)
             self._factorize(self.T, dt, theta)
         n = self.n_dof
-        x = np.empty(2 * n)
+        x = x0.copy()
         Tk = x[:n]
-        Tk[:] = self.T
         T4 = x[n:]
+        dx = np.empty(2 * n)
         tol = p.newton_tol
         prev = math.inf
         since = 0
-        r = b
+        r = r0
         nrm = math.nan
         for k in range(1, int(p.max_newton) + 1):
-            np.power(Tk, 4, out=T4)
-            r = A @ x - b
+            if k > 1:  # r(x) = r0 + A (x - x0): R(T1) = A [T1; T1^4] - b is affine in [T1; T1^4]
+                np.power(Tk, 4, out=T4)
+                np.subtract(x, x0, out=dx)
+                r = A @ dx
+                r += r0
             dT = self._lu.solve(r)
-            nrm = float(np.max(np.abs(dT)))
+            nrm = float(np.abs(dT).max())
             if since > 0 and (nrm > _CONTRACTION_LIMIT * prev or since >= _ITER_PER_FACTOR
                               or not math.isfinite(nrm)):
                 # chord contraction too slow (or diverging): refactorize at the current iterate and take the
@@ -435,7 +468,7 @@ class ThermalModel:
                 self._factorize(Tk, dt, theta)
                 since = 0
                 dT = self._lu.solve(r)
-                nrm = float(np.max(np.abs(dT)))
+                nrm = float(np.abs(dT).max())
             if not math.isfinite(nrm):  # a non-finite residual gives a non-finite increment as well
                 raise ThermalSolverError("thermal step produced NaN/inf", time=t1, iteration=k,
                                          residual=float(np.max(np.abs(r))))
@@ -461,7 +494,7 @@ class ThermalModel:
         dt = self._check_dt(dt)
         self._check_spin_step(dt)
         T1 = np.asarray(T1, dtype=float)
-        A, _, _, _ = self._ops(dt, self.theta)
+        A = self._ops(dt, self.theta)[0]
         b = self._rhs(dt, self.theta, self._slope(slope_V1, "slope_V1"))
         return A @ np.concatenate([T1, T1 ** 4]) - b
 
@@ -470,7 +503,7 @@ class ThermalModel:
         root nodes."""
         dt = self._check_dt(dt)
         T1 = np.asarray(T1, dtype=float)
-        _, _, A1, Mr = self._ops(dt, self.theta)
+        _, _, A1, Mr, _ = self._ops(dt, self.theta)
         return (A1 + Mr @ sp.diags(4.0 * T1 ** 3)).tocsr()
 
     def jacobian_slope(self, slope_V1, dt: float) -> sp.csr_matrix:
