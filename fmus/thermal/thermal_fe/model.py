@@ -339,8 +339,9 @@ class ThermalModel:
             return None
         p = self.params
         cr = c.reshape(self.n_stations, self.n_phi)
-        cbar = cr.mean(axis=1)
-        spread = float(np.max(np.abs(cr - cbar[:, None])))
+        with np.errstate(invalid="ignore", over="ignore"):  # a non-finite T_lin: the exact path reports it
+            cbar = cr.mean(axis=1)
+            spread = float(np.max(np.abs(cr - cbar[:, None])))
         cap = p.rho * p.c * p.h / dt
         if not (math.isfinite(spread) and theta * self._sigeps * spread <= _KRONECKER_RATE_LIMIT * cap):
             return None
