@@ -209,12 +209,15 @@ class CouplingError(RuntimeError):
     """The coupling iterations did not converge (or a component failed) in a macro step."""
 
     def __init__(self, message: str, time: float, step: int, iterations: int,
-                 residuals: list[dict[str, float]] | None = None) -> None:
+                 residuals: list[dict[str, float]] | None = None, component: str | None = None,
+                 variable: str | None = None) -> None:
         super().__init__(message)
         self.time = time
         self.step = step
         self.iterations = iterations
         self.residuals = residuals or []
+        self.component = component  # the component (and variable) at fault, where one is known
+        self.variable = variable
 
 
 @dataclass
@@ -379,6 +382,7 @@ class CoSimulation:
                 failure = ""
             except (CouplingError, StepRejected) as exc:
                 failure = str(exc)
+                culprit = (getattr(exc, "component", None), getattr(exc, "variable", None))
                 err = math.inf
             if failure or err > 1.0:
                 self._restore_states(states)
@@ -392,7 +396,8 @@ class CoSimulation:
                     raise CouplingError(
                         f"adaptive step failed at t = {self.t:g} s (step {self.step_index + 1}): the step would "
                         f"go below min_step = {h_min:g} s; attempts: "
-                        + _attempt_list(attempts), self.t + h, self.step_index + 1, 0, [])
+                        + _attempt_list(attempts), self.t + h, self.step_index + 1, 0, [],
+                        *(culprit if failure else (None, None)))
                 h = h_new
                 continue
             self._free_states(states)
@@ -504,7 +509,8 @@ class CoSimulation:
                     raise CouplingError(
                         f"step cut failed at t = {self.t:g} s (step {self.step_index + 1}): no step down to "
                         f"min_step = {h_min:g} s succeeded; attempts: "
-                        + _attempt_list(attempts), self.t + hk, self.step_index + 1, 0, []) from exc
+                                + _attempt_list(attempts), self.t + hk, self.step_index + 1, 0, [],
+                        getattr(exc, "component", None), getattr(exc, "variable", None)) from exc
                 continue
             if states is not None:
                 self._free_states(states)
@@ -698,7 +704,7 @@ class CoSimulation:
             raise CouplingError(
                 f"component {f.src!r} produced non-finite outputs at t = {t:g} s (step {self.step_index + 1}, "
                 f"pass {k}): " + ", ".join(bad[:5]) + (f" (+{len(bad) - 5} more)" if len(bad) > 5 else ""),
-                t, self.step_index + 1, k)
+                t, self.step_index + 1, k, component=f.src, variable=bad[0].split(" = ")[0])
         return values
 
     def _predict(self, h: float) -> dict[str, np.ndarray]:

@@ -376,6 +376,7 @@ def test_step_cut_on_a_rejected_step_and_clear_error_below_min_step() -> None:
     msg = str(info.value)
     assert "min_step = 0.01" in msg and "h = 0.1 s" in msg and "h = 0.05 s" in msg and "h = 0.02 s" in msg
     assert "h = 0.01 s" in msg and "Newton diverged" in msg
+    assert info.value.component == "B"
     assert 0.14 - 1e-12 <= co.t <= 0.15 + 1e-12  # the substeps that succeeded are kept (0.12, 0.14, ...)
 
 
@@ -429,5 +430,7 @@ def test_non_finite_outputs_name_the_component_and_the_variable() -> None:
     comps["B"].f = math.nan
     co = CoSimulation(comps, CONNS, CouplingOptions())
     co.setup(0.0, {})
-    with pytest.raises(CouplingError, match=r"component 'B' produced non-finite outputs at t = 0.1 s .*z = nan"):
+    pattern = r"component 'B' produced non-finite outputs at t = 0.1 s .*z = nan"
+    with pytest.raises(CouplingError, match=pattern) as info:
         co.step(0.1)
+    assert info.value.component == "B" and info.value.variable == "z"
