@@ -28,15 +28,45 @@ from fmpy.fmi2 import (
     fmi2CallbackFreeMemoryTYPE,
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
+    fmi2FMUstate,
 )
 
 from .archive import check_xml, safe_extract
 from .component import StepRejected
 
 _LABELS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
+_WARNING = 1  # fmi2Warning: a status above it is a failed call
+_DOUBLE_P = ctypes.POINTER(ctypes.c_double)
 
 
 _EXTRACTED: dict[str, str] = {}
+
+
+def _status_of(wrapper):  # noqa: ANN001, ANN202
+    """An fmpy wrapper (raises on a failed call) as a function returning the FMI status."""
+    def call(*args):  # noqa: ANN002, ANN202
+        try:
+            wrapper(*args)
+        except Exception:  # noqa: BLE001 - fmpy raises FMICallException with the status
+            return 3
+        return 0
+    return call
+
+
+class _NotInstantiated(dict):
+    """Stands in for the call table until the first call: binds it if the slave has been instantiated (also by
+    a direct ``slave.instantiate()``), else the call is an error naming the component."""
+
+    def __init__(self, owner: FmpyComponent) -> None:
+        super().__init__()
+        self.owner = owner
+
+    def __missing__(self, key: str):  # noqa: ANN204
+        owner = self.owner
+        if getattr(owner.slave, "component", None):
+            owner._bind_raw_calls()
+            return owner._raw[key]
+        raise FmuError(f"component {owner.name!r}: {key} called before the FMU was instantiated", owner.name)
 
 
 def _shared_extraction(fmu: Path) -> str:
@@ -161,6 +191,8 @@ class FmpyComponent:
             instanceName=name,
         )
         self._buffers: dict[bytes, tuple[Any, np.ndarray]] = {}
+        self._raw: dict[str, Any] = _NotInstantiated(self)
+        self._c = None
         self._instantiated = False
         self._n_logged = 0
         self._n_errors = 0
@@ -220,25 +252,33 @@ class FmpyComponent:
         vr, _ = self._buffer(refs)
         vals = np.ascontiguousarray(values, dtype=float)
         errors = self._n_errors
-        try:
-            self.slave.fmi2SetReal(self.slave.component, vr, len(refs),
-                                   vals.ctypes.data_as(ctypes.POINTER(ctypes.c_double)))
-        except Exception as exc:
-            raise self._error("rejected fmi2SetReal") from exc
+        if self._raw["fmi2SetReal"](self._c, vr, len(refs), vals.ctypes.data_as(_DOUBLE_P)) > _WARNING:
+            raise self._error("rejected fmi2SetReal")
         if self._n_errors > errors:  # pythonfmu FMUs report a refused value by logging an error
             raise self._error("rejected fmi2SetReal")
 
     def get(self, refs: np.ndarray) -> np.ndarray:
         vr, buf = self._buffer(refs)
         errors = self._n_errors
-        try:
-            self.slave.fmi2GetReal(self.slave.component, vr, len(refs),
-                                   buf.ctypes.data_as(ctypes.POINTER(ctypes.c_double)))
-        except Exception as exc:
-            raise self._error("rejected fmi2GetReal") from exc
+        if self._raw["fmi2GetReal"](self._c, vr, len(refs), buf.ctypes.data_as(_DOUBLE_P)) > _WARNING:
+            raise self._error("rejected fmi2GetReal")
         if self._n_errors > errors:
             raise self._error("rejected fmi2GetReal")
         return buf.copy()
+
+    def _bind_raw_calls(self) -> None:
+        """The hot calls (get/set real, doStep, FMU state) go straight to the ctypes functions that fmpy has
+        loaded and typed (``FMU2Slave._functions``), skipping fmpy's two Python wrapper layers (~8 us per
+        call, 20 calls per macro step); the status is checked here exactly as fmpy does (> fmi2Warning is an
+        error). Falls back to fmpy's public methods when that table is not there."""
+        table = getattr(self.slave, "_functions", None)
+        names = ("fmi2GetReal", "fmi2SetReal", "fmi2DoStep", "fmi2GetFMUstate", "fmi2SetFMUstate",
+                 "fmi2FreeFMUstate")
+        if isinstance(table, dict) and all(n in table for n in names):
+            self._raw = {n: table[n] for n in names}
+        else:  # pragma: no cover - other fmpy versions: the wrappers raise instead of returning the status
+            self._raw = {n: _status_of(getattr(self.slave, n)) for n in names}
+        self._c = self.slave.component
 
     # ----------------------------------------------------------------------------- life cycle
     def enter_initialization(self, start_time: float, parameters: dict[str, Any],
@@ -254,6 +294,7 @@ class FmpyComponent:
         try:
             self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
             self._instantiated = True
+            self._bind_raw_calls()
             self.slave.setupExperiment(startTime=start_time, stopTime=stop_time)
             self.slave.enterInitializationMode()
             for pname, value in parameters.items():
@@ -287,26 +328,26 @@ class FmpyComponent:
         self.exit_initialization()
 
     def do_step(self, t: float, h: float) -> None:
-        try:
-            self.slave.doStep(t, h, noSetFMUStatePriorToCurrentPoint=False)
-        except Exception as exc:
+        if self._raw["fmi2DoStep"](self._c, t, h, 0) > _WARNING:  # noSetFMUStatePriorToCurrentPoint = false
             msg = self.last_message()
-            raise FmuStepRejected(self.name, t, msg, self._variable_in(msg)) from exc
+            raise FmuStepRejected(self.name, t, msg, self._variable_in(msg))
 
     def save_state(self) -> Any:
-        return self.slave.getFMUstate()
+        state = fmi2FMUstate()
+        if self._raw["fmi2GetFMUstate"](self._c, ctypes.byref(state)) > _WARNING:
+            raise self._error("failed in getFMUstate")
+        return state
 
     def restore_state(self, state: Any) -> None:
         errors = self._n_errors
-        try:
-            self.slave.setFMUstate(state)
-        except Exception as exc:
-            raise self._error("failed in setFMUstate") from exc
+        if self._raw["fmi2SetFMUstate"](self._c, state) > _WARNING:
+            raise self._error("failed in setFMUstate")
         if self._n_errors > errors:
             raise self._error("failed in setFMUstate")
 
     def free_state(self, state: Any) -> None:
-        self.slave.freeFMUstate(state)
+        if self._raw["fmi2FreeFMUstate"](self._c, ctypes.byref(state)) > _WARNING:
+            raise self._error("failed in freeFMUstate")
 
     def serialize_state(self, state: Any) -> bytes:
         return bytes(self.slave.serializeFMUstate(state))
