@@ -14,7 +14,7 @@ from beam_fe.coefficients import coefficient_names, section_from_parameters
 from fmu_support import FacadeBase, hold_module_dict, read_build_config
 
 hold_module_dict(globals())  # pythonfmu 0.7 findClass reference-count bug, see fmu_support.facade
-_CONFIG = read_build_config(__file__, "structure_build.json")
+_CONFIG_FILE = "structure_build.json"
 _BUILD_TIME = ("n_el",)
 N_FREQUENCIES = 6
 
@@ -33,7 +33,7 @@ class ThermoflutterStructure(FacadeBase):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         defaults = BeamParams()
-        self.n_el = int(_CONFIG.get("n_el", defaults.n_el))
+        self.n_el = int(read_build_config(__file__, _CONFIG_FILE, self.resources).get("n_el", defaults.n_el))
         n_st = self.n_el + 1
         self._build_constant("n_el", self.n_el, "number of 3-node beam elements")
         self._params_from(BeamParams.PARAMETER_INFO, defaults, skip=_BUILD_TIME)

@@ -14,7 +14,7 @@ from typing import Any
 from fmu_support import FacadeBase, read_build_config
 from thermal_fe import ThermalModel, ThermalParams
 
-_CONFIG = read_build_config(__file__, "thermal_build.json")  # resources/thermal_build.json
+_CONFIG_FILE = "thermal_build.json"  # resources/thermal_build.json
 _BUILD_TIME = ("n_x", "n_phi", "coupled")
 # parameters that may be "not given" in the solver (NaN or None); in FMI the sentinel 0 stands for it
 _ZERO_MEANS_UNSET = ThermalParams.OPTIONAL
@@ -31,8 +31,9 @@ class ThermalFacade(FacadeBase):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         defaults = ThermalParams()
-        self.n_x = int(_CONFIG.get("n_x", defaults.n_x))
-        self.n_phi = int(_CONFIG.get("n_phi", defaults.n_phi))
+        config = read_build_config(__file__, _CONFIG_FILE, self.resources)  # this FMU's mesh
+        self.n_x = int(config.get("n_x", defaults.n_x))
+        self.n_phi = int(config.get("n_phi", defaults.n_phi))
         n_st = self.n_x + 1
         self._build_constant("n_x", self.n_x, "number of axial elements")
         self._build_constant("n_phi", self.n_phi, "number of circumferential elements")

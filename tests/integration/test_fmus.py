@@ -162,3 +162,26 @@ def test_fmus_survive_repeated_instantiate_free_cycles_in_one_process(dist: Path
     p = subprocess.run([sys.executable, "-c", CYCLES_SCRIPT, str(dist), "25"], capture_output=True, text=True,
                        timeout=600)
     assert p.returncode == 0 and "CYCLES OK" in p.stdout, p.stderr[-3000:]
+
+
+def test_two_meshes_of_the_same_fmu_in_one_process(dist: Path, tmp_path: Path) -> None:
+    """pythonfmu imports the FMU's facade module once per process; each instance reads its mesh from its own
+    resources folder, so a 10 x 8 build next to the default one (both in this process) steps with its own
+    mesh and reports its own loads."""
+    from thermoflutter.build import build_all
+
+    small = tmp_path / "small"
+    build_all(small, n_el=10, n_phi=8, log=lambda m: None)
+    big = FmpyComponent("thermal_default", dist / "thermal.fmu")
+    little = FmpyComponent("thermal_small", small / "thermal.fmu")
+    try:
+        for comp, n_st in ((big, 31), (little, 11)):
+            comp.setup(0.0, {"beta": 1.4})
+            comp.do_step(0.0, 0.1)
+            loads = comp.get(np.array([comp.reference(f"M_T_V[{i}]") for i in range(1, n_st + 1)]))
+            assert loads.shape == (n_st,) and np.all(np.isfinite(loads)) and np.any(loads != 0.0)
+            n_x = comp.slave.getInteger([comp.reference("n_x")])[0]
+            assert n_x == n_st - 1
+    finally:
+        big.terminate()
+        little.terminate()

@@ -26,11 +26,17 @@ from pythonfmu.enums import Fmi2Status
 from .state_codec import decode_state, encode_state
 
 
-def read_build_config(script_file: str, name: str) -> dict[str, Any]:
-    """Read the build-time configuration (mesh sizes) written next to the FMU script by the build."""
-    path = Path(script_file).with_name(name)
-    if path.exists():
-        return json.loads(path.read_text())
+def read_build_config(script_file: str, name: str, resources: str | None = None) -> dict[str, Any]:
+    """Read the build-time configuration (mesh sizes) that the build writes into the FMU's resources.
+
+    ``resources`` (the instance's resources folder, given to every instance by pythonfmu) comes first: the
+    facade module is imported once per process, so two builds of the same FMU with different meshes in one
+    process would otherwise both get the mesh of the first one; the file next to ``script_file`` is the
+    fallback (the build's own model-description export)."""
+    for folder in ((Path(resources),) if resources else ()) + (Path(script_file).parent,):
+        path = folder / name
+        if path.exists():
+            return json.loads(path.read_text())
     return {}
 
 
