@@ -172,18 +172,30 @@ class IQNILS(Acceleration):
         """alpha = argmin |D (V alpha + r)| over the columns that pass the QR2 filter; returns alpha and the
         indices of the kept columns.
 
-        With the columns ordered newest first, |R_jj| of the QR decomposition is the norm of column j's part
-        orthogonal to the newer kept columns; columns with |R_jj| < ``filter_limit`` |v_j| are dropped and
-        the decomposition repeated until none is (LAPACK QR instead of column-wise Gram–Schmidt)."""
+        With the columns ordered newest first, |R_jj| of V's QR decomposition is the norm of column j's part
+        orthogonal to the newer columns; columns with |R_jj| < ``filter_limit`` |v_j| are dropped and the
+        decomposition repeated until none is. R comes from the Cholesky factor of the Gram matrix V^T V (the
+        same R up to signs; m <= 50 columns, so this is one small matmul instead of a QR of the n x m matrix):
+        the filter bounds the condition number of the kept columns, so squaring it costs no accuracy that a
+        quasi-Newton update needs (the convergence test is on the next pass's residual)."""
         d = self._scale
         vs = d[:, None] * v
-        norms = np.sqrt(np.einsum("ij,ij->j", vs, vs))
+        gram = vs.T @ vs
+        norms = np.sqrt(np.diagonal(gram))
         kept = np.flatnonzero((norms > 0.0) & np.isfinite(norms))[: vs.shape[0]]
+        rhs_all = -(vs.T @ (d * r))
         while len(kept):
-            q, upper = np.linalg.qr(vs[:, kept])
-            ok = np.abs(np.diagonal(upper)) >= self.filter_limit * norms[kept]
+            g = gram if len(kept) == len(gram) else gram[np.ix_(kept, kept)]
+            try:
+                chol = np.linalg.cholesky(g)
+                ok = np.diagonal(chol) >= self.filter_limit * norms[kept]
+            except np.linalg.LinAlgError:  # numerically dependent columns: drop the worst by pivoted QR
+                _, upper = np.linalg.qr(vs[:, kept])
+                ok = np.abs(np.diagonal(upper)) >= self.filter_limit * norms[kept]
+                if ok.all():
+                    ok[-1] = False
             if ok.all():
-                return np.linalg.solve(upper, -(q.T @ (d * r))), kept
+                return np.linalg.solve(g, rhs_all[kept]), kept
             kept = kept[ok]
         return np.zeros(0), kept
 

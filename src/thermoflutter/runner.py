@@ -122,12 +122,13 @@ class _CsvRecorder:
         if path is not None:
             path.parent.mkdir(parents=True, exist_ok=True)
             self._f = open(path, "w", newline="")  # noqa: SIM115 - closed in close()
-            self._w = csv.writer(self._f)
+            self._w = csv.writer(self._f, lineterminator="\n")
             self._w.writerow(columns)
 
     def write(self, t: float, values: np.ndarray) -> None:
         if self._f is not None:
-            self._w.writerow([repr(float(t))] + [repr(float(v)) for v in values])
+            # repr of a Python float is the shortest round-trip form (what csv.writer would write, faster)
+            self._f.write(repr(float(t)) + "," + ",".join(map(repr, values.tolist())) + "\n")
             self.rows += 1
             if self.rows % 200 == 0:
                 self._f.flush()
