@@ -33,6 +33,10 @@ from dataclasses import dataclass
 import numpy as np
 
 ACCELERATIONS = ("none", "constant", "aitken", "iqn-ils")
+# relaxation when none is given: constant and Aitken start from 0.5 (preCICE's usual choice); IQN-ILS takes
+# the plain fixed-point update in the first pass without columns (w0 = 1), so that a step whose prediction
+# is exact, or a component that ignores its inputs, costs two passes from the first step on
+DEFAULT_RELAXATION = {"none": 1.0, "constant": 0.5, "aitken": 0.5, "iqn-ils": 1.0}
 
 
 @dataclass
@@ -136,6 +140,10 @@ class IQNILS(Acceleration):
         self._r_prev = self._xt_prev = None
         self._scale = None
 
+    def _relaxed(self, x: np.ndarray, x_tilde: np.ndarray, r: np.ndarray) -> np.ndarray:
+        """x + w0 r without columns; exactly x~ for w0 = 1 (x + (x~ - x) may differ from x~ in the last bit)."""
+        return x_tilde if self.w0 == 1.0 else x + self.w0 * r
+
     def _weights(self, x_tilde: np.ndarray) -> np.ndarray:
         w = np.ones_like(x_tilde)
         for s in self.slices:
@@ -158,14 +166,14 @@ class IQNILS(Acceleration):
             v_blocks.append(self._past_v)
             w_blocks.append(self._past_w)
         if not v_blocks:
-            return x + self.w0 * r
+            return self._relaxed(x, x_tilde, r)
         v = np.hstack(v_blocks)[:, : self.max_columns] if len(v_blocks) > 1 else v_blocks[0][:, : self.max_columns]
         w = np.hstack(w_blocks)[:, : self.max_columns] if len(w_blocks) > 1 else w_blocks[0][:, : self.max_columns]
         alpha, kept = self._least_squares(v, r)
         self.stats.columns = len(kept)
         self.stats.deleted_columns = v.shape[1] - len(kept)
         if not len(kept):
-            return x + self.w0 * r
+            return self._relaxed(x, x_tilde, r)
         return x_tilde + w[:, kept] @ alpha
 
     def _least_squares(self, v: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -224,9 +232,12 @@ class IQNILS(Acceleration):
         self._stack_past()
 
 
-def make_acceleration(name: str, slices: list[slice], relaxation: float, reuse: int = 8, max_columns: int = 50,
-                      filter_limit: float = 1e-2) -> Acceleration:
-    """The acceleration scheme ``name`` (one of :data:`ACCELERATIONS`) on a vector made of ``slices``."""
+def make_acceleration(name: str, slices: list[slice], relaxation: float | None, reuse: int = 8,
+                      max_columns: int = 50, filter_limit: float = 1e-2) -> Acceleration:
+    """The acceleration scheme ``name`` (one of :data:`ACCELERATIONS`) on a vector made of ``slices``;
+    ``relaxation`` None takes the scheme's :data:`DEFAULT_RELAXATION`."""
+    if relaxation is None:
+        relaxation = DEFAULT_RELAXATION.get(name, 1.0)
     if name == "none":
         return Acceleration(slices)
     if name == "constant":

@@ -97,7 +97,8 @@ class CouplingOptions:
 
     Convergence: ``rtol``/``atol`` on the fixed-point residual of every fed-back field, ``min_iterations`` ..
     ``max_iterations`` passes per step, ``on_nonconvergence`` "error" or "warn". Acceleration: ``acceleration``
-    (none | constant | aitken | iqn-ils), ``relaxation`` (constant w, Aitken's and IQN-ILS's initial w),
+    (none | constant | aitken | iqn-ils; default iqn-ils), ``relaxation`` (constant w, Aitken's and IQN-ILS's
+    initial w; default ``cosim_master.acceleration.DEFAULT_RELAXATION`` of the scheme),
     ``iqn_reuse`` (past steps whose columns IQN-ILS reuses), ``iqn_columns`` (maximum columns), ``iqn_filter``
     (QR2 filter limit). Predictor: ``extrapolation`` 0 or 1. Step cut: ``step_cut`` retries a failed step with
     h/2, h/5, h/10, ... down to ``min_step`` (default: the nominal step / 1000). Adaptive step (``adaptive``):
@@ -115,8 +116,8 @@ class CouplingOptions:
     min_iterations: int = 1
     on_nonconvergence: str = "error"
     extrapolation: int = 1
-    acceleration: str = "none"
-    relaxation: float = 0.5
+    acceleration: str = "iqn-ils"
+    relaxation: float | None = None
     iqn_reuse: int = 8
     iqn_columns: int = 50
     iqn_filter: float = 1e-2
@@ -149,7 +150,8 @@ class CouplingOptions:
                              "or 1 (linear extrapolation of the last two steps)")
         if self.acceleration not in ACCELERATIONS:
             raise ValueError(f"acceleration = {self.acceleration!r} is not one of {', '.join(ACCELERATIONS)}")
-        if not (isinstance(self.relaxation, (int, float)) and 0.0 < self.relaxation <= 1.0):
+        if self.relaxation is not None and not (isinstance(self.relaxation, (int, float))
+                                                and 0.0 < self.relaxation <= 1.0):
             raise ValueError(f"relaxation = {self.relaxation!r} is out of range: must be in (0, 1]")
         if not (isinstance(self.iqn_reuse, int) and self.iqn_reuse >= 0):
             raise ValueError(f"iqn_reuse = {self.iqn_reuse!r} is out of range: must be an integer >= 0 (steps)")

@@ -424,10 +424,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--rtol", type=float, default=1e-8, help="relative coupling tolerance (default 1e-8)")
     r.add_argument("--atol", type=float, default=1e-14, help="absolute coupling tolerance (default 1e-14)")
     r.add_argument("--max-iterations", type=int, default=50, help="coupling iterations per step (default 50)")
-    r.add_argument("--acceleration", default="none", choices=["none", "constant", "aitken", "iqn-ils"],
-                   help="relaxation of the fed-back field (preCICE constant / aitken; default none)")
-    r.add_argument("--relaxation", type=float, default=0.5,
-                   help="constant relaxation, or the initial one of Aitken and IQN-ILS, in (0, 1] (default 0.5)")
+    r.add_argument("--acceleration", default="iqn-ils", choices=["none", "constant", "aitken", "iqn-ils"],
+                   help="acceleration of the coupling iterations (preCICE-style; default iqn-ils)")
+    r.add_argument("--relaxation", type=float, default=None,
+                   help="constant relaxation, or the initial one of Aitken and IQN-ILS, in (0, 1] "
+                        "(default 0.5 for constant and Aitken, 1 for IQN-ILS)")
     r.add_argument("--iqn-reuse", type=int, default=8, help="IQN-ILS: past steps whose columns are reused (default 8)")
     r.add_argument("--iqn-columns", type=int, default=50, help="IQN-ILS: maximum columns (default 50)")
     r.add_argument("--iqn-filter", type=float, default=1e-2, help="IQN-ILS: QR2 filter limit (default 1e-2)")

@@ -38,8 +38,8 @@ class RunOptions:
     output_interval: int = 1
     progress: bool | None = None
     iteration_log: Path | None = None
-    acceleration: str = "none"
-    relaxation: float = 0.5
+    acceleration: str = "iqn-ils"
+    relaxation: float | None = None
     iqn_reuse: int = 8
     iqn_columns: int = 50
     iqn_filter: float = 1e-2

@@ -49,7 +49,7 @@ def test_iqn_ils_costs_two_passes_per_step_on_hst(dist: Path, tmp_path: Path) ->
     """With the reuse of past steps the quasi-Newton update after the first pass already meets rtol 1e-8:
     2.0 passes per step (plain Gauss–Seidel: ~2.5), and the same solution as plain Gauss–Seidel."""
     log = tmp_path / "steps.csv"
-    plain = run_ssp(dist, "hst_coupled.ssp", tmp_path / "gs.csv", BETA80, stop=30.0, step=0.1)
+    plain = run_ssp(dist, "hst_coupled.ssp", tmp_path / "gs.csv", BETA80, stop=30.0, step=0.1, acceleration="none")
     iqn = run_ssp(dist, "hst_coupled.ssp", tmp_path / "iqn.csv", BETA80, stop=30.0, step=0.1,
                   acceleration="iqn-ils", step_log=log)
     assert iqn["iterations_per_step"] <= 2.05 < plain["iterations_per_step"]
@@ -130,7 +130,8 @@ def test_strong_coupling_case_plain_gauss_seidel_stalls_aitken_and_iqn_ils_conve
     assert passes["iqn-ils"] <= 10 and passes["iqn-ils"] <= passes["none"] / 3
     prepared = prepare(dist / "strong_coupling.ssp", [])
     try:
-        stalled = run(prepared, RunOptions(stop=50.0, step=50.0, max_iterations=20, progress=False), None)
+        stalled = run(prepared, RunOptions(stop=50.0, step=50.0, max_iterations=20, acceleration="none",
+                                           progress=False), None)
     finally:
         prepared.close()
     assert not stalled.ok and "did not converge" in stalled.error and "20 iterations" in stalled.error

@@ -151,7 +151,7 @@ def test_rollback_restores_every_component_each_iteration() -> None:
 
 def test_nonconvergence_is_an_error_with_time_iterations_and_residual() -> None:
     comps = make(b=30.0, d=30.0)  # strong coupling: GS contraction factor > 1 at h = 0.1
-    co = CoSimulation(comps, CONNS, CouplingOptions(rtol=1e-10, max_iterations=8))
+    co = CoSimulation(comps, CONNS, CouplingOptions(rtol=1e-10, max_iterations=8, acceleration="none"))
     co.setup(0.0, {})
     with pytest.raises(CouplingError) as info:
         co.step(0.1)
@@ -162,7 +162,8 @@ def test_nonconvergence_is_an_error_with_time_iterations_and_residual() -> None:
 
 def test_nonconvergence_warn_mode_accepts_with_warning() -> None:
     comps = make(b=30.0, d=30.0)
-    co = CoSimulation(comps, CONNS, CouplingOptions(rtol=1e-10, max_iterations=3, on_nonconvergence="warn"))
+    co = CoSimulation(comps, CONNS, CouplingOptions(rtol=1e-10, max_iterations=3, on_nonconvergence="warn",
+                                                    acceleration="none"))
     co.setup(0.0, {})
     with pytest.warns(RuntimeWarning, match="did not converge"):
         rec = co.step(0.1)
@@ -330,7 +331,7 @@ def test_iqn_ils_converges_on_a_strongly_coupled_vector_system_where_aitken_and_
     assert np.linalg.norm(got - ref) <= 1e-9 * np.linalg.norm(ref)  # the tolerance is on field norms
     assert iters[0] <= 14 and max(iters[5:]) <= 3
     plain = _vector_pair()[0]
-    co = CoSimulation(plain, conns, CouplingOptions(rtol=1e-11, max_iterations=60))
+    co = CoSimulation(plain, conns, CouplingOptions(rtol=1e-11, max_iterations=60, acceleration="none"))
     co.setup(0.0, {})
     with pytest.raises(CouplingError):
         co.step(h)
@@ -354,7 +355,8 @@ def test_step_cut_on_nonconvergence_covers_the_step_with_smaller_substeps() -> N
     tries h, then h/2, then covers [t, t + h] with five steps h/5: the result is the monolithic solution of
     those five steps; without it the same step is an error."""
     comps = make(b=30.0, d=30.0)
-    co = CoSimulation(comps, CONNS, CouplingOptions(rtol=1e-12, max_iterations=30, step_cut=True))
+    co = CoSimulation(comps, CONNS, CouplingOptions(rtol=1e-12, max_iterations=30, step_cut=True,
+                                                    acceleration="none"))
     co.setup(0.0, {})
     rec = co.step(0.1)
     assert co.t == pytest.approx(0.1, abs=1e-15) and co.step_index == 1
@@ -418,7 +420,8 @@ def test_adaptive_step_follows_the_transient_and_meets_its_tolerance(estimate: s
 
 def test_adaptive_step_rejects_and_retries_after_a_failure() -> None:
     comps = make(b=30.0, d=30.0)  # diverges at h >~ 0.05
-    co = CoSimulation(comps, CONNS, CouplingOptions(rtol=1e-12, max_iterations=30, adaptive=True, error_rtol=1.0))
+    co = CoSimulation(comps, CONNS, CouplingOptions(rtol=1e-12, max_iterations=30, adaptive=True, error_rtol=1.0,
+                                                    acceleration="none"))
     co.setup(0.0, {})
     rec = co.adaptive_step(0.1, 1.0)
     assert rec.attempts and "did not converge" in rec.attempts[0][1] and rec.h < 0.05
