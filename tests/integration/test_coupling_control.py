@@ -111,7 +111,7 @@ def test_strong_coupling_case_plain_gauss_seidel_stalls_aitken_and_iqn_ils_conve
                                                                                     tmp_path: Path) -> None:
     """dist/strong_coupling.ssp (k = 0.5 W/(m K), alpha_T = 3e-4 1/K, L = 15 m, beta = 89 deg, zeta = 5 %) at
     50 s macro steps: the slope feedback is strong enough that plain Gauss–Seidel needs >= 25 passes per step
-    (measured 34; it would stop at max_iterations 20), Aitken fewer, and IQN-ILS <= 10 (measured 6.4 over 8
+    (measured 34; it would stop at max_iterations 20), Aitken fewer, and IQN-ILS <= 10 (measured 6.5 over 8
     steps); all three reproduce the monolithic solution to 5e-8 of the peak tip deflection (measured 2.5e-8: the
     rtol 1e-8 test is on the fixed-point residual r, and the error |x - x*| <= |(I - J)^-1| |r| is amplified
     where the interface map J is strong)."""
