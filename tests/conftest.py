@@ -10,7 +10,6 @@ tests earned (including pytest's 5 for "no tests collected"). Set THERMOFLUTTER_
 
 from __future__ import annotations
 
-import atexit
 import os
 import sys
 from pathlib import Path
@@ -37,9 +36,6 @@ def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
 def pytest_unconfigure(config: pytest.Config) -> None:
     if "status" not in _EXIT_STATUS or os.environ.get("THERMOFLUTTER_NORMAL_EXIT") == "1":
         return
-    if not any(m.startswith(("cosim_master.fmpy_component", "fmpy")) for m in sys.modules):
-        return  # no FMU was loaded: a normal exit is safe
-    atexit._run_exitfuncs()
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(_EXIT_STATUS["status"])
+    module = sys.modules.get("cosim_master.fmpy_component")
+    if module is not None:
+        module.end_process(_EXIT_STATUS["status"])  # no return when an FMU was loaded

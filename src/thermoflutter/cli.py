@@ -517,5 +517,13 @@ def main(argv: list[str] | None = None) -> int:
         return 0
 
 
+def console_main() -> None:
+    """The ``thermoflutter`` command: :func:`main`, then an exit that skips the C teardown of loaded FMUs
+    (``cosim_master.fmpy_component.end_process``)."""
+    from cosim_master.fmpy_component import end_process
+
+    end_process(main())
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    console_main()
