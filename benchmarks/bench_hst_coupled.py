@@ -7,10 +7,10 @@ side by side in one run.
 
 Prints, for each run: wall time, time per macro step, coupling passes per step, the co-simulation/monolithic
 ratio and the agreement of the tip-deflection histories; the cost per step in the first and the last quarter
-of the run (linear in the number of steps means equal); where the time of a co-simulation step goes (each
-FMU's doStep, of which the in-process FE solve, FMI get/set, FMU state, acceleration, master); and the cost
-per step for three mesh sizes (near-linear in the number of unknowns). ``--quick`` runs 100 s and skips
-the mesh table.
+of the run (linear in the number of steps means equal; the runs write no logs, as a user's run would); where
+the time of a co-simulation step goes (each FMU's doStep, of which the in-process FE solve, FMI get/set, FMU
+state, acceleration, master); and the cost per step for three mesh sizes (near-linear in the number of
+unknowns). ``--quick`` runs 100 s and skips the mesh table.
 """
 
 from __future__ import annotations
@@ -40,8 +40,7 @@ def run_case(dist: Path, out: Path, label: str, coupling: str, stop: float, step
     prepared = prepare(dist / "hst_coupled.ssp", ["thermal.beta=80deg"])
     t0 = time.perf_counter()
     r = run(prepared, RunOptions(stop=stop, step=step, coupling=coupling, rtol=rtol, acceleration=acceleration,
-                                 progress=False, step_log=out / f"{label}_steps.csv" if coupling != "monolithic"
-                                 else None), out / f"{label}.csv")
+                                 progress=False), out / f"{label}.csv")
     total = time.perf_counter() - t0
     prepared.close()
     if not r.ok:
@@ -70,13 +69,6 @@ def fe_step_times(n_el: int, n_phi: int, n: int = 300) -> dict[str, float]:
     for _ in range(n):
         bm.step(0.1, loads)
     return {"thermal": thermal, "structure": (time.perf_counter() - t) / n * 1e6}
-
-
-def quarter_costs(step_log: Path) -> tuple[float, float]:
-    """Mean wall time per step (ms) in the first and the last quarter of a run (from its step log)."""
-    w = _column(step_log, "wall time [s]")
-    q = max(1, len(w) // 4)
-    return 1e3 * float(np.mean(w[:q])), 1e3 * float(np.mean(w[-q:]))
 
 
 def main() -> None:
@@ -111,7 +103,7 @@ def main() -> None:
           f"{'ms/step 1st/last 1/4':>22}")
     for name, s in runs.items():
         dev = float(np.max(np.abs(_column(s["csv"], "structure.tip_V [m]") - ref)) / np.max(np.abs(ref)))
-        quarters = quarter_costs(out / f"{name.split(' + ')[-1]}_steps.csv") if name != "monolithic" else None
+        quarters = s["ms_per_step_first_last_quarter"]
         qtxt = f"{quarters[0]:.3f} / {quarters[1]:.3f}" if quarters else "-"
         print(f"{name:<26}{s['total_s']:>10.2f}{1e3 * s['total_s'] / s['macro_steps']:>10.3f}"
               f"{s['iterations_per_step']:>13.3f}{s['total_s'] / mono['total_s']:>9.2f}{dev:>15.2e}{qtxt:>22}")

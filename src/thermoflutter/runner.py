@@ -216,6 +216,9 @@ def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResu
     bar = _progress(None if opts.adaptive else n_steps, opts.progress, opts.stop - opts.start)
     t_wall = time.perf_counter()
     error = ""
+    quarter = max(1, n_steps // 4)
+    marks = {1, 1 + quarter, n_steps - quarter, n_steps} if not opts.adaptive and n_steps >= 8 else set()
+    stats["marks"] = {}
 
     def record(t: float, values: np.ndarray, step_index: int, iterations: int, last: bool = False) -> None:
         if tip_col is not None:
@@ -226,6 +229,8 @@ def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResu
             recorder.write(t, values)
         stats["t"] = t
         stats["steps"] = step_index
+        if step_index in marks:  # wall clock at the quarter marks: cost per step early vs late in the run
+            stats["marks"][step_index] = time.perf_counter()
         stats["iterations_total"] += iterations
         stats["iterations_max"] = max(stats["iterations_max"], iterations)
         if bar is not None and step_index > 0:
@@ -263,6 +268,7 @@ def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResu
         "iterations_per_step": stats["iterations_total"] / steps if steps else math.nan,
         "iterations_max": stats["iterations_max"],
         "rejected_attempts": stats["rejected"],
+        "ms_per_step_first_last_quarter": _quarters(stats["marks"], marks, quarter),
         "tip_deflection_peak_m": stats["peak"],
         "tip_W_peak_m": stats["peak_W"],
         "results_csv": str(out) if out else None,
@@ -274,6 +280,15 @@ def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResu
         summary["message"] = (f"run stopped at t = {stats['t']:g} s after {steps} of {n_steps} macro steps: {error}; "
                               f"the {recorder.rows} rows computed so far are in {out}")
     return RunResult(summary, not error, error, columns)
+
+
+def _quarters(stamps: dict[int, float], marks: set[int], quarter: int) -> list[float] | None:
+    """Mean wall time per step (ms) over the first and the last quarter of the steps (after step 1, which
+    includes first-step work such as factorizations): equal when the cost is linear in the number of steps."""
+    if not marks or len(stamps) < 4:
+        return None
+    first, q1, q3, last = sorted(marks)
+    return [1e3 * (stamps[q1] - stamps[first]) / quarter, 1e3 * (stamps[last] - stamps[q3]) / quarter]
 
 
 class _Logs:
@@ -375,8 +390,11 @@ def _run_cosim(prepared: PreparedSystem, opts: RunOptions, n_steps: int, rec_var
 
         _write_first(record, opts.start, sample())
 
+        timed = opts.step_log is not None  # per-step doStep times only for the step log
+
         def after(rec: StepRecord, k: int, before: dict[str, float], last: bool) -> None:
-            logs.write(rec, {c: co.timers.do_step.get(c, 0.0) - before.get(c, 0.0) for c in comps})
+            if timed or opts.iteration_log is not None:
+                logs.write(rec, {c: co.timers.do_step.get(c, 0.0) - before.get(c, 0.0) for c in comps})
             if not rec.converged and co.options.iterative:
                 stats["nonconverged"] += 1
             stats["rejected"] += len(rec.attempts)
@@ -385,7 +403,7 @@ def _run_cosim(prepared: PreparedSystem, opts: RunOptions, n_steps: int, rec_var
         if opts.adaptive:
             h_try, k = opts.step, 0
             while co.t < opts.stop - 1e-12 * max(1.0, abs(opts.stop)):
-                before = dict(co.timers.do_step)
+                before = dict(co.timers.do_step) if timed else {}
                 rec = co.adaptive_step(h_try, opts.stop - co.t)
                 h_try, k = rec.h_next, k + 1
                 after(rec, k, before, last=co.t >= opts.stop - 1e-12 * max(1.0, abs(opts.stop)))
@@ -393,7 +411,7 @@ def _run_cosim(prepared: PreparedSystem, opts: RunOptions, n_steps: int, rec_var
             t0 = opts.start
             for k in range(n_steps):
                 h = min(opts.step, opts.stop - (t0 + k * opts.step))
-                before = dict(co.timers.do_step)
+                before = dict(co.timers.do_step) if timed else {}
                 rec = co.step(h)
                 after(rec, k + 1, before, last=False)
     finally:

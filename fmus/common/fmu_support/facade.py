@@ -61,9 +61,11 @@ def _untext(arr: Any) -> str:
 class _State(dict):
     """An FMU state (the object behind an ``fmi2FMUstate`` handle). It is never modified after
     ``fmi2GetFMUstate``, so its serialized form is computed once: fmpy (like most importers) calls
-    ``fmi2SerializedFMUstateSize`` and then ``fmi2SerializeFMUstate``, which both need the bytes."""
+    ``fmi2SerializedFMUstateSize`` and then ``fmi2SerializeFMUstate``, which both need the bytes. ``outputs``
+    (in memory only, never serialized) keeps the output values of the instance that took the state, so that
+    restoring it there copies them back instead of recomputing them from the model state."""
 
-    __slots__ = ("blob",)
+    __slots__ = ("blob", "outputs")
 
 
 class FacadeBase(Fmi2Slave):
@@ -175,6 +177,8 @@ class FacadeBase(Fmi2Slave):
         self._get_mask = np.zeros(n, dtype=bool)
         self._set_mask = np.zeros(n, dtype=bool)
         self._lazy_mask = np.zeros(n, dtype=bool)
+        self._plans_get: dict[tuple, tuple[Any, bool] | None] = {}
+        self._plans_set: dict[tuple, tuple[Any, bool] | None] = {}
         self._scalar_vr: dict[str, int] = {}
         by_name = {v.name: vr for vr, v in self.vars.items()}
         for store, settable in ((self._inputs, True), (self._outputs, False)):
@@ -216,25 +220,47 @@ class FacadeBase(Fmi2Slave):
         vr = int(vrs[k])
         return f"{self.vars[vr].name} = {float(self._real[vr])!r}"
 
+    _PLAN_CACHE_SIZE = 64
+
+    def _plan(self, vrs: list[int], mask: np.ndarray) -> tuple[Any, bool] | None:
+        """(index into the flat store, touches a lazy output) for a list of value references that the fast
+        path serves, else None. The index is a slice when the references are consecutive (an array variable
+        in order), a gather array otherwise. Cached by the exact tuple of references: importers repeat the
+        same lists every step."""
+        key = tuple(vrs)
+        cache = self._plans_get if mask is self._get_mask else self._plans_set
+        if key in cache:
+            return cache[key]
+        idx = np.fromiter(vrs, dtype=np.intp, count=len(vrs))
+        plan = None
+        # unsigned view: pythonfmu passes value references >= 2**31 as negative ints, which must not wrap around
+        if idx.size and idx.view(np.uintp).max() < len(self._real) and mask[idx].all():
+            contiguous = idx.size == 1 or bool(np.all(np.diff(idx) == 1))
+            index = slice(int(idx[0]), int(idx[-1]) + 1) if contiguous else idx
+            plan = (index, bool(self._lazy_mask[idx].any()))
+        if len(cache) < self._PLAN_CACHE_SIZE:
+            cache[key] = plan
+        return plan
+
     def get_real(self, vrs: list[int]) -> list[float]:
         if self._real is None:
             self._build_fast_path()
-        idx = np.fromiter(vrs, dtype=np.intp, count=len(vrs))
-        # unsigned view: pythonfmu passes value references >= 2**31 as negative ints, which must not wrap around
-        if idx.size and idx.view(np.uintp).max() < len(self._real) and self._get_mask[idx].all():
-            if self._lazy_dirty and self.model is not None and self._lazy_mask[idx].any():
-                self._update_lazy()
-            return self._real[idx].tolist()
-        return self._slow_get(vrs, Real, float, math.nan)
+        plan = self._plan(vrs, self._get_mask)
+        if plan is None:
+            return self._slow_get(vrs, Real, float, math.nan)
+        index, lazy = plan
+        if lazy and self._lazy_dirty and self.model is not None:
+            self._update_lazy()
+        return self._real[index].tolist()
 
     def set_real(self, vrs: list[int], values: list[float]) -> None:
         if self._real is None:
             self._build_fast_path()
-        idx = np.fromiter(vrs, dtype=np.intp, count=len(vrs))
-        if idx.size and idx.view(np.uintp).max() < len(self._real) and self._set_mask[idx].all():
-            self._real[idx] = values
+        plan = self._plan(vrs, self._set_mask)
+        if plan is None:
+            self._slow_set(vrs, values, Real)
             return
-        self._slow_set(vrs, values, Real)
+        self._real[plan[0]] = values
 
     def get_integer(self, vrs: list[int]) -> list[int]:
         return self._slow_get(vrs, Integer, int, 0)
@@ -401,7 +427,9 @@ class FacadeBase(Fmi2Slave):
         if self.model is None:
             self.log(f"{self.MODEL_ID}: getFMUstate before initialization: the state is empty", Fmi2Status.error)
             return _State(__error__=_text("getFMUstate was called before initialization"))
-        return _State(model=self.model.get_state(), inputs={k: v.copy() for k, v in self._inputs.items()})
+        state = _State(model=self.model.get_state(), inputs={k: v.copy() for k, v in self._inputs.items()})
+        state.outputs = (self, self._real[self._output_block[0]].copy())
+        return state
 
     def _set_fmu_state(self, state: dict[str, Any]) -> None:
         try:
@@ -419,7 +447,11 @@ class FacadeBase(Fmi2Slave):
             self.model.set_state(state["model"])
             for k, v in inputs.items():
                 self._inputs[k][:] = v
-            self._refresh_outputs()
+            owner, outputs = getattr(state, "outputs", (None, None))
+            if owner is self:  # taken by this instance: its outputs are those of the state
+                self._real[self._output_block[0]] = outputs
+            else:  # deserialized or foreign: recompute them from the model state
+                self._refresh_outputs()
             self._lazy_dirty = True
             self.failed_message = ""
             self._pending_error = ""

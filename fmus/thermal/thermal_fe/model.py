@@ -140,6 +140,7 @@ class ThermalModel:
         self._m1 = np.asarray(self.M.sum(axis=0)).ravel()  # 1^T M
         self._c1 = np.asarray(self.C.sum(axis=0)).ravel()  # 1^T C
         self._f_med = self._sigeps * p.T_med ** 4 * np.asarray(self.M.sum(axis=1)).ravel()
+        self._f_med_sum = float(np.sum(self._f_med))
         self._q_sun = p.alpha_s * p.S0
 
         # Dirichlet root rows
@@ -566,14 +567,15 @@ class ThermalModel:
 
     def scalar_outputs(self) -> dict[str, float]:
         """Scalar diagnostics: T_max, T_min (K), absorbed_power, emitted_power (W)."""
-        e = self.energy()
         return {"T_max": float(self.T.max()), "T_min": float(self.T.min()),
-                "absorbed_power": e["absorbed"], "emitted_power": e["emitted"]}
+                "absorbed_power": self._absorbed(), "emitted_power": self._emitted()}
 
     def energy(self) -> dict[str, float]:
         """stored = 1^T C T (J), absorbed = 1^T F_sol(V'_prev, t) (W), emitted = 1^T F_rad(T) (W)."""
-        return {
-            "stored": float(self._c1 @ self.T),
-            "absorbed": float(np.sum(self.solar_load(self.slope_V_prev, self.t))),
-            "emitted": float(self._sigeps * (self._m1 @ self.T ** 4) - np.sum(self._f_med)),
-        }
+        return {"stored": float(self._c1 @ self.T), "absorbed": self._absorbed(), "emitted": self._emitted()}
+
+    def _absorbed(self) -> float:
+        return float(np.sum(self.solar_load(self.slope_V_prev, self.t)))
+
+    def _emitted(self) -> float:
+        return float(self._sigeps * (self._m1 @ self.T ** 4) - self._f_med_sum)
