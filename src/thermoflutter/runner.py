@@ -22,35 +22,47 @@ from .system import InputError, PreparedSystem
 COUPLINGS = ("gauss-seidel", "jacobi", "monolithic")
 
 
+_C = CouplingOptions  # the coupling defaults live there, once
+
+# RunOptions fields passed to CouplingOptions unchanged (the rest: coupling -> scheme, explicit -> iterative)
+_COUPLING_FIELDS = ("rtol", "atol", "max_iterations", "on_nonconvergence", "acceleration", "relaxation",
+                    "iqn_reuse", "iqn_columns", "iqn_filter", "step_cut", "min_step", "adaptive", "error_estimate",
+                    "error_rtol", "error_atol", "max_step")
+
+
 @dataclass
 class RunOptions:
+    """One run: time span, coupling (``coupling`` gauss-seidel | jacobi | monolithic, ``explicit``, and the
+    :class:`cosim_master.CouplingOptions` fields named in ``_COUPLING_FIELDS``, with its defaults), output
+    (CSV ``record``, ``output_interval``, ``iteration_log``, ``step_log``) and progress bar."""
+
     stop: float
     step: float
     start: float = 0.0
     coupling: str = "gauss-seidel"
     explicit: bool = False
-    rtol: float = 1e-8
-    atol: float = 1e-14
-    max_iterations: int = 50
-    on_nonconvergence: str = "error"
     order: tuple[str, ...] = ("thermal", "structure")
     record: str = "default"
     output_interval: int = 1
     progress: bool | None = None
     iteration_log: Path | None = None
-    acceleration: str = "iqn-ils"
-    relaxation: float | None = None
-    iqn_reuse: int = 8
-    iqn_columns: int = 50
-    iqn_filter: float = 1e-2
-    step_cut: bool = False
-    min_step: float | None = None
-    adaptive: bool = False
-    error_estimate: str = "doubling"
-    error_rtol: float = 1e-3
-    error_atol: float = 1e-6
-    max_step: float | None = None
     step_log: Path | None = None
+    rtol: float = _C.rtol
+    atol: float = _C.atol
+    max_iterations: int = _C.max_iterations
+    on_nonconvergence: str = _C.on_nonconvergence
+    acceleration: str = _C.acceleration
+    relaxation: float | None = _C.relaxation
+    iqn_reuse: int = _C.iqn_reuse
+    iqn_columns: int = _C.iqn_columns
+    iqn_filter: float = _C.iqn_filter
+    step_cut: bool = _C.step_cut
+    min_step: float | None = _C.min_step
+    adaptive: bool = _C.adaptive
+    error_estimate: str = _C.error_estimate
+    error_rtol: float = _C.error_rtol
+    error_atol: float = _C.error_atol
+    max_step: float | None = _C.max_step
 
     def validate(self) -> None:
         if not (isinstance(self.step, (int, float)) and math.isfinite(self.step) and self.step > 0):
@@ -74,14 +86,8 @@ class RunOptions:
 
     def coupling_options(self) -> CouplingOptions:
         scheme = self.coupling if self.coupling != "monolithic" else "gauss-seidel"
-        return CouplingOptions(scheme=scheme, iterative=not self.explicit, order=self.order, rtol=self.rtol,
-                               atol=self.atol, max_iterations=self.max_iterations,
-                               on_nonconvergence=self.on_nonconvergence, acceleration=self.acceleration,
-                               relaxation=self.relaxation, iqn_reuse=self.iqn_reuse, iqn_columns=self.iqn_columns,
-                               iqn_filter=self.iqn_filter, step_cut=self.step_cut, min_step=self.min_step,
-                               adaptive=self.adaptive, error_estimate=self.error_estimate,
-                               error_rtol=self.error_rtol, error_atol=self.error_atol,
-                               max_step=self.max_step)
+        return CouplingOptions(scheme=scheme, iterative=not self.explicit, order=self.order,
+                               **{name: getattr(self, name) for name in _COUPLING_FIELDS})
 
 
 @dataclass
