@@ -6,8 +6,12 @@ from __future__ import annotations
 
 import csv
 import math
+import signal
 import sys
+import threading
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -222,6 +226,7 @@ def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResu
     bar = _progress(None if opts.adaptive else n_steps, opts.progress, opts.stop - opts.start)
     t_wall = time.perf_counter()
     error = ""
+    interrupt = {"requested": False}
     quarter = max(1, n_steps // 4)
     marks = {1, 1 + quarter, n_steps - quarter, n_steps} if not opts.adaptive and n_steps >= 8 else set()
     stats["marks"] = {}
@@ -241,12 +246,15 @@ def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResu
         stats["iterations_max"] = max(stats["iterations_max"], iterations)
         if bar is not None and step_index > 0:
             bar.update(1)
+        if interrupt["requested"]:  # Ctrl-C: stop here, after this step's row, outside any FMU call
+            raise KeyboardInterrupt
 
     try:
-        if opts.coupling == "monolithic":
-            _run_monolithic(prepared, opts, n_steps, rec_vars, record)
-        else:
-            _run_cosim(prepared, opts, n_steps, rec_vars, record, logs, stats)
+        with _deferred_interrupt() as interrupt:
+            if opts.coupling == "monolithic":
+                _run_monolithic(prepared, opts, n_steps, rec_vars, record)
+            else:
+                _run_cosim(prepared, opts, n_steps, rec_vars, record, logs, stats)
     except (CouplingError, StepRejected, FmuError, RuntimeError, ValueError) as exc:
         error = str(exc)
     except KeyboardInterrupt:
@@ -286,6 +294,31 @@ def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResu
         summary["message"] = (f"run stopped at t = {stats['t']:g} s after {steps} of {n_steps} macro steps: {error}; "
                               f"the {recorder.rows} rows computed so far are in {out}")
     return RunResult(summary, not error, error, columns)
+
+
+@contextmanager
+def _deferred_interrupt() -> Iterator[dict[str, bool]]:
+    """Ctrl-C during a run sets a flag that the run checks after each step, instead of raising
+    KeyboardInterrupt wherever the main thread happens to be: inside an FMU callback (pythonfmu runs them on
+    the caller's thread) an exception would become fmi2Fatal and release the instance. A second Ctrl-C
+    raises at once. Only the main thread can take signals; elsewhere (Dask workers) nothing changes."""
+    state = {"requested": False}
+    if threading.current_thread() is not threading.main_thread():
+        yield state
+        return
+    previous = signal.getsignal(signal.SIGINT)
+
+    def handler(signum: int, frame: Any) -> None:  # noqa: ANN401
+        if state["requested"]:
+            raise KeyboardInterrupt
+        state["requested"] = True
+        print("thermoflutter: Ctrl-C: stopping after this step (again to stop at once)", file=sys.stderr)
+
+    signal.signal(signal.SIGINT, handler)
+    try:
+        yield state
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def _quarters(stamps: dict[int, float], marks: set[int], quarter: int) -> list[float] | None:

@@ -3,6 +3,7 @@ any work starts with the culprit named, exit code 2 and no traceback."""
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 import shutil
@@ -170,3 +171,31 @@ def test_spinning_systems_are_built_with_one_spin_rate_in_both_components(dist: 
             assert prep.parameters["thermal"]["Omega"] == prep.parameters["structure"]["Omega"] > 0
         finally:
             prep.close()
+
+
+def test_ctrl_c_stops_after_the_step_and_keeps_every_row(dist: Path, tmp_path: Path) -> None:
+    """SIGINT in the middle of a long run: the run stops after the current step (never inside an FMU call),
+    exits 1, says where it stopped, and its CSV and step log hold every step computed so far, complete."""
+    import signal
+    import time
+
+    out, steps = tmp_path / "long.csv", tmp_path / "steps.csv"
+    proc = subprocess.Popen([*TF, "run", str(dist / "hst_coupled.ssp"), "--stop", "5000", "--step", "0.1",
+                             "--out", str(out), "--log-steps", str(steps), "--json"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and (not out.exists() or out.read_text().count("\n") < 300):
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 1, stderr[-2000:]
+    s = json.loads(stdout)
+    assert s["status"] == "failed" and s["error"] == "interrupted (Ctrl-C)"
+    assert "run stopped at t = " in s["message"] and "Ctrl-C" in stderr and "Traceback" not in stderr
+    with open(out) as f:
+        rows = list(csv.reader(f))
+    assert len({len(r) for r in rows}) == 1  # no partial line
+    assert len(rows) - 1 == s["rows_written"] and 300 <= s["macro_steps"] < 50000
+    assert math.isclose(float(rows[-1][0]), s["reached_time_s"], rel_tol=1e-12)
+    with open(steps) as f:
+        assert sum(1 for _ in f) - 1 == s["macro_steps"]
