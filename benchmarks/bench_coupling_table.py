@@ -22,7 +22,8 @@ CASES = {  # name -> (ssp, --set, macro step [s])
     "HST, beta = 80 deg, h = 0.1 s": ("hst_coupled.ssp", ["thermal.beta=80deg"], 0.1),
     "strong coupling, h = 50 s": ("strong_coupling.ssp", [], 50.0),
 }
-SCHEMES = {"none": {"acceleration": "none"}, "constant 0.5": {"acceleration": "constant", "relaxation": 0.5},
+SCHEMES = {"none": {"acceleration": "none"}, "none, max 150": {"acceleration": "none", "max_iterations": 150},
+           "constant 0.5": {"acceleration": "constant", "relaxation": 0.5},
            "aitken": {"acceleration": "aitken"}, "iqn-ils": {"acceleration": "iqn-ils"}}
 
 

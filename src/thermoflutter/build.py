@@ -241,11 +241,12 @@ SPINNING_SYSTEMS = {"hst_spinning": ("hst", 0.59694),        # Omega = omega_1 /
 
 
 # stress case of the coupling algorithms (issue 6): a physically stronger boom than HST - low conductivity
-# (k = 0.5 W/(m K), a polymer-like wall), ten-fold thermal expansion (3e-4 1/K), 15 m long, sun at grazing
-# incidence (beta = 89 deg), 5 % damping. At 50 s macro steps plain Gauss-Seidel needs ~34 passes per step,
-# Aitken ~18 and IQN-ILS ~6 (docs/coupling.md). Parameter set -> (base, thermal overrides, structure overrides).
-VARIANT_SYSTEMS = {"strong_coupling": ("hst", {"beta": math.radians(89.0), "k": 0.5, "alpha_T": 3e-4, "L": 15.0},
-                                       {"L": 15.0, "zeta": 0.05})}
+# (k = 0.5 W/(m K), a polymer-like wall), ten-fold thermal expansion (3e-4 1/K), 20 m long, sun at grazing
+# incidence (beta = 89 deg), 5 % damping. At 50 s macro steps plain Gauss-Seidel stalls (~73 passes per step:
+# no convergence within the default 50), Aitken needs ~23 and IQN-ILS ~7 (docs/coupling.md).
+# Parameter set -> (base, thermal overrides, structure overrides).
+VARIANT_SYSTEMS = {"strong_coupling": ("hst", {"beta": math.radians(89.0), "k": 0.5, "alpha_T": 3e-4, "L": 20.0},
+                                       {"L": 20.0, "zeta": 0.05})}
 
 
 def ssv_sources(root: Path, parameter_set: str = "hst") -> dict[str, Path]:

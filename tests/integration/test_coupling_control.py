@@ -109,29 +109,29 @@ def test_adaptive_doubling_grows_the_step_and_tracks_the_fixed_step_solution(dis
 
 def test_strong_coupling_case_plain_gauss_seidel_stalls_aitken_and_iqn_ils_converge(dist: Path,
                                                                                     tmp_path: Path) -> None:
-    """dist/strong_coupling.ssp (k = 0.5 W/(m K), alpha_T = 3e-4 1/K, L = 15 m, beta = 89 deg, zeta = 5 %) at
-    50 s macro steps: the slope feedback is strong enough that plain Gauss–Seidel needs >= 25 passes per step
-    (measured 34; it would stop at max_iterations 20), Aitken fewer, and IQN-ILS <= 10 (measured 6.5 over 8
-    steps); all three reproduce the monolithic solution to 5e-8 of the peak tip deflection (measured 2.5e-8: the
-    rtol 1e-8 test is on the fixed-point residual r, and the error |x - x*| <= |(I - J)^-1| |r| is amplified
-    where the interface map J is strong)."""
+    """dist/strong_coupling.ssp (k = 0.5 W/(m K), alpha_T = 3e-4 1/K, L = 20 m, beta = 89 deg, zeta = 5 %) at
+    50 s macro steps: plain Gauss–Seidel stalls - no convergence within the default 50 passes (it needs ~73:
+    the slope feedback is causal along the boom, so it converges superlinearly in the end, like Picard
+    iteration) - while Aitken (~23) and IQN-ILS (~7) converge. All three reproduce the monolithic solution to
+    1e-7 of the peak tip deflection (measured 2.5e-8 to 4.5e-8: the rtol 1e-8 test is on the fixed-point
+    residual r, and the error |x - x*| <= |(I - J)^-1| |r| is amplified where the interface map J is
+    strong)."""
     mono = tmp_path / "mono.csv"
     run_ssp(dist, "strong_coupling.ssp", mono, [], stop=150.0, step=50.0, coupling="monolithic")
     v_ref = _column(mono, "structure.tip_V [m]")
-    assert np.max(np.abs(v_ref)) > 0.1
-    passes = {}
-    for acc in ("none", "aitken", "iqn-ils"):
-        out = tmp_path / f"{acc}.csv"
-        s = run_ssp(dist, "strong_coupling.ssp", out, [], stop=150.0, step=50.0, acceleration=acc)
-        passes[acc] = s["iterations_per_step"]
-        v = _column(out, "structure.tip_V [m]")
-        assert np.max(np.abs(v - v_ref)) <= 5e-8 * np.max(np.abs(v_ref)), acc
-    assert passes["none"] >= 25 and passes["aitken"] < passes["none"]
-    assert passes["iqn-ils"] <= 10 and passes["iqn-ils"] <= passes["none"] / 3
+    assert np.max(np.abs(v_ref)) > 0.3
     prepared = prepare(dist / "strong_coupling.ssp", [])
     try:
-        stalled = run(prepared, RunOptions(stop=50.0, step=50.0, max_iterations=20, acceleration="none",
-                                           progress=False), None)
+        stalled = run(prepared, RunOptions(stop=50.0, step=50.0, acceleration="none", progress=False), None)
     finally:
         prepared.close()
-    assert not stalled.ok and "did not converge" in stalled.error and "20 iterations" in stalled.error
+    assert not stalled.ok and "did not converge" in stalled.error and "50 iterations" in stalled.error
+    passes = {}
+    for acc, max_iterations in (("none", 150), ("aitken", 50), ("iqn-ils", 50)):
+        out = tmp_path / f"{acc}.csv"
+        s = run_ssp(dist, "strong_coupling.ssp", out, [], stop=150.0, step=50.0, acceleration=acc,
+                    max_iterations=max_iterations)
+        passes[acc] = s["iterations_per_step"]
+        v = _column(out, "structure.tip_V [m]")
+        assert np.max(np.abs(v - v_ref)) <= 1e-7 * np.max(np.abs(v_ref)), acc
+    assert passes["none"] > 50 and passes["aitken"] <= 30 and passes["iqn-ils"] <= 10
