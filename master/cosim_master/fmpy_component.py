@@ -65,6 +65,9 @@ class _NotInstantiated(dict):
 
     def __missing__(self, key: str):  # noqa: ANN204
         owner = self.owner
+        if owner._released:
+            raise FmuError(f"component {owner.name!r}: {key} called after the FMU instance was freed "
+                           "(terminate)", owner.name)
         if getattr(owner.slave, "component", None):
             owner._bind_raw_calls()
             return owner._raw[key]
@@ -211,6 +214,7 @@ class FmpyComponent:
         self._buffers: dict[bytes, tuple[Any, np.ndarray]] = {}
         self._raw: dict[str, Any] = _NotInstantiated(self)
         self._c = None
+        self._released = False
         self._instantiated = False
         self._n_logged = 0
         self._n_errors = 0
@@ -384,3 +388,6 @@ class FmpyComponent:
                 if not self._fatal:
                     self.slave.freeInstance()
                 self._instantiated = False
+                self._released = True
+                self._raw = _NotInstantiated(self)  # a later call is an FmuError, not a call into freed memory
+                self._c = None

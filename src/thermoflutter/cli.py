@@ -186,6 +186,9 @@ def cmd_run(args: argparse.Namespace) -> int:
               f"{s['iterations_total']} iterations ({s['iterations_per_step']:.2f}/step, max "
               f"{s['iterations_max']}); peak |tip_V| = {s['tip_deflection_peak_m']:.6g} m"
               + (f"; results in {out}" if out else ""))
+        if s.get("nonconverged_steps"):
+            print(f"thermoflutter: warning: {s['nonconverged_steps']} macro step(s) accepted without coupling "
+                  "convergence (--accept-nonconverged)", file=sys.stderr)
         if s.get("timing"):
             print(format_timing(s["timing"]))
     if not result.ok:

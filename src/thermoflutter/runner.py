@@ -282,6 +282,7 @@ def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResu
         "iterations_per_step": stats["iterations_total"] / steps if steps else math.nan,
         "iterations_max": stats["iterations_max"],
         "rejected_attempts": stats["rejected"],
+        "nonconverged_steps": stats["nonconverged"],
         "ms_per_step_first_last_quarter": _quarters(stats["marks"], marks, quarter),
         "tip_deflection_peak_m": stats["peak"],
         "tip_W_peak_m": stats["peak_W"],

@@ -185,3 +185,42 @@ def test_two_meshes_of_the_same_fmu_in_one_process(dist: Path, tmp_path: Path) -
     finally:
         big.terminate()
         little.terminate()
+
+
+@pytest.mark.parametrize("fmu, outputs", [("structure.fmu", ["tip_V", "tip_W", "tip_U", "slope_V[31]"]),
+                                          ("thermal.fmu", ["T_max", "T_mean[31]", "M_T_V[1]"])])
+def test_outputs_read_right_after_a_restore_are_those_of_the_state(dist: Path, fmu: str, outputs: list[str]) -> None:
+    """Every output (array and scalar) read straight after fmi2SetFMUstate - without a doStep - is the value
+    it had when the state was taken, not the value of the step that was rolled back."""
+    comp = FmpyComponent("restore_outputs", dist / fmu)
+    try:
+        comp.setup(0.0, {"beta": 1.4} if fmu.startswith("thermal") else {})
+        inputs = [v for v in comp.variable_names("input")]
+        ins = np.array([comp.reference(v) for v in inputs])
+        refs = np.array([comp.reference(v) for v in outputs])
+        comp.set(ins, np.full(len(ins), 5.0 if fmu.startswith("structure") else 1e-3))
+        for k in range(5):
+            comp.do_step(0.1 * k, 0.1)
+        before = comp.get(refs)
+        state = comp.save_state()
+        comp.set(ins, np.full(len(ins), 500.0 if fmu.startswith("structure") else 0.05))
+        comp.do_step(0.5, 20.0)
+        assert not np.array_equal(comp.get(refs), before)
+        comp.restore_state(state)
+        assert np.array_equal(comp.get(refs), before)
+        comp.free_state(state)
+    finally:
+        comp.terminate()
+
+
+def test_calls_after_terminate_are_errors_not_crashes(dist: Path) -> None:
+    comp = FmpyComponent("after_terminate", dist / "structure.fmu")
+    comp.setup(0.0, {})
+    ref = np.array([comp.reference("tip_V")])
+    comp.get(ref)
+    comp.terminate()
+    for call in (lambda: comp.get(ref), lambda: comp.do_step(0.0, 0.1), lambda: comp.save_state(),
+                 lambda: comp.set(np.array([comp.reference("N_T[1]")]), np.zeros(1))):
+        with pytest.raises(FmuError, match="after the FMU instance was freed"):
+            call()
+    comp.terminate()  # twice is harmless

@@ -61,11 +61,9 @@ def _untext(arr: Any) -> str:
 class _State(dict):
     """An FMU state (the object behind an ``fmi2FMUstate`` handle). It is never modified after
     ``fmi2GetFMUstate``, so its serialized form is computed once: fmpy (like most importers) calls
-    ``fmi2SerializedFMUstateSize`` and then ``fmi2SerializeFMUstate``, which both need the bytes. ``outputs``
-    (in memory only, never serialized) keeps the output values of the instance that took the state, so that
-    restoring it there copies them back instead of recomputing them from the model state."""
+    ``fmi2SerializedFMUstateSize`` and then ``fmi2SerializeFMUstate``, which both need the bytes."""
 
-    __slots__ = ("blob", "outputs")
+    __slots__ = ("blob",)
 
 
 class FacadeBase(Fmi2Slave):
@@ -427,9 +425,7 @@ class FacadeBase(Fmi2Slave):
         if self.model is None:
             self.log(f"{self.MODEL_ID}: getFMUstate before initialization: the state is empty", Fmi2Status.error)
             return _State(__error__=_text("getFMUstate was called before initialization"))
-        state = _State(model=self.model.get_state(), inputs={k: v.copy() for k, v in self._inputs.items()})
-        state.outputs = (self, self._real[self._output_block[0]].copy())
-        return state
+        return _State(model=self.model.get_state(), inputs={k: v.copy() for k, v in self._inputs.items()})
 
     def _set_fmu_state(self, state: dict[str, Any]) -> None:
         try:
@@ -447,11 +443,7 @@ class FacadeBase(Fmi2Slave):
             self.model.set_state(state["model"])
             for k, v in inputs.items():
                 self._inputs[k][:] = v
-            owner, outputs = getattr(state, "outputs", (None, None))
-            if owner is self:  # taken by this instance: its outputs are those of the state
-                self._real[self._output_block[0]] = outputs
-            else:  # deserialized or foreign: recompute them from the model state
-                self._refresh_outputs()
+            self._refresh_outputs()  # every output (arrays, scalars such as the tip motion) from the state
             self._lazy_dirty = True
             self.failed_message = ""
             self._pending_error = ""
