@@ -119,6 +119,7 @@ class IQNILS(Acceleration):
         self.reuse = reuse
         self.max_columns = max_columns
         self.filter_limit = filter_limit
+        self._banks: dict[float, deque[tuple[np.ndarray, np.ndarray]]] = {}  # step size -> its columns
         self._past: deque[tuple[np.ndarray, np.ndarray]] = deque()  # (V, W) of accepted steps, newest last
         self._past_v: np.ndarray | None = None  # the past columns side by side, newest first
         self._past_w: np.ndarray | None = None
@@ -129,12 +130,21 @@ class IQNILS(Acceleration):
         self._xt_prev: np.ndarray | None = None
         self._scale: np.ndarray | None = None
 
+    MAX_BANKS = 4
+
     def start_step(self, h: float) -> None:
         super().start_step(h)
-        if self._h is not None and abs(h - self._h) > 1e-2 * self._h:
-            # the interface Jacobian depends on the step: columns of another step size mislead
-            self._past.clear()
-            self._past_v = self._past_w = None
+        if self._h is None or abs(h - self._h) > 1e-2 * self._h:
+            # the interface Jacobian depends on the step: each step size (within 1 %) has its own columns,
+            # so that alternating sizes (step doubling: h and h/2) keep their reuse
+            key = next((k for k in self._banks if abs(h - k) <= 1e-2 * k), None)
+            if key is None:
+                key = h
+                self._banks[key] = deque()
+                while len(self._banks) > self.MAX_BANKS:
+                    self._banks.pop(next(iter(self._banks)))
+            self._past = self._banks[key]
+            self._stack_past()
         self._h = h
         self._v, self._w = [], []
         self._r_prev = self._xt_prev = None
@@ -223,12 +233,14 @@ class IQNILS(Acceleration):
             self._past_v = self._past_w = None
 
     def snapshot(self) -> object:
-        return (list(self._past), self._h)
+        return ({k: list(v) for k, v in self._banks.items()}, self._h)
 
     def restore(self, snap: object) -> None:
-        past, h = snap  # type: ignore[misc]
-        self._past = deque(past)
+        banks, h = snap  # type: ignore[misc]
+        self._banks = {k: deque(v) for k, v in banks.items()}
         self._h = h
+        key = next((k for k in self._banks if h is not None and abs(h - k) <= 1e-2 * k), None)
+        self._past = self._banks[key] if key is not None else deque()
         self._stack_past()
 
 

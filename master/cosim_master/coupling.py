@@ -205,6 +205,9 @@ class StepRecord:
     h_next: float = math.nan
     substeps: int = 1
     substep_sizes: list[float] = field(default_factory=list)
+    # (passes, converged) of each attempt or sub-step whose passes are in ``residuals``, in order; empty for
+    # a plain step (one attempt with ``iterations`` passes)
+    segments: list[tuple[int, bool]] = field(default_factory=list)
 
 
 class CouplingError(RuntimeError):
@@ -287,6 +290,7 @@ class CoSimulation:
         self.step_index = 0
         self.t: float | None = None
         self._h_previous = 1.0
+        self._h_first: float | None = None
         self.timers = Timers()
 
     def _group(self, connections: Sequence[Connection]) -> list[_Field]:
@@ -364,7 +368,11 @@ class CoSimulation:
             raise RuntimeError("CoSimulation.initialize(t0) must be called before adaptive_step()")
         opts = self.options
         start = _time.perf_counter()
-        h_min = opts.min_step if opts.min_step is not None else 1e-6 * max(h_try, 1e-300)
+        if self._h_first is None:
+            self._h_first = h_try
+        # default floor: 1e-6 of the first step of the run (not of the current trial, which would let the
+        # floor sink with every rejection)
+        h_min = opts.min_step if opts.min_step is not None else 1e-6 * self._h_first
         h = min(h_try, h_limit)
         if opts.max_step is not None:
             h = min(h, opts.max_step)
@@ -492,6 +500,9 @@ class CoSimulation:
         factor = cut_sequence()
         attempts: list[tuple[float, str]] = []
         records: list[StepRecord] = []
+        segments: list[tuple[int, bool]] = []
+        residuals: list[dict[str, float]] = []
+        times: list[float] = []
         n_cut = -1  # -1: the full step
         while self.t < t_end - 1e-12 * max(1.0, abs(t_end)):
             hk = h if n_cut < 0 else h * factor(n_cut)
@@ -506,6 +517,10 @@ class CoSimulation:
                     self._free_states(states)
                 self._restore_snapshot(snap)
                 attempts.append((hk, str(exc)))
+                failed = list(getattr(exc, "residuals", []) or [])
+                segments.append((len(failed), False))
+                residuals.extend(failed)
+                times.extend([math.nan] * len(failed))
                 n_cut += 1
                 if h * factor(n_cut) < h_min * (1 - 1e-12):
                     raise CouplingError(
@@ -518,6 +533,10 @@ class CoSimulation:
                 self._free_states(states)
             self.t = self.t + hk
             records.append(rec)
+            segments.append((rec.iterations, rec.converged))
+            residuals.extend(rec.residuals)
+            times.extend(rec.pass_times_s or [math.nan] * rec.iterations)
+        self.t = t_end  # the sub-steps' rounding must not shift the output grid
         self.step_index += 1
         last = records[-1]
         last.substep_sizes = [r.h for r in records]
@@ -525,11 +544,10 @@ class CoSimulation:
         last.step = self.step_index - 1
         last.attempts = attempts
         last.substeps = len(records)
-        last.iterations = sum(r.iterations for r in records)
+        last.iterations = sum(n for n, _ in segments)  # every pass made, the failed attempts' included
         last.converged = all(r.converged for r in records)
-        if len(records) > 1:
-            last.residuals = [res for r in records for res in r.residuals]
-            last.pass_times_s = [p for r in records for p in r.pass_times_s]
+        if len(segments) > 1:
+            last.residuals, last.pass_times_s, last.segments = residuals, times, segments
         return last
 
     def _extrapolation_error(self) -> float:
@@ -570,6 +588,8 @@ class CoSimulation:
         second.iterations = full.iterations + first.iterations + second.iterations
         second.residuals = full.residuals + first.residuals + second.residuals
         second.pass_times_s = full.pass_times_s + first.pass_times_s + second.pass_times_s
+        second.segments = [(full.iterations, full.converged), (first.iterations, first.converged),
+                           (second.iterations - full.iterations - first.iterations, second.converged)]
         second.substeps = 2
         second.substep_sizes = [h / 2, h / 2]
         return second, err

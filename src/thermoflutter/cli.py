@@ -157,6 +157,8 @@ def cmd_run(args: argparse.Namespace) -> int:
                       iqn_columns=args.iqn_columns, iqn_filter=args.iqn_filter, step_cut=args.step_cut,
                       min_step=args.min_step, adaptive=args.adaptive, error_estimate=args.error_estimate,
                       error_rtol=args.error_rtol, error_atol=args.error_atol, max_step=args.max_step,
+                      growth=args.growth, shrink=args.shrink, safety=args.safety,
+                      integrator_order=args.integrator_order,
                       step_log=Path(args.log_steps) if args.log_steps else None)
     try:
         opts.validate()
@@ -446,6 +448,13 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--error-atol", type=float, default=1e-6,
                    help="adaptive: absolute local error tolerance, in the units of each exchanged field (default 1e-6)")
     r.add_argument("--max-step", type=float, default=None, help="adaptive: largest macro step [s]")
+    r.add_argument("--growth", type=float, default=2.0, help="adaptive: largest step ratio, in [1, 10] (default 2)")
+    r.add_argument("--shrink", type=float, default=0.2,
+                   help="adaptive: smallest step ratio after a rejection, in [0.01, 1) (default 0.2)")
+    r.add_argument("--safety", type=float, default=0.9, help="adaptive: safety factor, in [0.1, 1] (default 0.9)")
+    r.add_argument("--integrator-order", type=int, default=None,
+                   help="adaptive doubling: order of the FMUs' integrators (default: 2 for Crank-Nicolson, "
+                        "1 when thermal.theta != 0.5)")
     r.add_argument("--accept-nonconverged", action="store_true",
                    help="accept a step that did not converge, with a warning (default: error)")
     r.add_argument("--order", default="thermal,structure", help="Gauss-Seidel order (default thermal,structure)")

@@ -31,7 +31,7 @@ _C = CouplingOptions  # the coupling defaults live there, once
 # RunOptions fields passed to CouplingOptions unchanged (the rest: coupling -> scheme, explicit -> iterative)
 _COUPLING_FIELDS = ("rtol", "atol", "max_iterations", "on_nonconvergence", "acceleration", "relaxation",
                     "iqn_reuse", "iqn_columns", "iqn_filter", "step_cut", "min_step", "adaptive", "error_estimate",
-                    "error_rtol", "error_atol", "max_step")
+                    "error_rtol", "error_atol", "max_step", "growth", "shrink", "safety")
 
 
 @dataclass
@@ -67,6 +67,10 @@ class RunOptions:
     error_rtol: float = _C.error_rtol
     error_atol: float = _C.error_atol
     max_step: float | None = _C.max_step
+    growth: float = _C.growth
+    shrink: float = _C.shrink
+    safety: float = _C.safety
+    integrator_order: int | None = None  # None: from the FMUs (2 for Crank-Nicolson + Newmark, 1 otherwise)
 
     def validate(self) -> None:
         if not (isinstance(self.step, (int, float)) and math.isfinite(self.step) and self.step > 0):
@@ -91,6 +95,7 @@ class RunOptions:
     def coupling_options(self) -> CouplingOptions:
         scheme = self.coupling if self.coupling != "monolithic" else "gauss-seidel"
         return CouplingOptions(scheme=scheme, iterative=not self.explicit, order=self.order,
+                               integrator_order=self.integrator_order or _C.integrator_order,
                                **{name: getattr(self, name) for name in _COUPLING_FIELDS})
 
 
@@ -131,7 +136,9 @@ class _CsvRecorder:
         self.rows = 0
         if path is not None:
             path.parent.mkdir(parents=True, exist_ok=True)
-            self._f = open(path, "w", newline="")  # noqa: SIM115 - closed in close()
+            # line-buffered: every row reaches the file whole as it is written, so a run that is killed
+            # (even by SIGKILL) leaves complete rows up to its last step
+            self._f = open(path, "w", newline="", buffering=1)  # noqa: SIM115 - closed in close()
             self._w = csv.writer(self._f, lineterminator="\n")
             self._w.writerow(columns)
 
@@ -202,6 +209,16 @@ def check_common_spin(prepared: PreparedSystem, step: float) -> float:
     return dt_allowed
 
 
+def integrator_order(prepared: PreparedSystem) -> int:
+    """Order of the FMUs' time integration, for step doubling: Newmark's average acceleration is second
+    order, the thermal theta-method second order for theta = 1/2 (Crank-Nicolson) and first order else."""
+    order = 2
+    for comp, model in prepared.model_names.items():
+        if model.startswith("ThermoflutterThermal") and abs(prepared.thermal_params(comp).theta - 0.5) > 1e-12:
+            order = 1
+    return order
+
+
 def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResult:
     """Run the prepared system; always returns a summary (``ok`` False with ``error`` on failure).
 
@@ -214,6 +231,8 @@ def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResu
     dt_allowed = check_common_spin(prepared, opts.step if opts.max_step is None else max(opts.step, opts.max_step))
     if opts.adaptive and opts.max_step is None and math.isfinite(dt_allowed):
         opts.max_step = dt_allowed  # the adaptive step may not outgrow the spin resolution
+    if opts.adaptive and opts.integrator_order is None:
+        opts.integrator_order = integrator_order(prepared)
     rec_vars = recorded_variables(prepared, opts.record)
     columns = ["time [s]"] + [f"{c}.{v} [{prepared.unit(c, v)}]" for c, v in rec_vars]
     recorder = _CsvRecorder(out, columns)
@@ -344,7 +363,7 @@ class _Logs:
 
     def _open(self, path: Path, header: list[str]):  # noqa: ANN202
         path.parent.mkdir(parents=True, exist_ok=True)
-        f = open(path, "w", newline="")  # noqa: SIM115 - closed in close()
+        f = open(path, "w", newline="", buffering=1)  # noqa: SIM115 - closed in close(); line-buffered
         self._files.append(f)
         w = csv.writer(f)
         w.writerow(header)
@@ -355,13 +374,19 @@ class _Logs:
             if self.iterations is None:
                 self._fields = list(rec.residuals[0]) if rec.residuals else []
                 self.iterations = self._open(self._it_path, [
-                    "step", "time [s]", "h [s]", "iteration", "converged", "pass wall time [s]",
+                    "step", "time [s]", "h [s]", "attempt", "iteration", "converged", "pass wall time [s]",
                     *[f"residual {k} [1]" for k in self._fields]])
             times = rec.pass_times_s or [math.nan] * len(rec.residuals)
-            for i, (res, pt) in enumerate(zip(rec.residuals, times, strict=False), start=1):
-                conv = rec.converged and i == len(rec.residuals)
-                self.iterations.writerow([rec.step + 1, repr(rec.time), repr(rec.h), i, int(conv), f"{pt:.6e}",
-                                          *[repr(res.get(k, math.nan)) for k in self._fields]])
+            # attempts: the rejected tries, sub-steps and step-doubling parts of this step, each numbered
+            # from pass 1; "converged" marks the last pass of an attempt that converged
+            segments = rec.segments or [(len(rec.residuals), rec.converged)]
+            passes = iter(zip(rec.residuals, times, strict=False))
+            for attempt, (n, converged) in enumerate(segments, start=1):
+                for i in range(1, n + 1):
+                    res, pt = next(passes, ({}, math.nan))
+                    self.iterations.writerow([rec.step + 1, repr(rec.time), repr(rec.h), attempt, i,
+                                              int(converged and i == n), f"{pt:.6e}",
+                                              *[repr(res.get(k, math.nan)) for k in self._fields]])
         if self._step_path is not None:
             if self.steps is None:
                 self._components = list(do_step_times)

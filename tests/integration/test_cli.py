@@ -199,3 +199,23 @@ def test_ctrl_c_stops_after_the_step_and_keeps_every_row(dist: Path, tmp_path: P
     assert math.isclose(float(rows[-1][0]), s["reached_time_s"], rel_tol=1e-12)
     with open(steps) as f:
         assert sum(1 for _ in f) - 1 == s["macro_steps"]
+
+
+def test_a_killed_run_leaves_complete_rows(dist: Path, tmp_path: Path) -> None:
+    """SIGKILL cannot be handled: the CSV is line-buffered, so what is on disk is every row written so far,
+    each one complete."""
+    import signal
+    import time
+
+    out = tmp_path / "killed.csv"
+    proc = subprocess.Popen([*TF, "run", str(dist / "hst_coupled.ssp"), "--stop", "5000", "--step", "0.1",
+                             "--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while time.time() < deadline and (not out.exists() or out.read_text().count("\n") < 300):
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=60)
+    text = out.read_text()
+    assert text.endswith("\n")
+    rows = list(csv.reader(text.splitlines()))
+    assert len(rows) > 300 and len({len(r) for r in rows}) == 1

@@ -135,3 +135,17 @@ def test_strong_coupling_case_plain_gauss_seidel_stalls_aitken_and_iqn_ils_conve
         v = _column(out, "structure.tip_V [m]")
         assert np.max(np.abs(v - v_ref)) <= 1e-7 * np.max(np.abs(v_ref)), acc
     assert passes["none"] > 50 and passes["aitken"] <= 30 and passes["iqn-ils"] <= 10
+
+
+def test_step_doubling_takes_the_integrator_order_from_the_fmus(dist: Path) -> None:
+    """Crank–Nicolson + Newmark: second order; backward Euler in the thermal FMU (theta = 1): first order, so
+    the Richardson estimate |y_h - y_h/2| / (2^p - 1) is not a third of the error it should be."""
+    from thermoflutter.runner import integrator_order
+
+    for sets, order in (([], 2), (["thermal.theta=1"], 1)):
+        prepared = prepare(dist / "hst_coupled.ssp", sets)
+        try:
+            assert integrator_order(prepared) == order
+            assert RunOptions(stop=1.0, step=0.1, integrator_order=order).coupling_options().integrator_order == order
+        finally:
+            prepared.close()

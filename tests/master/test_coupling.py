@@ -359,7 +359,7 @@ def test_step_cut_on_nonconvergence_covers_the_step_with_smaller_substeps() -> N
                                                     acceleration="none"))
     co.setup(0.0, {})
     rec = co.step(0.1)
-    assert co.t == pytest.approx(0.1, abs=1e-15) and co.step_index == 1
+    assert co.t == 0.1 and co.step_index == 1  # exactly on the grid after five sub-steps
     assert rec.substeps == 5 and [round(h, 12) for h, _ in rec.attempts] == [0.1, 0.05]
     assert all("did not converge" in why for _, why in rec.attempts)
     ref = monolithic(1.0, 30.0, 2.0, 30.0, 1.0, 0.02, 5)[-1]
@@ -437,3 +437,13 @@ def test_non_finite_outputs_name_the_component_and_the_variable() -> None:
     with pytest.raises(CouplingError, match=pattern) as info:
         co.step(0.1)
     assert info.value.component == "B" and info.value.variable == "z"
+
+
+def test_iqn_ils_keeps_its_columns_under_step_doubling() -> None:
+    """Step doubling alternates h and h/2: IQN-ILS keeps the past columns of each step size."""
+    comps, conns, _ = _vector_pair(gain=2.0)
+    co = CoSimulation(comps, conns, CouplingOptions(rtol=1e-11, max_iterations=60, adaptive=True,
+                                                    error_rtol=10.0, acceleration="iqn-ils", max_step=0.1))
+    co.setup(0.0, {})
+    recs = co.run(0.0, 1.0, 0.1)
+    assert max(r.qn.columns for r in recs[2:]) >= 2
