@@ -265,12 +265,12 @@ class CoSimulation:
                              f"(components: {', '.join(self.components)})")
         self.order = tuple(order)
         self.fields = self._group(connections)
-        if self.options.adaptive or self.options.step_cut:
-            for name, comp in self.components.items():
-                caps = getattr(comp, "capabilities", {})
-                if caps and not caps.get("canHandleVariableCommunicationStepSize", False):
-                    raise ValueError(f"component {name!r} declares canHandleVariableCommunicationStepSize = false: "
-                                     "adaptive steps and step cuts need variable communication steps")
+        self._fixed_step_only = [name for name, comp in self.components.items()
+                                 if getattr(comp, "capabilities", {})
+                                 and not comp.capabilities.get("canHandleVariableCommunicationStepSize", False)]
+        if (self.options.adaptive or self.options.step_cut) and self._fixed_step_only:
+            raise ValueError(f"component {self._fixed_step_only[0]!r} declares canHandleVariableCommunicationStepSize"
+                             " = false: adaptive steps and step cuts need variable communication steps")
         self._into = {n: [f for f in self.fields if f.dst == n] for n in self.order}
         self._out_of = {n: [f for f in self.fields if f.src == n] for n in self.order}
         gs = self.options.scheme == "gauss-seidel"
@@ -350,6 +350,13 @@ class CoSimulation:
         summarizes the sub-steps (``substeps``, ``attempts``)."""
         if self.t is None:
             raise RuntimeError("CoSimulation.initialize(t0) must be called before step()")
+        if self._fixed_step_only:
+            if self._h_first is None:
+                self._h_first = h
+            elif abs(h - self._h_first) > 1e-12 * self._h_first:
+                raise ValueError(f"macro step {h!r} s differs from the first one ({self._h_first!r} s), but component "
+                                 f"{self._fixed_step_only[0]!r} declares canHandleVariableCommunicationStepSize = "
+                                 "false (choose a stop time that is a whole number of steps)")
         start = _time.perf_counter()
         if not self.options.step_cut:
             record = self._attempt(self.t, h)

@@ -103,8 +103,13 @@ def fmu_requirements(root: Path) -> str:
     missing = [n for n in FMU_REQUIREMENTS if n not in by_name]
     if missing:
         raise BuildError(f"pyproject.toml declares no {', '.join(missing)}: cannot write the FMUs' requirements.txt")
+    from importlib.metadata import version
+
+    built_with = ", ".join(f"{n} {version(n)}" for n in FMU_REQUIREMENTS)
     lines = ["# Python packages this FMU imports in the host's interpreter; install them with",
-             "#   pythonfmu deploy -f <this FMU>", *(by_name[n] for n in FMU_REQUIREMENTS)]
+             "#   pythonfmu deploy -f <this FMU>",
+             f"# built and tested with Python {sys.version.split()[0]}, {built_with}",
+             *(by_name[n] for n in FMU_REQUIREMENTS)]
     return "\n".join(lines) + "\n"
 
 

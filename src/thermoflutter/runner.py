@@ -274,6 +274,8 @@ def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResu
                 _run_monolithic(prepared, opts, n_steps, rec_vars, record)
             else:
                 _run_cosim(prepared, opts, n_steps, rec_vars, record, logs, stats)
+    except InputError:
+        raise  # bad input found while setting up: exit code 2, nothing was computed
     except (CouplingError, StepRejected, FmuError, RuntimeError, ValueError) as exc:
         error = str(exc)
     except KeyboardInterrupt:
@@ -437,6 +439,12 @@ def _run_cosim(prepared: PreparedSystem, opts: RunOptions, n_steps: int, rec_var
     try:
         for name in prepared.system.components:
             comps[name] = FmpyComponent(name, prepared.ssp.fmu_path(name))
+        fixed = [n for n, c in comps.items() if not c.capabilities["canHandleVariableCommunicationStepSize"]]
+        span = (opts.stop - opts.start) / opts.step
+        if fixed and abs(span - round(span)) > 1e-9 * max(1.0, span):
+            raise InputError(f"stop - start = {opts.stop - opts.start:g} s is not a whole number of steps of "
+                             f"{opts.step:g} s, and {fixed[0]!r} cannot take a shorter last step "
+                             "(canHandleVariableCommunicationStepSize = false)")
         order = tuple(n for n in opts.order if n in comps) + tuple(n for n in comps if n not in opts.order)
         co = CoSimulation(comps, prepared.system.connections,
                           CouplingOptions(**{**opts.coupling_options().__dict__, "order": order}))

@@ -387,7 +387,12 @@ def test_variable_steps_are_refused_for_a_component_that_cannot_handle_them() ->
     comps["B"].capabilities = {"canHandleVariableCommunicationStepSize": False}
     with pytest.raises(ValueError, match="'B' declares canHandleVariableCommunicationStepSize = false"):
         CoSimulation(comps, conns, CouplingOptions(adaptive=True))
-    CoSimulation(comps, conns, CouplingOptions())  # fixed steps are fine
+    co = CoSimulation(comps, conns, CouplingOptions())  # fixed steps are fine
+    co.setup(0.0, {})
+    co.step(0.1)
+    co.step(0.1)
+    with pytest.raises(ValueError, match="differs from the first one.*'B' declares"):
+        co.step(0.05)  # e.g. a last, shorter step to reach a stop time
 
 
 @pytest.mark.parametrize("estimate", ["extrapolation", "doubling"])
