@@ -54,7 +54,6 @@ class ThermoflutterStructure(FacadeBase):
         for k in range(N_FREQUENCIES):
             self._scalar_output(f"frequency_hz[{k + 1}]", "Hz", f"natural frequency {k + 1}")
         self._start_time = 0.0
-        self._tips: dict[str, float] = {}
         self._frequencies: dict[str, float] = {}
 
     def setup_experiment(self, start_time: float, stop_time: float | None, tolerance: float | None) -> None:
@@ -86,7 +85,9 @@ class ThermoflutterStructure(FacadeBase):
         out = self.model.outputs()
         self._outputs["slope_V"][:] = out["slope_V"]
         self._outputs["slope_W"][:] = out["slope_W"]
-        self._tips = {name: float(out[name]) for name in ("tip_V", "tip_W", "tip_U", "tip_twist")}
 
     def _lazy_scalars(self) -> dict[str, float]:
-        return {**self._tips, **self._frequencies}
+        """The tip motion from the model's present state (also right after a restore), the frequencies."""
+        out = self.model.outputs()
+        return {**{name: float(out[name]) for name in ("tip_V", "tip_W", "tip_U", "tip_twist")},
+                **self._frequencies}

@@ -61,9 +61,12 @@ def _untext(arr: Any) -> str:
 class _State(dict):
     """An FMU state (the object behind an ``fmi2FMUstate`` handle). It is never modified after
     ``fmi2GetFMUstate``, so its serialized form is computed once: fmpy (like most importers) calls
-    ``fmi2SerializedFMUstateSize`` and then ``fmi2SerializeFMUstate``, which both need the bytes."""
+    ``fmi2SerializedFMUstateSize`` and then ``fmi2SerializeFMUstate``, which both need the bytes. ``outputs``
+    (in memory only, never serialized): the instance that took the state and its array outputs, which
+    restoring it there copies back instead of recomputing them (scalar outputs are lazy: recomputed from the
+    restored model on demand)."""
 
-    __slots__ = ("blob",)
+    __slots__ = ("blob", "outputs")
 
 
 class FacadeBase(Fmi2Slave):
@@ -425,7 +428,9 @@ class FacadeBase(Fmi2Slave):
         if self.model is None:
             self.log(f"{self.MODEL_ID}: getFMUstate before initialization: the state is empty", Fmi2Status.error)
             return _State(__error__=_text("getFMUstate was called before initialization"))
-        return _State(model=self.model.get_state(), inputs={k: v.copy() for k, v in self._inputs.items()})
+        state = _State(model=self.model.get_state(), inputs={k: v.copy() for k, v in self._inputs.items()})
+        state.outputs = (self, self._real[self._output_block[0]].copy())
+        return state
 
     def _set_fmu_state(self, state: dict[str, Any]) -> None:
         try:
@@ -443,7 +448,11 @@ class FacadeBase(Fmi2Slave):
             self.model.set_state(state["model"])
             for k, v in inputs.items():
                 self._inputs[k][:] = v
-            self._refresh_outputs()  # every output (arrays, scalars such as the tip motion) from the state
+            owner, outputs = getattr(state, "outputs", (None, None))
+            if owner is self:  # taken here: its array outputs are those _refresh_outputs would compute
+                self._real[self._output_block[0]] = outputs
+            else:  # deserialized: recompute them from the model state
+                self._refresh_outputs()
             self._lazy_dirty = True
             self.failed_message = ""
             self._pending_error = ""
