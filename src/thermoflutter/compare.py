@@ -8,18 +8,14 @@ from pathlib import Path
 
 import numpy as np
 
-from .plotting import column, plot_comparison, read_csv
+from .plotting import column, oscillation_about_mean, plot_comparison, read_csv
 
 
 def oscillation_amplitude(t: np.ndarray, v: np.ndarray, t0: float, t1: float, period: float) -> float:
     """Half the peak-to-peak deviation of v from its moving average (one structural period wide) in
     [t0, t1]; points closer than half a window to either end of the record are left out."""
-    dt = t[1] - t[0]
-    w = max(1, int(round(period / dt)))
-    kernel = np.ones(w) / w
-    mean = np.convolve(v, kernel, mode="same")
-    sel = (t >= t0) & (t <= t1) & (t >= t[0] + 0.5 * w * dt) & (t <= t[-1] - 0.5 * w * dt)
-    dev = (v - mean)[sel]
+    t_osc, dev = oscillation_about_mean(t, v, period)
+    dev = dev[(t_osc >= t0) & (t_osc <= t1)]
     return 0.5 * float(dev.max() - dev.min())
 
 
@@ -29,17 +25,19 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("uncoupled")
     p.add_argument("--out", required=True)
     p.add_argument("--labels", default="coupled,uncoupled", help="legend labels of the two runs")
+    p.add_argument("--period", type=float, default=1 / 0.19,
+                   help="first bending period [s], the moving-mean window (default 1/0.19 Hz: the HST boom)")
     p.add_argument("--title", default="HST boom, beta = 80 deg, zeta = 0: coupled vs uncoupled (cf. Ko & Kim Fig. 7)")
     args = p.parse_args(argv)
     labels = args.labels.split(",")
     runs = {labels[0]: Path(args.coupled), labels[1]: Path(args.uncoupled)}
-    plot_comparison(runs, Path(args.out), args.title)
+    plot_comparison(runs, Path(args.out), args.title, period=args.period)
     for label, path in runs.items():
         head, data = read_csv(Path(path))
         t, v = data[:, 0], column(head, data, "structure.tip_V")
         if t[-1] > 150:
-            a1 = oscillation_amplitude(t, v, 120, 150, 1 / 0.19)
-            a2 = oscillation_amplitude(t, v, t[-1] - 40, t[-1], 1 / 0.19)
+            a1 = oscillation_amplitude(t, v, 120, 150, args.period)
+            a2 = oscillation_amplitude(t, v, t[-1] - 40, t[-1], args.period)
             print(f"{label}: oscillation amplitude about the quasi-static path {a1 * 100:.4f} cm (120-150 s), "
                   f"{a2 * 100:.4f} cm (the last 40 s)")
     print(f"figure: {args.out}")

@@ -77,18 +77,41 @@ def plot_run(csv_path: Path, stem: Path) -> list[Path]:
     return figs
 
 
-def plot_comparison(runs: dict[str, Path], out: Path, title: str) -> Path:
+def oscillation_about_mean(t: np.ndarray, v: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray]:
+    """(times, v minus its moving average over one ``period``): the oscillation about the quasi-static path,
+    without the points closer than half a window to either end of the record."""
+    dt = t[1] - t[0]
+    w = max(1, int(round(period / dt)))
+    mean = np.convolve(v, np.ones(w) / w, mode="same")
+    sel = (t >= t[0] + 0.5 * w * dt) & (t <= t[-1] - 0.5 * w * dt)
+    return t[sel], (v - mean)[sel]
+
+
+def plot_comparison(runs: dict[str, Path], out: Path, title: str, period: float | None = None) -> Path:
+    """Tip deflection of several runs; with ``period`` (s, the first bending period) a second panel with the
+    oscillation about the quasi-static path, where thermal flutter shows as a growing envelope."""
     plt = _mpl()
-    fig, ax = plt.subplots(figsize=(8, 4.5))
+    if period is None:
+        fig, ax = plt.subplots(figsize=(8, 4.5))
+        axes = [ax]
+    else:
+        fig, axes = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
     for label, path in runs.items():
         head, data = read_csv(path)
         tip = column(head, data, "structure.tip_V")
-        ax.plot(data[:, 0], tip * 100, lw=1, label=label)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("tip deflection V [cm]")
-    ax.set_title(title)
-    ax.grid(alpha=0.3)
-    ax.legend()
+        axes[0].plot(data[:, 0], tip * 100, lw=1, label=label)
+        if period is not None:
+            t_osc, osc = oscillation_about_mean(data[:, 0], tip, period)
+            axes[1].plot(t_osc, osc * 100, lw=0.8, label=label)
+    axes[0].set_ylabel("tip deflection V [cm]")
+    axes[0].set_title(title)
+    if period is not None:
+        axes[1].set_ylabel("V - moving mean [cm]")
+        axes[1].set_title(f"oscillation about the quasi-static path (moving mean over {period:.2f} s)", fontsize=10)
+    axes[-1].set_xlabel("time [s]")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend()
     return _save(fig, out)
 
 
