@@ -452,3 +452,17 @@ def test_iqn_ils_keeps_its_columns_under_step_doubling() -> None:
     co.setup(0.0, {})
     recs = co.run(0.0, 1.0, 0.1)
     assert max(r.qn.columns for r in recs[2:]) >= 2
+
+
+def test_a_well_predicted_step_costs_one_pass() -> None:
+    """The convergence check runs after every pass on the residual of the pass just made: started at the
+    coupled equilibrium (x' = y' = 0), the extrapolated guess is exact and every step takes one pass of
+    each component; perturbed, the first steps need more."""
+    a, b, c, d, e = 1.0, 0.5, 2.0, 0.8, 1.0
+    x_eq, y_eq = np.linalg.solve([[a, -b], [-d, c]], [0.0, e])
+    comps = {"A": LinearComponent("A", a, b, z0=x_eq), "B": LinearComponent("B", c, d, e, z0=y_eq)}
+    co = CoSimulation(comps, CONNS, CouplingOptions(rtol=1e-12, acceleration="none"))
+    co.setup(0.0, {})
+    assert all(co.step(0.1).iterations == 1 for _ in range(20))
+    comps["A"].z *= 1.01
+    assert co.step(0.1).iterations > 1
