@@ -265,12 +265,14 @@ class CoSimulation:
                              f"(components: {', '.join(self.components)})")
         self.order = tuple(order)
         self.fields = self._group(connections)
-        self._fixed_step_only = [name for name, comp in self.components.items()
+        # components that declare canHandleVariableCommunicationStepSize = false
+        self.fixed_step_components = [name for name, comp in self.components.items()
                                  if getattr(comp, "capabilities", {})
                                  and not comp.capabilities.get("canHandleVariableCommunicationStepSize", False)]
-        if (self.options.adaptive or self.options.step_cut) and self._fixed_step_only:
-            raise ValueError(f"component {self._fixed_step_only[0]!r} declares canHandleVariableCommunicationStepSize"
-                             " = false: adaptive steps and step cuts need variable communication steps")
+        if (self.options.adaptive or self.options.step_cut) and self.fixed_step_components:
+            raise ValueError(f"component {self.fixed_step_components[0]!r} declares "
+                             "canHandleVariableCommunicationStepSize = false: adaptive steps and step cuts need "
+                             "variable communication steps")
         self._into = {n: [f for f in self.fields if f.dst == n] for n in self.order}
         self._out_of = {n: [f for f in self.fields if f.src == n] for n in self.order}
         gs = self.options.scheme == "gauss-seidel"
@@ -350,12 +352,12 @@ class CoSimulation:
         summarizes the sub-steps (``substeps``, ``attempts``)."""
         if self.t is None:
             raise RuntimeError("CoSimulation.initialize(t0) must be called before step()")
-        if self._fixed_step_only:
+        if self.fixed_step_components:
             if self._h_first is None:
                 self._h_first = h
             elif abs(h - self._h_first) > 1e-12 * self._h_first:
                 raise ValueError(f"macro step {h!r} s differs from the first one ({self._h_first!r} s), but component "
-                                 f"{self._fixed_step_only[0]!r} declares canHandleVariableCommunicationStepSize = "
+                                 f"{self.fixed_step_components[0]!r} declares canHandleVariableCommunicationStepSize = "
                                  "false (choose a stop time that is a whole number of steps)")
         start = _time.perf_counter()
         if not self.options.step_cut:
@@ -407,8 +409,7 @@ class CoSimulation:
                 self._restore_snapshot(snap)
                 reason = failure or f"error estimate {err:.3g} > 1"
                 attempts.append((h, reason))
-                factor = opts.shrink if failure else max(opts.shrink, opts.safety * err ** (-1.0 / q))
-                h_new = h * min(factor, 0.9)
+                h_new = h * min(opts.shrink if failure else self._step_ratio(err, q), 0.9)
                 if h_new < h_min * (1 - 1e-12):
                     raise CouplingError(
                         f"adaptive step failed at t = {self.t:g} s (step {self.step_index + 1}): the step would "
@@ -421,13 +422,7 @@ class CoSimulation:
             if opts.error_estimate != "doubling":
                 self._accept(h)
             break
-        if math.isnan(err):
-            factor = 1.0
-        elif err == 0.0:
-            factor = opts.growth
-        else:
-            factor = min(opts.growth, max(opts.shrink, opts.safety * err ** (-1.0 / q)))
-        h_next = h * factor
+        h_next = h * (1.0 if math.isnan(err) else self._step_ratio(err, q))
         if attempts:
             h_next = min(h_next, h)  # no growth right after a rejection
         if opts.max_step is not None:
@@ -442,28 +437,49 @@ class CoSimulation:
     def run(self, t0: float, t_end: float, h: float,
             on_step: Callable[[float, StepRecord], None] | None = None) -> list[StepRecord]:
         """Initialize and advance from t0 to t_end with macro steps h (the last one may be shorter); with
-        ``adaptive`` h is the first step and the steps follow the error control."""
+        ``adaptive`` h is the first step and the steps follow the error control. Returns the step records,
+        or, with ``on_step``, hands each to ``on_step(t, record)`` and keeps none (long runs)."""
         self.initialize(t0)
-        records = []
+        records: list[StepRecord] = []
+
+        def deliver(rec: StepRecord) -> None:
+            if on_step is None:
+                records.append(rec)
+            else:
+                on_step(self.t, rec)
+
         if self.options.adaptive:
             h_try = h
-            while self.t < t_end - 1e-12 * max(1.0, abs(t_end)):
+            while not self.reached(t_end):
                 rec = self.adaptive_step(h_try, t_end - self.t)
                 h_try = rec.h_next
-                records.append(rec)
-                if on_step is not None:
-                    on_step(self.t, rec)
+                deliver(rec)
             return records
         n = max(1, int(math.ceil((t_end - t0) / h - 1e-9)))
         for k in range(n):
-            hk = min(h, t_end - (t0 + k * h))
-            rec = self.step(hk)
-            records.append(rec)
-            if on_step is not None:
-                on_step(self.t, rec)
+            deliver(self.step(min(h, t_end - (t0 + k * h))))
         return records
 
     # ----------------------------------------------------------------------------- step control
+    def _step_ratio(self, err: float, q: float) -> float:
+        """Next step over this one for the normalized error ``err`` of a method whose local error goes as
+        h^q: ``clip(safety err^(-1/q), shrink, growth)`` (growth for err = 0)."""
+        opts = self.options
+        if err == 0.0:
+            return opts.growth
+        return min(opts.growth, max(opts.shrink, opts.safety * err ** (-1.0 / q)))
+
+    def _normalized_error(self, difference: np.ndarray, values: np.ndarray) -> float:
+        """``|difference| / (error_atol sqrt(n) + error_rtol |values|)`` (the adaptive step's error norm)."""
+        d = float(np.linalg.norm(difference))
+        scale = self.options.error_atol * math.sqrt(values.size) + self.options.error_rtol * float(
+            np.linalg.norm(values))
+        return d / scale if scale > 0 else (0.0 if d == 0 else math.inf)
+
+    def reached(self, t_end: float) -> bool:
+        """True when the simulated time is at ``t_end`` (to the rounding of summed steps)."""
+        return self.t >= t_end - 1e-12 * max(1.0, abs(t_end))
+
     def _accept(self, h: float) -> None:
         self.t = self.t + h
         self.step_index += 1
@@ -511,7 +527,7 @@ class CoSimulation:
         residuals: list[dict[str, float]] = []
         times: list[float] = []
         n_cut = -1  # -1: the full step
-        while self.t < t_end - 1e-12 * max(1.0, abs(t_end)):
+        while not self.reached(t_end):
             hk = h if n_cut < 0 else h * factor(n_cut)
             hk = min(hk, t_end - self.t)
             snap = self._snapshot()
@@ -561,14 +577,8 @@ class CoSimulation:
         """Normalized local error (the predictor–corrector difference)
         ``max_g |x_g - x_g^pred| / (error_atol sqrt(n_g) + error_rtol |x_g|)`` of the
         predicted fields: the difference of the extrapolated prediction and the converged values."""
-        opts = self.options
-        err = 0.0
-        for f in self._iterated:
-            x = self._latest[f.name]
-            d = float(np.linalg.norm(x - self._prediction[f.name]))
-            scale = opts.error_atol * math.sqrt(x.size) + opts.error_rtol * float(np.linalg.norm(x))
-            err = max(err, d / scale if scale > 0 else (0.0 if d == 0 else math.inf))
-        return err
+        return max((self._normalized_error(self._latest[f.name] - self._prediction[f.name], self._latest[f.name])
+                    for f in self._iterated), default=0.0)
 
     def _doubling(self, h: float, states: dict, snap: tuple) -> tuple[StepRecord, float]:
         """Step doubling: one step h, then (rolled back) two steps h/2; the normalized Richardson estimate
@@ -584,12 +594,8 @@ class CoSimulation:
         second = self._attempt(self.t, h / 2)
         self._accept(h / 2)
         self.step_index -= 1  # the pair counts as one macro step
-        err = 0.0
-        for f in self.fields:
-            y = self._latest[f.name]
-            d = float(np.linalg.norm(y_full[f.name] - y)) / (2 ** opts.integrator_order - 1)
-            scale = opts.error_atol * math.sqrt(y.size) + opts.error_rtol * float(np.linalg.norm(y))
-            err = max(err, d / scale if scale > 0 else (0.0 if d == 0 else math.inf))
+        err = max((self._normalized_error((y_full[f.name] - self._latest[f.name]) / (2 ** opts.integrator_order - 1),
+                                          self._latest[f.name]) for f in self.fields), default=0.0)
         second.h = h
         second.step = step
         second.iterations = full.iterations + first.iterations + second.iterations

@@ -12,7 +12,7 @@ import threading
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -147,8 +147,6 @@ class _CsvRecorder:
             # repr of a Python float is the shortest round-trip form (what csv.writer would write, faster)
             self._f.write(repr(float(t)) + "," + ",".join(map(repr, values.tolist())) + "\n")
             self.rows += 1
-            if self.rows % 200 == 0:
-                self._f.flush()
 
     def close(self) -> None:
         if self._f is not None:
@@ -353,7 +351,7 @@ def _quarters(stamps: dict[int, float], marks: set[int], quarter: int) -> list[f
 
 
 class _Logs:
-    """Progressive iteration and step logs (CSV, flushed every 200 rows and at the end)."""
+    """Progressive iteration and step logs (CSV, line-buffered: every row on disk as it is written)."""
 
     def __init__(self, iteration_log: Path | None, step_log: Path | None) -> None:
         self._files = []
@@ -361,7 +359,6 @@ class _Logs:
         self._fields: list[str] | None = None
         self._components: list[str] | None = None
         self._it_path, self._step_path = iteration_log, step_log
-        self.rows = 0
 
     def _open(self, path: Path, header: list[str]):  # noqa: ANN202
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -402,10 +399,6 @@ class _Logs:
                                  rec.qn.deleted_columns, repr(final), f"{rec.wall_time_s:.6e}",
                                  *[f"{do_step_times.get(c, 0.0):.6e}" for c in self._components],
                                  " ".join(repr(x) for x in rec.substep_sizes) if rec.substeps > 1 else ""])
-        self.rows += 1
-        if self.rows % 200 == 0:
-            for f in self._files:
-                f.flush()
 
     def close(self) -> None:
         for f in self._files:
@@ -439,15 +432,13 @@ def _run_cosim(prepared: PreparedSystem, opts: RunOptions, n_steps: int, rec_var
     try:
         for name in prepared.system.components:
             comps[name] = FmpyComponent(name, prepared.ssp.fmu_path(name))
-        fixed = [n for n, c in comps.items() if not c.capabilities["canHandleVariableCommunicationStepSize"]]
-        span = (opts.stop - opts.start) / opts.step
-        if fixed and abs(span - round(span)) > 1e-9 * max(1.0, span):
-            raise InputError(f"stop - start = {opts.stop - opts.start:g} s is not a whole number of steps of "
-                             f"{opts.step:g} s, and {fixed[0]!r} cannot take a shorter last step "
-                             "(canHandleVariableCommunicationStepSize = false)")
         order = tuple(n for n in opts.order if n in comps) + tuple(n for n in comps if n not in opts.order)
-        co = CoSimulation(comps, prepared.system.connections,
-                          CouplingOptions(**{**opts.coupling_options().__dict__, "order": order}))
+        co = CoSimulation(comps, prepared.system.connections, replace(opts.coupling_options(), order=order))
+        span = (opts.stop - opts.start) / opts.step
+        if co.fixed_step_components and not opts.adaptive and abs(span - round(span)) > 1e-9 * max(1.0, span):
+            raise InputError(f"stop - start = {opts.stop - opts.start:g} s is not a whole number of steps of "
+                             f"{opts.step:g} s, and {co.fixed_step_components[0]!r} cannot take a shorter last "
+                             "step (canHandleVariableCommunicationStepSize = false)")
         co.setup(opts.start, prepared.parameters)
         t_setup = time.perf_counter() - t_start
         refs = {c: np.array([comps[c].reference(v) for cc, v in rec_vars if cc == c], dtype=np.int64)
@@ -462,31 +453,23 @@ def _run_cosim(prepared: PreparedSystem, opts: RunOptions, n_steps: int, rec_var
             return values
 
         _write_first(record, opts.start, sample())
+        logged = opts.step_log is not None or opts.iteration_log is not None
+        last_times = dict(co.timers.do_step)  # doStep times so far, for the per-step times of the step log
+        done = 0
 
-        timed = opts.step_log is not None  # per-step doStep times only for the step log
-
-        def after(rec: StepRecord, k: int, before: dict[str, float], last: bool) -> None:
-            if timed or opts.iteration_log is not None:
-                logs.write(rec, {c: co.timers.do_step.get(c, 0.0) - before.get(c, 0.0) for c in comps})
+        def on_step(t: float, rec: StepRecord) -> None:
+            nonlocal last_times, done
+            if logged:
+                now = co.timers.do_step
+                logs.write(rec, {c: now.get(c, 0.0) - last_times.get(c, 0.0) for c in comps})
+                last_times = dict(now)
             if not rec.converged and co.options.iterative:
                 stats["nonconverged"] += 1
             stats["rejected"] += len(rec.attempts)
-            record(co.t, sample(), k, rec.iterations, last)
+            done += 1
+            record(t, sample(), done, rec.iterations, last=co.reached(opts.stop))
 
-        if opts.adaptive:
-            h_try, k = opts.step, 0
-            while co.t < opts.stop - 1e-12 * max(1.0, abs(opts.stop)):
-                before = dict(co.timers.do_step) if timed else {}
-                rec = co.adaptive_step(h_try, opts.stop - co.t)
-                h_try, k = rec.h_next, k + 1
-                after(rec, k, before, last=co.t >= opts.stop - 1e-12 * max(1.0, abs(opts.stop)))
-        else:
-            t0 = opts.start
-            for k in range(n_steps):
-                h = min(opts.step, opts.stop - (t0 + k * opts.step))
-                before = dict(co.timers.do_step) if timed else {}
-                rec = co.step(h)
-                after(rec, k + 1, before, last=False)
+        co.run(opts.start, opts.stop, opts.step, on_step=on_step)
     finally:
         if co is not None:
             stats["timing"] = timing_table(co.timers, time.perf_counter() - t_start, stats["steps"], t_setup)
