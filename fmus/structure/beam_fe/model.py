@@ -227,7 +227,6 @@ class BeamModel:
 
         self._massive = np.any(self.M != 0.0, axis=1)
         self._eig: tuple[np.ndarray, np.ndarray] | None = None  # (omega, Phi), lowest modes
-        self._eig_full = False
         self.zeta = float(params.zeta)
         if self.zeta > 0.0:
             omega, phi = self.eigensolution()
@@ -528,7 +527,6 @@ class BeamModel:
         if self._eig is None or self._eig[0].size < need:
             full = count is None or need >= n_avail
             self._eig = eigensolve(self.K_E, self.M, None if full else need)
-            self._eig_full = full
         omega, phi = self._eig
         return omega[:need], phi[:, :need]
 

@@ -131,7 +131,6 @@ class ThermalModel:
         Mp, Kp = periodic_matrices(self.n_phi, p.R)
         self._Mx = Mx
         self._Mx_dense = Mx.toarray()
-        self._Mp = Mp
         self.M = sp.kron(Mx, Mp, format="csr")  # area mass matrix, int N_i N_j dA
         self.C = (p.rho * p.c * p.h) * self.M
         self.K = (p.k_axial * p.h * sp.kron(Kx, Mp, format="csr")
