@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .plotting import column, oscillation_about_mean, plot_comparison, read_csv
+from .plotting import column, dominant_period, oscillation_about_mean, plot_comparison, read_csv
 
 
 def oscillation_amplitude(t: np.ndarray, v: np.ndarray, t0: float, t1: float, period: float) -> float:
@@ -25,21 +25,26 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("uncoupled")
     p.add_argument("--out", required=True)
     p.add_argument("--labels", default="coupled,uncoupled", help="legend labels of the two runs")
-    p.add_argument("--period", type=float, default=1 / 0.19,
-                   help="first bending period [s], the moving-mean window (default 1/0.19 Hz: the HST boom)")
+    p.add_argument("--period", type=float, default=None,
+                   help="first bending period [s], the moving-mean window (default: each run's dominant period, "
+                        "from its spectrum)")
     p.add_argument("--title", default="HST boom, beta = 80 deg, zeta = 0: coupled vs uncoupled (cf. Ko & Kim Fig. 7)")
     args = p.parse_args(argv)
     labels = args.labels.split(",")
     runs = {labels[0]: Path(args.coupled), labels[1]: Path(args.uncoupled)}
-    plot_comparison(runs, Path(args.out), args.title, period=args.period)
-    for label, path in runs.items():
-        head, data = read_csv(Path(path))
+    records = {label: read_csv(path) for label, path in runs.items()}
+    periods = {}
+    for label, (head, data) in records.items():
+        t, v = data[:, 0], column(head, data, "structure.tip_V")
+        periods[label] = args.period or dominant_period(t, v)
+    plot_comparison(runs, Path(args.out), args.title, periods=periods)
+    for label, (head, data) in records.items():
         t, v = data[:, 0], column(head, data, "structure.tip_V")
         if t[-1] > 150:
-            a1 = oscillation_amplitude(t, v, 120, 150, args.period)
-            a2 = oscillation_amplitude(t, v, t[-1] - 40, t[-1], args.period)
+            a1 = oscillation_amplitude(t, v, 120, 150, periods[label])
+            a2 = oscillation_amplitude(t, v, t[-1] - 40, t[-1], periods[label])
             print(f"{label}: oscillation amplitude about the quasi-static path {a1 * 100:.4f} cm (120-150 s), "
-                  f"{a2 * 100:.4f} cm (the last 40 s)")
+                  f"{a2 * 100:.4f} cm (the last 40 s); period {periods[label]:.3f} s")
     print(f"figure: {args.out}")
     return 0
 

@@ -87,11 +87,27 @@ def oscillation_about_mean(t: np.ndarray, v: np.ndarray, period: float) -> tuple
     return t[sel], (v - mean)[sel]
 
 
-def plot_comparison(runs: dict[str, Path], out: Path, title: str, period: float | None = None) -> Path:
-    """Tip deflection of several runs; with ``period`` (s, the first bending period) a second panel with the
-    oscillation about the quasi-static path, where thermal flutter shows as a growing envelope."""
+def dominant_period(t: np.ndarray, v: np.ndarray) -> float:
+    """Period (s) of the strongest oscillation in the second half of the record: the peak of its spectrum
+    after removing a linear trend (zero-padded 16x, so the peak is located to well under a percent)."""
+    half = t >= t[0] + 0.5 * (t[-1] - t[0])
+    tt, vv = t[half], v[half]
+    vv = vv - np.polyval(np.polyfit(tt, vv, 1), tt)
+    dt = tt[1] - tt[0]
+    n = 16 * len(vv)
+    spectrum = np.abs(np.fft.rfft(vv, n))
+    freq = np.fft.rfftfreq(n, dt)
+    lowest = 2.0 / (tt[-1] - tt[0])  # at least two cycles in the half record
+    k = np.flatnonzero(freq >= lowest)
+    return float(1.0 / freq[k[np.argmax(spectrum[k])]])
+
+
+def plot_comparison(runs: dict[str, Path], out: Path, title: str,
+                    periods: dict[str, float] | None = None) -> Path:
+    """Tip deflection of several runs; with ``periods`` (s, each run's first bending period) a second panel
+    with the oscillation about the quasi-static path, where thermal flutter shows as a growing envelope."""
     plt = _mpl()
-    if period is None:
+    if periods is None:
         fig, ax = plt.subplots(figsize=(8, 4.5))
         axes = [ax]
     else:
@@ -100,14 +116,15 @@ def plot_comparison(runs: dict[str, Path], out: Path, title: str, period: float 
         head, data = read_csv(path)
         tip = column(head, data, "structure.tip_V")
         axes[0].plot(data[:, 0], tip * 100, lw=1, label=label)
-        if period is not None:
-            t_osc, osc = oscillation_about_mean(data[:, 0], tip, period)
-            axes[1].plot(t_osc, osc * 100, lw=0.8, label=label)
+        if periods is not None:
+            t_osc, osc = oscillation_about_mean(data[:, 0], tip, periods[label])
+            axes[1].plot(t_osc, osc * 100, lw=0.8, label=f"{label} (period {periods[label]:.2f} s)")
     axes[0].set_ylabel("tip deflection V [cm]")
     axes[0].set_title(title)
-    if period is not None:
+    if periods is not None:
         axes[1].set_ylabel("V - moving mean [cm]")
-        axes[1].set_title(f"oscillation about the quasi-static path (moving mean over {period:.2f} s)", fontsize=10)
+        axes[1].set_title("oscillation about the quasi-static path (moving mean over one period of each run)",
+                          fontsize=10)
     axes[-1].set_xlabel("time [s]")
     for ax in axes:
         ax.grid(alpha=0.3)
