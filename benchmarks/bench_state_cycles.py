@@ -197,6 +197,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    from cosim_master.fmpy_component import end_process
-
-    end_process(main())  # skips the exit-time C teardown of the FMUs, which can abort (README)
+    sys.exit(main())

@@ -11,15 +11,13 @@ from __future__ import annotations
 import atexit
 import ctypes
 import itertools
-import os
 import re
 import shutil
-import sys
 import tempfile
 import weakref
 import zipfile
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import Any
 
 import numpy as np
 from fmpy import read_model_description
@@ -99,21 +97,8 @@ def _shared_extraction(fmu: Path) -> str:
 
 
 _LIVE: dict[int, weakref.ref] = {}  # componentEnvironment token -> component
-_LOADED = [False]  # an FMU's library was loaded into this process
 
 
-def end_process(status: int) -> NoReturn:
-    """Exit the process with ``status`` after the Python ``atexit`` handlers (which remove the extraction
-    folders) and with stdout/stderr flushed, but without the C-level teardown when an FMU was loaded: the
-    exit-time destructors of pythonfmu 0.7 and of scipy's bundled libgfortran abort with heap corruption in a
-    few percent of processes that loaded FMUs, after all their work is done (README, "Known pythonfmu 0.7
-    defects"). Set THERMOFLUTTER_NORMAL_EXIT=1 for a normal exit."""
-    if not _LOADED[0] or os.environ.get("THERMOFLUTTER_NORMAL_EXIT") == "1":
-        sys.exit(status)
-    atexit._run_exitfuncs()
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(status)
 _TOKENS = itertools.count(1)
 
 
@@ -204,7 +189,6 @@ class FmpyComponent:
             "canSerializeFMUstate": bool(cs.canSerializeFMUstate),
             "canHandleVariableCommunicationStepSize": bool(cs.canHandleVariableCommunicationStepSize),
         }
-        _LOADED[0] = True
         self.slave = FMU2Slave(
             guid=self.model_description.guid,
             unzipDirectory=self.unzip_dir,

@@ -9,7 +9,10 @@ and module caches must not leak between FMUs). The model description is then pos
 * ``ModelStructure``: outputs without direct feedthrough (``dependencies=""``: in co-simulation an
   output changes only in ``doStep``) and the ``InitialUnknowns`` that pythonfmu omits (PythonFMU#193);
 
-and every FMU must pass ``fmpy.validation.validate_fmu`` with zero problems.
+and every FMU must pass ``fmpy.validation.validate_fmu`` with zero problems. Finally the thermoflutter loader
+(``fmus/native/fmu_loader.c``, :mod:`thermoflutter.native_loader`), compiled once per build with the machine's
+C compiler, is installed in front of pythonfmu's stock library, so that the FMUs load in any FMI host without
+``LD_PRELOAD`` and exit cleanly (docs/hosts.md). Without a C compiler the stock binary stays, with a warning.
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ from xml.etree import ElementTree as ET
 
 from cosim_master import Connection
 
+from . import native_loader
 from .ssp import ComponentSpec, Connector, SystemSpec, pack_ssp, params_to_ssv, system_to_ssd
 from .units import BASE_UNITS
 
@@ -113,8 +117,10 @@ def fmu_requirements(root: Path) -> str:
     return "\n".join(lines) + "\n"
 
 
-def build_fmu(kind: str, dist: Path, config: dict, root: Path | None = None) -> Path:
-    """Build one FMU (``thermal``, ``thermal_uncoupled`` or ``structure``) into ``dist``."""
+def build_fmu(kind: str, dist: Path, config: dict, root: Path | None = None, loader: Path | None = None,
+              python_env: native_loader.PythonEnvironment | None = None) -> Path:
+    """Build one FMU (``thermal``, ``thermal_uncoupled`` or ``structure``) into ``dist``; with ``loader`` (a
+    compiled :mod:`~thermoflutter.native_loader`), install it in front of the stock library."""
     root = root or source_root()
     recipe = RECIPES[kind]
     dist.mkdir(parents=True, exist_ok=True)
@@ -142,7 +148,23 @@ def build_fmu(kind: str, dist: Path, config: dict, root: Path | None = None) -> 
         if proc.returncode != 0 or not out.exists():
             raise BuildError(f"pythonfmu failed to build {recipe.file_name}:\n{proc.stdout}\n{proc.stderr}")
     postprocess_model_description(out)
+    if loader is not None:
+        native_loader.install_loader(out, loader, python_env or native_loader.build_python_environment())
     return out
+
+
+def compile_loader_or_warn(root: Path, folder: Path, log=print) -> Path | None:  # noqa: ANN001
+    """The loader compiled into ``folder``, or None (with a warning) when the machine has no C compiler. A
+    compiler that fails on our source is an error, not a fallback."""
+    if native_loader.c_compiler() is None:
+        log("warning: no C compiler ($CC, cc or gcc): the FMUs carry pythonfmu's stock binary, which needs "
+            "LD_PRELOAD of libpython in hosts without Python and can abort at exit (docs/hosts.md); install a C "
+            "compiler and rebuild")
+        return None
+    try:
+        return native_loader.compile_loader(root, folder / "fmu_loader.so")
+    except native_loader.LoaderBuildError as exc:
+        raise BuildError(f"cannot compile the FMU loader: {exc}") from exc
 
 
 _UNIT_RX = re.compile(r"\s*\[([^\[\]]+)\]\s*$")
@@ -268,10 +290,16 @@ def build_all(dist: Path, n_el: int = DEFAULT_ELEMENTS, n_phi: int = DEFAULT_CIR
     root = source_root()
     built: dict[str, Path] = {}
     thermal_cfg = {"n_x": n_el, "n_phi": n_phi}
-    for kind, cfg in (("thermal", thermal_cfg), ("thermal_uncoupled", thermal_cfg),
-                      ("structure", {"n_el": n_el})):
-        built[kind] = build_fmu(kind, dist, cfg, root)
-        log(f"built {built[kind]}")
+    python_env = native_loader.build_python_environment()
+    if not python_env.libpython:
+        log("warning: this Python has no shared libpython (built without --enable-shared): the FMUs run in "
+            "Python hosts only")
+    with tempfile.TemporaryDirectory(prefix="tf_loader_") as tmp:
+        loader = compile_loader_or_warn(root, Path(tmp), log)
+        for kind, cfg in (("thermal", thermal_cfg), ("thermal_uncoupled", thermal_cfg),
+                          ("structure", {"n_el": n_el})):
+            built[kind] = build_fmu(kind, dist, cfg, root, loader, python_env)
+            log(f"built {built[kind]} ({'thermoflutter loader' if loader else 'stock pythonfmu binary'})")
     problems = validate_fmus(list(built.values()))
     bad = {k: v for k, v in problems.items() if v}
     if bad:

@@ -530,11 +530,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def console_main() -> None:
-    """The ``thermoflutter`` command: :func:`main`, then an exit that skips the C teardown of loaded FMUs
-    (``cosim_master.fmpy_component.end_process``)."""
-    from cosim_master.fmpy_component import end_process
-
-    end_process(main())
+    """The ``thermoflutter`` command: :func:`main` and a normal exit with its status."""
+    sys.exit(main())
 
 
 if __name__ == "__main__":  # pragma: no cover

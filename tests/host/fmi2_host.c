@@ -25,7 +25,6 @@
  *   scheme gauss-seidel       (or jacobi)
  *   rollback_every 10         (0: no state checks)   serialize 1
  *   quiet 1                   (do not print log messages with status OK)
- *   quick_exit 1              (end with _exit() after FREED, skipping the libraries' exit-time destructors)
  *   output <csv path>
  *   fmu <name> <modelIdentifier> <guid> <resources file:// URI> <extracted folder>   (in coupling order)
  *   param <fmu name> real|integer|boolean <value reference> <value>
@@ -40,13 +39,11 @@
  * Exit status: 0 success; 1 an FMI call returned anything but fmi2OK, an FMU logged an error, or a library or
  * symbol failed to load; 2 bad usage or config; 3 a state round trip was not bit-identical.
  *
- * pythonfmu 0.7 FMUs finalize their embedded interpreter from library destructors at process exit; with numpy
- * and scipy loaded, that intermittently aborts the process after "FREED" with "free(): corrupted unsorted
- * chunks" (SIGABRT, about 4 runs in 10; docs/hosts.md). Everything is written, terminated and freed by then;
- * `quick_exit 1` avoids it (0 aborts in 20 runs) by ending with _exit().
+ * The thermoflutter FMUs carry their own loader (fmus/native/fmu_loader.c): the host needs no LD_PRELOAD and
+ * no Python on PATH, and it exits normally (docs/hosts.md).
  *
- * Build: cc -std=c99 -O2 -Wall -Wextra -pedantic -o fmi2_host fmi2_host.c -ldl -lm
- * Run (pythonfmu FMUs, see docs/hosts.md): LD_PRELOAD=<libpython3.x.so.1.0> PATH=<env>/bin:$PATH ./fmi2_host cfg
+ * Build: cc -std=c99 -O2 -Wall -Wextra -pedantic -I ../../fmus/native -o fmi2_host fmi2_host.c -ldl -lm
+ * Run: ./fmi2_host cfg
  */
 #define _POSIX_C_SOURCE 200809L
 #include <dlfcn.h>
@@ -57,7 +54,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "fmi2_min.h"
+#include "fmi2_api.h" /* fmus/native/ */
 
 #define MAX_FMUS 8
 #define NAME_LEN 256
@@ -130,7 +127,6 @@ static int g_jacobi = 0;
 static long g_rollback_every = 0;
 static int g_serialize = 0;
 static int g_quiet = 0;
-static int g_quick_exit = 0;
 static char g_output[PATH_LEN] = "";
 static int g_logged_errors = 0;
 static int g_fatal = 0; /* after fmi2Fatal pythonfmu 0.7 has released the instance: never free it again */
@@ -223,7 +219,6 @@ static int parse_config(const char *path)
         if (strcmp(key, "rollback_every") == 0 && sscanf(line, "%*s %ld", &g_rollback_every) == 1) continue;
         if (strcmp(key, "serialize") == 0 && sscanf(line, "%*s %d", &g_serialize) == 1) continue;
         if (strcmp(key, "quiet") == 0 && sscanf(line, "%*s %d", &g_quiet) == 1) continue;
-        if (strcmp(key, "quick_exit") == 0 && sscanf(line, "%*s %d", &g_quick_exit) == 1) continue;
         if (strcmp(key, "scheme") == 0) {
             char s[64];
             if (sscanf(line, "%*s %63s", s) == 1 && (strcmp(s, "jacobi") == 0 || strcmp(s, "gauss-seidel") == 0)) {
@@ -618,9 +613,5 @@ int main(int argc, char **argv)
     printf("FREED\n");
     fflush(stdout);
     rc = failed ? 1 : (g_mismatches ? 3 : 0);
-    /* pythonfmu 0.7 finalizes its embedded interpreter from library destructors at exit; with numpy/scipy
-       loaded this intermittently aborts ("free(): corrupted unsorted chunks", see docs/hosts.md). Everything
-       is written and freed by now: quick_exit 1 ends the process without running those destructors. */
-    if (g_quick_exit) _exit(rc);
     return rc;
 }

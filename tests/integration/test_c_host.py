@@ -4,24 +4,17 @@ of ``hst_coupled.ssp`` with explicit (one-pass) coupling and must reproduce the 
 (get/set/free and serialize/deserialize) must be bit-identical.
 
 Why bit-identical and not "close": both masters make the same FMI calls in the same order with the same
-doubles (same initialization sequence, same time grid t_k = t_(k-1) + h, values passed by value, no
-arithmetic on them in the master), and the FMUs run the same Python code on the same numpy/scipy/BLAS in both
-processes. Any difference would mean a different call sequence, a lost bit in the value exchange or a
-non-deterministic solver, all of which the test is there to catch. Both sides run with one BLAS thread so
-that a threaded reduction order cannot differ between the two processes.
+doubles (same initialization sequence, same time grid t_k = t0 + k h, values passed by value, no arithmetic
+on them in the master), and the FMUs run the same Python code on the same numpy/scipy/BLAS in both processes.
+Any difference would mean a different call sequence, a lost bit in the value exchange or a non-deterministic
+solver, all of which the test is there to catch. Both sides run with one BLAS thread so that a threaded
+reduction order cannot differ between the two processes.
 
 The C host is compiled with the machine's C compiler (skipped only if there is none) and run as a subprocess
-with ``LD_PRELOAD`` = the libpython of the running interpreter (pythonfmu's library has no ``NEEDED
-libpython``; its ``Py*`` symbols must come from the host process) and the running interpreter's ``bin``
-folder first on ``PATH`` (the embedded Python finds its prefix, or a venv's ``pyvenv.cfg``, from ``python3``
-on ``PATH``), so that it imports the same numpy and scipy as this process. See docs/hosts.md.
-
-Known pythonfmu 0.7 defect, observed here: after the host has written its CSV, printed ``DONE``, terminated and
-freed both FMUs and printed ``FREED``, the process intermittently (about 4 runs in 10) aborts at exit with
-``free(): corrupted unsorted chunks`` (SIGABRT). gdb puts the abort in ``close_unit_1`` of scipy's bundled
-libgfortran during ``_dl_fini``; valgrind shows pythonfmu's ``finalizePythonInterpreter`` destructor (which
-also runs ``Py_FinalizeEx`` on a worker thread) reading a pythonfmu object that an earlier exit handler had
-already deleted. The tests accept exactly that abort, and only after ``FREED``, with a warning.
+the way a user's C host runs: **no** ``LD_PRELOAD``, no ``PYTHONHOME``/``PYTHONPATH``, and ``PATH=/usr/bin:/bin``
+(no Python environment on it). The FMUs' own loader (fmus/native/fmu_loader.c) loads libpython and the
+build's environment (binaries/linux64/python-environment.cfg), so the host imports the same numpy and scipy as
+this process. Every run must exit 0: no abort at exit is accepted (docs/hosts.md, "Why a loader").
 
 The FMUs also embed ``resources/requirements.txt`` (numpy and scipy, the ranges of pyproject.toml) for
 ``pythonfmu deploy -f X.fmu``; the last tests check it, and run the deploy offline as a pip dry run.
@@ -32,13 +25,11 @@ from __future__ import annotations
 import csv
 import os
 import re
-import shutil
 import signal
 import subprocess
 import sys
-import sysconfig
+import time
 import tomllib
-import warnings
 import zipfile
 from pathlib import Path
 
@@ -46,6 +37,7 @@ import numpy as np
 import pytest
 
 from cosim_master.archive import safe_extract
+from thermoflutter.native_loader import ENV_PYTHON, c_compiler
 from thermoflutter.runner import RunOptions, run
 from thermoflutter.system import PreparedSystem, prepare
 
@@ -55,41 +47,19 @@ STOP_S = 30.0
 STEP_S = 0.1
 ROLLBACK_EVERY = 10
 SINGLE_THREAD = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
-EXIT_ABORT = "free(): corrupted unsorted chunks"  # pythonfmu 0.7 teardown at process exit, see the docstring
+NATIVE_DIR = Path(__file__).resolve().parents[2] / "fmus" / "native"
+EXIT_RUNS = 10  # runs of the host that must all exit 0
 FMUS = ("thermal.fmu", "thermal_uncoupled.fmu", "structure.fmu")
 
 
-def c_compiler() -> str | None:
-    """The machine's C compiler (``$CC``, ``cc`` or ``gcc``), or None."""
-    for cand in (os.environ.get("CC"), "cc", "gcc"):
-        if cand and shutil.which(cand):
-            return shutil.which(cand)
-    return None
-
-
-def libpython() -> Path:
-    """The shared libpython of the running interpreter (``LIBDIR`` / ``INSTSONAME``, else ``LDLIBRARY``).
-
-    In a venv, sysconfig reports the base installation's library, which is the right one to preload.
-    """
-    libdir = sysconfig.get_config_var("LIBDIR") or ""
-    names = [sysconfig.get_config_var("INSTSONAME"), sysconfig.get_config_var("LDLIBRARY")]
-    for name in names:
-        if name and (Path(libdir) / name).is_file() and ".so" in name:
-            return Path(libdir) / name
-    raise AssertionError(
-        f"no shared libpython for {sys.executable}: LIBDIR={libdir!r}, INSTSONAME={names[0]!r}, "
-        f"LDLIBRARY={names[1]!r}, Py_ENABLE_SHARED={sysconfig.get_config_var('Py_ENABLE_SHARED')!r}. "
-        "pythonfmu FMUs in a non-Python host need a Python built with --enable-shared")
-
-
-def host_env(preload: bool = True) -> dict[str, str]:
-    """Environment of the C host: libpython preloaded, this interpreter's environment first on PATH."""
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONHOME", "PYTHONPATH", "LD_PRELOAD")}
-    env["PATH"] = os.path.dirname(sys.executable) + os.pathsep + env.get("PATH", "")
+def host_env(**extra: str) -> dict[str, str]:
+    """The environment of a user's C host: no LD_PRELOAD, no PYTHONHOME/PYTHONPATH, a PATH without any Python
+    environment; one BLAS thread (as the Python reference run)."""
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("PYTHONHOME", "PYTHONPATH", "LD_PRELOAD", "VIRTUAL_ENV") and not k.startswith("THERMOFLUTTER_")}
+    env["PATH"] = "/usr/bin:/bin"
     env.update(SINGLE_THREAD)
-    if preload:
-        env["LD_PRELOAD"] = str(libpython())
+    env.update(extra)
     return env
 
 
@@ -100,8 +70,8 @@ def host(tmp_path_factory: pytest.TempPathFactory) -> Path:
     if cc is None:
         pytest.skip("no C compiler (cc, gcc or $CC) on this machine: cannot build the C FMI host")
     exe = tmp_path_factory.mktemp("c_host") / "fmi2_host"
-    cmd = [cc, "-std=c99", "-O2", "-Wall", "-Wextra", "-pedantic", "-Werror", "-o", str(exe),
-           str(HOST_DIR / "fmi2_host.c"), "-ldl", "-lm"]
+    cmd = [cc, "-std=c99", "-O2", "-Wall", "-Wextra", "-pedantic", "-Werror", "-I", str(NATIVE_DIR), "-o",
+           str(exe), str(HOST_DIR / "fmi2_host.c"), "-ldl", "-lm"]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     assert proc.returncode == 0, f"{' '.join(cmd)}\n{proc.stdout}{proc.stderr}"
     return exe
@@ -128,16 +98,19 @@ def recorded(prepared: PreparedSystem) -> list[tuple[str, str]]:
     return out
 
 
-def write_config(prepared: PreparedSystem, work: Path, scheme: str, out_csv: Path) -> Path:
+def write_config(prepared: PreparedSystem, work: Path, scheme: str, out_csv: Path, stop: float = STOP_S,
+                 rollback_every: int = ROLLBACK_EVERY) -> Path:
     """Extract the FMUs of the SSP into ``work`` and write the host's config: FMUs in coupling order
     (thermal, structure), the SSP parameters with the --set overrides, the connections and the recorded
     variables, all by value reference from the model descriptions (the C host parses no XML)."""
-    lines = [f"start 0.0\nstop {STOP_S!r}\nstep {STEP_S!r}\nscheme {scheme}",
-             f"rollback_every {ROLLBACK_EVERY}\nserialize 1\nquiet 1\noutput {out_csv}"]
+    lines = [f"start 0.0\nstop {stop!r}\nstep {STEP_S!r}\nscheme {scheme}",
+             f"rollback_every {rollback_every}\nserialize 1\nquiet 1\noutput {out_csv}"]
     order = ("thermal", "structure")
     for comp in order:
         fmu = prepared.ssp.fmu_path(comp)
-        folder = safe_extract(fmu, work / comp)
+        folder = work / comp
+        if not folder.exists():
+            folder = safe_extract(fmu, folder)
         from fmpy import read_model_description
 
         md = read_model_description(str(fmu))
@@ -169,21 +142,16 @@ def read_csv(path: Path) -> dict[str, np.ndarray]:
     return {name.replace(" ", ""): data[:, i] for i, name in enumerate(rows[0])}
 
 
-def run_host(exe: Path, cfg: Path, env: dict[str, str]) -> subprocess.CompletedProcess:
+def run_host(exe: Path, cfg: Path, env: dict[str, str], timeout: float = 300) -> subprocess.CompletedProcess:
     return subprocess.run([str(exe), str(cfg)], capture_output=True, text=True, env=env, cwd=cfg.parent,
-                          timeout=300)
+                          timeout=timeout)
 
 
 def assert_host_succeeded(proc: subprocess.CompletedProcess) -> None:
-    """Exit code 0, or the known pythonfmu exit-time abort, and then only after the host printed FREED."""
+    """Exit code 0 after the host terminated and freed every FMU: nothing else is accepted."""
     log = f"rc={proc.returncode}\nstdout:\n{proc.stdout[-3000:]}\nstderr:\n{proc.stderr[-3000:]}"
-    if proc.returncode == 0:
-        return
-    after_teardown = proc.stdout.rstrip().endswith("FREED") and "DONE " in proc.stdout
-    known = proc.returncode == -signal.SIGABRT and proc.stderr.rstrip().endswith(EXIT_ABORT)
-    assert after_teardown and known, log
-    warnings.warn(f"C host aborted at process exit after FREED ({EXIT_ABORT!r}): known pythonfmu 0.7 teardown "
-                  "defect, results were complete", stacklevel=2)
+    assert proc.returncode == 0, log
+    assert proc.stdout.rstrip().endswith("FREED"), log
 
 
 def python_reference(prepared: PreparedSystem, scheme: str, out: Path) -> dict[str, np.ndarray]:
@@ -203,7 +171,7 @@ def test_c_host_reproduces_python_explicit_master_bit_for_bit(host: Path, system
     """30 s of the coupled HST boom at beta = 80 deg, h = 0.1 s (300 macro steps), explicit coupling: every
     recorded column of the C host (tip motion, all 62 slopes, thermal loads) equals the Python master's to the
     bit; 60 state round trips (30 get/set, 30 from a serialized copy) are bit-identical; every FMI call returned
-    fmi2OK (exit code 0, or the known abort after FREED)."""
+    fmi2OK and the host exited 0."""
     out = tmp_path / "c_host.csv"
     cfg = write_config(system, tmp_path, scheme, out)
     proc = run_host(host, cfg, host_env())
@@ -224,14 +192,52 @@ def test_c_host_reproduces_python_explicit_master_bit_for_bit(host: Path, system
     assert not differ, f"columns that are not bit-identical (max abs difference): {worst}"
 
 
-def test_c_host_without_libpython_preloaded_fails_cleanly(host: Path, system: PreparedSystem,
-                                                          tmp_path: Path) -> None:
-    """Without LD_PRELOAD the FMU's library cannot be loaded (its Py* symbols are undefined): the host says so
-    and exits with 1 before instantiating anything."""
-    cfg = write_config(system, tmp_path, "gauss-seidel", tmp_path / "x.csv")
-    proc = run_host(host, cfg, host_env(preload=False))
-    assert proc.returncode == 1, proc.stdout + proc.stderr
-    assert "dlopen failed" in proc.stderr and "undefined symbol" in proc.stderr, proc.stderr
+def test_c_host_runs_exit_cleanly_every_time(host: Path, system: PreparedSystem, tmp_path: Path) -> None:
+    """10 runs of the C host (5 s of the coupled boom, state round trips every 10th step), with no LD_PRELOAD
+    and PATH=/usr/bin:/bin: every run exits 0 (no abort at exit) and writes the same CSV, byte for byte."""
+    out = tmp_path / "run.csv"
+    cfg = write_config(system, tmp_path, "gauss-seidel", out, stop=5.0)
+    first = None
+    for i in range(EXIT_RUNS):
+        proc = run_host(host, cfg, host_env())
+        assert proc.returncode == 0, f"run {i + 1} of {EXIT_RUNS}: rc={proc.returncode}\n{proc.stderr[-2000:]}"
+        assert_host_succeeded(proc)
+        assert "DONE steps=50" in proc.stdout
+        data = out.read_bytes()
+        first = first or data
+        assert data == first, f"run {i + 1} wrote a different CSV"
+
+
+def test_c_host_with_a_wrong_python_environment_fails_cleanly(host: Path, system: PreparedSystem,
+                                                             tmp_path: Path) -> None:
+    """A configured interpreter that does not exist (``THERMOFLUTTER_PYTHON``) is reported by the FMU's loader
+    through the host's logger, naming the path and the variables to set; fmi2Instantiate returns NULL and the
+    host exits 1 before any step."""
+    cfg = write_config(system, tmp_path, "gauss-seidel", tmp_path / "x.csv", stop=1.0)
+    bogus = str(tmp_path / "no-such-env" / "bin" / "python")
+    proc = run_host(host, cfg, host_env(**{ENV_PYTHON: bogus}))
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 1, out
+    assert bogus in out and ENV_PYTHON in out and "THERMOFLUTTER_LIBPYTHON" in out, out
+    assert "DONE" not in proc.stdout, out
+
+
+def test_c_host_stays_interruptible(host: Path, system: PreparedSystem, tmp_path: Path) -> None:
+    """The interpreter's initialization inside the FMU does not take the host's Ctrl-C: SIGINT during a run
+    stops the C host at once with the default action (the loader keeps the host's SIGINT disposition)."""
+    cfg = write_config(system, tmp_path, "gauss-seidel", tmp_path / "x.csv", stop=3000.0, rollback_every=0)
+    proc = subprocess.Popen([str(host), str(cfg)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=host_env(), cwd=tmp_path)
+    try:
+        time.sleep(4.0)  # well inside the 3000 s run: the FMUs are instantiated and stepping
+        assert proc.poll() is None, proc.communicate()
+        proc.send_signal(signal.SIGINT)
+        _out, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert proc.returncode == -signal.SIGINT, (proc.returncode, err[-2000:])
 
 
 def _requirements(fmu: Path) -> dict[str, str]:

@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
+from pythonfmu import Boolean, DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
 
 from .state_codec import decode_state, encode_state
@@ -74,6 +74,9 @@ class FacadeBase(Fmi2Slave):
     ``_step_model`` and ``_refresh_outputs``."""
 
     MODEL_ID = "base"
+    # the model description's DefaultExperiment: what fmuCheck, fmpy and other hosts run when not told
+    # otherwise (100 s of the boom at the 0.1 s macro step of the HST system)
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=100.0, step_size=0.1)
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)

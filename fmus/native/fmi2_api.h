@@ -1,16 +1,19 @@
-/* The subset of the FMI 2.0 C API (fmi2TypesPlatform.h, fmi2FunctionTypes.h) that fmi2_host.c uses.
+/* The FMI 2.0 C API (types of fmi2TypesPlatform.h, function types of fmi2FunctionTypes.h), as used by the
+ * thermoflutter FMU loader (fmus/native/fmu_loader.c) and the C test host (tests/host/fmi2_host.c).
  *
- * Written from the FMI 2.0 standard headers (modelica/fmi-standard, headers/, v2.0.x): the types, the
- * callback struct and the function signatures are the standard ones, declared here only because the
- * standard headers are not installed on the build machine. Only types needed by a co-simulation master
- * that sets/gets Real, Integer and Boolean values and handles FMU states are declared.
+ * Written by us from the FMI 2.0 standard's function signatures (FMI 2.0.x specification, sections 2.1 and
+ * 4.2): the types, the callback struct and the signatures are the standard's, declared here because the
+ * standard headers are not installed on the build machine. Only the common and co-simulation functions
+ * are declared (the FMUs implement no model exchange).
  */
-#ifndef FMI2_MIN_H
-#define FMI2_MIN_H
+#ifndef THERMOFLUTTER_FMI2_API_H
+#define THERMOFLUTTER_FMI2_API_H
 
 #include <stddef.h>
 
 /* fmi2TypesPlatform.h ("default" platform) */
+#define fmi2TypesPlatform "default"
+#define fmi2Version "2.0"
 typedef void *fmi2Component;
 typedef void *fmi2ComponentEnvironment;
 typedef void *fmi2FMUstate;
@@ -30,6 +33,7 @@ typedef char fmi2Byte;
 #endif
 typedef enum { fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal, fmi2Pending } fmi2Status;
 typedef enum { fmi2ModelExchange, fmi2CoSimulation } fmi2Type;
+typedef enum { fmi2DoStepStatus, fmi2PendingStatus, fmi2LastSuccessfulTime, fmi2Terminated } fmi2StatusKind;
 
 typedef void (*fmi2CallbackLogger)(fmi2ComponentEnvironment componentEnvironment, fmi2String instanceName,
                                    fmi2Status status, fmi2String category, fmi2String message, ...);
@@ -48,8 +52,11 @@ typedef struct {
 #pragma pack(pop)
 #endif
 
+/* common functions */
 typedef const char *fmi2GetTypesPlatformTYPE(void);
 typedef const char *fmi2GetVersionTYPE(void);
+typedef fmi2Status fmi2SetDebugLoggingTYPE(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
+                                           const fmi2String categories[]);
 typedef fmi2Component fmi2InstantiateTYPE(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
                                           fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
                                           fmi2Boolean visible, fmi2Boolean loggingOn);
@@ -59,14 +66,23 @@ typedef fmi2Status fmi2SetupExperimentTYPE(fmi2Component c, fmi2Boolean toleranc
 typedef fmi2Status fmi2EnterInitializationModeTYPE(fmi2Component c);
 typedef fmi2Status fmi2ExitInitializationModeTYPE(fmi2Component c);
 typedef fmi2Status fmi2TerminateTYPE(fmi2Component c);
+typedef fmi2Status fmi2ResetTYPE(fmi2Component c);
 
 typedef fmi2Status fmi2GetRealTYPE(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]);
+typedef fmi2Status fmi2GetIntegerTYPE(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                      fmi2Integer value[]);
+typedef fmi2Status fmi2GetBooleanTYPE(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                      fmi2Boolean value[]);
+typedef fmi2Status fmi2GetStringTYPE(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                     fmi2String value[]);
 typedef fmi2Status fmi2SetRealTYPE(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                    const fmi2Real value[]);
 typedef fmi2Status fmi2SetIntegerTYPE(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                       const fmi2Integer value[]);
 typedef fmi2Status fmi2SetBooleanTYPE(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                       const fmi2Boolean value[]);
+typedef fmi2Status fmi2SetStringTYPE(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                     const fmi2String value[]);
 
 typedef fmi2Status fmi2GetFMUstateTYPE(fmi2Component c, fmi2FMUstate *FMUstate);
 typedef fmi2Status fmi2SetFMUstateTYPE(fmi2Component c, fmi2FMUstate FMUstate);
@@ -76,8 +92,22 @@ typedef fmi2Status fmi2SerializeFMUstateTYPE(fmi2Component c, fmi2FMUstate FMUst
                                              size_t size);
 typedef fmi2Status fmi2DeSerializeFMUstateTYPE(fmi2Component c, const fmi2Byte serializedState[], size_t size,
                                                fmi2FMUstate *FMUstate);
+typedef fmi2Status fmi2GetDirectionalDerivativeTYPE(fmi2Component c, const fmi2ValueReference vUnknown_ref[],
+                                                    size_t nUnknown, const fmi2ValueReference vKnown_ref[],
+                                                    size_t nKnown, const fmi2Real dvKnown[], fmi2Real dvUnknown[]);
 
+/* co-simulation functions */
+typedef fmi2Status fmi2SetRealInputDerivativesTYPE(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                                   const fmi2Integer order[], const fmi2Real value[]);
+typedef fmi2Status fmi2GetRealOutputDerivativesTYPE(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                                    const fmi2Integer order[], fmi2Real value[]);
 typedef fmi2Status fmi2DoStepTYPE(fmi2Component c, fmi2Real currentCommunicationPoint,
                                   fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint);
+typedef fmi2Status fmi2CancelStepTYPE(fmi2Component c);
+typedef fmi2Status fmi2GetStatusTYPE(fmi2Component c, const fmi2StatusKind s, fmi2Status *value);
+typedef fmi2Status fmi2GetRealStatusTYPE(fmi2Component c, const fmi2StatusKind s, fmi2Real *value);
+typedef fmi2Status fmi2GetIntegerStatusTYPE(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value);
+typedef fmi2Status fmi2GetBooleanStatusTYPE(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value);
+typedef fmi2Status fmi2GetStringStatusTYPE(fmi2Component c, const fmi2StatusKind s, fmi2String *value);
 
-#endif /* FMI2_MIN_H */
+#endif /* THERMOFLUTTER_FMI2_API_H */

@@ -1,0 +1,352 @@
+/* thermoflutter FMU loader: the binaries/linux64/<modelIdentifier>.so of every thermoflutter FMU.
+ *
+ * pythonfmu's native library (installed beside this loader as libpythonfmu-export.so) runs the FMU's Python
+ * class in an embedded interpreter. Used directly, it has two defects (docs/hosts.md, "Why a loader"):
+ *
+ *  (A) it does not link libpython, so a host without Python fails to load it (undefined symbol
+ *      _Py_NoneStruct), and extension modules such as numpy need libpython loaded process-wide; and its bare
+ *      Py_Initialize() finds the Python installation from `python3` on PATH;
+ *  (B) at process exit, its global shared_ptr<PyState> is destroyed by a static destructor and afterwards
+ *      assigned nullptr by its library destructor (through finalizePythonInterpreter()), which writes into
+ *      freed memory and corrupts the heap.
+ *
+ * This loader, in front of the unchanged stock library:
+ *  - answers fmi2GetVersion and fmi2GetTypesPlatform itself and forwards every other FMI 2.0 function to
+ *    the stock library, resolved on its own handle;
+ *  - loads everything lazily in the first fmi2Instantiate: when the host has no Python (no Py_IsInitialized
+ *    in the process), libpython RTLD_GLOBAL and the program name of the Python environment the FMU was built
+ *    for (python-environment.cfg beside this file, overridable by THERMOFLUTTER_LIBPYTHON and
+ *    THERMOFLUTTER_PYTHON); then the stock library by absolute path, RTLD_LOCAL (every copy has the same
+ *    soname);
+ *  - registers an atexit handler right after loading the stock library. Exit handlers run last in, first
+ *    out, so it runs before the stock library's static destructor (registered when that library was
+ *    initialized, i.e. earlier) and releases the PyState while the shared_ptr is still alive: the static
+ *    destructor and the later library destructor then see an empty pointer and touch nothing. The loader is
+ *    linked with -z nodelete so that the handler stays valid after a host's dlclose;
+ *  - keeps the host's SIGINT, SIGPIPE and SIGXFSZ dispositions across the interpreter's initialization (a
+ *    C host stays interruptible with Ctrl-C).
+ *
+ * Failures are reported through the host's logger (and stderr when it has none), and fmi2Instantiate
+ * returns NULL.
+ *
+ * Build: cc -std=c11 -O2 -fPIC -shared -fvisibility=hidden -Wl,-z,nodelete -o X.so fmu_loader.c -ldl -lpthread
+ * (thermoflutter build does this: src/thermoflutter/native_loader.py).
+ */
+#define _GNU_SOURCE
+#include <dlfcn.h>
+#include <errno.h>
+#include <limits.h>
+#include <pthread.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include <wchar.h>
+
+#include "fmi2_api.h"
+
+#define EXPORT __attribute__((visibility("default")))
+
+#define STOCK_LIBRARY "libpythonfmu-export.so"
+#define CONFIG_FILE "python-environment.cfg"
+#define ENV_LIBPYTHON "THERMOFLUTTER_LIBPYTHON"
+#define ENV_PYTHON "THERMOFLUTTER_PYTHON"
+
+/* not exported (only FMI functions are), but in the binary: thermoflutter validate looks for it to report
+   which binary an FMU carries */
+__attribute__((used)) static const char LOADER_ID[] = "thermoflutter-fmu-loader 1";
+
+/* ------------------------------------------------------------------ the stock library's functions */
+#define FMI2_FORWARDED(X)                                                                                     \
+    X(fmi2SetDebugLogging) X(fmi2Instantiate) X(fmi2FreeInstance) X(fmi2SetupExperiment)                      \
+    X(fmi2EnterInitializationMode) X(fmi2ExitInitializationMode) X(fmi2Terminate) X(fmi2Reset)                \
+    X(fmi2GetReal) X(fmi2GetInteger) X(fmi2GetBoolean) X(fmi2GetString)                                       \
+    X(fmi2SetReal) X(fmi2SetInteger) X(fmi2SetBoolean) X(fmi2SetString)                                       \
+    X(fmi2GetFMUstate) X(fmi2SetFMUstate) X(fmi2FreeFMUstate) X(fmi2SerializedFMUstateSize)                   \
+    X(fmi2SerializeFMUstate) X(fmi2DeSerializeFMUstate) X(fmi2GetDirectionalDerivative)                       \
+    X(fmi2SetRealInputDerivatives) X(fmi2GetRealOutputDerivatives) X(fmi2DoStep) X(fmi2CancelStep)            \
+    X(fmi2GetStatus) X(fmi2GetRealStatus) X(fmi2GetIntegerStatus) X(fmi2GetBooleanStatus)                     \
+    X(fmi2GetStringStatus)
+
+static struct {
+#define DECLARE_POINTER(name) name##TYPE *name;
+    FMI2_FORWARDED(DECLARE_POINTER)
+#undef DECLARE_POINTER
+    void (*finalize)(void); /* finalizePythonInterpreter: releases the stock library's PyState */
+} stock;
+
+static pthread_mutex_t load_lock = PTHREAD_MUTEX_INITIALIZER;
+/* the stock library's functions are in `stock`: set once under load_lock, read with acquire semantics */
+static int loaded = 0;
+#define LOADED() __atomic_load_n(&loaded, __ATOMIC_ACQUIRE)
+
+/* ------------------------------------------------------------------ reporting */
+static void report(const fmi2CallbackFunctions *functions, fmi2String instance, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+static void report(const fmi2CallbackFunctions *functions, fmi2String instance, const char *fmt, ...) {
+    char message[2048];
+    va_list args;
+    va_start(args, fmt);
+    vsnprintf(message, sizeof message, fmt, args);
+    va_end(args);
+    if (functions != NULL && functions->logger != NULL) {
+        /* the message goes as an argument, never as the format: a path may contain '%' */
+        functions->logger(functions->componentEnvironment, instance ? instance : "", fmi2Error, "logStatusError",
+                          "%s", message);
+    } else {
+        fprintf(stderr, "thermoflutter FMU loader: %s\n", message);
+    }
+}
+
+/* ------------------------------------------------------------------ configuration */
+typedef struct {
+    char folder[PATH_MAX];    /* binaries/linux64 of this FMU copy */
+    char libpython[PATH_MAX]; /* shared libpython to load RTLD_GLOBAL in a host without Python */
+    char python[PATH_MAX];    /* interpreter (venv bin/python) whose environment the FMU runs in */
+} loader_config;
+
+static int this_folder(char *out, size_t size) {
+    Dl_info info;
+    if (dladdr((void *)&this_folder, &info) == 0 || info.dli_fname == NULL) return -1;
+    char resolved[PATH_MAX];
+    if (realpath(info.dli_fname, resolved) == NULL) return -1;
+    char *slash = strrchr(resolved, '/');
+    if (slash == NULL) return -1;
+    *slash = '\0';
+    if ((size_t)snprintf(out, size, "%s", resolved) >= size) return -1;
+    return 0;
+}
+
+static void strip(char *s) {
+    size_t n = strlen(s);
+    while (n > 0 && (s[n - 1] == '\n' || s[n - 1] == '\r' || s[n - 1] == ' ' || s[n - 1] == '\t')) s[--n] = '\0';
+    size_t k = 0;
+    while (s[k] == ' ' || s[k] == '\t') k++;
+    if (k) memmove(s, s + k, n - k + 1);
+}
+
+/* `key = value` lines, '#' comments; unknown keys are ignored */
+static void read_config(loader_config *cfg) {
+    char path[PATH_MAX + 64];
+    snprintf(path, sizeof path, "%s/%s", cfg->folder, CONFIG_FILE);
+    FILE *f = fopen(path, "r");
+    if (f == NULL) return;
+    char line[PATH_MAX + 64];
+    while (fgets(line, sizeof line, f) != NULL) {
+        if (line[0] == '#') continue;
+        char *eq = strchr(line, '=');
+        if (eq == NULL) continue;
+        *eq = '\0';
+        char *key = line, *value = eq + 1;
+        strip(key);
+        strip(value);
+        if (strcmp(key, "libpython") == 0) snprintf(cfg->libpython, sizeof cfg->libpython, "%s", value);
+        if (strcmp(key, "python") == 0) snprintf(cfg->python, sizeof cfg->python, "%s", value);
+    }
+    fclose(f);
+}
+
+static void override_from_environment(loader_config *cfg) {
+    const char *v = getenv(ENV_LIBPYTHON);
+    if (v != NULL && v[0] != '\0') snprintf(cfg->libpython, sizeof cfg->libpython, "%s", v);
+    v = getenv(ENV_PYTHON);
+    if (v != NULL && v[0] != '\0') snprintf(cfg->python, sizeof cfg->python, "%s", v);
+}
+
+/* ------------------------------------------------------------------ Python in a host without it */
+typedef void set_program_name_fn(const wchar_t *);
+typedef wchar_t *decode_locale_fn(const char *, size_t *);
+typedef int is_initialized_fn(void);
+
+static int host_has_python(void) { return dlsym(RTLD_DEFAULT, "Py_IsInitialized") != NULL; }
+
+/* libpython RTLD_GLOBAL (extension modules resolve their Py* symbols process-wide), then the program name of
+ * the configured interpreter: Python derives sys.prefix, the standard library and a venv's site-packages
+ * (pyvenv.cfg) from it exactly as when that interpreter is run. */
+static int load_python(const loader_config *cfg, const fmi2CallbackFunctions *functions, fmi2String instance) {
+    if (cfg->libpython[0] == '\0') {
+        report(functions, instance,
+               "the host has no Python and no libpython is configured (%s/%s has no 'libpython =' line and %s is "
+               "not set); this FMU needs a shared libpython (Python built with --enable-shared)",
+               cfg->folder, CONFIG_FILE, ENV_LIBPYTHON);
+        return -1;
+    }
+    if (cfg->python[0] == '\0' || access(cfg->python, X_OK) != 0) {
+        report(functions, instance,
+               "the Python interpreter '%s' this FMU was built for is not an executable file here (%s); "
+               "set %s to the bin/python of an environment with numpy and scipy (and %s to its libpython)",
+               cfg->python, cfg->python[0] ? strerror(errno) : "not configured", ENV_PYTHON, ENV_LIBPYTHON);
+        return -1;
+    }
+    void *lib = dlopen(cfg->libpython, RTLD_NOW | RTLD_GLOBAL);
+    if (lib == NULL) {
+        report(functions, instance, "cannot load libpython '%s': %s (set %s to the right file)", cfg->libpython,
+               dlerror(), ENV_LIBPYTHON);
+        return -1;
+    }
+    is_initialized_fn *is_initialized = (is_initialized_fn *)dlsym(lib, "Py_IsInitialized");
+    set_program_name_fn *set_program_name = (set_program_name_fn *)dlsym(lib, "Py_SetProgramName");
+    decode_locale_fn *decode_locale = (decode_locale_fn *)dlsym(lib, "Py_DecodeLocale");
+    if (is_initialized == NULL || set_program_name == NULL || decode_locale == NULL) {
+        report(functions, instance, "'%s' is not a usable libpython (no Py_IsInitialized, Py_SetProgramName or "
+               "Py_DecodeLocale)", cfg->libpython);
+        return -1;
+    }
+    if (!is_initialized()) {
+        /* Python keeps the pointer for the life of the process: never freed */
+        wchar_t *program = decode_locale(cfg->python, NULL);
+        if (program == NULL) {
+            report(functions, instance, "cannot decode the interpreter path '%s'", cfg->python);
+            return -1;
+        }
+        set_program_name(program);
+    }
+    return 0;
+}
+
+/* ------------------------------------------------------------------ exit */
+static void release_python_state(void) {
+    /* runs before the stock library's static destructors (see the header); in a C host this ends the
+       interpreter (Py_Finalize on the stock library's own worker thread) while everything is still alive */
+    if (stock.finalize != NULL) stock.finalize();
+}
+
+/* ------------------------------------------------------------------ loading */
+static int load_stock(const fmi2CallbackFunctions *functions, fmi2String instance) {
+    loader_config cfg;
+    memset(&cfg, 0, sizeof cfg);
+    if (this_folder(cfg.folder, sizeof cfg.folder) != 0) {
+        report(functions, instance, "cannot find the folder of the FMU's loader library");
+        return -1;
+    }
+    if (!host_has_python()) {
+        read_config(&cfg);
+        override_from_environment(&cfg);
+        if (load_python(&cfg, functions, instance) != 0) return -1;
+    }
+    char path[PATH_MAX + 64];
+    snprintf(path, sizeof path, "%s/%s", cfg.folder, STOCK_LIBRARY);
+    void *handle = dlopen(path, RTLD_NOW | RTLD_LOCAL); /* never closed: it cannot be unloaded anyway */
+    if (handle == NULL) {
+        report(functions, instance, "cannot load the FMU's pythonfmu library '%s': %s", path, dlerror());
+        return -1;
+    }
+#define RESOLVE(name)                                                                                         \
+    stock.name = (name##TYPE *)dlsym(handle, #name);                                                          \
+    if (stock.name == NULL) {                                                                                 \
+        report(functions, instance, "'%s' does not export %s", path, #name);                                 \
+        return -1;                                                                                            \
+    }
+    FMI2_FORWARDED(RESOLVE)
+#undef RESOLVE
+    stock.finalize = (void (*)(void))dlsym(handle, "finalizePythonInterpreter");
+    if (stock.finalize == NULL) {
+        report(functions, instance, "'%s' does not export finalizePythonInterpreter: not a pythonfmu 0.6.7-0.7 "
+               "library, whose exit order this loader repairs", path);
+        return -1;
+    }
+    if (atexit(release_python_state) != 0) {
+        report(functions, instance, "cannot register the exit handler that ends Python safely");
+        return -1;
+    }
+    return 0;
+}
+
+static const int KEPT_SIGNALS[] = {SIGINT, SIGPIPE, SIGXFSZ};
+#define N_KEPT_SIGNALS (sizeof KEPT_SIGNALS / sizeof KEPT_SIGNALS[0])
+
+EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
+                                     fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
+                                     fmi2Boolean visible, fmi2Boolean loggingOn) {
+    pthread_mutex_lock(&load_lock);
+    if (!loaded) {
+        if (load_stock(functions, instanceName) != 0) {
+            memset(&stock, 0, sizeof stock);
+            pthread_mutex_unlock(&load_lock);
+            return NULL;
+        }
+        __atomic_store_n(&loaded, 1, __ATOMIC_RELEASE);
+    }
+    /* the first instantiation in a host without Python initializes the interpreter, which installs its own
+       SIGINT handler and ignores SIGPIPE and SIGXFSZ: the host's dispositions are put back afterwards */
+    int python_before = host_has_python() && ((is_initialized_fn *)dlsym(RTLD_DEFAULT, "Py_IsInitialized"))();
+    struct sigaction saved[N_KEPT_SIGNALS];
+    if (!python_before) {
+        for (size_t i = 0; i < N_KEPT_SIGNALS; i++) sigaction(KEPT_SIGNALS[i], NULL, &saved[i]);
+    }
+    fmi2Component c = stock.fmi2Instantiate(instanceName, fmuType, fmuGUID, fmuResourceLocation, functions,
+                                            visible, loggingOn);
+    if (!python_before) {
+        for (size_t i = 0; i < N_KEPT_SIGNALS; i++) sigaction(KEPT_SIGNALS[i], &saved[i], NULL);
+    }
+    pthread_mutex_unlock(&load_lock);
+    return c;
+}
+
+EXPORT const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+EXPORT const char *fmi2GetVersion(void) { return fmi2Version; }
+
+/* ------------------------------------------------------------------ forwarding
+ * A component exists only after a successful fmi2Instantiate, which loaded the stock library: a call before
+ * that has no valid component and is an error. */
+#define NOT_LOADED fmi2Error
+
+EXPORT void fmi2FreeInstance(fmi2Component c) {
+    if (LOADED() && c != NULL) stock.fmi2FreeInstance(c);
+}
+
+#define FORWARD(name, params, args)                                                                           \
+    EXPORT fmi2Status name params { return LOADED() ? stock.name args : NOT_LOADED; }
+
+FORWARD(fmi2SetDebugLogging, (fmi2Component c, fmi2Boolean on, size_t n, const fmi2String categories[]),
+        (c, on, n, categories))
+FORWARD(fmi2SetupExperiment,
+        (fmi2Component c, fmi2Boolean tolerance_defined, fmi2Real tolerance, fmi2Real start,
+         fmi2Boolean stop_defined, fmi2Real stop),
+        (c, tolerance_defined, tolerance, start, stop_defined, stop))
+FORWARD(fmi2EnterInitializationMode, (fmi2Component c), (c))
+FORWARD(fmi2ExitInitializationMode, (fmi2Component c), (c))
+FORWARD(fmi2Terminate, (fmi2Component c), (c))
+FORWARD(fmi2Reset, (fmi2Component c), (c))
+FORWARD(fmi2GetReal, (fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]), (c, vr, n, v))
+FORWARD(fmi2GetInteger, (fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]),
+        (c, vr, n, v))
+FORWARD(fmi2GetBoolean, (fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean v[]),
+        (c, vr, n, v))
+FORWARD(fmi2GetString, (fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String v[]), (c, vr, n, v))
+FORWARD(fmi2SetReal, (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real v[]),
+        (c, vr, n, v))
+FORWARD(fmi2SetInteger, (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer v[]),
+        (c, vr, n, v))
+FORWARD(fmi2SetBoolean, (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Boolean v[]),
+        (c, vr, n, v))
+FORWARD(fmi2SetString, (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String v[]),
+        (c, vr, n, v))
+FORWARD(fmi2GetFMUstate, (fmi2Component c, fmi2FMUstate *s), (c, s))
+FORWARD(fmi2SetFMUstate, (fmi2Component c, fmi2FMUstate s), (c, s))
+FORWARD(fmi2FreeFMUstate, (fmi2Component c, fmi2FMUstate *s), (c, s))
+FORWARD(fmi2SerializedFMUstateSize, (fmi2Component c, fmi2FMUstate s, size_t *size), (c, s, size))
+FORWARD(fmi2SerializeFMUstate, (fmi2Component c, fmi2FMUstate s, fmi2Byte bytes[], size_t size),
+        (c, s, bytes, size))
+FORWARD(fmi2DeSerializeFMUstate, (fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *s),
+        (c, bytes, size, s))
+FORWARD(fmi2GetDirectionalDerivative,
+        (fmi2Component c, const fmi2ValueReference unknown[], size_t n_unknown, const fmi2ValueReference known[],
+         size_t n_known, const fmi2Real dv_known[], fmi2Real dv_unknown[]),
+        (c, unknown, n_unknown, known, n_known, dv_known, dv_unknown))
+FORWARD(fmi2SetRealInputDerivatives,
+        (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer order[], const fmi2Real v[]),
+        (c, vr, n, order, v))
+FORWARD(fmi2GetRealOutputDerivatives,
+        (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer order[], fmi2Real v[]),
+        (c, vr, n, order, v))
+FORWARD(fmi2DoStep, (fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_set_state), (c, t, h, no_set_state))
+FORWARD(fmi2CancelStep, (fmi2Component c), (c))
+FORWARD(fmi2GetStatus, (fmi2Component c, const fmi2StatusKind s, fmi2Status *v), (c, s, v))
+FORWARD(fmi2GetRealStatus, (fmi2Component c, const fmi2StatusKind s, fmi2Real *v), (c, s, v))
+FORWARD(fmi2GetIntegerStatus, (fmi2Component c, const fmi2StatusKind s, fmi2Integer *v), (c, s, v))
+FORWARD(fmi2GetBooleanStatus, (fmi2Component c, const fmi2StatusKind s, fmi2Boolean *v), (c, s, v))
+FORWARD(fmi2GetStringStatus, (fmi2Component c, const fmi2StatusKind s, fmi2String *v), (c, s, v))
