@@ -75,23 +75,33 @@ def cmd_validate(args: argparse.Namespace) -> int:
     if not paths:
         _err(f"nothing to validate: no .fmu or .ssp in {args.dist} (run `thermoflutter build` first)")
         return 1
+    from .native_loader import describe_binary, loader_problems
+
     problems = 0
     report: dict[str, list[str]] = {}
+    binaries: dict[str, dict[str, str]] = {}
     for p in paths:
         if not p.exists():
             report[str(p)] = [f"{p} does not exist"]
         elif p.suffix == ".fmu":
             report[str(p)] = list(validate_fmu(str(p)))
+            if not report[str(p)]:  # a readable FMU: which linux64 binary it carries
+                binaries[str(p)] = describe_binary(p)
+                report[str(p)] += loader_problems(p)
         elif p.suffix == ".ssp":
             report[str(p)] = _validate_ssp(p)
         else:
             report[str(p)] = [f"{p}: unknown file type (expected .fmu or .ssp)"]
         problems += len(report[str(p)])
     if args.json:
-        _print_json({"problems": problems, "files": report})
+        _print_json({"problems": problems, "files": report, "binaries": binaries})
     else:
         for p, probs in report.items():
             print(f"{p}: {'OK' if not probs else str(len(probs)) + ' problem(s)'}")
+            if p in binaries:
+                b = binaries[p]
+                where = f" (python = {b['python']}, libpython = {b['libpython']})" if "python" in b else ""
+                print(f"  binary: {b['binary']}: {b['detail']}{where}")
             for msg in probs:
                 print(f"  - {msg}")
         print(f"{problems} problem(s) in {len(report)} file(s)")

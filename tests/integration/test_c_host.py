@@ -35,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from valgrind_check import at_exit, invalid_accesses, run_under_valgrind
 
 from cosim_master.archive import safe_extract
 from thermoflutter.native_loader import ENV_PYTHON, c_compiler
@@ -276,3 +277,17 @@ def test_pythonfmu_deploy_reads_the_embedded_requirements_offline(dist: Path) ->
     for pkg in ("numpy", "scipy"):
         assert re.search(rf"Requirement already satisfied: {pkg}\b", out), out
     assert "Would install" not in out, out
+
+
+def test_valgrind_finds_no_invalid_access_in_the_c_host(host: Path, system: PreparedSystem, tmp_path: Path) -> None:
+    """The C host under valgrind (2 s of the coupled boom, one state round trip, no LD_PRELOAD): exit 0 and no
+    invalid read or write, at exit or anywhere else (after the one documented loader false positive of
+    tests/valgrind.supp). The stock library's exit path read freed memory in ``finalizePythonInterpreter``
+    from ``_dl_fini`` in every C-host run checked."""
+    cfg = write_config(system, tmp_path, "gauss-seidel", tmp_path / "x.csv", stop=2.0)
+    log = tmp_path / "vg.log"
+    proc = run_under_valgrind([str(host), str(cfg)], log, env=host_env(), cwd=tmp_path)
+    assert_host_succeeded(proc)
+    bad = invalid_accesses(log)
+    assert not [b for b in bad if at_exit(b)], "\n\n".join(bad[:5])
+    assert not bad, "\n\n".join(bad[:5])

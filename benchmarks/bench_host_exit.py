@@ -1,0 +1,156 @@
+"""Exit-time aborts of the FMUs in third-party hosts: the thermoflutter loader against pythonfmu's stock binary,
+side by side in one run.
+
+For every host setup, N processes are run with each binary and every process that does not exit 0 (or does
+not finish its work) is counted:
+
+* fmpy, one ``simulate_fmu("thermal.fmu")`` per process;
+* fmpy, the three FMUs in one process with state get/set/free (``tests/integration/test_host_exit.py``);
+* the FMI Compliance Checker on each FMU (``$FMUCHECK`` or ../shared/tools/fmuCheck.linux64);
+* the project's C host (tests/host/fmi2_host.c), 5 s of the coupled boom with state round trips.
+
+The loader runs with no ``LD_PRELOAD`` and ``PATH=/usr/bin:/bin``; the stock binary in non-Python hosts needs
+(and gets) ``LD_PRELOAD`` of libpython and the environment's ``bin`` first on ``PATH`` (its only way to load).
+Two processes run at a time.
+
+    python benchmarks/bench_host_exit.py --dist dist [--simulate 200 --load3 100 --fmucheck 10 --c-host 30]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+import zipfile
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests" / "integration"))
+
+from test_c_host import HOST_DIR, NATIVE_DIR, write_config  # noqa: E402
+from test_host_exit import LOAD_THREE, SIMULATE_ONE, fmucheck  # noqa: E402
+
+from thermoflutter import native_loader  # noqa: E402
+from thermoflutter.system import prepare  # noqa: E402
+
+FMUS = ("thermal", "thermal_uncoupled", "structure")
+ABORT_RX = re.compile(r"corrupted[a-z -]*|free\(\)[a-z :-]*|double free[a-z ]*|Segmentation fault|undefined symbol")
+
+
+def stock_copy(fmu: Path, out: Path) -> Path:
+    """``fmu`` with pythonfmu's stock library back as ``<modelIdentifier>.so`` (what pythonfmu ships)."""
+    with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as dst:
+        stock = src.read(f"{native_loader.PLATFORM_DIR}/{native_loader.STOCK_NAME}")
+        for item in src.infolist():
+            name = item.filename
+            if name.endswith((native_loader.STOCK_NAME, native_loader.CONFIG_NAME)):
+                continue
+            data = stock if name.startswith(native_loader.PLATFORM_DIR) and name.endswith(".so") else src.read(name)
+            dst.writestr(item, data)
+    return out
+
+
+def environments() -> dict[str, dict[str, str]]:
+    base = {k: v for k, v in os.environ.items() if k not in ("LD_PRELOAD", "PYTHONHOME", "PYTHONPATH")}
+    bare = {**base, "PATH": "/usr/bin:/bin"}
+    bare.pop("VIRTUAL_ENV", None)
+    lib = native_loader.build_python_environment().libpython
+    preload = {**base, "LD_PRELOAD": lib, "PATH": os.path.dirname(sys.executable) + os.pathsep + base["PATH"]}
+    return {"python": base, "loader": bare, "stock": preload}
+
+
+def run_many(cmds: list[tuple[list[str], dict[str, str], Path]], done_marker: str | None) -> tuple[int, str]:
+    """Run the commands two at a time; the number that failed and the first failure's message."""
+    def one(item: tuple[list[str], dict[str, str], Path]) -> tuple[bool, str]:
+        cmd, env, cwd = item
+        p = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=cwd, timeout=600)
+        ok = p.returncode == 0 and (done_marker is None or done_marker in p.stdout)
+        m = ABORT_RX.search(p.stderr + p.stdout)
+        return ok, f"rc={p.returncode} {m.group(0) if m else ''}".strip()
+
+    with ThreadPoolExecutor(2) as pool:
+        results = list(pool.map(one, cmds))
+    bad = [msg for ok, msg in results if not ok]
+    return len(bad), bad[0] if bad else ""
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--dist", default="dist")
+    ap.add_argument("--simulate", type=int, default=200, help="fmpy simulate_fmu processes per binary")
+    ap.add_argument("--load3", type=int, default=100, help="fmpy three-FMU processes per binary")
+    ap.add_argument("--fmucheck", type=int, default=10, help="Compliance Checker runs per FMU and binary")
+    ap.add_argument("--c-host", type=int, default=30, help="C host runs per binary")
+    args = ap.parse_args()
+    dist = Path(args.dist).resolve()
+    env = environments()
+    rows: list[tuple[str, str, str, float]] = []
+    with tempfile.TemporaryDirectory(prefix="tf_exit_") as tmp:
+        work = Path(tmp)
+        variants = {"loader": dist, "stock": work / "stock"}
+        variants["stock"].mkdir()
+        for name in FMUS:
+            stock_copy(dist / f"{name}.fmu", variants["stock"] / f"{name}.fmu")
+        (work / "simulate_one.py").write_text(SIMULATE_ONE)
+        (work / "load_three.py").write_text(LOAD_THREE)
+
+        def row(label: str, make: callable, n: int, marker: str | None) -> None:  # noqa: ANN001
+            if n <= 0:
+                return
+            out = []
+            t0 = time.perf_counter()
+            for variant, folder in variants.items():
+                bad, msg = run_many([make(variant, folder, i) for i in range(n)], marker)
+                out.append(f"{bad}/{n}" + (f" ({msg})" if msg else ""))
+            rows.append((label, out[0], out[1], time.perf_counter() - t0))
+            print(f"{label:<44} loader {out[0]:<28} stock {out[1]}", flush=True)
+
+        py = sys.executable
+        row("fmpy: simulate_fmu(thermal.fmu)",
+            lambda v, f, i: ([py, str(work / "simulate_one.py"), str(f / "thermal.fmu")], env["python"], work),
+            args.simulate, "done")
+        row("fmpy: three FMUs, state get/set/free",
+            lambda v, f, i: ([py, str(work / "load_three.py"), str(f), "5"], env["python"], work), args.load3, "done")
+        checker = fmucheck()
+        if checker is None:
+            print("FMI Compliance Checker not found (FMUCHECK): skipped")
+        else:
+            for name in FMUS:
+                row(f"fmuCheck -h 0.1 -s 10 {name}.fmu",
+                    lambda v, f, i, name=name: ([str(checker), "-h", "0.1", "-s", "10", "-o", os.devnull,
+                                                 str(f / f"{name}.fmu")], env[v], work), args.fmucheck, None)
+        if args.c_host > 0:
+            exe = work / "fmi2_host"
+            subprocess.run([native_loader.c_compiler(), "-std=c99", "-O2", "-I", str(NATIVE_DIR), "-o", str(exe),
+                            str(HOST_DIR / "fmi2_host.c"), "-ldl", "-lm"], check=True)
+            system = prepare(dist / "hst_coupled.ssp", ["thermal.beta=80deg"])
+            cfgs: dict[tuple[str, int], Path] = {}
+            for variant in variants:
+                for i in range(args.c_host):  # a folder per run: two runs at a time must not share files
+                    vdir = work / f"c_{variant}_{i}"
+                    vdir.mkdir()
+                    cfgs[variant, i] = write_config(system, vdir, "gauss-seidel", vdir / "out.csv", stop=5.0)
+                    if variant == "stock":  # the stock library back in the binary's place, after extraction
+                        for comp in ("thermal", "structure"):
+                            lib = vdir / comp / native_loader.PLATFORM_DIR
+                            ident = next(p for p in lib.glob("*.so") if p.name != native_loader.STOCK_NAME)
+                            ident.write_bytes((lib / native_loader.STOCK_NAME).read_bytes())
+            system.close()
+            row("C host (tests/host), 5 s, state round trips",
+                lambda v, f, i: ([str(exe), str(cfgs[v, i])], env[v], cfgs[v, i].parent), args.c_host, "FREED")
+    print()
+    print("| host | thermoflutter loader (no LD_PRELOAD, PATH=/usr/bin:/bin) | stock pythonfmu binary (LD_PRELOAD) "
+          "| time [s] |")
+    print("|---|---|---|---|")
+    for label, a, b, t in rows:
+        print(f"| {label} | {a} | {b} | {t:.0f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,41 @@
+"""Running a host process under valgrind's memcheck and collecting its invalid memory accesses.
+
+The suppressions in ``tests/valgrind.supp`` remove one documented false positive of glibc's dynamic loader;
+every other ``Invalid read``/``Invalid write`` counts.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+SUPPRESSIONS = Path(__file__).resolve().parents[1] / "valgrind.supp"
+EXIT_FRAMES = ("_dl_fini", "__run_exit_handlers", "finalizePythonInterpreter")
+
+
+def valgrind_or_skip() -> str:
+    vg = shutil.which("valgrind")
+    if vg is None:
+        pytest.skip("valgrind is not installed (apt-get install valgrind): cannot check the process for invalid "
+                    "memory accesses")
+    return vg
+
+
+def run_under_valgrind(cmd: list[str], log: Path, **kwargs) -> subprocess.CompletedProcess:  # noqa: ANN003
+    vg = valgrind_or_skip()
+    return subprocess.run([vg, "--error-exitcode=0", f"--suppressions={SUPPRESSIONS}", f"--log-file={log}", *cmd],
+                          capture_output=True, text=True, timeout=900, **kwargs)
+
+
+def invalid_accesses(log: Path) -> list[str]:
+    """valgrind's ``Invalid read``/``Invalid write`` reports, each with its first 12 lines (the stack)."""
+    lines = log.read_text().splitlines()
+    return ["\n".join(lines[i:i + 12]) for i, line in enumerate(lines)
+            if "Invalid read" in line or "Invalid write" in line]
+
+
+def at_exit(report: str) -> bool:
+    return any(frame in report for frame in EXIT_FRAMES)
