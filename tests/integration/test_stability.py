@@ -82,13 +82,25 @@ def test_full_model_growth_rate_agrees_with_the_one_mode_estimate() -> None:
     """Issue 5 part 3: the least stable eigenvalue of the coupled FE model linearized about its coupled steady
     state (beta = 80 deg, zeta = 0) against the one-mode cubic at the same mean temperature: 0.7 % apart here
     (the paper reports about 2 % between its analytical and FE results); the structural modal basis converged
-    (20 vs 40 modes)."""
+    (10, 20, 40 modes)."""
     from thermoflutter.linear_stability import linear_stability
 
     beta = math.radians(80)
-    full = linear_stability(ThermalParams(beta=beta), BeamParams(zeta=0.0), n_modes=40)
-    coarse = linear_stability(ThermalParams(beta=beta), BeamParams(zeta=0.0), n_modes=20)
-    assert full.growth_rate_1_s == pytest.approx(coarse.growth_rate_1_s, rel=1e-5)  # measured 2e-6
+    g = {m: linear_stability(ThermalParams(beta=beta), BeamParams(zeta=0.0), n_modes=m) for m in (10, 20, 40)}
+    full = g[40]
+    # Modal truncation of the structure, measured from the mode series itself. The growth rate is the small
+    # real part (|Re/Im| = 6e-4) of an eigenvalue next to i omega_1, so an absolute error of omega_1 shows
+    # 1700-fold in it: when omega_1 came from the direct subset eigensolver (absolute error eps omega_max^2,
+    # omega_max^2 / omega_1^2 ~ 1e11, i.e. ~1e-5 of omega_1) the 20/40-mode difference was that round-off
+    # (2e-6 on one machine, 1.2e-5 on another, not monotone in the number of modes); beam_fe.modal.eigensolve
+    # now solves the inverse problem. What is left is truncation (~1e-8 of g; spread over BLAS kernels and
+    # threads ~1e-12, dgeev's kappa eps ||A_balanced|| ~ 1e-12 for kappa ~ 1.3): each doubling of the basis
+    # must at least halve the change of g (a converging series; if it goes on so, the tail beyond 40 modes is
+    # below |d40|), and the 20-mode truncation must be negligible against the 2 % comparison below.
+    d20 = g[20].growth_rate_1_s - g[10].growth_rate_1_s
+    d40 = full.growth_rate_1_s - g[20].growth_rate_1_s
+    assert abs(d40) < 0.5 * abs(d20)  # measured d40 / d20 = 0.15
+    assert abs(d40) <= 1e-5 * abs(full.growth_rate_1_s)  # measured 1e-8
     one = one_mode_stability(ThermalParams(beta=beta), BeamParams(zeta=0.0), T_mean=full.T_mean_K)
     assert full.growth_rate_1_s == pytest.approx(one.growth_rate_one_mode_1_s, rel=0.02)
     assert full.frequency_rad_s == pytest.approx(one.omega1_rad_s, rel=1e-3)

@@ -36,10 +36,27 @@ def eigensolve(K: np.ndarray, M: np.ndarray, n_modes: int | None = None) -> tupl
         mc = M[np.ix_(m, m)]
     nm = kc.shape[0]
     k = nm if n_modes is None else max(1, min(int(n_modes), nm))
+    lam = None
     if k < nm:
-        lam, vec = sla.eigh(kc, mc, subset_by_index=[0, k - 1])
-    else:
-        lam, vec = sla.eigh(kc, mc)
+        # The lowest k as the largest k of the inverse problem M phi = mu K phi (mu = 1/omega^2). A dense
+        # symmetric eigensolver finds every eigenvalue to an absolute error ~ eps * (largest eigenvalue) (the
+        # reduction to tridiagonal form and the bisection of the subset driver alike); for K phi = lam M phi
+        # that is eps * omega_max^2, and the beam is stiff (omega_max^2 / omega_1^2 ~ 1e11 for the HST boom:
+        # shear and rotary-inertia DOFs), so omega_1 came out with a relative error up to ~1e-5 that changed
+        # with the BLAS kernels, the thread count and k. In the inverse problem the wanted eigenvalues are the
+        # largest, mu_1 = 1/omega_1^2 sets the error scale, and omega_1 agrees to ~1e-9 across those (omega_k
+        # to ~ eps omega_k^2 / omega_1^2). The full spectrum (k = nm, e.g. for modal damping) needs the top
+        # of it as accurately as the bottom and stays with the direct problem.
+        try:
+            mu, vec = sla.eigh(mc, kc, subset_by_index=[nm - k, nm - 1])
+        except np.linalg.LinAlgError:  # K not positive definite: keep the direct problem
+            mu = None
+        if mu is not None and mu[0] > 0.0:
+            mu, vec = mu[::-1], vec[:, ::-1]
+            lam = 1.0 / mu
+            vec = vec / np.sqrt(np.einsum("ij,ij->j", vec, mc @ vec))  # eigh gives vec^T K vec = 1
+    if lam is None:
+        lam, vec = sla.eigh(kc, mc, subset_by_index=None if k == nm else [0, k - 1])
     if x is None:
         phi = vec
     else:
