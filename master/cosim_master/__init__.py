@@ -13,6 +13,7 @@ from .coupling import (
     CouplingOptions,
     StepRecord,
 )
+from .timegrid import TimeGrid
 
 __all__ = [
     "Component",
@@ -22,4 +23,5 @@ __all__ = [
     "CouplingOptions",
     "CoSimulation",
     "StepRecord",
+    "TimeGrid",
 ]

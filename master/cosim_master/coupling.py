@@ -35,6 +35,11 @@ Variable steps are refused unless every component declares ``canHandleVariableCo
 Explicit coupling (``iterative=False``) makes one pass per step without rollback: Gauss–Seidel
 (sequential, later components see this step's outputs) or Jacobi (every component steps with the others'
 outputs at t, which is what libcosim's fixed-step master does).
+
+Time grid (:mod:`cosim_master.timegrid`): repeated steps of one size h are points t_k = t0 + k h of a
+uniform grid, computed from the step count (correctly rounded, no ``t += h`` drift), and every component gets
+exactly h as its communication step size. A stop time that is not a whole number of steps ends with one
+shorter step to the stop time; step cuts end on the grid point; adaptive runs end exactly at the stop time.
 """
 
 from __future__ import annotations
@@ -49,17 +54,24 @@ import numpy as np
 
 from .acceleration import ACCELERATIONS, AccelerationStats, make_acceleration
 from .component import Component, StepRejected
+from .timegrid import TimeGrid
 
 SCHEMES = ("gauss-seidel", "jacobi")
 NONCONVERGENCE = ("error", "warn")
 ERROR_ESTIMATES = ("extrapolation", "doubling")
 
 
+def cut_divisor(n: int) -> int:
+    """The n-th step-cut divisor 2, 5, 10, 20, 50, 100, ... (the 1-2-5 sequence): the n-th cut tries h / divisor,
+    the correctly rounded fraction of the macro step (h * 0.2 would give 0.020000000000000004 for h = 0.1)."""
+    decade, pos = divmod(n, 3)
+    return (2, 5, 10)[pos] * 10**decade
+
+
 def cut_sequence() -> Callable[[int], float]:
     """Step-cut factors 1/2, 1/5, 1/10, 1/20, 1/50, ... (the 1-2-5 sequence) of the attempted macro step."""
     def factor(n: int) -> float:
-        decade, pos = divmod(n, 3)
-        return (0.5, 0.2, 0.1)[pos] * 10.0 ** (-decade)
+        return 1.0 / cut_divisor(n)
     return factor
 
 
@@ -291,6 +303,9 @@ class CoSimulation:
         self._prediction: dict[str, np.ndarray] = {}
         self.step_index = 0
         self.t: float | None = None
+        # the uniform grid of the current run of equal steps and the index of self.t on it
+        self._grid: TimeGrid | None = None
+        self._grid_k = 0
         self._h_previous = 1.0
         self._h_first: float | None = None
         self.timers = Timers()
@@ -341,17 +356,26 @@ class CoSimulation:
     def initialize(self, t0: float) -> None:
         """Read the initial outputs (after the components' initialization) as the values at t0."""
         self.t = float(t0)
+        self._grid = None
         for f in self.fields:
             self._latest[f.name] = self.components[f.src].get(f.src_refs)
 
-    def step(self, h: float) -> StepRecord:
+    def step(self, h: float, end: float | None = None) -> StepRecord:
         """Advance every component by one macro step h; returns the step record.
+
+        The components get exactly h as the communication step size. The step ends at the next point of the
+        uniform grid t_k = t0 + k h of the steps of this size taken since the last change of size
+        (:class:`cosim_master.timegrid.TimeGrid`: correctly rounded, no accumulation), or at ``end`` when
+        given (a last, shorter step to a stop time; the end of a full last step that is a stop time).
 
         With ``step_cut`` a failed step (no convergence, or a component rejecting it) is rolled back and
         the interval [t, t + h] is covered by sub-steps h/2, h/5, h/10, ... instead; the record then
         summarizes the sub-steps (``substeps``, ``attempts``)."""
         if self.t is None:
             raise RuntimeError("CoSimulation.initialize(t0) must be called before step()")
+        if self._grid is None or self._grid.h != h or self._grid(self._grid_k) != self.t:
+            self._grid, self._grid_k = TimeGrid(self.t, h), 0  # a new run of equal steps starts here
+        t_next = self._grid(self._grid_k + 1) if end is None else float(end)
         if self.fixed_step_components:
             if self._h_first is None:
                 self._h_first = h
@@ -362,9 +386,15 @@ class CoSimulation:
         start = _time.perf_counter()
         if not self.options.step_cut:
             record = self._attempt(self.t, h)
-            self._accept(h)
+            self.t = t_next
+            self.step_index += 1
         else:
-            record = self._step_with_cuts(h)
+            record = self._step_with_cuts(h, t_next)
+        record.time = self.t
+        if end is None:
+            self._grid_k += 1
+        else:
+            self._grid = None  # off the grid: the next step starts a new one
         record.wall_time_s = _time.perf_counter() - start
         self.timers.total += record.wall_time_s
         return record
@@ -452,12 +482,18 @@ class CoSimulation:
             h_try = h
             while not self.reached(t_end):
                 rec = self.adaptive_step(h_try, t_end - self.t)
+                if self.reached(t_end):
+                    self.t = rec.time = float(t_end)  # the sum of the steps' rounding must not miss the end
                 h_try = rec.h_next
                 deliver(rec)
             return records
-        n = max(1, int(math.ceil((t_end - t0) / h - 1e-9)))
-        for k in range(n):
-            deliver(self.step(min(h, t_end - (t0 + k * h))))
+        grid = TimeGrid(t0, h)
+        n, whole = grid.steps(t_end)
+        for _ in range(n - 1):
+            deliver(self.step(h))  # ends at t0 + (k + 1) h, from the step count (step's grid from t0)
+        # the last step: h when the span is a whole number of steps, else the shorter remainder; it ends at
+        # t_end exactly (a fixed-step component refuses the shorter one, see step())
+        deliver(self.step(h if whole else t_end - grid(n - 1), end=t_end))
         return records
 
     # ----------------------------------------------------------------------------- step control
@@ -514,22 +550,30 @@ class CoSimulation:
                 pass
         self.timers.state += _time.perf_counter() - t0
 
-    def _step_with_cuts(self, h: float) -> StepRecord:
-        """Cover [t, t + h]: one step h, or after a failure sub-steps h f_n (f = 1/2, 1/5, 1/10, ...), each
-        retried with the next smaller factor when it fails, down to ``min_step``."""
+    def _step_with_cuts(self, h: float, t_end: float) -> StepRecord:
+        """Cover [t, t_end] (t_end the grid point t + h): one step h, or after a failure sub-steps h f_n
+        (f = 1/2, 1/5, 1/10, ...), each retried with the next smaller factor when it fails, down to
+        ``min_step``. The sub-steps of one size are points of their own uniform grid and get exactly their
+        nominal size, but for the last one, which is trimmed to end at t_end when the sizes do not add up."""
         opts = self.options
         h_min = opts.min_step if opts.min_step is not None else h / 1000.0
-        t_end = self.t + h
-        factor = cut_sequence()
         attempts: list[tuple[float, str]] = []
         records: list[StepRecord] = []
         segments: list[tuple[int, bool]] = []
         residuals: list[dict[str, float]] = []
         times: list[float] = []
         n_cut = -1  # -1: the full step
+        sub: TimeGrid | None = None  # the grid of the sub-steps of the current size, and self.t's index on it
+        j = 0
         while not self.reached(t_end):
-            hk = h if n_cut < 0 else h * factor(n_cut)
-            hk = min(hk, t_end - self.t)
+            hk = h if n_cut < 0 else h / cut_divisor(n_cut)
+            if sub is None or sub.h != hk or sub(j) != self.t:
+                sub, j = TimeGrid(self.t, hk), 0
+            t_sub = sub(j + 1)
+            if t_sub >= t_end - 1e-9 * hk:  # the last sub-step: nominal if it fits to rounding, else trimmed
+                if abs(t_sub - t_end) > 1e-9 * hk:
+                    hk = t_end - self.t
+                t_sub = t_end
             snap = self._snapshot()
             states = None if opts.iterative else self._save_states()  # the implicit step rolls back itself
             try:
@@ -545,7 +589,7 @@ class CoSimulation:
                 residuals.extend(failed)
                 times.extend([math.nan] * len(failed))
                 n_cut += 1
-                if h * factor(n_cut) < h_min * (1 - 1e-12):
+                if h / cut_divisor(n_cut) < h_min * (1 - 1e-12):
                     raise CouplingError(
                         f"step cut failed at t = {self.t:g} s (step {self.step_index + 1}): no step down to "
                         f"min_step = {h_min:g} s succeeded; attempts: "
@@ -554,7 +598,8 @@ class CoSimulation:
                 continue
             if states is not None:
                 self._free_states(states)
-            self.t = self.t + hk
+            self.t = t_sub
+            j += 1
             records.append(rec)
             segments.append((rec.iterations, rec.converged))
             residuals.extend(rec.residuals)

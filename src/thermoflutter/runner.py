@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from cosim_master import CoSimulation, CouplingError, CouplingOptions, StepRecord, StepRejected
+from cosim_master import CoSimulation, CouplingError, CouplingOptions, StepRecord, StepRejected, TimeGrid
 from cosim_master.fmpy_component import FmpyComponent, FmuError
 
 from .system import InputError, PreparedSystem
@@ -234,7 +234,7 @@ def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResu
     rec_vars = recorded_variables(prepared, opts.record)
     columns = ["time [s]"] + [f"{c}.{v} [{prepared.unit(c, v)}]" for c, v in rec_vars]
     recorder = _CsvRecorder(out, columns)
-    n_steps = max(1, int(math.ceil((opts.stop - opts.start) / opts.step - 1e-9)))
+    n_steps, _whole = TimeGrid(opts.start, opts.step).steps(opts.stop)
     tip_col = next((i for i, (c, v) in enumerate(rec_vars) if (c, v) == ("structure", "tip_V")), None)
     tipw_col = next((i for i, (c, v) in enumerate(rec_vars) if (c, v) == ("structure", "tip_W")), None)
     stats: dict[str, Any] = {"iterations_total": 0, "iterations_max": 0, "peak": 0.0, "peak_W": 0.0,
@@ -434,8 +434,7 @@ def _run_cosim(prepared: PreparedSystem, opts: RunOptions, n_steps: int, rec_var
             comps[name] = FmpyComponent(name, prepared.ssp.fmu_path(name))
         order = tuple(n for n in opts.order if n in comps) + tuple(n for n in comps if n not in opts.order)
         co = CoSimulation(comps, prepared.system.connections, replace(opts.coupling_options(), order=order))
-        span = (opts.stop - opts.start) / opts.step
-        if co.fixed_step_components and not opts.adaptive and abs(span - round(span)) > 1e-9 * max(1.0, span):
+        if co.fixed_step_components and not opts.adaptive and not TimeGrid(opts.start, opts.step).steps(opts.stop)[1]:
             raise InputError(f"stop - start = {opts.stop - opts.start:g} s is not a whole number of steps of "
                              f"{opts.step:g} s, and {co.fixed_step_components[0]!r} cannot take a shorter last "
                              "step (canHandleVariableCommunicationStepSize = false)")
@@ -498,8 +497,12 @@ def _run_monolithic(prepared: PreparedSystem, opts: RunOptions, n_steps: int, re
         return solver.sample(rec_vars)
 
     _write_first(record, opts.start, sample())
-    t0 = opts.start
-    for k in range(n_steps):
-        h = min(opts.step, opts.stop - (t0 + k * opts.step))
-        it = solver.step(h)
-        record(solver.t, sample(), k + 1, it)
+    # the master's grid: t_k = start + k step from the count, every step exactly ``step`` but a shorter last
+    # one when the span is not a whole number of steps, the last ending at stop. The solver keeps its own
+    # clock (solver.t += dt), the one its thermal and beam models keep (and the FMUs, which get the same dt)
+    grid = TimeGrid(opts.start, opts.step)
+    n, whole = grid.steps(opts.stop)
+    for k in range(n):
+        last = k == n - 1
+        it = solver.step(opts.step if not last or whole else opts.stop - grid(k))
+        record(opts.stop if last else grid(k + 1), sample(), k + 1, it)

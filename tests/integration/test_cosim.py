@@ -152,3 +152,19 @@ def test_bad_spin_input_is_refused_before_work(dist: Path, tmp_path: Path, sets:
         finally:
             p.close()
     assert not (tmp_path / "x.csv").exists()
+
+
+@pytest.mark.parametrize("kw", [{"coupling": "jacobi", "explicit": True}, {"coupling": "monolithic"}])
+def test_the_output_times_are_the_grid_points_from_the_step_count(dist: Path, tmp_path: Path, kw: dict) -> None:
+    """The time column is t_k = start + k step from the count, correctly rounded (0.3, not the accumulated
+    0.30000000000000004; 30.0 at the end, not 30.000000000000156), and a stop time off the grid ends there."""
+    from fractions import Fraction
+
+    out = tmp_path / "grid.csv"
+    s = _run(dist, "hst_coupled.ssp", out, sets=[], stop=30.0, step=0.1, **kw)
+    t, _ = _tip(out)
+    assert t.tolist() == [float(Fraction(k, 10)) for k in range(301)]
+    assert s["reached_time_s"] == 30.0 and s["macro_steps"] == 300
+    s = _run(dist, "hst_coupled.ssp", out, sets=[], start=1.0, stop=1.35, step=0.1, **kw)
+    t, _ = _tip(out)
+    assert t.tolist() == [1.0, 1.1, 1.2, 1.3, 1.35] and s["macro_steps"] == 4

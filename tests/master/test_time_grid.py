@@ -1,0 +1,212 @@
+"""The master's time grid: fixed steps land on t0 + k h computed from the step count (correctly rounded, no
+``t += h`` drift), every doStep of a uniform step gets exactly the nominal h, a stop time that is not a whole
+number of steps ends with one shorter step, and step cuts and adaptive runs still end exactly on the grid.
+
+The reference value of a grid point is the double nearest to the exact decimal t0 + k h (``Fraction`` of the
+decimals typed): 3 steps of 0.1 s end at 0.3, which is also libcosim's point (nanosecond count / 1e9), where
+accumulation gives 0.30000000000000004.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import numpy as np
+import pytest
+
+from cosim_master import Connection, CoSimulation, CouplingOptions, StepRejected
+from cosim_master.timegrid import TimeGrid
+
+
+def exact(t0: str, h: str, k: int) -> float:
+    """The correctly rounded t0 + k h of the decimals t0, h."""
+    return float(Fraction(t0) + k * Fraction(h))
+
+
+class Recorder:
+    """z' = u - z (explicit Euler); records every doStep's (currentCommunicationPoint, communicationStepSize).
+
+    ``reject(t, h)`` True makes doStep raise StepRejected (for step cuts); ``capabilities`` as an FMU's."""
+
+    def __init__(self, name: str, reject=None, capabilities: dict | None = None) -> None:  # noqa: ANN001
+        self.name = name
+        self.z = self.u = 0.0
+        self.calls: list[tuple[float, float]] = []  # every doStep, rejected ones included
+        self.accepted: list[tuple[float, float]] = []
+        self.reject = reject
+        self.capabilities = capabilities or {"canHandleVariableCommunicationStepSize": True}
+        self._states: dict[int, tuple] = {}
+
+    def reference(self, variable: str) -> int:
+        return {"u": 0, "z": 1}[variable]
+
+    def variable_names(self, causality=None):  # noqa: ANN001, ANN201
+        return ["u", "z"]
+
+    def enter_initialization(self, start_time, parameters):  # noqa: ANN001, ANN201
+        self.z = 1.0 if self.name == "A" else 0.0
+
+    def exit_initialization(self):  # noqa: ANN201
+        pass
+
+    def set(self, refs, values):  # noqa: ANN001, ANN201
+        self.u = float(values[0])
+
+    def get(self, refs):  # noqa: ANN001, ANN201
+        return np.array([self.z if r == 1 else self.u for r in refs])
+
+    def do_step(self, t, h):  # noqa: ANN001, ANN201
+        self.calls.append((t, h))
+        if self.reject is not None and self.reject(t, h):
+            raise StepRejected(self.name, t, "too large a step (test)")
+        self.z += h * (self.u - self.z)
+        self.accepted.append((t, h))
+
+    def save_state(self):  # noqa: ANN201
+        key = len(self._states) + 1
+        self._states[key] = (self.z, self.u, len(self.accepted))
+        return key
+
+    def restore_state(self, s):  # noqa: ANN001, ANN201
+        self.z, self.u, n = self._states[s]
+        del self.accepted[n:]
+
+    def free_state(self, s):  # noqa: ANN001, ANN201
+        self._states.pop(s, None)
+
+    def terminate(self):  # noqa: ANN201
+        pass
+
+
+CONNS = [Connection("A", "z", "B", "u"), Connection("B", "z", "A", "u")]
+
+
+def pair(t0: float = 0.0, reject=None, capabilities=None, **options) -> tuple[CoSimulation, dict]:  # noqa: ANN001
+    comps = {"A": Recorder("A", reject, capabilities), "B": Recorder("B", None, capabilities)}
+    co = CoSimulation(comps, CONNS, CouplingOptions(**({"scheme": "jacobi", "iterative": False} | options)))
+    co.setup(t0, {})
+    return co, comps
+
+
+# ------------------------------------------------------------------------------------------- the grid itself
+def test_grid_points_are_the_correctly_rounded_t0_plus_k_h() -> None:
+    g = TimeGrid(0.0, 0.1)
+    assert g(3) == 0.3 == exact("0", "0.1", 3) == 300_000_000 / 1e9  # libcosim's point
+    assert 0.1 + 0.1 + 0.1 == 0.30000000000000004 != g(3)  # what accumulation gives
+    assert all(g(k) == exact("0", "0.1", k) for k in range(0, 100_001, 7))
+    g = TimeGrid(1.7, 0.01)
+    assert all(g(k) == exact("1.7", "0.01", k) for k in range(2000))
+    assert g(0) == 1.7
+    g = TimeGrid(-2.5, 0.25)  # binary-exact values: the grid is exact
+    assert [g(k) for k in range(5)] == [-2.5, -2.25, -2.0, -1.75, -1.5]
+
+
+def test_step_count_and_whole_spans() -> None:
+    assert TimeGrid(0.0, 0.1).steps(300.0) == (3000, True)
+    assert TimeGrid(0.0, 0.1).steps(0.25) == (3, False)
+    assert TimeGrid(0.0, 0.1).steps(0.05) == (1, False)
+    assert TimeGrid(0.0, 1 / 3).steps(100.0) == (300, True)  # 0.3333333333333333: whole to rounding
+    assert TimeGrid(0.0, 0.1).steps(300.0 + 1e-12) == (3000, True)
+    assert TimeGrid(10.0, 0.1).steps(10.35) == (4, False)
+
+
+# ------------------------------------------------------------------------------------------- fixed steps
+@pytest.mark.parametrize("options", [{}, {"scheme": "gauss-seidel"},
+                                     {"iterative": True, "rtol": 1e-12, "atol": 1e-15}])
+def test_n_steps_end_at_t0_plus_n_h_and_every_do_step_gets_exactly_h(options: dict) -> None:
+    co, comps = pair(**options)
+    for _ in range(3):
+        co.step(0.1)
+    assert co.t == exact("0", "0.1", 3) == 0.3
+    co, comps = pair(**options)
+    times = []
+    for _ in range(10_000):
+        times.append(co.step(0.1).time)
+    assert co.t == 1000.0  # no drift after 10000 steps (accumulation gives 1000.0000000001588)
+    assert times == [exact("0", "0.1", k) for k in range(1, 10_001)]
+    for c in comps.values():
+        assert {h for _, h in c.calls} == {0.1}  # the nominal double, on every call and every pass
+        points = sorted({t for t, _ in c.calls})
+        assert points == [exact("0", "0.1", k) for k in range(10_000)]
+
+
+def test_a_start_time_off_zero_is_on_the_grid_too() -> None:
+    co, comps = pair(t0=12.3)
+    recs = co.run(12.3, 15.3, 0.01)
+    assert [r.time for r in recs] == [exact("12.3", "0.01", k) for k in range(1, 301)]
+    assert co.t == 15.3 and {h for _, h in comps["A"].calls} == {0.01}
+    assert [t for t, _ in comps["B"].calls] == [exact("12.3", "0.01", k) for k in range(300)]
+
+
+def test_run_passes_h_on_the_last_step_too_and_ends_at_the_stop_time() -> None:
+    """The last step of a whole number of steps is h (the old ``min(h, stop - (t0 + k h))`` passed
+    0.0999999999999659 at 300 s) and the run ends exactly at the stop time."""
+    co, comps = pair()
+    recs = co.run(0.0, 300.0, 0.1)
+    assert len(recs) == 3000 and co.t == 300.0 and recs[-1].time == 300.0
+    assert {h for _, h in comps["A"].calls} == {0.1}
+    assert [r.time for r in recs] == [exact("0", "0.1", k) for k in range(1, 3001)]
+
+
+def test_a_fixed_step_component_runs_to_a_stop_where_the_old_last_step_was_ulps_short() -> None:
+    """4100 s in 0.1 s steps: the old last step, 4100 - 40999 * 0.1 = 0.0999999999994543, was refused by a
+    component that declares canHandleVariableCommunicationStepSize = false."""
+    co, comps = pair(capabilities={"canHandleVariableCommunicationStepSize": False})
+    co.run(0.0, 4100.0, 0.1, on_step=lambda t, rec: None)
+    assert co.t == 4100.0 and {h for _, h in comps["A"].calls} == {0.1}
+
+
+def test_a_stop_time_off_the_grid_ends_with_one_shorter_step() -> None:
+    co, comps = pair()
+    recs = co.run(0.0, 0.25, 0.1)
+    assert [r.h for r in recs] == [0.1, 0.1, 0.25 - 0.2]
+    assert [r.time for r in recs] == [0.1, 0.2, 0.25] and co.t == 0.25
+    assert comps["A"].calls == [(0.0, 0.1), (0.1, 0.1), (0.2, 0.25 - 0.2)]
+    co, _ = pair(capabilities={"canHandleVariableCommunicationStepSize": False})
+    with pytest.raises(ValueError, match="differs from the first one"):  # a fixed-step FMU refuses it
+        co.run(0.0, 0.25, 0.1)
+
+
+def test_a_change_of_step_size_starts_a_new_grid_at_the_present_time() -> None:
+    co, comps = pair()
+    for _ in range(3):
+        co.step(0.1)
+    for _ in range(7):
+        co.step(0.05)
+    assert co.t == exact("0.3", "0.05", 7) == 0.65
+    assert [h for _, h in comps["A"].calls] == [0.1] * 3 + [0.05] * 7
+
+
+# ------------------------------------------------------------------------------------------- step cuts
+@pytest.mark.parametrize("limit, sub", [(0.06, 0.05), (0.03, 0.02)])
+def test_step_cuts_keep_the_outer_grid_and_give_the_sub_steps_their_nominal_size(limit: float, sub: float) -> None:
+    """Steps from [0.2, 0.5) are rejected above ``limit``: they are covered by sub-steps h/2 (or h/5 = 0.02,
+    after h/2 fails too); every accepted step of the outer grid got exactly 0.1 (not t_(k+1) - t_k, which is
+    0.09999999999999998 from 0.2 to 0.3), every sub-step exactly its nominal size, and each macro step, as
+    the run, ends exactly on the grid point."""
+    def reject(t: float, h: float) -> bool:
+        return 0.2 - 1e-12 <= t < 0.5 - 1e-12 and h > limit
+
+    for options in ({}, {"iterative": True, "rtol": 1e-12, "atol": 1e-15}):
+        co, comps = pair(reject=reject, step_cut=True, **options)
+        recs = co.run(0.0, 1.0, 0.1)
+        assert [r.time for r in recs] == [exact("0", "0.1", k) for k in range(1, 11)] and co.t == 1.0
+        assert [r.substeps for r in recs] == [1, 1] + [round(0.1 / sub)] * 3 + [1] * 5
+        hs = [h for _, h in comps["A"].accepted]
+        assert set(hs) == {0.1, sub}
+        assert hs.count(0.1) == 7
+        cut = [t for t, h in comps["A"].accepted if h == sub]
+        for k in (2, 3, 4):  # the sub-steps of each cut step are on their own grid from the grid point
+            n = round(0.1 / sub)
+            assert sorted(set(cut))[(k - 2) * n:(k - 1) * n] == [
+                exact(repr(exact("0", "0.1", k)), repr(sub), j) for j in range(n)]
+
+
+# ------------------------------------------------------------------------------------------- adaptive
+@pytest.mark.parametrize("estimate", ["extrapolation", "doubling"])
+def test_an_adaptive_run_ends_exactly_at_the_stop_time(estimate: str) -> None:
+    co, _ = pair(iterative=True, scheme="gauss-seidel", rtol=1e-12, atol=1e-15, adaptive=True,
+                 error_estimate=estimate, error_rtol=1e-3, max_step=0.7)
+    recs = co.run(0.0, 5.3, 1e-3)
+    assert co.t == 5.3 and recs[-1].time == 5.3
+    assert len({r.h for r in recs}) > 3  # the steps did vary
