@@ -123,6 +123,7 @@ static size_t g_nconn = 0;
 static Rec *g_rec = NULL;
 static size_t g_nrec = 0;
 static double g_start = 0.0, g_stop = -1.0, g_step = -1.0;
+static char g_start_text[64] = "0", g_step_text[64] = ""; /* as written in the config, for the time grid */
 static int g_jacobi = 0;
 static long g_rollback_every = 0;
 static int g_serialize = 0;
@@ -213,9 +214,15 @@ static int parse_config(const char *path)
         lineno++;
         while (len && (line[len - 1] == '\n' || line[len - 1] == '\r')) line[--len] = '\0';
         if (sscanf(line, "%63s", key) != 1 || key[0] == '#') continue;
-        if (strcmp(key, "start") == 0 && sscanf(line, "%*s %lf", &g_start) == 1) continue;
+        if (strcmp(key, "start") == 0 && sscanf(line, "%*s %lf", &g_start) == 1) {
+            sscanf(line, "%*s %63s", g_start_text);
+            continue;
+        }
         if (strcmp(key, "stop") == 0 && sscanf(line, "%*s %lf", &g_stop) == 1) continue;
-        if (strcmp(key, "step") == 0 && sscanf(line, "%*s %lf", &g_step) == 1) continue;
+        if (strcmp(key, "step") == 0 && sscanf(line, "%*s %lf", &g_step) == 1) {
+            sscanf(line, "%*s %63s", g_step_text);
+            continue;
+        }
         if (strcmp(key, "rollback_every") == 0 && sscanf(line, "%*s %ld", &g_rollback_every) == 1) continue;
         if (strcmp(key, "serialize") == 0 && sscanf(line, "%*s %d", &g_serialize) == 1) continue;
         if (strcmp(key, "quiet") == 0 && sscanf(line, "%*s %d", &g_quiet) == 1) continue;
@@ -532,6 +539,79 @@ static int rollback_step(double t, double h, long step, double *row, double *row
     return 1;
 }
 
+/* The time grid of the Python master (cosim_master.timegrid.TimeGrid): t_k = start + k step from the step
+ * count, the double nearest to the exact decimal value of the start and step as written (0.1 is 1/10), so three
+ * steps of 0.1 end at 0.3, not at the accumulated 0.30000000000000004. Both decimals are read as integers over
+ * one power of ten, t_k = (a + k c) / den; while a + k c and den are below 2^53 they are exact doubles and the
+ * one division is correctly rounded. Otherwise (more than 15 significant digits) t_k = start + k step. */
+#define GRID_EXACT_LIMIT 9007199254740992.0 /* 2^53 */
+static double g_grid_a = 0.0, g_grid_c = 0.0, g_grid_den = 0.0; /* g_grid_den 0: the fallback */
+
+/* "-12.5e-3" -> *num / 10^*dec_places exactly (num an integer below 2^53, dec_places >= 0); 0 if it does not fit */
+static int decimal_ratio(const char *text, double *num, int *dec_places)
+{
+    double m = 0.0;
+    int neg = 0, frac = 0, seen_dot = 0, digits = 0, e = 0;
+    const char *p = text;
+    if (*p == '+' || *p == '-') neg = *p++ == '-';
+    for (; *p; p++) {
+        if (*p == '.' && !seen_dot) {
+            seen_dot = 1;
+        } else if (*p >= '0' && *p <= '9') {
+            m = 10.0 * m + (*p - '0');
+            if (m >= GRID_EXACT_LIMIT) return 0;
+            frac += seen_dot;
+            digits++;
+        } else {
+            break;
+        }
+    }
+    if (!digits) return 0;
+    if (*p == 'e' || *p == 'E') {
+        char *end;
+        long x = strtol(p + 1, &end, 10);
+        if (*end || x < -40 || x > 40) return 0;
+        e = (int)x;
+    } else if (*p) {
+        return 0;
+    }
+    e -= frac; /* value = m 10^e */
+    for (; e > 0; e--) {
+        m *= 10.0;
+        if (m >= GRID_EXACT_LIMIT) return 0;
+    }
+    *num = neg ? -m : m;
+    *dec_places = -e;
+    return 1;
+}
+
+static void setup_grid(void)
+{
+    double a, c, den = 1.0;
+    int pa, pc, p;
+    g_grid_den = 0.0;
+    if (!decimal_ratio(g_start_text, &a, &pa) || !decimal_ratio(g_step_text, &c, &pc)) return;
+    p = pa > pc ? pa : pc;
+    for (; pa < p; pa++) a *= 10.0; /* to the common denominator 10^p */
+    for (; pc < p; pc++) c *= 10.0;
+    for (; p > 0; p--) den *= 10.0;
+    if (fabs(a) >= GRID_EXACT_LIMIT || fabs(c) >= GRID_EXACT_LIMIT || den >= GRID_EXACT_LIMIT) return;
+    if (a / den != g_start || c / den != g_step) return; /* not the decimals of the doubles read */
+    g_grid_a = a;
+    g_grid_c = c;
+    g_grid_den = den;
+}
+
+static double grid_time(long k)
+{
+    if (k == 0) return g_start;
+    if (g_grid_den > 0.0) {
+        double num = g_grid_a + (double)k * g_grid_c; /* exact while below 2^53 */
+        if (fabs(g_grid_a) + (double)k * fabs(g_grid_c) < GRID_EXACT_LIMIT) return num / g_grid_den;
+    }
+    return g_start + (double)k * g_step;
+}
+
 static void write_row(FILE *csv, double t, const double *row)
 {
     size_t j;
@@ -546,7 +626,7 @@ int main(int argc, char **argv)
     double *row, *row_a, *latest_a, *saved, t;
     long n, k;
     size_t j;
-    int i, rc, failed = 0;
+    int i, rc, failed = 0, whole;
 
     if (argc != 2) {
         fprintf(stderr, "usage: %s CONFIG\n", argv[0]);
@@ -572,17 +652,24 @@ int main(int argc, char **argv)
     for (j = 0; j < g_nrec; j++) fprintf(csv, ",%s", g_rec[j].label);
     fputc('\n', csv);
 
-    /* the time grid of the Python master (cosim_master.CoSimulation.step, thermoflutter.runner) */
-    n = (long)ceil((g_stop - g_start) / g_step - 1e-9);
-    if (n < 1) n = 1;
+    /* the steps of the Python master (cosim_master.CoSimulation.run, TimeGrid.steps): exactly `step` every step
+     * but a shorter last one when stop - start is not a whole number of steps (to 1e-9 of a step per step);
+     * the last step ends at stop */
+    setup_grid();
+    {
+        double span = (g_stop - g_start) / g_step, nearest = floor(span + 0.5);
+        whole = nearest >= 1.0 && fabs(span - nearest) <= 1e-9 * nearest;
+        n = whole ? (long)nearest : (long)ceil(span);
+        if (n < 1) n = 1;
+    }
     t = g_start;
     if (!setup() || !sample(row)) {
         failed = 1;
     } else {
         write_row(csv, t, row);
         for (k = 0; k < n; k++) {
-            double h = g_stop - (g_start + (double)k * g_step);
-            if (g_step < h) h = g_step;
+            int last = k == n - 1;
+            double h = last && !whole ? g_stop - t : g_step;
             if (g_rollback_every > 0 && (k + 1) % g_rollback_every == 0) {
                 if (!rollback_step(t, h, k + 1, row, row_a, latest_a, saved)) {
                     failed = 1;
@@ -592,7 +679,7 @@ int main(int argc, char **argv)
                 failed = 1;
                 break;
             }
-            t = t + h;
+            t = last ? g_stop : grid_time(k + 1);
             write_row(csv, t, row);
         }
         if (failed) fprintf(stderr, "fmi2_host: stopped in macro step %ld at t = %.17g s\n", k + 1, t);

@@ -4,11 +4,11 @@ of ``hst_coupled.ssp`` with explicit (one-pass) coupling and must reproduce the 
 (get/set/free and serialize/deserialize) must be bit-identical.
 
 Why bit-identical and not "close": both masters make the same FMI calls in the same order with the same
-doubles (same initialization sequence, same time grid t_k = t0 + k h, values passed by value, no arithmetic
-on them in the master), and the FMUs run the same Python code on the same numpy/scipy/BLAS in both processes.
-Any difference would mean a different call sequence, a lost bit in the value exchange or a non-deterministic
-solver, all of which the test is there to catch. Both sides run with one BLAS thread so that a threaded
-reduction order cannot differ between the two processes.
+doubles (same initialization sequence, same time grid t_k = t0 + k h from the step count, values passed by value, no
+arithmetic on them in the master), and the FMUs run the same Python code on the same numpy/scipy/BLAS in both
+processes. Any difference would mean a different call sequence, a lost bit in the value exchange or a
+non-deterministic solver, all of which the test is there to catch. Both sides run with one BLAS thread so
+that a threaded reduction order cannot differ between the two processes.
 
 The C host is compiled with the machine's C compiler (skipped only if there is none) and run as a subprocess
 the way a user's C host runs: **no** ``LD_PRELOAD``, no ``PYTHONHOME``/``PYTHONPATH``, and ``PATH=/usr/bin:/bin``
