@@ -54,7 +54,7 @@ import numpy as np
 
 from .acceleration import ACCELERATIONS, AccelerationStats, make_acceleration
 from .component import Component, StepRejected
-from .timegrid import TimeGrid
+from .timegrid import TimeGrid, grid_step
 
 SCHEMES = ("gauss-seidel", "jacobi")
 NONCONVERGENCE = ("error", "warn")
@@ -385,7 +385,7 @@ class CoSimulation:
                                  "false (choose a stop time that is a whole number of steps)")
         start = _time.perf_counter()
         if not self.options.step_cut:
-            record = self._attempt(self.t, h)
+            record = self._attempt(self.t, grid_step(self.t, t_next))
             self.t = t_next
             self.step_index += 1
         else:
@@ -577,7 +577,7 @@ class CoSimulation:
             snap = self._snapshot()
             states = None if opts.iterative else self._save_states()  # the implicit step rolls back itself
             try:
-                rec = self._attempt(self.t, hk)
+                rec = self._attempt(self.t, grid_step(self.t, t_sub))
             except (CouplingError, StepRejected) as exc:
                 if states is not None:
                     self._restore_states(states)

@@ -7,11 +7,12 @@ user typed, ``--step 0.1`` is 1/10). So three steps of 0.1 s end at 0.3, 3000 at
 every point is within half an ulp of the intended time, independent of k. These are also the points of masters
 that count integer time ticks (libcosim: nanoseconds, t = count / 1e9, a correctly rounded quotient).
 
-The FMUs get the nominal step h itself on every step of the grid, not t_{k+1} - t_k (which differs from h by
-ulps from step to step and would change the components' step operators, e.g. a factorization keyed by h).
-libcosim does pass t_{k+1} - t_k (its ``to_double_duration``, which keeps t_k + h_k == t_{k+1} in doubles):
-0.1, 0.1, 0.09999999999999998, 0.10000000000000003, ... for 0.1 s steps, so its results differ from ours by
-what those ulps of the step size change in the FMUs (docs/coupling.md, "Time grid").
+The communication step size of the step from t_k to t_(k+1) is their difference, t_(k+1) - t_k
+(:func:`grid_step`), not the nominal h. The two differ by an ulp of t on some steps (0.1, 0.1,
+0.09999999999999998, 0.10000000000000003, ... for 0.1 s steps), but only the difference keeps the FMI 2.0
+contract that a step ends where the next one starts: t_k + (t_(k+1) - t_k) == t_(k+1) exactly in doubles, so
+a component that keeps its own clock (ours do, ``model.t += dt``) stays on the grid bit for bit. It is also
+what libcosim passes (its ``to_double_duration``), so the same ``.ssp`` gives the same bits in both masters.
 """
 
 from __future__ import annotations
@@ -61,3 +62,11 @@ class TimeGrid:
         if nearest >= 1 and abs(span - nearest) <= WHOLE_STEP_RTOL * max(1, nearest):
             return int(nearest), True
         return max(1, math.ceil(span)), False
+
+
+def grid_step(t: float, t_next: float) -> float:
+    """The communication step size from grid point ``t`` to the next one, ``t_next - t``.
+
+    The subtraction is exact (Sterbenz: t_next / 2 <= t <= t_next for every step after the first from t = 0, and
+    exact from 0 too), so ``t + grid_step(t, t_next) == t_next`` in doubles."""
+    return t_next - t

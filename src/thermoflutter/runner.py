@@ -20,6 +20,7 @@ import numpy as np
 
 from cosim_master import CoSimulation, CouplingError, CouplingOptions, StepRecord, StepRejected, TimeGrid
 from cosim_master.fmpy_component import FmpyComponent, FmuError
+from cosim_master.timegrid import grid_step
 
 from .system import InputError, PreparedSystem
 
@@ -497,12 +498,12 @@ def _run_monolithic(prepared: PreparedSystem, opts: RunOptions, n_steps: int, re
         return solver.sample(rec_vars)
 
     _write_first(record, opts.start, sample())
-    # the master's grid: t_k = start + k step from the count, every step exactly ``step`` but a shorter last
-    # one when the span is not a whole number of steps, the last ending at stop. The solver keeps its own
-    # clock (solver.t += dt), the one its thermal and beam models keep (and the FMUs, which get the same dt)
+    # the master's grid: t_k = start + k step from the count, the last point at stop, and each step the
+    # difference of its grid points (cosim_master.timegrid.grid_step), exactly what the co-simulation's FMUs
+    # get. The solver's own clock (solver.t += dt, kept by its thermal and beam models) then stays on the grid
     grid = TimeGrid(opts.start, opts.step)
-    n, whole = grid.steps(opts.stop)
+    n, _whole = grid.steps(opts.stop)
     for k in range(n):
-        last = k == n - 1
-        it = solver.step(opts.step if not last or whole else opts.stop - grid(k))
-        record(opts.stop if last else grid(k + 1), sample(), k + 1, it)
+        t_next = opts.stop if k == n - 1 else grid(k + 1)
+        it = solver.step(grid_step(grid(k), t_next))
+        record(t_next, sample(), k + 1, it)

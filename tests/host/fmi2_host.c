@@ -652,9 +652,9 @@ int main(int argc, char **argv)
     for (j = 0; j < g_nrec; j++) fprintf(csv, ",%s", g_rec[j].label);
     fputc('\n', csv);
 
-    /* the steps of the Python master (cosim_master.CoSimulation.run, TimeGrid.steps): exactly `step` every step
-     * but a shorter last one when stop - start is not a whole number of steps (to 1e-9 of a step per step);
-     * the last step ends at stop */
+    /* the steps of the Python master (cosim_master.CoSimulation.run, TimeGrid.steps, grid_step): n steps, the
+     * last ending at stop, each of the size t_(k+1) - t_k of its grid points (an exact subtraction, so that
+     * t_k + h_k == t_(k+1)) */
     setup_grid();
     {
         double span = (g_stop - g_start) / g_step, nearest = floor(span + 0.5);
@@ -669,7 +669,8 @@ int main(int argc, char **argv)
         write_row(csv, t, row);
         for (k = 0; k < n; k++) {
             int last = k == n - 1;
-            double h = last && !whole ? g_stop - t : g_step;
+            double t_next = last ? g_stop : grid_time(k + 1);
+            double h = t_next - t;
             if (g_rollback_every > 0 && (k + 1) % g_rollback_every == 0) {
                 if (!rollback_step(t, h, k + 1, row, row_a, latest_a, saved)) {
                     failed = 1;
@@ -679,7 +680,7 @@ int main(int argc, char **argv)
                 failed = 1;
                 break;
             }
-            t = last ? g_stop : grid_time(k + 1);
+            t = t_next;
             write_row(csv, t, row);
         }
         if (failed) fprintf(stderr, "fmi2_host: stopped in macro step %ld at t = %.17g s\n", k + 1, t);

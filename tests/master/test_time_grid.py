@@ -1,6 +1,8 @@
 """The master's time grid: fixed steps land on t0 + k h computed from the step count (correctly rounded, no
-``t += h`` drift), every doStep of a uniform step gets exactly the nominal h, a stop time that is not a whole
-number of steps ends with one shorter step, and step cuts and adaptive runs still end exactly on the grid.
+``t += h`` drift), every doStep spans exactly its grid interval (communicationStepSize = t_(k+1) - t_k, so
+that t_k + h_k == t_(k+1) in doubles, the FMI contract between consecutive steps), a stop time that is not a
+whole number of steps ends with one shorter step, and step cuts and adaptive runs still end exactly on the
+grid.
 
 The reference value of a grid point is the double nearest to the exact decimal t0 + k h (``Fraction`` of the
 decimals typed): 3 steps of 0.1 s end at 0.3, which is also libcosim's point (nanosecond count / 1e9), where
@@ -15,12 +17,24 @@ import numpy as np
 import pytest
 
 from cosim_master import Connection, CoSimulation, CouplingOptions, StepRejected
-from cosim_master.timegrid import TimeGrid
+from cosim_master.timegrid import TimeGrid, grid_step
 
 
 def exact(t0: str, h: str, k: int) -> float:
     """The correctly rounded t0 + k h of the decimals t0, h."""
     return float(Fraction(t0) + k * Fraction(h))
+
+
+def assert_contiguous(calls: list[tuple[float, float]], t0: float, t_end: float, nominal: float) -> None:
+    """The doSteps cover [t0, t_end] end to end in doubles: the first starts at t0, each next one starts
+    exactly where the previous ended (t + h, one rounding-free addition), the last ends at t_end; and each
+    step size is its nominal value to the rounding of the grid points (an ulp of the end point each)."""
+    assert calls[0][0] == t0
+    for (t, h), (t_next, _) in zip(calls, calls[1:], strict=False):
+        assert t + h == t_next, (t, h, t_next)
+    assert calls[-1][0] + calls[-1][1] == t_end
+    for t, h in calls:
+        assert abs(h - nominal) <= 2 * np.spacing(t + h), (t, h)
 
 
 class Recorder:
@@ -113,7 +127,7 @@ def test_step_count_and_whole_spans() -> None:
 # ------------------------------------------------------------------------------------------- fixed steps
 @pytest.mark.parametrize("options", [{}, {"scheme": "gauss-seidel"},
                                      {"iterative": True, "rtol": 1e-12, "atol": 1e-15}])
-def test_n_steps_end_at_t0_plus_n_h_and_every_do_step_gets_exactly_h(options: dict) -> None:
+def test_n_steps_end_at_t0_plus_n_h_and_every_do_step_spans_its_grid_interval(options: dict) -> None:
     co, comps = pair(**options)
     for _ in range(3):
         co.step(0.1)
@@ -125,26 +139,31 @@ def test_n_steps_end_at_t0_plus_n_h_and_every_do_step_gets_exactly_h(options: di
     assert co.t == 1000.0  # no drift after 10000 steps (accumulation gives 1000.0000000001588)
     assert times == [exact("0", "0.1", k) for k in range(1, 10_001)]
     for c in comps.values():
-        assert {h for _, h in c.calls} == {0.1}  # the nominal double, on every call and every pass
         points = sorted({t for t, _ in c.calls})
         assert points == [exact("0", "0.1", k) for k in range(10_000)]
+        # every pass of a step gets the same size, the difference of its grid points
+        assert all(h == grid_step(t, exact("0", "0.1", round(t / 0.1) + 1)) for t, h in c.calls)
+        assert_contiguous(c.accepted, 0.0, 1000.0, 0.1)
+        assert len({h for _, h in c.calls}) > 1  # 0.1, 0.09999999999999998, ...: the grid's rounding
 
 
 def test_a_start_time_off_zero_is_on_the_grid_too() -> None:
     co, comps = pair(t0=12.3)
     recs = co.run(12.3, 15.3, 0.01)
     assert [r.time for r in recs] == [exact("12.3", "0.01", k) for k in range(1, 301)]
-    assert co.t == 15.3 and {h for _, h in comps["A"].calls} == {0.01}
+    assert co.t == 15.3
+    assert_contiguous(comps["A"].calls, 12.3, 15.3, 0.01)
     assert [t for t, _ in comps["B"].calls] == [exact("12.3", "0.01", k) for k in range(300)]
 
 
 def test_run_passes_h_on_the_last_step_too_and_ends_at_the_stop_time() -> None:
-    """The last step of a whole number of steps is h (the old ``min(h, stop - (t0 + k h))`` passed
-    0.0999999999999659 at 300 s) and the run ends exactly at the stop time."""
+    """The last step of a whole number of steps is h to the rounding of the grid (the old
+    ``min(h, stop - (t0 + k h))`` passed 0.0999999999999659 at 300 s) and the run ends exactly at the stop
+    time."""
     co, comps = pair()
     recs = co.run(0.0, 300.0, 0.1)
     assert len(recs) == 3000 and co.t == 300.0 and recs[-1].time == 300.0
-    assert {h for _, h in comps["A"].calls} == {0.1}
+    assert_contiguous(comps["A"].calls, 0.0, 300.0, 0.1)
     assert [r.time for r in recs] == [exact("0", "0.1", k) for k in range(1, 3001)]
 
 
@@ -153,7 +172,8 @@ def test_a_fixed_step_component_runs_to_a_stop_where_the_old_last_step_was_ulps_
     component that declares canHandleVariableCommunicationStepSize = false."""
     co, comps = pair(capabilities={"canHandleVariableCommunicationStepSize": False})
     co.run(0.0, 4100.0, 0.1, on_step=lambda t, rec: None)
-    assert co.t == 4100.0 and {h for _, h in comps["A"].calls} == {0.1}
+    assert co.t == 4100.0
+    assert_contiguous(comps["A"].calls, 0.0, 4100.0, 0.1)
 
 
 def test_a_stop_time_off_the_grid_ends_with_one_shorter_step() -> None:
@@ -174,16 +194,19 @@ def test_a_change_of_step_size_starts_a_new_grid_at_the_present_time() -> None:
     for _ in range(7):
         co.step(0.05)
     assert co.t == exact("0.3", "0.05", 7) == 0.65
-    assert [h for _, h in comps["A"].calls] == [0.1] * 3 + [0.05] * 7
+    calls = comps["A"].calls
+    assert [t for t, _ in calls] == [0.0, 0.1, 0.2] + [exact("0.3", "0.05", j) for j in range(7)]
+    assert_contiguous(calls[:3], 0.0, 0.3, 0.1)
+    assert_contiguous(calls[3:], 0.3, 0.65, 0.05)
 
 
 # ------------------------------------------------------------------------------------------- step cuts
 @pytest.mark.parametrize("limit, sub", [(0.06, 0.05), (0.03, 0.02)])
 def test_step_cuts_keep_the_outer_grid_and_give_the_sub_steps_their_nominal_size(limit: float, sub: float) -> None:
     """Steps from [0.2, 0.5) are rejected above ``limit``: they are covered by sub-steps h/2 (or h/5 = 0.02,
-    after h/2 fails too); every accepted step of the outer grid got exactly 0.1 (not t_(k+1) - t_k, which is
-    0.09999999999999998 from 0.2 to 0.3), every sub-step exactly its nominal size, and each macro step, as
-    the run, ends exactly on the grid point."""
+    after h/2 fails too), on their own grid from the outer grid point; the accepted steps cover [0, 1] end to
+    end, each of its nominal size to the grid's rounding, and each macro step, as the run, ends exactly on
+    the outer grid point."""
     def reject(t: float, h: float) -> bool:
         return 0.2 - 1e-12 <= t < 0.5 - 1e-12 and h > limit
 
@@ -192,14 +215,16 @@ def test_step_cuts_keep_the_outer_grid_and_give_the_sub_steps_their_nominal_size
         recs = co.run(0.0, 1.0, 0.1)
         assert [r.time for r in recs] == [exact("0", "0.1", k) for k in range(1, 11)] and co.t == 1.0
         assert [r.substeps for r in recs] == [1, 1] + [round(0.1 / sub)] * 3 + [1] * 5
-        hs = [h for _, h in comps["A"].accepted]
-        assert set(hs) == {0.1, sub}
-        assert hs.count(0.1) == 7
-        cut = [t for t, h in comps["A"].accepted if h == sub]
+        acc = comps["A"].accepted
+        n = round(0.1 / sub)
+        assert len(acc) == 7 + 3 * n
+        assert_contiguous(acc[:2], 0.0, 0.2, 0.1)
+        assert_contiguous(acc[2 + 3 * n:], 0.5, 1.0, 0.1)
         for k in (2, 3, 4):  # the sub-steps of each cut step are on their own grid from the grid point
-            n = round(0.1 / sub)
-            assert sorted(set(cut))[(k - 2) * n:(k - 1) * n] == [
-                exact(repr(exact("0", "0.1", k)), repr(sub), j) for j in range(n)]
+            seg = acc[2 + (k - 2) * n:2 + (k - 1) * n]
+            start = exact("0", "0.1", k)
+            assert [t for t, _ in seg] == [exact(repr(start), repr(sub), j) for j in range(n)]
+            assert_contiguous(seg, start, exact("0", "0.1", k + 1), sub)
 
 
 # ------------------------------------------------------------------------------------------- adaptive
