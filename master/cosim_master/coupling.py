@@ -38,7 +38,8 @@ outputs at t, which is what libcosim's fixed-step master does).
 
 Time grid (:mod:`cosim_master.timegrid`): repeated steps of one size h are points t_k = t0 + k h of a
 uniform grid, computed from the step count (correctly rounded, no ``t += h`` drift), and every component gets
-exactly h as its communication step size. A stop time that is not a whole number of steps ends with one
+the difference of consecutive grid points as its communication step size (``grid_step``: t_k + h_k ==
+t_(k+1) in doubles). A stop time that is not a whole number of steps ends with one
 shorter step to the stop time; step cuts end on the grid point; adaptive runs end exactly at the stop time.
 """
 
@@ -363,7 +364,8 @@ class CoSimulation:
     def step(self, h: float, end: float | None = None) -> StepRecord:
         """Advance every component by one macro step h; returns the step record.
 
-        The components get exactly h as the communication step size. The step ends at the next point of the
+        The components get the difference of the grid points as the step size (``grid_step``, h to an ulp of t).
+        The step ends at the next point of the
         uniform grid t_k = t0 + k h of the steps of this size taken since the last change of size
         (:class:`cosim_master.timegrid.TimeGrid`: correctly rounded, no accumulation), or at ``end`` when
         given (a last, shorter step to a stop time; the end of a full last step that is a stop time).
@@ -553,8 +555,9 @@ class CoSimulation:
     def _step_with_cuts(self, h: float, t_end: float) -> StepRecord:
         """Cover [t, t_end] (t_end the grid point t + h): one step h, or after a failure sub-steps h f_n
         (f = 1/2, 1/5, 1/10, ...), each retried with the next smaller factor when it fails, down to
-        ``min_step``. The sub-steps of one size are points of their own uniform grid and get exactly their
-        nominal size, but for the last one, which is trimmed to end at t_end when the sizes do not add up."""
+        ``min_step``. The sub-steps of one size are points of their own uniform grid, each doStep spanning its
+        grid interval (``grid_step``), but for the last one, which is trimmed to end at t_end when the sizes do
+        not add up."""
         opts = self.options
         h_min = opts.min_step if opts.min_step is not None else h / 1000.0
         attempts: list[tuple[float, str]] = []

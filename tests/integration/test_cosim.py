@@ -84,30 +84,44 @@ ex = CosimExecution.from_ssp_file(ssp_path=sys.argv[1], step_size=int(0.1e9))
 obs = CosimObserver.create_last_value()
 ex.add_observer(obs)
 idx = {dec(s.name): s.index for s in ex.slave_infos()}["structure"]
-ex.simulate_until(int(20e9))
 vr = next(v.reference for v in ex.slave_variables(idx) if dec(v.name) == "tip_V")
-print("TIP", repr(obs.last_real_values(idx, [vr])[0]))
+for T in (20, 40, 60):
+    ex.simulate_until(int(T * 1e9))
+    print("TIP", T, repr(obs.last_real_values(idx, [vr])[0]))
 """
 
 
 def test_libcosim_fixed_step_matches_our_explicit_jacobi(dist: Path, tmp_path: Path) -> None:
     """libcosim (OSP) runs the same .ssp with its fixed-step (Jacobi) master; our explicit Jacobi run with the
-    same step gives the same tip deflection. libcosim runs in its own process: it cannot share one with FMUs
-    that fmpy has already loaded."""
+    same step gives the same tip deflection **bit for bit** at 20, 40 and 60 s, and the libcosim process exits 0.
+
+    Why equality: both masters make the same FMI calls with the same doubles. The grid points are libcosim's
+    (nanosecond count / 1e9 = the correctly rounded t0 + k h) and the step sizes are the differences of the
+    grid points in both (cosim_master.timegrid.grid_step; libcosim's to_double_duration); the FMUs are the same
+    deterministic code on the same numpy/scipy, both sides with one BLAS thread. Any difference means a
+    different call sequence. (With the nominal h on every step instead, the flutter growth amplified the
+    ulp-level step-size differences to 7e-11 of the peak over 300 s.) libcosim runs in its own process: it
+    cannot share one with FMUs that fmpy has already loaded."""
+    import os
     import subprocess
     import sys
 
+    from threadpoolctl import threadpool_limits
+
     pytest.importorskip("libcosimpy")
     out = tmp_path / "jac.csv"
-    _run(dist, "hst_coupled.ssp", out, sets=[], stop=20.0, step=0.1, coupling="jacobi", explicit=True)
+    with threadpool_limits(limits=1):
+        _run(dist, "hst_coupled.ssp", out, sets=[], stop=60.0, step=0.1, coupling="jacobi", explicit=True)
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
     proc = subprocess.run([sys.executable, "-c", LIBCOSIM_SCRIPT, str(dist / "hst_coupled.ssp")],
-                          capture_output=True, text=True, cwd=tmp_path, timeout=300)
-    line = next((x for x in proc.stdout.splitlines() if x.startswith("TIP")), None)
-    assert line is not None, proc.stdout[-2000:] + proc.stderr[-2000:]
-    theirs = float(line.split()[1])
-    _, v = _tip(out)
+                          capture_output=True, text=True, cwd=tmp_path, timeout=300, env=env)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    theirs = {int(x.split()[1]): float(x.split()[2]) for x in proc.stdout.splitlines() if x.startswith("TIP")}
+    assert sorted(theirs) == [20, 40, 60], proc.stdout[-2000:] + proc.stderr[-2000:]
+    t, v = _tip(out)
     assert abs(v[-1]) > 1e-3
-    assert abs(theirs - v[-1]) <= 1e-9 * abs(v[-1])
+    ours = {T: v[int(np.flatnonzero(t == T)[0])] for T in theirs}
+    assert ours == theirs
 
 
 @pytest.mark.parametrize("kw", [{"order": ("structure", "thermal")}, {"coupling": "jacobi"},
