@@ -36,6 +36,7 @@
 #include <dlfcn.h>
 #include <errno.h>
 #include <limits.h>
+#include <link.h>
 #include <pthread.h>
 #include <signal.h>
 #include <stdarg.h>
@@ -108,16 +109,22 @@ typedef struct {
     char python[PATH_MAX];    /* interpreter (venv bin/python) whose environment the FMU runs in */
 } loader_config;
 
+/* the folder of this loader: the origin the dynamic linker recorded when it loaded us (absolute even when
+ * the host loaded us by a relative path and changed directory since), else our file name resolved now */
 static int this_folder(char *out, size_t size) {
     Dl_info info;
-    if (dladdr((void *)&this_folder, &info) == 0 || info.dli_fname == NULL) return -1;
+    struct link_map *self = NULL;
+    if (dladdr1((void *)&this_folder, &info, (void **)&self, RTLD_DL_LINKMAP) == 0) return -1;
+    char origin[PATH_MAX];
+    if (self != NULL && dlinfo(self, RTLD_DI_ORIGIN, origin) == 0 && origin[0] == '/') {
+        return (size_t)snprintf(out, size, "%s", origin) < size ? 0 : -1;
+    }
     char resolved[PATH_MAX];
-    if (realpath(info.dli_fname, resolved) == NULL) return -1;
+    if (info.dli_fname == NULL || realpath(info.dli_fname, resolved) == NULL) return -1;
     char *slash = strrchr(resolved, '/');
     if (slash == NULL) return -1;
     *slash = '\0';
-    if ((size_t)snprintf(out, size, "%s", resolved) >= size) return -1;
-    return 0;
+    return (size_t)snprintf(out, size, "%s", resolved) < size ? 0 : -1;
 }
 
 static void strip(char *s) {
