@@ -13,12 +13,16 @@ The loader runs with no ``LD_PRELOAD`` and ``PATH=/usr/bin:/bin``; the stock bin
 (and gets) ``LD_PRELOAD`` of libpython and the environment's ``bin`` first on ``PATH`` (its only way to load).
 Two processes run at a time.
 
-    python benchmarks/bench_host_exit.py --dist dist [--simulate 200 --load3 100 --fmucheck 10 --c-host 30]
+    OPENBLAS_NUM_THREADS=1 python benchmarks/bench_host_exit.py --dist dist [--simulate 200 --load3 100 --fmucheck 10 \
+        --c-host 30 --c-host-stop 30]
+
+(one BLAS thread: the C host output is compared bit for bit with the Python master run in this process)
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import os
 import re
 import subprocess
@@ -29,10 +33,12 @@ import zipfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests" / "integration"))
 
-from test_c_host import HOST_DIR, NATIVE_DIR, write_config  # noqa: E402
+from test_c_host import HOST_DIR, NATIVE_DIR, python_reference, read_csv, write_config  # noqa: E402
 from test_host_exit import LOAD_THREE, SIMULATE_ONE, fmucheck  # noqa: E402
 
 from thermoflutter import native_loader  # noqa: E402
@@ -64,12 +70,13 @@ def environments() -> dict[str, dict[str, str]]:
     return {"python": base, "loader": bare, "stock": preload}
 
 
-def run_many(cmds: list[tuple[list[str], dict[str, str], Path]], done_marker: str | None) -> tuple[int, str]:
-    """Run the commands two at a time; the number that failed and the first failure's message."""
+def run_many(cmds: list[tuple[list[str], dict[str, str], Path]], markers: tuple[str, ...]) -> tuple[int, str]:
+    """Run the commands two at a time; the number that failed (exit code not 0, or a marker missing from the
+    output) and the first failure's message."""
     def one(item: tuple[list[str], dict[str, str], Path]) -> tuple[bool, str]:
         cmd, env, cwd = item
         p = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=cwd, timeout=600)
-        ok = p.returncode == 0 and (done_marker is None or done_marker in p.stdout)
+        ok = p.returncode == 0 and all(m in p.stdout + p.stderr for m in markers)
         m = ABORT_RX.search(p.stderr + p.stdout)
         return ok, f"rc={p.returncode} {m.group(0) if m else ''}".strip()
 
@@ -86,6 +93,7 @@ def main() -> int:
     ap.add_argument("--load3", type=int, default=100, help="fmpy three-FMU processes per binary")
     ap.add_argument("--fmucheck", type=int, default=10, help="Compliance Checker runs per FMU and binary")
     ap.add_argument("--c-host", type=int, default=30, help="C host runs per binary")
+    ap.add_argument("--c-host-stop", type=float, default=30.0, help="simulated time of each C host run [s]")
     args = ap.parse_args()
     dist = Path(args.dist).resolve()
     env = environments()
@@ -99,13 +107,13 @@ def main() -> int:
         (work / "simulate_one.py").write_text(SIMULATE_ONE)
         (work / "load_three.py").write_text(LOAD_THREE)
 
-        def row(label: str, make: callable, n: int, marker: str | None) -> None:  # noqa: ANN001
+        def row(label: str, make: callable, n: int, markers: tuple[str, ...]) -> None:  # noqa: ANN001
             if n <= 0:
                 return
             out = []
             t0 = time.perf_counter()
             for variant, folder in variants.items():
-                bad, msg = run_many([make(variant, folder, i) for i in range(n)], marker)
+                bad, msg = run_many([make(variant, folder, i) for i in range(n)], markers)
                 out.append(f"{bad}/{n}" + (f" ({msg})" if msg else ""))
             rows.append((label, out[0], out[1], time.perf_counter() - t0))
             print(f"{label:<44} loader {out[0]:<28} stock {out[1]}", flush=True)
@@ -113,9 +121,10 @@ def main() -> int:
         py = sys.executable
         row("fmpy: simulate_fmu(thermal.fmu)",
             lambda v, f, i: ([py, str(work / "simulate_one.py"), str(f / "thermal.fmu")], env["python"], work),
-            args.simulate, "done")
+            args.simulate, ("done",))
         row("fmpy: three FMUs, state get/set/free",
-            lambda v, f, i: ([py, str(work / "load_three.py"), str(f), "5"], env["python"], work), args.load3, "done")
+            lambda v, f, i: ([py, str(work / "load_three.py"), str(f), "5"], env["python"], work), args.load3,
+            ("done",))
         checker = fmucheck()
         if checker is None:
             print("FMI Compliance Checker not found (FMUCHECK): skipped")
@@ -123,7 +132,8 @@ def main() -> int:
             for name in FMUS:
                 row(f"fmuCheck -h 0.1 -s 10 {name}.fmu",
                     lambda v, f, i, name=name: ([str(checker), "-h", "0.1", "-s", "10", "-o", os.devnull,
-                                                 str(f / f"{name}.fmu")], env[v], work), args.fmucheck, None)
+                                                 str(f / f"{name}.fmu")], env[v], work), args.fmucheck,
+                    ("0 Warning(s)", "0 Error(s)"))
         if args.c_host > 0:
             exe = work / "fmi2_host"
             subprocess.run([native_loader.c_compiler(), "-std=c99", "-O2", "-I", str(NATIVE_DIR), "-o", str(exe),
@@ -134,15 +144,24 @@ def main() -> int:
                 for i in range(args.c_host):  # a folder per run: two runs at a time must not share files
                     vdir = work / f"c_{variant}_{i}"
                     vdir.mkdir()
-                    cfgs[variant, i] = write_config(system, vdir, "gauss-seidel", vdir / "out.csv", stop=5.0)
+                    cfgs[variant, i] = write_config(system, vdir, "gauss-seidel", vdir / "out.csv",
+                                                    stop=args.c_host_stop)
                     if variant == "stock":  # the stock library back in the binary's place, after extraction
                         for comp in ("thermal", "structure"):
                             lib = vdir / comp / native_loader.PLATFORM_DIR
                             ident = next(p for p in lib.glob("*.so") if p.name != native_loader.STOCK_NAME)
                             ident.write_bytes((lib / native_loader.STOCK_NAME).read_bytes())
+            row(f"C host (tests/host), {args.c_host_stop:g} s, state round trips",
+                lambda v, f, i: ([str(exe), str(cfgs[v, i])], env[v], cfgs[v, i].parent), args.c_host, ("FREED",))
+            outputs = {hashlib.sha256((cfg.parent / "out.csv").read_bytes()).hexdigest()
+                       for cfg in cfgs.values() if (cfg.parent / "out.csv").is_file()}
+            print(f"C host CSVs: {len(outputs)} distinct output(s) over all {len(cfgs)} runs of both binaries")
+            ours = read_csv(cfgs["loader", 0].parent / "out.csv")
+            ref = python_reference(system, "gauss-seidel", work / "python.csv", stop=args.c_host_stop)
+            differ = [k for k in ours if not (k in ref and np.array_equal(ours[k], ref[k]))]
+            print(f"C host vs the Python master's explicit run: {len(ours) - len(differ)} of {len(ours)} columns "
+                  f"bit-identical" + (f"; differing: {differ[:5]}" if differ else ""))
             system.close()
-            row("C host (tests/host), 5 s, state round trips",
-                lambda v, f, i: ([str(exe), str(cfgs[v, i])], env[v], cfgs[v, i].parent), args.c_host, "FREED")
     print()
     print("| host | thermoflutter loader (no LD_PRELOAD, PATH=/usr/bin:/bin) | stock pythonfmu binary (LD_PRELOAD) "
           "| time [s] |")

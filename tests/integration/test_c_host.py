@@ -155,12 +155,12 @@ def assert_host_succeeded(proc: subprocess.CompletedProcess) -> None:
     assert proc.stdout.rstrip().endswith("FREED"), log
 
 
-def python_reference(prepared: PreparedSystem, scheme: str, out: Path) -> dict[str, np.ndarray]:
+def python_reference(prepared: PreparedSystem, scheme: str, out: Path, stop: float = STOP_S) -> dict[str, np.ndarray]:
     """The Python master's explicit run of the same system, single BLAS thread like the C host."""
     from threadpoolctl import threadpool_limits
 
     with threadpool_limits(limits=1):
-        res = run(prepared, RunOptions(stop=STOP_S, step=STEP_S, coupling=scheme, explicit=True, record="all",
+        res = run(prepared, RunOptions(stop=stop, step=STEP_S, coupling=scheme, explicit=True, record="all",
                                        progress=False), out)
     assert res.ok, res.summary.get("message")
     return read_csv(out)
