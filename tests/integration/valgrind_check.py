@@ -24,10 +24,17 @@ def valgrind_or_skip() -> str:
     return vg
 
 
-def run_under_valgrind(cmd: list[str], log: Path, **kwargs) -> subprocess.CompletedProcess:  # noqa: ANN003
+# valgrind runs one thread at a time: OpenBLAS's worker threads, which spin while they wait for each other,
+# then slow a threaded LAPACK call (the beam's eigensolve at initialization) by orders of magnitude
+SINGLE_THREAD = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
+def run_under_valgrind(cmd: list[str], log: Path, env: dict[str, str],
+                       **kwargs) -> subprocess.CompletedProcess:  # noqa: ANN003
+    """``cmd`` under memcheck with one BLAS thread, the log in ``log``."""
     vg = valgrind_or_skip()
     return subprocess.run([vg, "--error-exitcode=0", f"--suppressions={SUPPRESSIONS}", f"--log-file={log}", *cmd],
-                          capture_output=True, text=True, timeout=900, **kwargs)
+                          capture_output=True, text=True, timeout=900, env={**env, **SINGLE_THREAD}, **kwargs)
 
 
 def invalid_accesses(log: Path) -> list[str]:
