@@ -29,7 +29,6 @@ import subprocess
 import sys
 import tempfile
 import time
-import zipfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -46,19 +45,6 @@ from thermoflutter.system import prepare  # noqa: E402
 
 FMUS = ("thermal", "thermal_uncoupled", "structure")
 ABORT_RX = re.compile(r"corrupted[a-z -]*|free\(\)[a-z :-]*|double free[a-z ]*|Segmentation fault|undefined symbol")
-
-
-def stock_copy(fmu: Path, out: Path) -> Path:
-    """``fmu`` with pythonfmu's stock library back as ``<modelIdentifier>.so`` (what pythonfmu ships)."""
-    with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as dst:
-        stock = src.read(f"{native_loader.PLATFORM_DIR}/{native_loader.STOCK_NAME}")
-        for item in src.infolist():
-            name = item.filename
-            if name.endswith((native_loader.STOCK_NAME, native_loader.CONFIG_NAME)):
-                continue
-            data = stock if name.startswith(native_loader.PLATFORM_DIR) and name.endswith(".so") else src.read(name)
-            dst.writestr(item, data)
-    return out
 
 
 def environments() -> dict[str, dict[str, str]]:
@@ -103,7 +89,7 @@ def main() -> int:
         variants = {"loader": dist, "stock": work / "stock"}
         variants["stock"].mkdir()
         for name in FMUS:
-            stock_copy(dist / f"{name}.fmu", variants["stock"] / f"{name}.fmu")
+            native_loader.stock_copy(dist / f"{name}.fmu", variants["stock"] / f"{name}.fmu")
         (work / "simulate_one.py").write_text(SIMULATE_ONE)
         (work / "load_three.py").write_text(LOAD_THREE)
 

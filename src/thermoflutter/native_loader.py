@@ -122,6 +122,21 @@ def install_loader(fmu: Path, loader: Path, env: PythonEnvironment) -> None:
     tmp.replace(fmu)
 
 
+def stock_copy(fmu: Path, out: Path) -> Path:
+    """A copy of ``fmu`` with pythonfmu's stock library back as its ``<modelIdentifier>.so`` and no loader
+    files: the FMU as pythonfmu alone builds it (for comparisons with the loader, benchmarks/bench_host_exit.py)."""
+    stock_entry = f"{PLATFORM_DIR}/{STOCK_NAME}"
+    with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as dst:
+        model_id = ET.fromstring(src.read("modelDescription.xml")).find("CoSimulation").get("modelIdentifier")
+        stock = src.read(stock_entry)
+        for item in src.infolist():
+            if item.filename in (stock_entry, f"{PLATFORM_DIR}/{CONFIG_NAME}"):
+                continue
+            data = stock if item.filename == f"{PLATFORM_DIR}/{model_id}.so" else src.read(item.filename)
+            dst.writestr(item, data)
+    return out
+
+
 def describe_binary(fmu: Path) -> dict[str, str]:
     """Which linux64 binary an FMU carries: ``{"binary": "loader"|"stock"|"none", ...}`` with the recorded
     Python environment and the stock library's sha256 for a loader build."""

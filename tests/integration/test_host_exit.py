@@ -112,18 +112,14 @@ def test_build_without_a_c_compiler_keeps_the_stock_binary_with_a_warning(monkey
 
 def test_validate_reports_a_stock_binary(dist: Path, tmp_path: Path) -> None:
     """An FMU rebuilt with the stock library as its binary is reported as such by ``describe_binary`` (what
-    ``thermoflutter validate`` prints)."""
-    stock_fmu = tmp_path / "structure_stock.fmu"
-    with zipfile.ZipFile(dist / "structure.fmu") as src, zipfile.ZipFile(stock_fmu, "w") as dst:
-        for item in src.infolist():
-            if item.filename.endswith((native_loader.STOCK_NAME, native_loader.CONFIG_NAME)):
-                continue
-            data = src.read(item.filename)
-            if item.filename == "binaries/linux64/ThermoflutterStructure.so":
-                data = src.read(f"binaries/linux64/{native_loader.STOCK_NAME}")
-            dst.writestr(item, data)
+    ``thermoflutter validate`` prints), and the stock library inside it is the one the loader forwarded to."""
+    stock_fmu = native_loader.stock_copy(dist / "structure.fmu", tmp_path / "structure_stock.fmu")
     info = native_loader.describe_binary(stock_fmu)
     assert info["binary"] == "stock" and "LD_PRELOAD" in info["detail"]
+    with zipfile.ZipFile(stock_fmu) as zf, zipfile.ZipFile(dist / "structure.fmu") as orig:
+        assert zf.read("binaries/linux64/ThermoflutterStructure.so") == orig.read(
+            f"binaries/linux64/{native_loader.STOCK_NAME}")
+        assert not any(n.endswith((native_loader.STOCK_NAME, native_loader.CONFIG_NAME)) for n in zf.namelist())
 
 
 def test_fmpy_processes_loading_three_fmus_exit_cleanly(dist: Path, tmp_path: Path) -> None:
