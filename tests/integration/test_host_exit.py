@@ -14,6 +14,7 @@ hide the invalid access (whether it aborts depends on the heap layout).
 
 from __future__ import annotations
 
+import hashlib
 import os
 import shutil
 import subprocess
@@ -77,8 +78,10 @@ def _failures(procs: list[subprocess.CompletedProcess]) -> list[str]:
 def test_every_fmu_carries_the_loader(dist: Path) -> None:
     """The build installed the loader: ``<modelIdentifier>.so`` is ours (only FMI functions exported), the stock
     library is beside it unchanged, and the recorded Python is this test session's environment."""
-    stock = Path(sys.modules["pythonfmu"].__file__).parent / "resources" / "binaries" / "linux64"
-    stock_sha = native_loader.hashlib.sha256((stock / "libpythonfmu-export.so").read_bytes()).hexdigest()
+    import pythonfmu
+
+    stock = Path(pythonfmu.__file__).parent / "resources" / "binaries" / "linux64"
+    stock_sha = hashlib.sha256((stock / "libpythonfmu-export.so").read_bytes()).hexdigest()
     for name in FMUS:
         info = native_loader.describe_binary(dist / f"{name}.fmu")
         assert info["binary"] == "loader", info
