@@ -14,7 +14,8 @@ operator of the beam. The Jacobian
          [-G L,      K_eff     ]]
 
 is factorized with a sparse LU and reused while the iteration contracts fast (modified Newton,
-refreshed when the contraction ratio exceeds 0.2, after 8 iterations, or when dt changes). The same
+refreshed when the contraction ratio exceeds 0.2, after 8 iterations, or when dt changes by more than
+thermal_fe.CHORD_DT_RTOL: not for the ulp-level differences of a uniform grid's steps). The same
 discrete equations are what the FMUs solve, so a converged Gauss–Seidel co-simulation reproduces this
 solution to the coupling tolerance.
 """
@@ -28,7 +29,7 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
 from beam_fe import BeamModel
-from thermal_fe import ThermalModel
+from thermal_fe import ThermalModel, chord_serves
 
 
 class MonolithicError(RuntimeError):
@@ -61,8 +62,8 @@ class MonolithicSolver:
         self.G = sp.csr_matrix(G)
         self.GL = sp.csr_matrix(self.G @ self.L)
         self._lu = None
-        self._lu_dt: float | None = None
-        self._keff_cache: tuple[float, np.ndarray] = (math.nan, np.zeros(0))
+        self._lu_dt = math.nan  # the step size the chord LU was made for (NaN: none)
+        self._keff_cache: dict[float, np.ndarray] = {}
         self.nT = thermal.n_dof
         self.nU = beam.n_free
         self.t = 0.0
@@ -89,9 +90,14 @@ class MonolithicSolver:
         return self.L @ T + self.l0
 
     def _keff(self, dt: float) -> np.ndarray:
-        if self._keff_cache[0] != dt:
-            self._keff_cache = (dt, effective_matrix(self.beam, dt))
-        return self._keff_cache[1]
+        """K_eff of the exact dt (it enters the residual), for the few step sizes of a uniform grid
+        (t_(k+1) - t_k: h to an ulp of t, a few values at a time)."""
+        K = self._keff_cache.get(dt)
+        if K is None:
+            if len(self._keff_cache) >= 8:
+                self._keff_cache.pop(next(iter(self._keff_cache)))
+            K = self._keff_cache[dt] = effective_matrix(self.beam, dt)
+        return K
 
     def _factorize(self, T1: np.ndarray, sV1: np.ndarray, dt: float) -> None:
         Keff = sp.csr_matrix(self._keff(dt))
@@ -113,7 +119,7 @@ class MonolithicSolver:
         t1 = self.t + dt
         prev = math.inf
         refreshed = False
-        if self._lu is None or self._lu_dt != dt:
+        if self._lu is None or not chord_serves(dt, self._lu_dt):  # the Newton chord, as in the thermal FMU
             self._factorize(T1, self.S_V @ u1, dt)
             refreshed = True
         for k in range(1, self.max_iterations + 1):

@@ -1,7 +1,7 @@
 """Thin-walled boom thermal finite-element model (Ko & Kim, paper eq. (1), (2), (12)); numpy/scipy only."""
 
 from . import geometry
-from .model import ThermalModel, ThermalSolverError
+from .model import ThermalModel, ThermalSolverError, chord_serves
 from .params import ParameterError, ThermalParams
 
-__all__ = ["ThermalParams", "ThermalModel", "ThermalSolverError", "ParameterError", "geometry"]
+__all__ = ["ThermalParams", "ThermalModel", "ThermalSolverError", "ParameterError", "chord_serves", "geometry"]

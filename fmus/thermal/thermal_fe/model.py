@@ -62,6 +62,18 @@ __all__ = ["ThermalModel", "ThermalSolverError"]
 _CONTRACTION_LIMIT = 0.2  # refactorize when |dT_k| / |dT_{k-1}| exceeds this
 _ITER_PER_FACTOR = 8  # refactorize after this many chord iterations on the same factorization
 _KRONECKER_RATE_LIMIT = 1e-4  # ring-mean (Kronecker) chord matrix while its added contraction bound is below this
+# A chord factorization made for step dt_f serves a step dt with |dt - dt_f| <= CHORD_DT_RTOL dt. A master on a
+# uniform grid passes t_(k+1) - t_k, which is h to an ulp of t (0.1, 0.09999999999999998, ...): refactorizing for
+# those would cost a factorization on most steps. The chord only sets the contraction rate of the Newton
+# iteration (the residual uses the exact dt, so the converged temperatures are those of dt); a relative change
+# of 1e-12 in its rho c h / dt term changes that rate by ~1e-12 (Ko & Kim eq. (1) discretized, module docstring).
+CHORD_DT_RTOL = 1e-12
+
+
+def chord_serves(dt: float, dt_factorized: float) -> bool:
+    """Whether a chord matrix factorized for ``dt_factorized`` serves a Newton step of size ``dt`` (False for
+    NaN: never factorized)."""
+    return abs(dt - dt_factorized) <= CHORD_DT_RTOL * dt
 
 
 def _ring_basis(n_phi: int) -> np.ndarray:
@@ -442,7 +454,7 @@ class ThermalModel:
         t1 = self.t + dt
         A = self._ops(dt, theta)[0]
         r0, x0 = self._initial_residual(dt, theta, sV)
-        if self._lu is None or dt != self._fact_dt or theta != self._fact_theta:  # (NaN: never factorized)
+        if self._lu is None or not chord_serves(dt, self._fact_dt) or theta != self._fact_theta:
             self._factorize(self.T, dt, theta)
         n = self.n_dof
         x = x0.copy()
