@@ -35,28 +35,35 @@ def _march(model: ThermalModel, steps: list[float]) -> int:
 def test_chord_serves_within_the_relative_tolerance_only() -> None:
     assert chord_serves(0.1, 0.1)
     assert chord_serves(0.09999999999999998, 0.1) and chord_serves(0.10000000000000003, 0.1)
-    assert not chord_serves(0.1, 0.1 * (1 + 1e-9))
+    assert chord_serves(0.1, 0.1 + 2.2e-16 * 1e6)  # the grid's deviation after 1e7 steps of 0.1 s
+    assert not chord_serves(0.1, 0.1 * (1 + 1e-5))
     assert not chord_serves(0.1, float("nan"))
 
 
 def test_grid_steps_reuse_the_chord_and_give_the_same_temperatures() -> None:
-    """300 steps on the 0.1 s grid from t = 100 s (where t_(k+1) - t_k takes three values): the chord is
+    """300 steps on the 0.1 s grid from t = 100 s and from t = 1e5 s (where t_(k+1) - t_k takes two or three
+    values): the chord is
     factorized a handful of times, as for 300 steps of exactly 0.1 s, and the temperatures equal those of a
     model forced to refactorize on every step to the Newton tolerance (newton_tol, on the iterate update)."""
-    grid = TimeGrid(100.0, 0.1)
+    for t0 in (100.0, 1e5):
+        _check_grid_from(t0)
+
+
+def _check_grid_from(t0: float) -> None:
+    grid = TimeGrid(t0, 0.1)
     steps = [grid_step(grid(k), grid(k + 1)) for k in range(300)]
     assert len(set(steps)) >= 2  # the grid's step sizes do differ by ulps here
     params = ThermalParams(n_x=10, n_phi=16)
     reused = ThermalModel(params)
-    reused.initialize(100.0, np.zeros(reused.n_stations), np.zeros(reused.n_stations))
+    reused.initialize(t0, np.zeros(reused.n_stations), np.zeros(reused.n_stations))
     nominal = ThermalModel(params)
-    nominal.initialize(100.0, np.zeros(nominal.n_stations), np.zeros(nominal.n_stations))
+    nominal.initialize(t0, np.zeros(nominal.n_stations), np.zeros(nominal.n_stations))
     n_grid = _march(reused, steps)
     n_nominal = _march(nominal, [0.1] * 300)
     assert n_grid == n_nominal, (n_grid, n_nominal)
 
     exact = ThermalModel(params)
-    exact.initialize(100.0, np.zeros(exact.n_stations), np.zeros(exact.n_stations))
+    exact.initialize(t0, np.zeros(exact.n_stations), np.zeros(exact.n_stations))
     saved = thermal_model.CHORD_DT_RTOL
     try:  # a chord for every distinct dt: the behaviour before the tolerance
         thermal_model.CHORD_DT_RTOL = 0.0

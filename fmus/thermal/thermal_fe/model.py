@@ -63,11 +63,13 @@ _CONTRACTION_LIMIT = 0.2  # refactorize when |dT_k| / |dT_{k-1}| exceeds this
 _ITER_PER_FACTOR = 8  # refactorize after this many chord iterations on the same factorization
 _KRONECKER_RATE_LIMIT = 1e-4  # ring-mean (Kronecker) chord matrix while its added contraction bound is below this
 # A chord factorization made for step dt_f serves a step dt with |dt - dt_f| <= CHORD_DT_RTOL dt. A master on a
-# uniform grid passes t_(k+1) - t_k, which is h to an ulp of t (0.1, 0.09999999999999998, ...): refactorizing for
-# those would cost a factorization on most steps. The chord only sets the contraction rate of the Newton
-# iteration (the residual uses the exact dt, so the converged temperatures are those of dt); a relative change
-# of 1e-12 in its rho c h / dt term changes that rate by ~1e-12 (Ko & Kim eq. (1) discretized, module docstring).
-CHORD_DT_RTOL = 1e-12
+# uniform grid passes t_(k+1) - t_k, which is h to an ulp of t (0.1, 0.09999999999999998, ...): a relative
+# deviation of up to ~2.2e-16 t / h, 1e-12 at t = 500 s with h = 0.1 s, growing with t. Refactorizing for those
+# would cost a factorization on most steps. The chord only sets the contraction rate of the modified Newton
+# iteration (the residual uses the exact dt, so the converged temperatures are those of dt, to newton_tol); a
+# relative change of 1e-6 in its rho c h / dt term changes that rate by ~1e-6 of itself, nothing next to the
+# refresh threshold _CONTRACTION_LIMIT. 1e-6 covers grids of up to ~4e9 steps.
+CHORD_DT_RTOL = 1e-6
 
 
 def chord_serves(dt: float, dt_factorized: float) -> bool:
