@@ -151,7 +151,7 @@ def _parse_set(item: str, variables: dict[str, dict[str, Any]]) -> tuple[str, st
         raise InputError(f"--set {item!r}: component {comp!r} has no parameter {pname!r} "
                          f"(parameters: {', '.join(names)})")
     try:
-        value = parse_value(raw, f"{comp}.{pname}")
+        value = parse_value(raw, f"{comp}.{pname}", getattr(var, "unit", None) or "1")
     except ValueError as exc:
         raise InputError(f"--set: {exc}") from None
     if var.type == "Integer":

@@ -29,7 +29,19 @@ BASE_UNITS: dict[str, dict[str, int]] = {
     "W/(m2.K4)": {"kg": 1, "s": -3, "K": -4},
     "J/(kg.K)": {"m": 2, "s": -2, "K": -1},
     "kg/m3": {"kg": 1, "m": -3},
+    "kg/m": {"kg": 1, "m": -1},
+    "kg.m": {"kg": 1, "m": 1},
+    "kg.m3": {"kg": 1, "m": 3},
+    "N.m2": {"kg": 1, "m": 3, "s": -2},
+    "N.m3": {"kg": 1, "m": 4, "s": -2},
+    "N.m4": {"kg": 1, "m": 5, "s": -2},
+    "N/(m.K)": {"kg": 1, "s": -2, "K": -1},
 }
+
+# what the SI units are called in messages
+_UNIT_NAMES = {"m": "metres", "rad": "radians", "s": "seconds", "K": "kelvin", "Pa": "pascals", "kg": "kilograms",
+               "N": "newtons", "N.m": "newton metres", "Hz": "hertz", "rad/s": "radians per second",
+               "1": "a pure number"}
 
 # suffixes accepted on the command line: suffix -> (factor to SI, SI unit)
 _SUFFIXES: dict[str, tuple[float, str]] = {
@@ -54,10 +66,19 @@ _SUFFIXES: dict[str, tuple[float, str]] = {
 _NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[-+]?nan|[-+]?inf)\s*([A-Za-z%/.]*)\s*$")
 
 
-def parse_value(text: str, name: str = "value") -> float | bool:
+def describe_unit(unit: str) -> str:
+    """``'m'`` -> ``'m (metres)'``, for messages."""
+    name = _UNIT_NAMES.get(unit)
+    return f"{unit} ({name})" if name else unit
+
+
+def parse_value(text: str, name: str = "value", unit: str | None = None) -> float | bool:
     """Parse ``'80deg'`` -> 1.396..., ``'0.235mm'`` -> 2.35e-4, ``'true'`` -> True, ``'1e-3'`` -> 0.001.
 
-    A value that is not a number is an error naming ``name``; NaN and inf are returned as floats (the
+    With ``unit`` (the SI unit of the quantity ``name``, e.g. ``'m'``) a unit suffix must be of the same
+    dimension (base-unit exponents of :data:`BASE_UNITS`, the radian counted as a base unit): ``L = 3kg`` and
+    ``L = 80deg`` are errors naming ``name``, the unit given and the unit expected. A plain number is taken as
+    SI. A value that is not a number is an error naming ``name``; NaN and inf are returned as floats (the
     parameter validation decides whether they are allowed, and names the parameter).
     """
     low = text.strip().lower()
@@ -71,5 +92,10 @@ def parse_value(text: str, name: str = "value") -> float | bool:
     if suffix:
         if suffix not in _SUFFIXES:
             raise ValueError(f"{name} = {text!r}: unknown unit suffix {suffix!r}; known: {', '.join(_SUFFIXES)}")
-        value *= _SUFFIXES[suffix][0]
+        factor, si = _SUFFIXES[suffix]
+        if unit is not None and unit in BASE_UNITS and BASE_UNITS[si] != BASE_UNITS[unit]:
+            raise ValueError(f"{name} = {text!r}: the unit {suffix!r} is one of {describe_unit(si)}, but {name} is "
+                             f"in {describe_unit(unit)}; give a plain number in {unit} or a unit of the same "
+                             "dimension")
+        value *= factor
     return value

@@ -66,6 +66,11 @@ def test_validate_exit_code_is_the_number_of_problems(dist: Path, tmp_path: Path
         (["--set", "thermal.beta=nan"], "beta"),
         (["--set", "thermal.no_such_parameter=1"], "no_such_parameter"),
         (["--set", "thermal.beta=80furlongs"], "furlongs"),
+        (["--set", "structure.L=3kg"], "structure.L = '3kg': the unit 'kg' is one of kg (kilograms), but structure.L "
+                                       "is in m (metres)"),
+        (["--set", "structure.L=80deg"], "the unit 'deg' is one of rad (radians), but structure.L is in m (metres)"),
+        (["--set", "thermal.beta=0.3m"], "thermal.beta is in rad (radians)"),
+        (["--set", "structure.E=70kg"], "structure.E is in Pa (pascals)"),
         (["--stop", "-5"], "stop"),
         (["--step", "0"], "step"),
         (["--rtol", "-1"], "rtol"),
@@ -84,6 +89,18 @@ def test_bad_input_is_rejected_before_work_with_the_culprit_named(dist: Path, tm
     assert p.returncode == 2, p.stdout + p.stderr
     assert culprit in p.stderr and "Traceback" not in p.stderr
     assert not out.exists()
+
+
+def test_a_unit_of_the_right_dimension_is_converted_to_si(dist: Path) -> None:
+    """``--set structure.L=590cm`` is L = 5.9 m: the first bending frequency equals that of ``L=5.9`` to the
+    bit (the same double reaches the FMU), and differs from the 5.8 m default."""
+    def first_frequency(*sets: str) -> float:
+        p = tf("modes", str(dist / "hst_coupled.ssp"), *[x for s in sets for x in ("--set", s)], "--count", "1",
+               "--json")
+        assert p.returncode == 0, p.stderr
+        return json.loads(p.stdout)["modes"][0]["frequency_hz"]
+
+    assert first_frequency("structure.L=590cm") == first_frequency("structure.L=5.9") != first_frequency()
 
 
 def test_missing_file_and_zero_elements(tmp_path: Path) -> None:
