@@ -19,6 +19,25 @@ def oscillation_amplitude(t: np.ndarray, v: np.ndarray, t0: float, t1: float, pe
     return 0.5 * float(dev.max() - dev.min())
 
 
+def measured_growth_rate(t: np.ndarray, v: np.ndarray) -> tuple[float, float]:
+    """``(growth rate [1/s], period [s])`` of the oscillation about the quasi-static path of v(t): the
+    record's own dominant period (:func:`~thermoflutter.plotting.dominant_period`, not one boom's), and the
+    logarithmic growth of the oscillation amplitude between a window ending at 40 % of the record and the
+    last two periods. A record shorter than 6 periods cannot give a rate: ValueError."""
+    span = float(t[-1] - t[0])
+    period = dominant_period(t, v)
+    if not (np.isfinite(period) and 6 * period <= span):
+        raise ValueError(f"the record of {span:g} s holds fewer than 6 periods of its oscillation "
+                         f"({period:g} s): too short to measure a growth rate")
+    stop = float(t[-1])
+    t1 = min(t[0] + 0.4 * span, stop - 3 * period)
+    a1 = oscillation_amplitude(t, v, t1 - 2 * period, t1, period)
+    a2 = oscillation_amplitude(t, v, stop - 3 * period, stop - period, period)
+    if not (a1 > 0 and a2 > 0):
+        return float("nan"), period
+    return float(np.log(a2 / a1) / ((stop - 2 * period) - (t1 - period))), period
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("coupled")

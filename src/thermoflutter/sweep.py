@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import csv
 import itertools
-import math
 import sys
 import time
 from pathlib import Path
@@ -89,7 +88,7 @@ def evaluate_point(ssp: str, base_sets: list[str], point: dict[str, str], mode: 
 def _cosim_growth(prepared, stop: float, step: float) -> dict[str, Any]:  # noqa: ANN001
     import tempfile
 
-    from .compare import oscillation_amplitude
+    from .compare import measured_growth_rate
     from .runner import RunOptions, run
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -102,11 +101,7 @@ def _cosim_growth(prepared, stop: float, step: float) -> dict[str, Any]:  # noqa
     i = rows[0].index("structure.tip_V [m]")
     data = np.array([[float(r[0]), float(r[i])] for r in rows[1:]])
     t, v = data[:, 0], data[:, 1]
-    period = 1 / 0.19
-    t1 = min(0.4 * stop, stop - 3 * period)
-    a1 = oscillation_amplitude(t, v, t1 - 2 * period, t1, period)
-    a2 = oscillation_amplitude(t, v, stop - 3 * period, stop - period, period)
-    growth = math.log(a2 / a1) / ((stop - 2 * period) - (t1 - period)) if a1 > 0 and a2 > 0 else math.nan
+    growth, _period = measured_growth_rate(t, v)  # the run's own period (a sweep may change L or the section)
     return {"growth_rate_measured_1_s": growth, "tip_deflection_peak_m": res.summary["tip_deflection_peak_m"],
             "iterations_per_step": res.summary["iterations_per_step"]}
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from thermoflutter.compare import oscillation_amplitude
+from thermoflutter.compare import measured_growth_rate, oscillation_amplitude
 from thermoflutter.plotting import dominant_period
 
 
@@ -23,3 +23,24 @@ def test_period_and_amplitude_of_an_oscillation_about_a_drifting_path(period: fl
     assert oscillation_amplitude(t, v, 300.0, 400.0, found) == pytest.approx(4e-3, rel=1e-2)
     if period > 9:
         assert abs(oscillation_amplitude(t, v, 300.0, 400.0, 5.263) - 4e-3) > 0.2 * 4e-3
+
+
+@pytest.mark.parametrize("period, growth", [(5.263, 6.8e-4), (2.0, 5e-3), (16.48, -2e-3)])
+def test_measured_growth_rate_uses_the_record_s_own_period(period: float, growth: float) -> None:
+    """An oscillation e^(g t) sin(2 pi t / P) on a saturating quasi-static path, 300 s at 0.1 s (what a
+    ``sweep --mode cosim`` point records): the growth rate comes back for the HST period and for others (a
+    sweep over L or over sections changes it; the sweep used to assume 1/0.19 s). Each amplitude is the
+    maximum of a window whose end is known only to within half a period, so the rate, a log ratio over the
+    windows' distance D = stop - P - t1, is good to P / (2 D): 0.6 % at P = 2 s, 5 % at 16.5 s."""
+    t = np.arange(0.0, 300.0 + 1e-9, 0.1)
+    v = -4.5e-2 * (1.0 - np.exp(-t / 40.0)) + 4e-3 * np.exp(growth * t) * np.sin(2 * np.pi * t / period)
+    g, found = measured_growth_rate(t, v)
+    assert abs(found - period) <= 5e-3 * period
+    distance = t[-1] - found - min(0.4 * t[-1], t[-1] - 3 * found)
+    assert g == pytest.approx(growth, rel=found / (2 * distance))
+
+
+def test_measured_growth_rate_refuses_a_record_too_short_for_its_period() -> None:
+    t = np.arange(0.0, 50.0, 0.1)
+    with pytest.raises(ValueError, match="fewer than 6 periods"):
+        measured_growth_rate(t, np.sin(2 * np.pi * t / 16.0) + 1e-3 * t)
