@@ -2,7 +2,8 @@
 
 Inputs: the thermal loads ``N_T[i]`` (N), ``M_T_V[i]``, ``M_T_W[i]`` (N m) at the stations.
 Outputs: ``slope_V[i]``, ``slope_W[i]`` (rad), ``tip_V``, ``tip_W``, ``tip_U`` (m), ``tip_twist`` (rad),
-``frequency_hz[k]`` (the lowest natural frequencies). Equations of motion: Ko & Kim eq. (13) without spin.
+``frequency_hz[k]`` (the lowest natural frequencies). Equations of motion: Ko & Kim eq. (13), in the rotating
+frame with the gyroscopic and spin-stiffness terms when ``Omega`` is not 0 (``beam_fe.spin``).
 """
 
 from __future__ import annotations

@@ -116,8 +116,9 @@ class CouplingOptions:
     (QR2 filter limit). Predictor: ``extrapolation`` 0 or 1. Step cut: ``step_cut`` retries a failed step with
     h/2, h/5, h/10, ... down to ``min_step`` (default: the nominal step / 1000). Adaptive step (``adaptive``):
     ``error_estimate``, ``error_rtol``/``error_atol`` (local error tolerance on the exchanged fields),
-    ``max_step``, ``growth``/``shrink`` (limits of the step ratio), ``safety``, ``order`` (of the components'
-    time integrators, for step doubling).
+    ``max_step``, ``growth``/``shrink`` (limits of the step ratio), ``safety``, ``integrator_order`` (of the
+    components' time integrators, for step doubling). ``order``: the order in which Gauss–Seidel passes step
+    the components (default: as given).
     """
 
     scheme: str = "gauss-seidel"
@@ -200,7 +201,7 @@ class StepRecord:
     ``residuals`` has one dict per pass (field -> relative fixed-point residual), ``pass_times_s`` the wall
     time of each pass; ``attempts`` lists the rejected attempts (h, reason) before this step was accepted;
     ``error`` is the adaptive step's normalized error estimate (<= 1 accepted), ``qn`` the IQN-ILS columns
-    used and deleted in the last pass; ``component_time_s`` the time spent in each component's doStep.
+    used and deleted in the last pass.
     """
 
     step: int
@@ -214,7 +215,6 @@ class StepRecord:
     attempts: list[tuple[float, str]] = field(default_factory=list)
     error: float = math.nan
     qn: AccelerationStats = field(default_factory=AccelerationStats)
-    component_time_s: dict[str, float] = field(default_factory=dict)
     h_next: float = math.nan
     substeps: int = 1
     substep_sizes: list[float] = field(default_factory=list)

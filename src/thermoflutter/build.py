@@ -267,7 +267,7 @@ SPINNING_SYSTEMS = {"hst_spinning": ("hst", 0.59694),        # Omega = omega_1 /
                     "gr_ep_45_spinning": ("gr_ep_45", 0.19)}  # Omega ~ omega_1 / 2 of the [45/-45]s boom
 
 
-# stress case of the coupling algorithms (issue 6): a physically stronger boom than HST - low conductivity
+# stress case of the coupling algorithms (docs/coupling.md): a physically stronger boom than HST - low conductivity
 # (k = 0.5 W/(m K), a polymer-like wall), ten-fold thermal expansion (3e-4 1/K), 20 m long, sun at grazing
 # incidence (beta = 89 deg), 5 % damping. At 50 s macro steps plain Gauss-Seidel stalls (~73 passes per step:
 # no convergence within the default 50), Aitken needs ~23 and IQN-ILS ~7 (docs/coupling.md).

@@ -264,7 +264,7 @@ def cmd_modes(args: argparse.Namespace) -> int:
               f"{'type':<11} {'whirl':<9} stable")
         for r in rows:
             print(f"{r['index']:>4}  {r['frequency_hz']:>15.6g}  {r['omega_rad_s']:>14.6g}  "
-                  f"{r['growth_rate_1_s']:>13.4g}  {r['type']:<11} {r['whirl']:<9} {r['stable']}")
+                  f"{r['growth_rate_1_s'] + 0.0:>13.4g}  {r['type']:<11} {r['whirl']:<9} {r['stable']}")  # no -0
     return 0
 
 

@@ -1,6 +1,6 @@
 """Composite booms as SSP parameter sets: one TOML cross section (beam_fe.thinwall) drives both FMUs.
 
-The section is computed here, outside the FMUs, and reaches them as parameters (issue 3's design rule:
+The section is computed here, outside the FMUs, and reaches them as parameters (the design rule:
 neither FMU needs the other's code):
 
 * structural FMU: ``section_given = true`` and the 28 stiffness entries ``a[i,j]`` and five inertia terms of

@@ -1,4 +1,4 @@
-"""Full-model linear stability (issue 5 part 3): the coupled thermal + structural FE system linearized about
+"""Full-model linear stability: the coupled thermal + structural FE system linearized about
 its steady state, and its eigenvalues.
 
 Steady state (coupled): K_T T + F_rad(T) = F_sol(S_V u) and K u = G (L T + l0), solved by Newton (the

@@ -228,10 +228,11 @@ def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResu
     opts.validate()
     check_inner_tolerance(prepared, opts)
     dt_allowed = check_common_spin(prepared, opts.step if opts.max_step is None else max(opts.step, opts.max_step))
+    # the defaults this run derives go into a copy: the caller's options stay as given (and reusable)
     if opts.adaptive and opts.max_step is None and math.isfinite(dt_allowed):
-        opts.max_step = dt_allowed  # the adaptive step may not outgrow the spin resolution
+        opts = replace(opts, max_step=dt_allowed)  # the adaptive step may not outgrow the spin resolution
     if opts.adaptive and opts.integrator_order is None:
-        opts.integrator_order = integrator_order(prepared)
+        opts = replace(opts, integrator_order=integrator_order(prepared))
     rec_vars = recorded_variables(prepared, opts.record)
     columns = ["time [s]"] + [f"{c}.{v} [{prepared.unit(c, v)}]" for c, v in rec_vars]
     recorder = _CsvRecorder(out, columns)

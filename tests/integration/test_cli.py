@@ -157,7 +157,7 @@ def test_failed_run_keeps_results_and_says_where_it_stopped(dist: Path, tmp_path
 
 
 def test_modes_of_a_spinning_boom_list_whirl_and_stability(dist: Path) -> None:
-    """issue 4: `modes SSP --set structure.Omega=...` in the rotating frame: 0.09500 / 0.28501 Hz for the HST
+    """`modes SSP --set structure.Omega=...` in the rotating frame: 0.09500 / 0.28501 Hz for the HST
     tube at Omega = omega_1 / 2 (|omega_1 -+ Omega|), forward / backward whirl, stable."""
     p = tf("modes", str(dist / "hst_coupled.ssp"), "--set", "structure.Omega=0.59694", "--count", "4", "--json")
     assert p.returncode == 0, p.stderr
@@ -236,3 +236,11 @@ def test_a_killed_run_leaves_complete_rows(dist: Path, tmp_path: Path) -> None:
     assert text.endswith("\n")
     rows = list(csv.reader(text.splitlines()))
     assert len(rows) > 300 and len({len(r) for r in rows}) == 1
+
+
+def test_modes_table_prints_no_negative_zero(dist: Path) -> None:
+    """An undamped boom (zeta = 0) has growth rates of exactly zero: the table shows 0, never -0."""
+    p = tf("modes", str(dist / "hst_coupled.ssp"), "--set", "structure.zeta=0", "--count", "4")
+    assert p.returncode == 0, p.stderr
+    rows = [line.split() for line in p.stdout.splitlines()[1:] if line.strip()]
+    assert len(rows) == 4 and all(r[3] == "0" for r in rows), p.stdout

@@ -1,4 +1,4 @@
-"""Composite booms end to end (issue 3): one TOML section drives both FMUs through SSP parameter sets;
+"""Composite booms end to end: one TOML section drives both FMUs through SSP parameter sets;
 the paper's Fig. 9 ([30/-30]s vs [45/-45]s graphite-epoxy, beta = 0, zeta = 0) through the coupled
 co-simulation, the composite quasi-static deflection against the section's closed form, and
 co-simulation = monolithic for a composite case."""

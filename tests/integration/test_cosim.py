@@ -36,7 +36,7 @@ def monolithic_200(dist: Path, tmp_path_factory: pytest.TempPathFactory) -> Path
 
 
 def test_gauss_seidel_cosimulation_equals_monolithic(dist: Path, monolithic_200: Path, tmp_path: Path) -> None:
-    """The central promise (issue 2, point 6): 200 s of the coupled HST case at beta = 80 deg; the converged
+    """The central promise (co-simulation = monolithic): 200 s of the coupled HST case at beta = 80 deg; the converged
     co-simulated tip deflection equals the monolithic one to 1e-8 of its peak (measured: ~5e-12)."""
     out = tmp_path / "gs.csv"
     s = _run(dist, "hst_coupled.ssp", out, stop=200.0, step=0.1, rtol=1e-10)
@@ -137,7 +137,7 @@ def test_reversed_order_and_iterative_jacobi_also_reproduce_monolithic(dist: Pat
 
 
 def test_spinning_cosimulation_equals_monolithic(dist: Path, tmp_path: Path) -> None:
-    """Issue 4: a spinning HST boom (Omega = 0.3 rad/s in both FMUs through --set Omega=..., beta = 80 deg,
+    """A spinning HST boom (Omega = 0.3 rad/s in both FMUs through --set Omega=..., beta = 80 deg,
     60 s): the structure works in the body frame and outputs inertial slopes (beam_fe.spin.body_to_inertial),
     the thermal loads act in the body frame; co-simulation = monolithic to 1e-8 of the peak."""
     sets = ["Omega=0.3", "thermal.beta=80deg"]
@@ -182,3 +182,23 @@ def test_the_output_times_are_the_grid_points_from_the_step_count(dist: Path, tm
     s = _run(dist, "hst_coupled.ssp", out, sets=[], start=1.0, stop=1.35, step=0.1, **kw)
     t, _ = _tip(out)
     assert t.tolist() == [1.0, 1.1, 1.2, 1.3, 1.35] and s["macro_steps"] == 4
+
+
+def test_run_leaves_the_caller_s_options_unchanged(dist: Path, tmp_path: Path) -> None:
+    """An adaptive run on a spinning boom derives its step limit (the spin resolution) and the integrators'
+    order; both go into the run's own copy. The caller's RunOptions are the same object, equal to what they were,
+    and a second run with them gives the same result."""
+    import copy
+
+    prepared = prepare(dist / "hst_coupled.ssp", ["Omega=0.3", "thermal.beta=80deg"])
+    try:
+        opts = RunOptions(stop=20.0, step=0.1, adaptive=True, progress=False)
+        before = copy.deepcopy(opts)
+        first = run(prepared, opts, tmp_path / "a.csv")
+        assert first.ok, first.summary.get("message")
+        assert opts == before and opts.max_step is None and opts.integrator_order is None
+        second = run(prepared, opts, tmp_path / "b.csv")
+        assert (tmp_path / "a.csv").read_bytes() == (tmp_path / "b.csv").read_bytes()
+        assert second.summary["macro_steps"] == first.summary["macro_steps"]
+    finally:
+        prepared.close()

@@ -1,5 +1,5 @@
-"""Issue 6 through the FMUs: IQN-ILS on HST, the step cut when the thermal FMU's Newton fails, and the adaptive
-macro step, each against an independent run (monolithic, or the same step sequence without failures)."""
+"""The coupling controls through the FMUs: IQN-ILS on HST, the step cut when the thermal FMU's Newton fails, and
+the adaptive macro step, each against an independent run (monolithic, or the same step sequence without failures)."""
 
 from __future__ import annotations
 

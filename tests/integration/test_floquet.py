@@ -1,4 +1,4 @@
-"""Spinning two-mode model (Ko & Kim eq. (16), issue 5 part 2): Floquet analysis of the rotating-frame
+"""Spinning two-mode model (Ko & Kim eq. (16)): Floquet analysis of the rotating-frame
 periodic system against the equivalent constant-coefficient inertial-frame system, and the paper's
 statement that the beam is unconditionally unstable at mu = Omega/omega_1 = 1 (thermal-notes §4)."""
 

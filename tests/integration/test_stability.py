@@ -1,4 +1,4 @@
-"""The one-mode thermal-flutter criterion (Ko & Kim eqs. (14)-(15), issue 5 part 1) against the cubic, the
+"""The one-mode thermal-flutter criterion (Ko & Kim eqs. (14)-(15)) against the cubic, the
 paper's HST statements and the coupled time-domain simulation."""
 
 from __future__ import annotations
@@ -79,7 +79,7 @@ def test_stability_command_json(dist: Path) -> None:
 
 
 def test_full_model_growth_rate_agrees_with_the_one_mode_estimate() -> None:
-    """Issue 5 part 3: the least stable eigenvalue of the coupled FE model linearized about its coupled steady
+    """The least stable eigenvalue of the coupled FE model linearized about its coupled steady
     state (beta = 80 deg, zeta = 0) against the one-mode cubic at the same mean temperature: 0.7 % apart here
     (the paper reports about 2 % between its analytical and FE results); the structural modal basis converged
     (10, 20, 40 modes)."""
@@ -118,7 +118,7 @@ def test_full_model_boundary_is_at_the_one_mode_critical_damping() -> None:
 
 @pytest.mark.slow
 def test_time_domain_growth_through_the_fmus_matches_the_full_model_eigenvalue(dist: Path, tmp_path: Path) -> None:
-    """Issue 5 part 4 (Ko & Kim Figs. 12a/b): one point on each side of the boundary (zeta = zeta_crit/2 and
+    """Ko & Kim Figs. 12a/b: one point on each side of the boundary (zeta = zeta_crit/2 and
     2 zeta_crit, beta = 80 deg), run through the FMUs with the Gauss–Seidel master from the steady mean
     temperature: one grows, one decays, and the growth rate of the oscillation about the quasi-static path
     (150-590 s) matches the full-model eigenvalue within 5 % (measured in-process: 0.4 % / 0.5 %)."""

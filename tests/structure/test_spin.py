@@ -1,4 +1,4 @@
-"""Spinning beam (issue 4, structural part): gyroscopic and spin-stiffness matrices, the rotating-frame
+"""Spinning beam, structural part: gyroscopic and spin-stiffness matrices, the rotating-frame
 eigen-analysis and energy conservation (structure-notes §4.2-4.4, thermal-notes §4)."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The heated side moving with the spin (issue 4, thermal part): HST data, no axial conduction effect
+"""The heated side moving with the spin (thermal part): HST data, no axial conduction effect
 (one axial element, adiabatic ends). Linearized analysis (thermal-notes §4.1, Johnston & Thornton 1996): the
 mean temperature does not depend on Omega, the first harmonic falls as Theta*/sqrt(1 + (Omega tau)^2) and
 the hot spot shifts by arctan(Omega tau) in the spin direction."""
