@@ -15,9 +15,9 @@ import numpy as np
 
 from beam_fe import BeamParams
 from thermal_fe import ThermalParams
-from thermoflutter.compare import oscillation_amplitude
 from thermoflutter.linear_stability import linear_stability
 from thermoflutter.runner import RunOptions, run
+from thermoflutter.signals import oscillation_amplitude
 from thermoflutter.stability import one_mode_stability
 from thermoflutter.system import prepare
 

@@ -6,36 +6,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import numpy as np
-
-from .plotting import column, dominant_period, oscillation_about_mean, plot_comparison, read_csv
-
-
-def oscillation_amplitude(t: np.ndarray, v: np.ndarray, t0: float, t1: float, period: float) -> float:
-    """Half the peak-to-peak deviation of v from its moving average (one structural period wide) in
-    [t0, t1]; points closer than half a window to either end of the record are left out."""
-    t_osc, dev = oscillation_about_mean(t, v, period)
-    dev = dev[(t_osc >= t0) & (t_osc <= t1)]
-    return 0.5 * float(dev.max() - dev.min())
-
-
-def measured_growth_rate(t: np.ndarray, v: np.ndarray) -> tuple[float, float]:
-    """``(growth rate [1/s], period [s])`` of the oscillation about the quasi-static path of v(t): the
-    record's own dominant period (:func:`~thermoflutter.plotting.dominant_period`, not one boom's), and the
-    logarithmic growth of the oscillation amplitude between a window ending at 40 % of the record and the
-    last two periods. A record shorter than 6 periods cannot give a rate: ValueError."""
-    span = float(t[-1] - t[0])
-    period = dominant_period(t, v)
-    if not (np.isfinite(period) and 6 * period <= span):
-        raise ValueError(f"the record of {span:g} s holds fewer than 6 periods of its oscillation "
-                         f"({period:g} s): too short to measure a growth rate")
-    stop = float(t[-1])
-    t1 = min(t[0] + 0.4 * span, stop - 3 * period)
-    a1 = oscillation_amplitude(t, v, t1 - 2 * period, t1, period)
-    a2 = oscillation_amplitude(t, v, stop - 3 * period, stop - period, period)
-    if not (a1 > 0 and a2 > 0):
-        return float("nan"), period
-    return float(np.log(a2 / a1) / ((stop - 2 * period) - (t1 - period))), period
+from .plotting import column, plot_comparison, read_csv
+from .signals import dominant_period, oscillation_amplitude
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .signals import oscillation_about_mean
+
 
 def _mpl():
     import matplotlib
@@ -75,31 +77,6 @@ def plot_run(csv_path: Path, stem: Path) -> list[Path]:
     if ring is not None:
         figs.append(ring)
     return figs
-
-
-def oscillation_about_mean(t: np.ndarray, v: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray]:
-    """(times, v minus its moving average over one ``period``): the oscillation about the quasi-static path,
-    without the points closer than half a window to either end of the record."""
-    dt = t[1] - t[0]
-    w = max(1, int(round(period / dt)))
-    mean = np.convolve(v, np.ones(w) / w, mode="same")
-    sel = (t >= t[0] + 0.5 * w * dt) & (t <= t[-1] - 0.5 * w * dt)
-    return t[sel], (v - mean)[sel]
-
-
-def dominant_period(t: np.ndarray, v: np.ndarray) -> float:
-    """Period (s) of the strongest oscillation in the second half of the record: the peak of its spectrum
-    after removing a linear trend (zero-padded 16x, so the peak is located to well under a percent)."""
-    half = t >= t[0] + 0.5 * (t[-1] - t[0])
-    tt, vv = t[half], v[half]
-    vv = vv - np.polyval(np.polyfit(tt, vv, 1), tt)
-    dt = tt[1] - tt[0]
-    n = 16 * len(vv)
-    spectrum = np.abs(np.fft.rfft(vv, n))
-    freq = np.fft.rfftfreq(n, dt)
-    lowest = 2.0 / (tt[-1] - tt[0])  # at least two cycles in the half record
-    k = np.flatnonzero(freq >= lowest)
-    return float(1.0 / freq[k[np.argmax(spectrum[k])]])
 
 
 def plot_comparison(runs: dict[str, Path], out: Path, title: str,

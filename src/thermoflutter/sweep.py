@@ -88,8 +88,8 @@ def evaluate_point(ssp: str, base_sets: list[str], point: dict[str, str], mode: 
 def _cosim_growth(prepared, stop: float, step: float) -> dict[str, Any]:  # noqa: ANN001
     import tempfile
 
-    from .compare import measured_growth_rate
     from .runner import RunOptions, run
+    from .signals import measured_growth_rate
 
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "run.csv"

@@ -124,9 +124,9 @@ def test_time_domain_growth_through_the_fmus_matches_the_full_model_eigenvalue(d
     (150-590 s) matches the full-model eigenvalue within 5 % (measured in-process: 0.4 % / 0.5 %)."""
     import csv
 
-    from thermoflutter.compare import oscillation_amplitude
     from thermoflutter.linear_stability import linear_stability
     from thermoflutter.runner import RunOptions, run
+    from thermoflutter.signals import oscillation_amplitude
     from thermoflutter.system import prepare
 
     beta = math.radians(80)

@@ -1,0 +1,59 @@
+"""Signal analysis of recorded runs: the oscillation about the quasi-static path, its dominant period, its
+amplitude and its growth rate (the measured thermal-flutter growth of Ko & Kim Figs. 7 and 9). numpy only; the
+one place for these measures (the comparison plots, the sweeps, the tests and the examples use them)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def oscillation_about_mean(t: np.ndarray, v: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray]:
+    """(times, v minus its moving average over one ``period``): the oscillation about the quasi-static path,
+    without the points closer than half a window to either end of the record."""
+    dt = t[1] - t[0]
+    w = max(1, int(round(period / dt)))
+    mean = np.convolve(v, np.ones(w) / w, mode="same")
+    sel = (t >= t[0] + 0.5 * w * dt) & (t <= t[-1] - 0.5 * w * dt)
+    return t[sel], (v - mean)[sel]
+
+
+def dominant_period(t: np.ndarray, v: np.ndarray) -> float:
+    """Period (s) of the strongest oscillation in the second half of the record: the peak of its spectrum
+    after removing a linear trend (zero-padded 16x, so the peak is located to well under a percent)."""
+    half = t >= t[0] + 0.5 * (t[-1] - t[0])
+    tt, vv = t[half], v[half]
+    vv = vv - np.polyval(np.polyfit(tt, vv, 1), tt)
+    dt = tt[1] - tt[0]
+    n = 16 * len(vv)
+    spectrum = np.abs(np.fft.rfft(vv, n))
+    freq = np.fft.rfftfreq(n, dt)
+    lowest = 2.0 / (tt[-1] - tt[0])  # at least two cycles in the half record
+    k = np.flatnonzero(freq >= lowest)
+    return float(1.0 / freq[k[np.argmax(spectrum[k])]])
+
+
+def oscillation_amplitude(t: np.ndarray, v: np.ndarray, t0: float, t1: float, period: float) -> float:
+    """Half the peak-to-peak deviation of v from its moving average (one structural period wide) in
+    [t0, t1]; points closer than half a window to either end of the record are left out."""
+    t_osc, dev = oscillation_about_mean(t, v, period)
+    dev = dev[(t_osc >= t0) & (t_osc <= t1)]
+    return 0.5 * float(dev.max() - dev.min())
+
+
+def measured_growth_rate(t: np.ndarray, v: np.ndarray) -> tuple[float, float]:
+    """``(growth rate [1/s], period [s])`` of the oscillation about the quasi-static path of v(t): the
+    record's own dominant period (:func:`dominant_period`, not one boom's), and the
+    logarithmic growth of the oscillation amplitude between a window ending at 40 % of the record and the
+    last two periods. A record shorter than 6 periods cannot give a rate: ValueError."""
+    span = float(t[-1] - t[0])
+    period = dominant_period(t, v)
+    if not (np.isfinite(period) and 6 * period <= span):
+        raise ValueError(f"the record of {span:g} s holds fewer than 6 periods of its oscillation "
+                         f"({period:g} s): too short to measure a growth rate")
+    stop = float(t[-1])
+    t1 = min(t[0] + 0.4 * span, stop - 3 * period)
+    a1 = oscillation_amplitude(t, v, t1 - 2 * period, t1, period)
+    a2 = oscillation_amplitude(t, v, stop - 3 * period, stop - period, period)
+    if not (a1 > 0 and a2 > 0):
+        return float("nan"), period
+    return float(np.log(a2 / a1) / ((stop - 2 * period) - (t1 - period))), period
