@@ -64,7 +64,7 @@ def test_isotropic_circle_closed_forms():
     assert sp.enclosed_area == pytest.approx(math.pi * R**2, rel=1e-12)
     assert sp.perimeter == pytest.approx(2 * math.pi * R, rel=1e-14)
     assert np.abs(sp.F_w).max() <= 1e-14 * R**2 and np.abs(sp.secondary_warping).max() <= 1e-14 * R**2
-    assert sp.warping_inertia <= 1e-20 and sp.warping_stiffness <= 1e-12
+    assert sp.warping_inertia <= 1e-20 and sp.warping_rigidity <= 1e-12
     assert offdiag_ratio(sp.a) < 1e-12
 
 

@@ -56,12 +56,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .laminate import Laminate, LaminateError
+from .section import STRAIN_NAMES_7  # the one declaration of the generalized strains
 
 __all__ = ["STRAIN_NAMES_7", "LIBRESCU_STRAIN_NAMES", "SectionError", "CircularSection", "BoxSection",
            "SectionProperties", "section_properties"]
 
 #: Our 7 generalized strains, the row/column order of :attr:`SectionProperties.a`.
-STRAIN_NAMES_7: tuple[str, ...] = ("extension", "bending_V", "bending_W", "shear_V", "shear_W", "warping", "twist")
 #: Librescu's 7 generalized strains, the order of :attr:`SectionProperties.a_librescu`.
 LIBRESCU_STRAIN_NAMES: tuple[str, ...] = ("w0'", "theta_y'", "theta_x'", "u0'+theta_y", "v0'+theta_x", "-phi''",
                                           "phi'")
@@ -269,8 +269,8 @@ class SectionProperties:
         return float(self.a[4, 4])
 
     @property
-    def warping_stiffness(self) -> float:
-        """Warping rigidity a66 (N m^4)."""
+    def warping_rigidity(self) -> float:
+        """Warping rigidity a66 = E Gamma (N m^4), named as :attr:`beam_fe.section.CrossSection.warping_rigidity`."""
         return float(self.a[5, 5])
 
     def thermal_loads(self, dT: np.ndarray) -> np.ndarray:
