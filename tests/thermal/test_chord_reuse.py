@@ -42,9 +42,12 @@ def test_chord_serves_within_the_relative_tolerance_only() -> None:
 
 def test_grid_steps_reuse_the_chord_and_give_the_same_temperatures() -> None:
     """300 steps on the 0.1 s grid from t = 100 s and from t = 1e5 s (where t_(k+1) - t_k takes two or three
-    values): the chord is
-    factorized a handful of times, as for 300 steps of exactly 0.1 s, and the temperatures equal those of a
-    model forced to refactorize on every step to the Newton tolerance (newton_tol, on the iterate update)."""
+    values): the chord is factorized a handful of times, as for 300 steps of exactly 0.1 s, and every step's
+    temperatures equal, to the Newton tolerance, those of a model that starts the same step from the same state
+    and refactorizes for its exact dt. Why 2 newton_tol: both iterations stop when the last update is below
+    newton_tol, which leaves each within c / (1 - c) newton_tol <= newton_tol of the step's solution while the
+    contraction c <= 1/2 (the chord is refreshed above 0.2); a trajectory comparison would add these per-step
+    differences up instead."""
     for t0 in (100.0, 1e5):
         _check_grid_from(t0)
 
@@ -71,4 +74,18 @@ def _check_grid_from(t0: float) -> None:
     finally:
         thermal_model.CHORD_DT_RTOL = saved
     assert n_exact > n_grid
-    assert np.max(np.abs(reused.T - exact.T)) <= 10 * params.newton_tol
+
+    reused = ThermalModel(params)
+    reused.initialize(t0, np.zeros(reused.n_stations), np.zeros(reused.n_stations))
+    z = np.zeros(reused.n_stations)
+    worst = 0.0
+    for dt in steps:
+        exact.set_state(reused.get_state())
+        reused.step(dt, z, z)
+        try:
+            thermal_model.CHORD_DT_RTOL = 0.0
+            exact.step(dt, z, z)
+        finally:
+            thermal_model.CHORD_DT_RTOL = saved
+        worst = max(worst, float(np.max(np.abs(reused.T - exact.T))))
+    assert worst <= 2 * params.newton_tol
