@@ -69,13 +69,6 @@ def cut_divisor(n: int) -> int:
     return (2, 5, 10)[pos] * 10**decade
 
 
-def cut_sequence() -> Callable[[int], float]:
-    """Step-cut factors 1/2, 1/5, 1/10, 1/20, 1/50, ... (the 1-2-5 sequence) of the attempted macro step."""
-    def factor(n: int) -> float:
-        return 1.0 / cut_divisor(n)
-    return factor
-
-
 def _attempt_list(attempts: list[tuple[float, str]], width: int = 160) -> str:
     """'h = ... s: reason' for every failed attempt; all but the last reason shortened to ``width`` characters."""
     parts = []

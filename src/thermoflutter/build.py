@@ -156,13 +156,14 @@ def build_fmu(kind: str, dist: Path, config: dict, root: Path | None = None, loa
 def compile_loader_or_warn(root: Path, folder: Path, log=print) -> Path | None:  # noqa: ANN001
     """The loader compiled into ``folder``, or None (with a warning) when the machine has no C compiler. A
     compiler that fails on our source is an error, not a fallback."""
-    if native_loader.c_compiler() is None:
+    compiler = native_loader.c_compiler()
+    if compiler is None:
         log("warning: no C compiler ($CC, cc or gcc): the FMUs carry pythonfmu's stock binary, which needs "
             "LD_PRELOAD of libpython in hosts without Python and can abort at exit (docs/hosts.md); install a C "
             "compiler and rebuild")
         return None
     try:
-        return native_loader.compile_loader(root, folder / "fmu_loader.so")
+        return native_loader.compile_loader(root, folder / "fmu_loader.so", compiler)
     except native_loader.LoaderBuildError as exc:
         raise BuildError(f"cannot compile the FMU loader: {exc}") from exc
 

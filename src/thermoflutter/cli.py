@@ -75,7 +75,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
     if not paths:
         _err(f"nothing to validate: no .fmu or .ssp in {args.dist} (run `thermoflutter build` first)")
         return 1
-    from .native_loader import describe_binary, loader_problems
+    from .native_loader import inspect_binary
 
     problems = 0
     report: dict[str, list[str]] = {}
@@ -86,8 +86,8 @@ def cmd_validate(args: argparse.Namespace) -> int:
         elif p.suffix == ".fmu":
             report[str(p)] = list(validate_fmu(str(p)))
             if not report[str(p)]:  # a readable FMU: which linux64 binary it carries
-                binaries[str(p)] = describe_binary(p)
-                report[str(p)] += loader_problems(p)
+                binaries[str(p)], loader_problems = inspect_binary(p)
+                report[str(p)] += loader_problems
         elif p.suffix == ".ssp":
             report[str(p)] = _validate_ssp(p)
         else:

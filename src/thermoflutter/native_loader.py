@@ -95,12 +95,17 @@ def build_python_environment() -> PythonEnvironment:
     return PythonEnvironment(libpython=lib, python=os.path.abspath(sys.executable))
 
 
+def model_identifier(model_description: bytes) -> str | None:
+    """The co-simulation ``modelIdentifier`` of a ``modelDescription.xml`` (None without ``CoSimulation``)."""
+    cs = ET.fromstring(model_description).find("CoSimulation")
+    return cs.get("modelIdentifier") if cs is not None else None
+
+
 def install_loader(fmu: Path, loader: Path, env: PythonEnvironment) -> None:
     """Put the loader in front of the stock library of ``fmu`` (rewritten in place)."""
     with zipfile.ZipFile(fmu) as zf:
         members = {i.filename: zf.read(i.filename) for i in zf.infolist()}
-    md = ET.fromstring(members["modelDescription.xml"])
-    model_id = md.find("CoSimulation").get("modelIdentifier")
+    model_id = model_identifier(members["modelDescription.xml"])
     if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", model_id or ""):
         raise LoaderBuildError(f"{fmu.name}: unexpected modelIdentifier {model_id!r}")
     entry = f"{PLATFORM_DIR}/{model_id}.so"
@@ -127,7 +132,7 @@ def stock_copy(fmu: Path, out: Path) -> Path:
     files: the FMU as pythonfmu alone builds it (for comparisons with the loader, benchmarks/bench_host_exit.py)."""
     stock_entry = f"{PLATFORM_DIR}/{STOCK_NAME}"
     with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as dst:
-        model_id = ET.fromstring(src.read("modelDescription.xml")).find("CoSimulation").get("modelIdentifier")
+        model_id = model_identifier(src.read("modelDescription.xml"))
         stock = src.read(stock_entry)
         for item in src.infolist():
             if item.filename in (stock_entry, f"{PLATFORM_DIR}/{CONFIG_NAME}"):
@@ -137,23 +142,24 @@ def stock_copy(fmu: Path, out: Path) -> Path:
     return out
 
 
-def describe_binary(fmu: Path) -> dict[str, str]:
-    """Which linux64 binary an FMU carries: ``{"binary": "loader"|"stock"|"none", ...}`` with the recorded
-    Python environment and the stock library's sha256 for a loader build."""
+def inspect_binary(fmu: Path) -> tuple[dict[str, str], list[str]]:
+    """Which linux64 binary an FMU carries, and the problems ``thermoflutter validate`` counts, from one read of
+    the archive: ``({"binary": "loader"|"stock"|"none", "detail": ..., ...}, problems)``. A loader build
+    reports the stock library's sha256 and the recorded Python environment; its problems are a missing stock
+    library or configuration."""
     with zipfile.ZipFile(fmu) as zf:
         names = set(zf.namelist())
-        md = ET.fromstring(zf.read("modelDescription.xml"))
-        cs = md.find("CoSimulation")
-        model_id = cs.get("modelIdentifier") if cs is not None else None
+        model_id = model_identifier(zf.read("modelDescription.xml"))
         entry = f"{PLATFORM_DIR}/{model_id}.so"
         if model_id is None or entry not in names:
-            return {"binary": "none", "detail": f"no {entry}"}
-        data = zf.read(entry)
-        if LOADER_ID not in data:
+            return {"binary": "none", "detail": f"no {entry}"}, []
+        if LOADER_ID not in zf.read(entry):
             return {"binary": "stock",
                     "detail": "pythonfmu's stock library: needs LD_PRELOAD of libpython in hosts without Python "
-                              "and can abort at exit (docs/hosts.md); rebuild with a C compiler"}
+                              "and can abort at exit (docs/hosts.md); rebuild with a C compiler"}, []
         out = {"binary": "loader", "detail": f"thermoflutter loader in front of {STOCK_NAME}"}
+        problems = [f"the loader's {PLATFORM_DIR}/{name} is missing" for name in (STOCK_NAME, CONFIG_NAME)
+                    if f"{PLATFORM_DIR}/{name}" not in names]
         stock = f"{PLATFORM_DIR}/{STOCK_NAME}"
         if stock in names:
             out["stock_sha256"] = hashlib.sha256(zf.read(stock)).hexdigest()
@@ -163,19 +169,9 @@ def describe_binary(fmu: Path) -> dict[str, str]:
                 key, sep, value = line.partition("=")
                 if sep and not key.strip().startswith("#"):
                     out[key.strip()] = value.strip()
-        return out
+        return out, problems
 
 
-def loader_problems(fmu: Path) -> list[str]:
-    """Problems of a loader build that ``thermoflutter validate`` counts: a missing stock library or
-    configuration."""
-    info = describe_binary(fmu)
-    if info["binary"] != "loader":
-        return []
-    probs = []
-    with zipfile.ZipFile(fmu) as zf:
-        names = set(zf.namelist())
-    for name in (STOCK_NAME, CONFIG_NAME):
-        if f"{PLATFORM_DIR}/{name}" not in names:
-            probs.append(f"the loader's {PLATFORM_DIR}/{name} is missing")
-    return probs
+def describe_binary(fmu: Path) -> dict[str, str]:
+    """The description part of :func:`inspect_binary`."""
+    return inspect_binary(fmu)[0]

@@ -236,7 +236,7 @@ def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResu
     rec_vars = recorded_variables(prepared, opts.record)
     columns = ["time [s]"] + [f"{c}.{v} [{prepared.unit(c, v)}]" for c, v in rec_vars]
     recorder = _CsvRecorder(out, columns)
-    n_steps, _whole = TimeGrid(opts.start, opts.step).steps(opts.stop)
+    n_steps, whole_span = TimeGrid(opts.start, opts.step).steps(opts.stop)
     tip_col = next((i for i, (c, v) in enumerate(rec_vars) if (c, v) == ("structure", "tip_V")), None)
     tipw_col = next((i for i, (c, v) in enumerate(rec_vars) if (c, v) == ("structure", "tip_W")), None)
     stats: dict[str, Any] = {"iterations_total": 0, "iterations_max": 0, "peak": 0.0, "peak_W": 0.0,
@@ -273,7 +273,7 @@ def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResu
             if opts.coupling == "monolithic":
                 _run_monolithic(prepared, opts, n_steps, rec_vars, record)
             else:
-                _run_cosim(prepared, opts, n_steps, rec_vars, record, logs, stats)
+                _run_cosim(prepared, opts, whole_span, rec_vars, record, logs, stats)
     except InputError:
         raise  # bad input found while setting up: exit code 2, nothing was computed
     except (CouplingError, StepRejected, FmuError, RuntimeError, ValueError) as exc:
@@ -425,8 +425,9 @@ def timing_table(timers, wall: float, steps: int, setup: float) -> dict[str, Any
         "_passes": timers.passes}
 
 
-def _run_cosim(prepared: PreparedSystem, opts: RunOptions, n_steps: int, rec_vars, record, logs,  # noqa: ANN001
+def _run_cosim(prepared: PreparedSystem, opts: RunOptions, whole_span: bool, rec_vars, record, logs,  # noqa: ANN001
                stats) -> None:  # noqa: ANN001
+    """``whole_span``: stop - start is a whole number of steps (``TimeGrid.steps``)."""
     comps: dict[str, FmpyComponent] = {}
     t_start = time.perf_counter()
     co = None
@@ -436,7 +437,7 @@ def _run_cosim(prepared: PreparedSystem, opts: RunOptions, n_steps: int, rec_var
             comps[name] = FmpyComponent(name, prepared.ssp.fmu_path(name))
         order = tuple(n for n in opts.order if n in comps) + tuple(n for n in comps if n not in opts.order)
         co = CoSimulation(comps, prepared.system.connections, replace(opts.coupling_options(), order=order))
-        if co.fixed_step_components and not opts.adaptive and not TimeGrid(opts.start, opts.step).steps(opts.stop)[1]:
+        if co.fixed_step_components and not opts.adaptive and not whole_span:
             raise InputError(f"stop - start = {opts.stop - opts.start:g} s is not a whole number of steps of "
                              f"{opts.step:g} s, and {co.fixed_step_components[0]!r} cannot take a shorter last "
                              "step (canHandleVariableCommunicationStepSize = false)")
@@ -503,8 +504,7 @@ def _run_monolithic(prepared: PreparedSystem, opts: RunOptions, n_steps: int, re
     # difference of its grid points (cosim_master.timegrid.grid_step), exactly what the co-simulation's FMUs
     # get. The solver's own clock (solver.t += dt, kept by its thermal and beam models) then stays on the grid
     grid = TimeGrid(opts.start, opts.step)
-    n, _whole = grid.steps(opts.stop)
-    for k in range(n):
-        t_next = opts.stop if k == n - 1 else grid(k + 1)
+    for k in range(n_steps):
+        t_next = opts.stop if k == n_steps - 1 else grid(k + 1)
         it = solver.step(grid_step(grid(k), t_next))
         record(t_next, sample(), k + 1, it)

@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from valgrind_check import at_exit, invalid_accesses, run_under_valgrind
+from valgrind_check import invalid_accesses, run_under_valgrind
 
 from cosim_master.archive import safe_extract
 from thermoflutter.native_loader import ENV_PYTHON, c_compiler
@@ -289,5 +289,4 @@ def test_valgrind_finds_no_invalid_access_in_the_c_host(host: Path, system: Prep
     proc = run_under_valgrind([str(host), str(cfg)], log, env=host_env(), cwd=tmp_path)
     assert_host_succeeded(proc)
     bad = invalid_accesses(log)
-    assert not [b for b in bad if at_exit(b)], "\n\n".join(bad[:5])
     assert not bad, "\n\n".join(bad[:5])

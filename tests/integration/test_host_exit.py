@@ -24,7 +24,7 @@ import zipfile
 from pathlib import Path
 
 import pytest
-from valgrind_check import at_exit, invalid_accesses, run_under_valgrind
+from valgrind_check import invalid_accesses, run_under_valgrind
 
 from thermoflutter import build as build_module
 from thermoflutter import native_loader
@@ -184,5 +184,4 @@ def test_valgrind_finds_no_invalid_access_in_an_fmpy_process(dist: Path, tmp_pat
     proc = run_under_valgrind([sys.executable, str(script), str(dist), "2"], log, cwd=tmp_path, env=_python_env())
     assert proc.returncode == 0 and "done" in proc.stdout, proc.stderr[-3000:]
     bad = invalid_accesses(log)
-    assert not [b for b in bad if at_exit(b)], "\n\n".join(bad[:5])
     assert not bad, "\n\n".join(bad[:5])

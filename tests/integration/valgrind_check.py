@@ -13,7 +13,6 @@ from pathlib import Path
 import pytest
 
 SUPPRESSIONS = Path(__file__).resolve().parents[1] / "valgrind.supp"
-EXIT_FRAMES = ("_dl_fini", "__run_exit_handlers", "finalizePythonInterpreter")
 
 
 def valgrind_or_skip() -> str:
@@ -42,7 +41,3 @@ def invalid_accesses(log: Path) -> list[str]:
     lines = log.read_text().splitlines()
     return ["\n".join(lines[i:i + 12]) for i, line in enumerate(lines)
             if "Invalid read" in line or "Invalid write" in line]
-
-
-def at_exit(report: str) -> bool:
-    return any(frame in report for frame in EXIT_FRAMES)
