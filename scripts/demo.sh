@@ -3,7 +3,7 @@
 # coupled and uncoupled through the FMUs with the Gauss-Seidel master, and write results and plots.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/setup_env.sh
+scripts/setup_env.sh all
 TF=.venv/bin/thermoflutter
 STOP=${STOP:-600}
 mkdir -p results
