@@ -11,10 +11,16 @@ measured in arc length (n_phi elements of length l_p = R * 2 pi / n_phi, so Kp c
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
+import numpy.typing as npt
 import scipy.sparse as sp
 
-__all__ = ["axial_matrices", "periodic_matrices", "lit_load_vector", "first_harmonic_weights"]
+__all__ = ["FloatArray", "axial_matrices", "periodic_matrices", "lit_load_vector", "first_harmonic_weights"]
+
+FloatArray = npt.NDArray[np.float64]
+"""A float64 NumPy array (nodal vectors, dense matrices)."""
 
 
 def axial_matrices(n_x: int, L: float) -> tuple[sp.csr_matrix, sp.csr_matrix]:
@@ -56,7 +62,7 @@ def periodic_matrices(n_phi: int, R: float) -> tuple[sp.csr_matrix, sp.csr_matri
     return Mp, Kp
 
 
-def lit_load_vector(n_phi: int, R: float, shift: float) -> np.ndarray:
+def lit_load_vector(n_phi: int, R: float, shift: float) -> FloatArray:
     """Exact g_j = int_0^{2 pi} N_j(phi) max(cos(phi + shift), 0) R dphi for periodic hat functions N_j.
 
     The solar term of eq. (1) has the lit-half factor delta cos(phi + Omega t); ``shift`` = Omega t.
@@ -84,11 +90,12 @@ def lit_load_vector(n_phi: int, R: float, shift: float) -> np.ndarray:
     gb = R * (I1 - u_e * I0) / d
     ga = np.where(lit, ga, 0.0)
     gb = np.where(lit, gb, 0.0)
-    return np.bincount(e, weights=ga, minlength=n_phi) + np.bincount((e + 1) % n_phi, weights=gb,
-                                                                     minlength=n_phi)
+    # bincount with float weights returns float64; numpy's stubs declare an intp result for every call
+    return cast(FloatArray, np.bincount(e, weights=ga, minlength=n_phi)
+                + np.bincount((e + 1) % n_phi, weights=gb, minlength=n_phi))
 
 
-def first_harmonic_weights(n_phi: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def first_harmonic_weights(n_phi: int) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Weights w0, wc, ws of the circumferential integrals int T dphi, int T cos(phi) dphi and
     int T sin(phi) dphi from the nodal values, by the periodic trapezoidal rule (the nodal DFT):
 

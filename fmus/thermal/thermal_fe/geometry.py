@@ -40,6 +40,7 @@ Conventions (used by the thermal and the structural model and by the master)::
 from __future__ import annotations
 
 import numpy as np
+import numpy.typing as npt
 
 __all__ = [
     "sun_vector",
@@ -51,12 +52,12 @@ __all__ = [
 ]
 
 
-def sun_vector(beta: float) -> np.ndarray:
+def sun_vector(beta: float) -> npt.NDArray[np.float64]:
     """Unit vector toward the sun in the inertial frame: s = (-sin(beta), cos(beta), 0)."""
     return np.array([-np.sin(beta), np.cos(beta), 0.0])
 
 
-def flux_factor(beta: float, slope_V, coupled: bool = True) -> np.ndarray:
+def flux_factor(beta: float, slope_V: npt.ArrayLike, coupled: bool = True) -> npt.NDArray[np.float64]:
     """Projected flux factor c_beta of eq. (1): cos(beta - V') (coupled) or cos(beta) (uncoupled).
 
     Equals |s - (s.t) t| for the unit tangent t = (1, V', 0)/sqrt(1 + V'^2) of the deformed axis.
@@ -67,7 +68,8 @@ def flux_factor(beta: float, slope_V, coupled: bool = True) -> np.ndarray:
     return np.full(slope_V.shape, np.cos(beta))
 
 
-def flux_factor_slope_derivative(beta: float, slope_V, coupled: bool = True) -> np.ndarray:
+def flux_factor_slope_derivative(beta: float, slope_V: npt.ArrayLike,
+                                 coupled: bool = True) -> npt.NDArray[np.float64]:
     """d c_beta / d V' = sin(beta - V') (coupled) or 0 (uncoupled)."""
     slope_V = np.asarray(slope_V, dtype=float)
     if coupled:
@@ -75,7 +77,7 @@ def flux_factor_slope_derivative(beta: float, slope_V, coupled: bool = True) -> 
     return np.zeros(slope_V.shape)
 
 
-def wall_point(phi, R: float) -> tuple[np.ndarray, np.ndarray]:
+def wall_point(phi: npt.ArrayLike, R: float) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """Middle-surface wall point (y, z) = (R cos(phi), R sin(phi))."""
     phi = np.asarray(phi, dtype=float)
     return R * np.cos(phi), R * np.sin(phi)
@@ -86,6 +88,6 @@ def subsolar_angle(Omega: float, t: float) -> float:
     return float(wrap_angle(-Omega * t))
 
 
-def wrap_angle(a):
-    """Wrap an angle (array) to [-pi, pi)."""
+def wrap_angle(a: npt.ArrayLike) -> npt.NDArray[np.float64]:
+    """Wrap an angle (array) to [-pi, pi) (a scalar angle gives a NumPy float64 scalar)."""
     return np.mod(np.asarray(a, dtype=float) + np.pi, 2.0 * np.pi) - np.pi

@@ -49,15 +49,18 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
+from typing import Protocol, TypedDict
 
 import numpy as np
+import numpy.typing as npt
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .fem1d import axial_matrices, first_harmonic_weights, lit_load_vector, periodic_matrices
+from .fem1d import FloatArray, axial_matrices, first_harmonic_weights, lit_load_vector, periodic_matrices
 from .params import ThermalParams
 
-__all__ = ["ThermalModel", "ThermalSolverError"]
+__all__ = ["ThermalModel", "ThermalSolverError", "ThermalState"]
 
 _CONTRACTION_LIMIT = 0.2  # refactorize when |dT_k| / |dT_{k-1}| exceeds this
 _ITER_PER_FACTOR = 8  # refactorize after this many chord iterations on the same factorization
@@ -78,7 +81,7 @@ def chord_serves(dt: float, dt_factorized: float) -> bool:
     return abs(dt - dt_factorized) <= CHORD_DT_RTOL * dt
 
 
-def _ring_basis(n_phi: int) -> np.ndarray:
+def _ring_basis(n_phi: int) -> FloatArray:
     """Real orthogonal DFT basis of the ring (columns: constant, cos/sin pairs of mode k, alternating mode for
     even ``n_phi``); it diagonalizes every symmetric circulant matrix of order ``n_phi``."""
     j = np.arange(n_phi)
@@ -91,26 +94,51 @@ def _ring_basis(n_phi: int) -> np.ndarray:
     return np.ascontiguousarray(np.column_stack(cols))
 
 
+class _ChordSolver(Protocol):
+    """A factorized chord matrix: ``_KroneckerSolver`` or scipy's ``SuperLU`` (``splu``)."""
+
+    def solve(self, r: FloatArray, /) -> FloatArray: ...
+
+
+# step operators (A, B, A1, Mr, A - B) of ThermalModel._ops, scipy.sparse CSR matrices
+_StepOps = tuple[sp.csr_matrix, sp.csr_matrix, sp.csr_matrix, sp.csr_matrix, sp.csr_matrix]
+# the stored-state key of ThermalModel._rhs and _initial_residual: bits of T, slope_V_prev; t, dt, theta
+_StateKey = tuple[bytes, bytes, float, float, float]
+
+
+class ThermalState(TypedDict):
+    """What :meth:`ThermalModel.get_state` returns: everything the next step depends on."""
+
+    t: float
+    T: FloatArray
+    slope_V_prev: FloatArray
+    slope_W_prev: FloatArray
+    T_lin: FloatArray
+    fact_dt: float
+    fact_theta: float
+
+
 class _KroneckerSolver:
     """Solver of J_K z = r for the ring-mean chord matrix (module docstring): ``Tinv[k]`` is the inverse of the
     axial matrix of circumferential mode k (column k of ``Q``)."""
 
-    def __init__(self, Q: np.ndarray, Tinv: np.ndarray) -> None:
+    def __init__(self, Q: FloatArray, Tinv: FloatArray) -> None:
         self.Q = Q
         self.Tinv = Tinv
         self._shape = (Tinv.shape[1], Q.shape[0])
 
-    def solve(self, r: np.ndarray) -> np.ndarray:
+    def solve(self, r: FloatArray, /) -> FloatArray:
         """z with J_K z = r (r: nodal vector, node index i_x * n_phi + j_phi)."""
         Y = self.Q.T @ r.reshape(self._shape).T  # (modes, stations)
-        Z = np.matmul(self.Tinv, Y[:, :, None])[:, :, 0]
+        Z: FloatArray = np.matmul(self.Tinv, Y[:, :, None])[:, :, 0]
         return (Z.T @ self.Q.T).ravel()
 
 
 class ThermalSolverError(RuntimeError):
     """Failure of the nonlinear thermal step (NaN/inf or no convergence).  Never a silently wrong value."""
 
-    def __init__(self, message: str, time: float = math.nan, iteration: int = -1, residual: float = math.nan):
+    def __init__(self, message: str, time: float = math.nan, iteration: int = -1,
+                 residual: float = math.nan) -> None:
         self.time = float(time)
         self.iteration = int(iteration)
         self.residual = float(residual)
@@ -118,7 +146,7 @@ class ThermalSolverError(RuntimeError):
                          f"residual = {self.residual:.6e})")
 
 
-def _same_bits(a, b) -> bool:
+def _same_bits(a: npt.ArrayLike, b: npt.ArrayLike) -> bool:
     return np.asarray(a, dtype=np.float64).tobytes() == np.asarray(b, dtype=np.float64).tobytes()
 
 
@@ -129,7 +157,7 @@ class ThermalModel:
     with the beam model) and phi_j = 2 pi j / n_phi (body-fixed, from +Y toward +Z).
     """
 
-    def __init__(self, params: ThermalParams):
+    def __init__(self, params: ThermalParams) -> None:
         params.validate()
         self.params = dataclasses.replace(params)  # private copy: build a new model to change parameters
         p = params
@@ -144,15 +172,15 @@ class ThermalModel:
         Mx, Kx = axial_matrices(self.n_x, p.L)
         Mp, Kp = periodic_matrices(self.n_phi, p.R)
         self._Mx = Mx
-        self._Mx_dense = Mx.toarray()
-        self.M = sp.kron(Mx, Mp, format="csr")  # area mass matrix, int N_i N_j dA
-        self.C = (p.rho * p.c * p.h) * self.M
-        self.K = (p.k_axial * p.h * sp.kron(Kx, Mp, format="csr")
-                  + p.k_circ * p.h * sp.kron(Mx, Kp, format="csr")).tocsr()
+        self._Mx_dense: FloatArray = Mx.toarray()
+        self.M: sp.csr_matrix = sp.kron(Mx, Mp, format="csr")  # area mass matrix, int N_i N_j dA
+        self.C: sp.csr_matrix = (p.rho * p.c * p.h) * self.M
+        self.K: sp.csr_matrix = (p.k_axial * p.h * sp.kron(Kx, Mp, format="csr")
+                                 + p.k_circ * p.h * sp.kron(Mx, Kp, format="csr")).tocsr()
         self._sigeps = p.sigma * p.epsilon
-        self._m1 = np.asarray(self.M.sum(axis=0)).ravel()  # 1^T M
-        self._c1 = np.asarray(self.C.sum(axis=0)).ravel()  # 1^T C
-        self._f_med = self._sigeps * p.T_med ** 4 * np.asarray(self.M.sum(axis=1)).ravel()
+        self._m1: FloatArray = np.asarray(self.M.sum(axis=0)).ravel()  # 1^T M
+        self._c1: FloatArray = np.asarray(self.C.sum(axis=0)).ravel()  # 1^T C
+        self._f_med: FloatArray = self._sigeps * p.T_med ** 4 * np.asarray(self.M.sum(axis=1)).ravel()
         self._f_med_sum = float(np.sum(self._f_med))
         self._q_sun = p.alpha_s * p.S0
 
@@ -162,8 +190,8 @@ class ThermalModel:
         free = np.ones(self.n_dof)
         free[self._root] = 0.0
         self._free = free
-        self._Dfree = sp.diags(free, format="csr")
-        self._Droot = sp.diags(1.0 - free, format="csr")
+        self._Dfree: sp.csr_matrix = sp.diags(free, format="csr")
+        self._Droot: sp.csr_matrix = sp.diags(1.0 - free, format="csr")
 
         # thermal loads [N_T; M_T_V; M_T_W] = Lmat T + offset
         w0, wc, ws = first_harmonic_weights(self.n_phi)
@@ -172,12 +200,12 @@ class ThermalModel:
         # n_T: axial thermal force of the wall per unit contour length and kelvin (isotropic E alpha_T h; a
         # composite laminate's reduced thermal resultant, computed by beam_fe.laminate and passed as a parameter)
         ea = p.E * p.alpha_T * p.h if p.n_T is None else p.n_T
-        self._Lmat = sp.vstack([
+        self._Lmat: sp.csr_matrix = sp.vstack([
             ea * p.R * sp.kron(eye, sp.csr_matrix(w0[None, :])),
             ea * p.R ** 2 * sp.kron(eye, sp.csr_matrix(wc[None, :])),
             ea * p.R ** 2 * sp.kron(eye, sp.csr_matrix(ws[None, :])),
         ], format="csr")
-        self._Loffset = -(self._Lmat @ np.full(self.n_dof, p.T_reference))
+        self._Loffset: FloatArray = -(self._Lmat @ np.full(self.n_dof, p.T_reference))
 
         # ring-mean chord matrix (module docstring): ring basis, eigenvalues of Mp and Kp, dense axial factors
         Q = _ring_basis(self.n_phi)
@@ -187,26 +215,26 @@ class ThermalModel:
         off = max(np.max(np.abs(mp_d - np.diag(self._ring_lam[0]))) / np.max(np.abs(mp_d)),
                   np.max(np.abs(kp_d - np.diag(self._ring_lam[1]))) / np.max(np.abs(kp_d)))
         self._kronecker_ok = bool(off < 1e-12)
-        self._Kx_dense = Kx.toarray()
+        self._Kx_dense: FloatArray = Kx.toarray()
         self._Dx = np.ones(self.n_stations)
         if self.dirichlet:
             self._Dx[0] = 0.0
-        self._b0_key: tuple | None = None
-        self._b0: np.ndarray | None = None
+        self._b0_key: _StateKey | None = None
+        self._b0: FloatArray | None = None
         self._free_f_med = self._free * self._f_med
-        self._r0_key: tuple | None = None
-        self._r0: tuple[np.ndarray, np.ndarray] | None = None
+        self._r0_key: _StateKey | None = None
+        self._r0: tuple[FloatArray, FloatArray] | None = None
 
-        self._ops_cache: dict[tuple[float, float], tuple] = {}
-        self._g_cache: dict[bytes, np.ndarray] = {}
-        self._fsol_cache: dict[tuple[bytes, bytes], np.ndarray] = {}
-        self._lu = None
+        self._ops_cache: dict[tuple[float, float], _StepOps] = {}
+        self._g_cache: dict[bytes, FloatArray] = {}
+        self._fsol_cache: dict[tuple[bytes, bytes], FloatArray] = {}
+        self._lu: _ChordSolver | None = None
         self._fact_dt = math.nan
         self._fact_theta = math.nan
         self.initialize(0.0, np.zeros(self.n_stations), np.zeros(self.n_stations))
 
     # ------------------------------------------------------------------ helpers
-    def _slope(self, s, name: str) -> np.ndarray:
+    def _slope(self, s: npt.ArrayLike, name: str) -> FloatArray:
         a = np.asarray(s, dtype=float)
         if a.shape == (self.n_stations,):
             return a.copy()
@@ -231,13 +259,13 @@ class ThermalModel:
                     f"({self.MIN_STEPS_PER_REVOLUTION} steps per revolution)", time=self.t + dt, iteration=0)
 
     @staticmethod
-    def _check_dt(dt) -> float:
+    def _check_dt(dt: float) -> float:
         dt = float(dt)
         if not (math.isfinite(dt) and dt > 0.0):
             raise ValueError(f"dt = {dt} s is out of range: must be finite and > 0")
         return dt
 
-    def _g(self, t: float) -> np.ndarray:
+    def _g(self, t: float) -> FloatArray:
         """Exact circumferential solar load vector g(t) (see fem1d.lit_load_vector), cached by Omega t."""
         shift = self.params.Omega * t
         key = np.float64(shift).tobytes()
@@ -249,19 +277,19 @@ class ThermalModel:
             self._g_cache[key] = g
         return g
 
-    def _c_nodes(self, slope_V: np.ndarray) -> np.ndarray:
+    def _c_nodes(self, slope_V: FloatArray) -> FloatArray:
         p = self.params
         if p.coupled:
             return np.cos(p.beta - slope_V)
         return np.full(self.n_stations, math.cos(p.beta))
 
-    def solar_load(self, slope_V, t: float) -> np.ndarray:
+    def solar_load(self, slope_V: npt.ArrayLike, t: float) -> FloatArray:
         """F_sol = alpha_s S0 (Mx c_nodes) kron g(t), c_nodes = cos(beta - V') (coupled) or cos(beta).
 
         Cached (pure function of the bits of V' and Omega t); callers must not modify the returned array."""
         return self._solar(self._slope(slope_V, "slope_V"), t)
 
-    def _solar(self, sV: np.ndarray, t: float) -> np.ndarray:
+    def _solar(self, sV: FloatArray, t: float) -> FloatArray:
         """:meth:`solar_load` for a validated slope array ``sV`` (float64, shape (n_stations,))."""
         p = self.params
         key = (sV.tobytes() if p.coupled else b"", np.float64(p.Omega * t).tobytes())
@@ -276,12 +304,13 @@ class ThermalModel:
             self._fsol_cache[key] = F
         return F
 
-    def radiation_load(self, T) -> np.ndarray:
+    def radiation_load(self, T: npt.ArrayLike) -> FloatArray:
         """F_rad = sigma eps (Mx kron Mp) (T^4 - T_med^4)  (group approximation)."""
         T = np.asarray(T, dtype=float)
-        return self._sigeps * (self.M @ (T ** 4)) - self._f_med
+        F: FloatArray = self._sigeps * (self.M @ (T ** 4)) - self._f_med
+        return F
 
-    def _ops(self, dt: float, theta: float):
+    def _ops(self, dt: float, theta: float) -> _StepOps:
         """Cached step operators for (dt, theta): A = [D(C/dt + theta K) + P_root, theta sigma eps D M],
         B = D [C/dt - (1 - theta) K, -(1 - theta) sigma eps M]  (D: free-row selector, P_root: root rows);
         returns (A, B, A1, Mr, A - B) with A = [A1, Mr]."""
@@ -300,52 +329,56 @@ class ThermalModel:
             self._ops_cache[key] = ops
         return ops
 
-    def _rhs(self, dt: float, theta: float, slope_V1: np.ndarray) -> np.ndarray:
+    def _rhs(self, dt: float, theta: float, slope_V1: FloatArray) -> FloatArray:
         """b with R(T1) = A [T1; T1^4] - b, from the stored state (t, T, slope_V_prev).
 
         The part that depends on the stored state only, B [T0; T0^4] + D (F_med + (1 - theta) F_sol(V'_0, t0)),
         is kept for the bits of (T, slope_V_prev, t, dt, theta): the passes of a co-simulation step that restart
         from the same state (rollback) recompute only the new solar load."""
-        key = (self.T.tobytes(), self.slope_V_prev.tobytes(), self.t, dt, theta)
-        if self._b0_key != key:
+        key: _StateKey = (self.T.tobytes(), self.slope_V_prev.tobytes(), self.t, dt, theta)
+        b0 = self._b0
+        if b0 is None or self._b0_key != key:  # (b0 is None only before the first call: key None)
             B = self._ops(dt, theta)[1]
             T0 = self.T
             Fs0 = self._solar(self.slope_V_prev, self.t)
-            self._b0 = B @ np.concatenate([T0, T0 ** 4]) + self._free * (self._f_med + (1.0 - theta) * Fs0)
+            b0 = B @ np.concatenate([T0, T0 ** 4]) + self._free * (self._f_med + (1.0 - theta) * Fs0)
+            self._b0 = b0
             self._b0_key = key
         Fs1 = self._solar(slope_V1, self.t + dt)
-        b = self._b0 + self._free * (theta * Fs1)
+        b = b0 + self._free * (theta * Fs1)
         if self.dirichlet:
             b[self._root] = self.params.T_root
         return b
 
-    def _initial_residual(self, dt: float, theta: float, slope_V1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _initial_residual(self, dt: float, theta: float, slope_V1: FloatArray) -> tuple[FloatArray, FloatArray]:
         """``(r0, x0)``: x0 = [T0; T0^4] of the stored state and the residual r0 = A x0 - b of the step to
         t + dt (b of :meth:`_rhs`), formed as (A - B) x0 - D (F_med + (1 - theta) F_sol0 + theta F_sol1) with
         the root rows T0 - T_root. The state part is kept for the bits of (T, slope_V_prev, t, dt, theta), so
         a rollback pass costs no matrix product for it; the chord iterates then need r(x) = r0 + A (x - x0)
         only (one product per iteration after the first)."""
-        key = (self.T.tobytes(), self.slope_V_prev.tobytes(), self.t, dt, theta)
-        if self._r0_key != key:
+        key: _StateKey = (self.T.tobytes(), self.slope_V_prev.tobytes(), self.t, dt, theta)
+        r0 = self._r0
+        if r0 is None or self._r0_key != key:  # (r0 is None only before the first call: key None)
             T0 = self.T
             x0 = np.concatenate([T0, T0 ** 4])
-            c0 = self._ops(dt, theta)[4] @ x0
+            c0: FloatArray = self._ops(dt, theta)[4] @ x0
             c0 -= self._free_f_med
             c0 -= self._free_solar(self.slope_V_prev, self.t, 1.0 - theta)
             if self.dirichlet:
                 c0[self._root] -= self.params.T_root
-            self._r0 = (c0, x0)
+            r0 = (c0, x0)
+            self._r0 = r0
             self._r0_key = key
-        c0, x0 = self._r0
+        c0, x0 = r0
         return c0 - self._free_solar(slope_V1, self.t + dt, theta), x0
 
-    def _free_solar(self, sV: np.ndarray, t: float, weight: float) -> np.ndarray:
+    def _free_solar(self, sV: FloatArray, t: float, weight: float) -> FloatArray:
         """``weight D F_sol(V', t)`` (D: free-row selector) as one outer product
         (Dx Mx c_nodes) (x) (weight alpha_s S0 g(t)); equal to ``weight * D @ solar_load(sV, t)`` up to rounding."""
         return np.multiply.outer(self._Dx * (self._Mx_dense @ self._c_nodes(sV)),
                                  (weight * self._q_sun) * self._g(t)).ravel()
 
-    def _kronecker_solver(self, c: np.ndarray, dt: float, theta: float) -> _KroneckerSolver | None:
+    def _kronecker_solver(self, c: FloatArray, dt: float, theta: float) -> _KroneckerSolver | None:
         """Solver of the ring-mean chord matrix J_K for the radiation tangent coefficients ``c`` (= 4 T_lin^3),
         or None if its added contraction bound theta sigma eps max|c - cbar| / (rho c h / dt) exceeds
         ``_KRONECKER_RATE_LIMIT`` (module docstring)."""
@@ -374,9 +407,10 @@ class ThermalModel:
             return None
         return _KroneckerSolver(self._ring_Q, np.ascontiguousarray(Tinv))
 
-    def _factorize(self, T_lin: np.ndarray, dt: float, theta: float) -> None:
+    def _factorize(self, T_lin: FloatArray, dt: float, theta: float) -> _ChordSolver:
+        """Factorize the chord matrix at ``T_lin`` for (dt, theta); store it and return it."""
         c = 4.0 * np.asarray(T_lin, dtype=float) ** 3
-        solver = self._kronecker_solver(c, dt, theta)
+        solver: _ChordSolver | None = self._kronecker_solver(c, dt, theta)
         if solver is None:
             _, _, A1, Mr, _ = self._ops(dt, theta)
             J = (A1 + Mr @ sp.diags(c)).tocsc()
@@ -386,9 +420,10 @@ class ThermalModel:
         self.T_lin = np.array(T_lin, dtype=float)
         self._fact_dt = float(dt)
         self._fact_theta = float(theta)
+        return solver
 
     # ------------------------------------------------------------------ state
-    def initialize(self, t0: float, slope_V, slope_W) -> None:
+    def initialize(self, t0: float, slope_V: npt.ArrayLike, slope_W: npt.ArrayLike) -> None:
         """Reset t = t0, T = T0 (eq. (2); T_root at the root nodes if given), store the slopes as previous."""
         p = self.params
         self.t = float(t0)
@@ -403,7 +438,7 @@ class ThermalModel:
         self._fact_dt = math.nan
         self._fact_theta = math.nan
 
-    def get_state(self) -> dict:
+    def get_state(self) -> ThermalState:
         """Copies of everything the next step depends on (plain floats and float64 arrays,
         .npz-serializable)."""
         return {
@@ -416,10 +451,10 @@ class ThermalModel:
             "fact_theta": float(self._fact_theta),
         }
 
-    def set_state(self, state: dict) -> None:
+    def set_state(self, state: Mapping[str, object]) -> None:
         """Restore a state from get_state(); refactorize iff T_lin/dt/theta differ bit-wise from the current
         factorization (so the solution path is a deterministic function of the state)."""
-        def arr(name):
+        def arr(name: str) -> FloatArray:
             a = np.array(state[name], dtype=float)
             n = self.n_stations if name.startswith("slope") else self.n_dof
             if a.shape != (n,):
@@ -444,7 +479,7 @@ class ThermalModel:
         self.T_lin = T_lin
 
     # ------------------------------------------------------------------ time stepping
-    def step(self, dt: float, slope_V, slope_W) -> int:
+    def step(self, dt: float, slope_V: npt.ArrayLike, slope_W: npt.ArrayLike) -> int:
         """Advance one theta-method step t -> t + dt with the slope inputs of the new time; return the number
         of chord-Newton iterations.  Raises ThermalSolverError on NaN/inf or non-convergence."""
         dt = self._check_dt(dt)
@@ -456,8 +491,9 @@ class ThermalModel:
         t1 = self.t + dt
         A = self._ops(dt, theta)[0]
         r0, x0 = self._initial_residual(dt, theta, sV)
-        if self._lu is None or not chord_serves(dt, self._fact_dt) or theta != self._fact_theta:
-            self._factorize(self.T, dt, theta)
+        lu = self._lu
+        if lu is None or not chord_serves(dt, self._fact_dt) or theta != self._fact_theta:
+            lu = self._factorize(self.T, dt, theta)
         n = self.n_dof
         x = x0.copy()
         Tk = x[:n]
@@ -474,15 +510,15 @@ class ThermalModel:
                 np.subtract(x, x0, out=dx)
                 r = A @ dx
                 r += r0
-            dT = self._lu.solve(r)
+            dT = lu.solve(r)
             nrm = float(np.abs(dT).max())
             if since > 0 and (nrm > _CONTRACTION_LIMIT * prev or since >= _ITER_PER_FACTOR
                               or not math.isfinite(nrm)):
                 # chord contraction too slow (or diverging): refactorize at the current iterate and take the
                 # full Newton increment from it instead
-                self._factorize(Tk, dt, theta)
+                lu = self._factorize(Tk, dt, theta)
                 since = 0
-                dT = self._lu.solve(r)
+                dT = lu.solve(r)
                 nrm = float(np.abs(dT).max())
             if not math.isfinite(nrm):  # a non-finite residual gives a non-finite increment as well
                 raise ThermalSolverError("thermal step produced NaN/inf", time=t1, iteration=k,
@@ -504,16 +540,17 @@ class ThermalModel:
                                  time=t1, iteration=int(p.max_newton), residual=float(np.max(np.abs(r))))
 
     # ------------------------------------------------------------------ monolithic interface
-    def residual(self, T1, slope_V1, dt: float) -> np.ndarray:
+    def residual(self, T1: npt.ArrayLike, slope_V1: npt.ArrayLike, dt: float) -> FloatArray:
         """R(T1) of the theta-step from the stored state to t + dt (root rows: T1 - T_root)."""
         dt = self._check_dt(dt)
         self._check_spin_step(dt)
         T1 = np.asarray(T1, dtype=float)
         A = self._ops(dt, self.theta)[0]
         b = self._rhs(dt, self.theta, self._slope(slope_V1, "slope_V1"))
-        return A @ np.concatenate([T1, T1 ** 4]) - b
+        R: FloatArray = A @ np.concatenate([T1, T1 ** 4]) - b
+        return R
 
-    def jacobian_T(self, T1, dt: float) -> sp.csr_matrix:
+    def jacobian_T(self, T1: npt.ArrayLike, dt: float) -> sp.csr_matrix:
         """Exact dR/dT1 = C/dt + theta (K + 4 sigma eps M diag(T1^3)), identity rows at the Dirichlet
         root nodes."""
         dt = self._check_dt(dt)
@@ -521,7 +558,7 @@ class ThermalModel:
         _, _, A1, Mr, _ = self._ops(dt, self.theta)
         return (A1 + Mr @ sp.diags(4.0 * T1 ** 3)).tocsr()
 
-    def jacobian_slope(self, slope_V1, dt: float) -> sp.csr_matrix:
+    def jacobian_slope(self, slope_V1: npt.ArrayLike, dt: float) -> sp.csr_matrix:
         """dR/dV'_1 = -theta alpha_s S0 (Mx diag(sin(beta - V'_1))) kron g(t + dt)  (n_dof x n_stations);
         zero when uncoupled and on Dirichlet rows."""
         dt = self._check_dt(dt)
@@ -533,7 +570,7 @@ class ThermalModel:
         dF = sp.kron(self._Mx @ sp.diags(np.sin(p.beta - sV)), sp.csr_matrix(g[:, None]))
         return (self._Dfree @ ((-self.theta * self._q_sun) * dF)).tocsr()
 
-    def commit(self, T1, slope_V1, slope_W1, dt: float) -> None:
+    def commit(self, T1: npt.ArrayLike, slope_V1: npt.ArrayLike, slope_W1: npt.ArrayLike, dt: float) -> None:
         """Accept T1 as the state at t + dt exactly as step() would (the factorization is left unchanged)."""
         dt = self._check_dt(dt)
         T1 = np.array(T1, dtype=float)
@@ -550,14 +587,14 @@ class ThermalModel:
         self.slope_W_prev = sW
 
     # ------------------------------------------------------------------ outputs
-    def load_operator(self) -> tuple[sp.csr_matrix, np.ndarray]:
+    def load_operator(self) -> tuple[sp.csr_matrix, FloatArray]:
         """(Lmat, offset) with [N_T; M_T_V; M_T_W] = Lmat @ T + offset (3 n_stations rows), exact for the
         piecewise-linear-in-phi field:  N_T = int E alpha_T (T - T_ref) dA,
         M_T_V = int E alpha_T (T - T_ref) y dA,
         M_T_W = int E alpha_T (T - T_ref) z dA,  dA = R h dphi,  y = R cos(phi), z = R sin(phi)."""
         return self._Lmat.copy(), self._Loffset.copy()
 
-    def outputs(self) -> dict[str, np.ndarray]:
+    def outputs(self) -> dict[str, FloatArray]:
         """Station outputs: T_mean, T_c, T_s (T ~ T_mean + T_c cos(phi) + T_s sin(phi)),
         T_pert = hypot(T_c, T_s), N_T, M_T_V = pi E alpha_T R^2 h T_c, M_T_W = pi E alpha_T R^2 h T_s; and
         T_ring, the nodal temperatures around the mid-span section (station n_x // 2, at phi_nodes)."""
