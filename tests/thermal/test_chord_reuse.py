@@ -21,7 +21,7 @@ def _march(model: ThermalModel, steps: list[float]) -> int:
     count = [0]
     original = model._factorize
 
-    def counting(*args, **kwargs):  # noqa: ANN002, ANN003, ANN202
+    def counting(*args, **kwargs):
         count[0] += 1
         return original(*args, **kwargs)
 
