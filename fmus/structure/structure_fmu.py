@@ -11,12 +11,11 @@ from __future__ import annotations
 from typing import Any
 
 from beam_fe import BeamModel, BeamParams
-from beam_fe.coefficients import coefficient_names, section_from_parameters
+from beam_fe.coefficients import coefficient_names, section_from_parameters, structure_schema
 from fmu_support import FacadeBase, hold_module_dict, read_build_config
 
 hold_module_dict(globals())  # pythonfmu 0.7 findClass reference-count bug, see fmu_support.facade
 _CONFIG_FILE = "structure_build.json"
-_BUILD_TIME = ("n_el",)
 N_FREQUENCIES = 6
 
 
@@ -37,12 +36,8 @@ class ThermoflutterStructure(FacadeBase):
         self.n_el = int(read_build_config(__file__, _CONFIG_FILE, self.resources).get("n_el", defaults.n_el))
         n_st = self.n_el + 1
         self._build_constant("n_el", self.n_el, "number of 3-node beam elements")
-        self._params_from(BeamParams.PARAMETER_INFO, defaults, skip=_BUILD_TIME)
-        self._param("section_given", False, "", "true: the section is given by a[i,j] and the inertia terms "
-                    "(a composite section computed by thermoflutter); false: isotropic tube from E, nu, rho, R, h")
+        self._params_from(structure_schema())
         self._coefficient_names = list(coefficient_names())
-        for name, (unit, desc) in coefficient_names().items():
-            self._param(name, 0.0, unit, desc)
         self._array_input("N_T", n_st, "N", "thermal axial force")
         self._array_input("M_T_V", n_st, "N.m", "thermal moment int E alpha_T (T - T_ref) y dA (XY plane)")
         self._array_input("M_T_W", n_st, "N.m", "thermal moment int E alpha_T (T - T_ref) z dA (XZ plane)")

@@ -3,7 +3,7 @@ uncoupled thermal FMU (``thermal_fmu.py``, ``thermal_uncoupled_fmu.py``), built 
 
 Inputs: the beam slopes ``slope_V[i]``, ``slope_W[i]`` at the stations (rad, inertial frame).
 Outputs: ``T_mean[i]``, ``T_pert[i]`` (K), thermal loads ``N_T[i]`` (N), ``M_T_V[i]``, ``M_T_W[i]`` (N m).
-Parameters: every field of :class:`thermal_fe.ThermalParams` except the build-time mesh sizes.
+Parameters: the FMI parameters of :meth:`thermal_fe.ThermalParams.schema` (not the build-time mesh sizes).
 The physics is eq. (1) of Ko & Kim; this file only moves numbers between FMI and the solver.
 """
 
@@ -15,9 +15,6 @@ from fmu_support import FacadeBase, read_build_config
 from thermal_fe import ThermalModel, ThermalParams
 
 _CONFIG_FILE = "thermal_build.json"  # resources/thermal_build.json
-_BUILD_TIME = ("n_x", "n_phi", "coupled")
-# parameters that may be "not given" in the solver (NaN or None); in FMI the sentinel 0 stands for it
-_ZERO_MEANS_UNSET = ThermalParams.OPTIONAL
 
 
 class ThermalFacade(FacadeBase):
@@ -37,8 +34,7 @@ class ThermalFacade(FacadeBase):
         n_st = self.n_x + 1
         self._build_constant("n_x", self.n_x, "number of axial elements")
         self._build_constant("n_phi", self.n_phi, "number of circumferential elements")
-        self._params_from(ThermalParams.PARAMETER_INFO, defaults, skip=_BUILD_TIME,
-                          unset_as_zero=tuple(_ZERO_MEANS_UNSET))
+        self._params_from(ThermalParams.schema())
         self._array_input("slope_V", n_st, "rad", "beam slope dV/dx in the sun plane (inertial)")
         self._array_input("slope_W", n_st, "rad", "beam slope dW/dx out of the sun plane (inertial)")
         self._array_output("T_mean", n_st, "K", "circumferential mean wall temperature")
@@ -56,12 +52,7 @@ class ThermalFacade(FacadeBase):
         self._iterations = 0
 
     def _build_model(self, params: dict[str, Any]) -> ThermalModel:
-        values = dict(params)
-        for name, unset in _ZERO_MEANS_UNSET.items():
-            if values[name] == 0.0:
-                values[name] = unset
-        values.update(n_x=self.n_x, n_phi=self.n_phi, coupled=self.COUPLED)
-        model = ThermalModel(ThermalParams(**values))
+        model = ThermalModel(ThermalParams(**params, n_x=self.n_x, n_phi=self.n_phi, coupled=self.COUPLED))
         model.initialize(0.0 if self._start_time is None else self._start_time,
                          self._inputs["slope_V"], self._inputs["slope_W"])
         return model

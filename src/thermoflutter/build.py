@@ -30,10 +30,11 @@ from pathlib import Path
 from xml.etree import ElementTree as ET
 
 from cosim_master import Connection
+from parameter_schema import Parameter, ParameterSchema
 
 from . import native_loader
 from .ssp import ComponentSpec, Connector, SystemSpec, pack_ssp, params_to_ssv, system_to_ssd
-from .units import BASE_UNITS
+from .units import fmi_base_unit
 
 DEFAULT_ELEMENTS = 30
 DEFAULT_CIRCUMFERENTIAL = 24
@@ -62,14 +63,15 @@ class FmuRecipe:
     config_name: str
 
 
+_COMMON = ("fmus/common/fmu_support", "fmus/common/parameter_schema")  # shipped in every FMU
 RECIPES = {
     "thermal": FmuRecipe("thermal.fmu", "fmus/thermal/thermal_fmu.py", ("fmus/thermal/thermal_facade.py",),
-                         ("fmus/thermal/thermal_fe", "fmus/common/fmu_support"), "thermal_build.json"),
+                         ("fmus/thermal/thermal_fe", *_COMMON), "thermal_build.json"),
     "thermal_uncoupled": FmuRecipe("thermal_uncoupled.fmu", "fmus/thermal/thermal_uncoupled_fmu.py",
-                                   ("fmus/thermal/thermal_facade.py",),
-                                   ("fmus/thermal/thermal_fe", "fmus/common/fmu_support"), "thermal_build.json"),
+                                   ("fmus/thermal/thermal_facade.py",), ("fmus/thermal/thermal_fe", *_COMMON),
+                                   "thermal_build.json"),
     "structure": FmuRecipe("structure.fmu", "fmus/structure/structure_fmu.py", (),
-                           ("fmus/structure/beam_fe", "fmus/common/fmu_support"), "structure_build.json"),
+                           ("fmus/structure/beam_fe", *_COMMON), "structure_build.json"),
 }
 
 _BUILD_ONE = r"""
@@ -147,7 +149,7 @@ def build_fmu(kind: str, dist: Path, config: dict, root: Path | None = None, loa
                               capture_output=True, text=True, cwd=tmp)
         if proc.returncode != 0 or not out.exists():
             raise BuildError(f"pythonfmu failed to build {recipe.file_name}:\n{proc.stdout}\n{proc.stderr}")
-    postprocess_model_description(out)
+    postprocess_model_description(out, fmu_parameter_schema(kind))
     if loader is not None:
         native_loader.install_loader(out, loader, python_env or native_loader.build_python_environment())
     return out
@@ -171,8 +173,34 @@ def compile_loader_or_warn(root: Path, folder: Path, log=print) -> Path | None: 
 _UNIT_RX = re.compile(r"\s*\[([^\[\]]+)\]\s*$")
 
 
-def postprocess_model_description(fmu: Path) -> None:
-    """Add units, output dependencies and InitialUnknowns to a pythonfmu model description."""
+def fmu_parameter_schema(kind: str) -> ParameterSchema:
+    """The declared parameters of an FMU kind (``thermal``, ``thermal_uncoupled``, ``structure``)."""
+    if kind == "structure":
+        from beam_fe.coefficients import structure_schema
+
+        return structure_schema()
+    from thermal_fe import ThermalParams
+
+    return ThermalParams.schema()
+
+
+def _bounds(p: Parameter) -> dict[str, str]:
+    """FMI ``min``/``max`` of a declared parameter: its bounds (an open bound as the closed one, the FMU's
+    own check being exact); none for an optional parameter, whose sentinel 0 may lie outside them."""
+    if p.optional or p.kind is bool:
+        return {}
+    fmt = (lambda v: str(int(v))) if p.kind is int else repr
+    out = {}
+    if p.minimum is not None:
+        out["min"] = fmt(p.minimum)
+    if p.maximum is not None:
+        out["max"] = fmt(p.maximum)
+    return out
+
+
+def postprocess_model_description(fmu: Path, schema: ParameterSchema | None = None) -> None:
+    """Add units, the declared parameters' ``min``/``max``, output dependencies and InitialUnknowns to a
+    pythonfmu model description."""
     with zipfile.ZipFile(fmu) as zf:
         members = {i.filename: zf.read(i.filename) for i in zf.infolist()}
     root = ET.fromstring(members["modelDescription.xml"])
@@ -183,6 +211,10 @@ def postprocess_model_description(fmu: Path) -> None:
         desc = sv.get("description", "")
         real = sv.find("Real")
         m = _UNIT_RX.search(desc)
+        typed = real if real is not None else sv.find("Integer")
+        if typed is not None and schema is not None and sv.get("causality") == "parameter" and sv.get("name") in schema:
+            for k, v in _bounds(schema.get(sv.get("name", ""))).items():
+                typed.set(k, v)
         if real is not None and m and m.group(1) != "1":
             real.set("unit", m.group(1))
             units_used.add(m.group(1))
@@ -194,9 +226,9 @@ def postprocess_model_description(fmu: Path) -> None:
         ud = ET.Element("UnitDefinitions")
         for u in sorted(units_used):
             ue = ET.SubElement(ud, "Unit", name=u)
-            base = BASE_UNITS.get(u)
+            base = fmi_base_unit(u)
             if base:
-                ET.SubElement(ue, "BaseUnit", {k: str(v) for k, v in base.items()})
+                ET.SubElement(ue, "BaseUnit", base)
         children = list(root)
         pos = next(i for i, c in enumerate(children) if c.tag == "CoSimulation") + 1
         root.insert(pos, ud)
@@ -328,14 +360,14 @@ def write_ssp_sources(root: Path) -> list[Path]:
     the default mesh (the build regenerates the SSDs for the mesh it builds)."""
     thermal, structure = write_default_ssv(root)
     out = [root / "ssp" / "hst_thermal.ssv", root / "ssp" / "hst_structure.ssv"]
-    from beam_fe.coefficients import coefficient_names
+    from beam_fe.coefficients import structure_schema
     from thermal_fe import ThermalParams
 
     from .composite import composite_parameter_sets
 
-    tunits = {k: u for k, (u, _d) in ThermalParams.PARAMETER_INFO.items()}
+    tunits = {p.name: p.unit for p in ThermalParams.schema()}
     sets: dict[str, tuple[dict, dict]] = {"hst": (thermal, structure)}
-    sunits = {**_beam_units(), **{k: u for k, (u, _d) in coefficient_names().items()}}
+    sunits = {p.name: p.unit for p in structure_schema()}
     for pset, toml in COMPOSITE_SYSTEMS.items():
         th, st = composite_parameter_sets(root / toml, thermal, structure)
         sets[pset] = (th, st)
@@ -363,35 +395,17 @@ def write_ssp_sources(root: Path) -> list[Path]:
 
 
 def write_default_ssv(root: Path) -> tuple[dict, dict]:
-    """(Re)write ``ssp/hst_*.ssv`` from the solvers' HST defaults (paper Table 2)."""
+    """(Re)write ``ssp/hst_*.ssv`` from the solvers' declared HST defaults (paper Table 2), as FMI values (the
+    sentinel 0 for a parameter that is not given)."""
     from beam_fe import BeamParams
+    from fmu_support.fmi_parameters import fmi_value
     from thermal_fe import ThermalParams
 
-    th = ThermalParams()
-    tparams = {}
-    tunits = {}
-    for name, (unit, _d) in ThermalParams.PARAMETER_INFO.items():
-        if name in ("n_x", "n_phi", "coupled"):
-            continue
-        v = getattr(th, name)
-        if v is None or (isinstance(v, float) and v != v):  # not given -> FMI sentinel 0
-            v = 0.0
-        tparams[name] = v
-        tunits[name] = unit
-    b = BeamParams()
-    bparams = {}
-    bunits = {}
-    for name, (unit, _d) in BeamParams.PARAMETER_INFO.items():
-        if name == "n_el":
-            continue
-        bparams[name] = getattr(b, name)
-        bunits[name] = unit
+    sets = []
+    for schema in (ThermalParams.schema(), BeamParams.schema()):
+        fmi = schema.fmi_parameters()
+        sets.append(({p.name: fmi_value(p, p.default) for p in fmi}, {p.name: p.unit for p in fmi}))
+    (tparams, tunits), (bparams, bunits) = sets
     (root / "ssp" / "hst_thermal.ssv").write_text(params_to_ssv("hst_thermal", tparams, tunits))
     (root / "ssp" / "hst_structure.ssv").write_text(params_to_ssv("hst_structure", bparams, bunits))
     return tparams, bparams
-
-
-def _beam_units() -> dict[str, str]:
-    from beam_fe import BeamParams
-
-    return {k: u for k, (u, _d) in BeamParams.PARAMETER_INFO.items()}

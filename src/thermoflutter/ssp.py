@@ -19,7 +19,7 @@ from xml.etree import ElementTree as ET
 from cosim_master import Connection
 from cosim_master.archive import UnsafeArchiveError, check_xml, safe_extract
 
-from .units import BASE_UNITS
+from .units import fmi_base_unit
 
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
@@ -100,7 +100,7 @@ def system_to_ssd(system: SystemSpec) -> str:
         u_el = ET.SubElement(root, "ssd:Units")
         for u in sorted(units):
             ue = ET.SubElement(u_el, "ssc:Unit", name=u)
-            ET.SubElement(ue, "ssc:BaseUnit", {k: str(v) for k, v in BASE_UNITS.get(u, {}).items()})
+            ET.SubElement(ue, "ssc:BaseUnit", fmi_base_unit(u))
     de = ET.SubElement(root, "ssd:DefaultExperiment", startTime=_fmt(system.start_time),
                        stopTime=_fmt(system.stop_time))
     ann = ET.SubElement(ET.SubElement(de, "ssd:Annotations"), "ssc:Annotation", type="com.opensimulationplatform")
@@ -138,7 +138,7 @@ def params_to_ssv(name: str, params: dict[str, Any], units: dict[str, str] | Non
         u_el = ET.SubElement(root, "ssv:Units")
         for u in sorted(used):
             ue = ET.SubElement(u_el, "ssc:Unit", name=u)
-            ET.SubElement(ue, "ssc:BaseUnit", {k: str(v) for k, v in BASE_UNITS.get(u, {}).items()})
+            ET.SubElement(ue, "ssc:BaseUnit", fmi_base_unit(u))
     ET.indent(root)
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
 

@@ -45,6 +45,7 @@ def _hst_point(L: float | None = None) -> dict:
 def _composite_point(toml: Path, L: float | None = None, label: str = "") -> dict:
     from beam_fe import BeamParams
     from beam_fe.coefficients import coefficient_names, section_from_parameters
+    from fmu_support.fmi_parameters import solver_values
     from thermal_fe import ThermalParams
 
     from .build import source_root
@@ -55,10 +56,8 @@ def _composite_point(toml: Path, L: float | None = None, label: str = "") -> dic
     base_t = read_ssv((root / "ssp" / "hst_thermal.ssv").read_bytes())
     base_s = read_ssv((root / "ssp" / "hst_structure.ssv").read_bytes())
     th, st = composite_parameter_sets(toml, base_t, base_s)
-    th = {k: v for k, v in th.items() if k in {f.name for f in dataclasses.fields(ThermalParams)}}
-    for k, unset in ThermalParams.OPTIONAL.items():
-        if th.get(k, 0.0) == 0.0:
-            th[k] = unset
+    schema = ThermalParams.schema()
+    th = solver_values(schema, {k: v for k, v in th.items() if k in schema})
     th.update(beta=BETA)
     section = section_from_parameters({k: st[k] for k in coefficient_names()})
     bp = BeamParams(**{k: v for k, v in st.items() if k in {f.name for f in dataclasses.fields(BeamParams)}})

@@ -12,6 +12,12 @@ from typing import Any
 
 from fmpy import read_model_description
 
+from beam_fe import BeamParams, CrossSection
+from beam_fe.coefficients import coefficient_names, section_from_parameters
+from fmu_support.fmi_parameters import solver_values
+from parameter_schema import ParameterError
+from thermal_fe import ThermalParams
+
 from .ssp import OpenedSSP, SSPError, open_ssp
 from .units import parse_value
 
@@ -41,31 +47,22 @@ class PreparedSystem:
         unit = getattr(v, "unit", None) if v is not None else None
         return unit or "1"
 
-    def thermal_params(self, component: str = "thermal"):  # noqa: ANN201
-        from thermal_fe import ThermalParams
-
-        values = dict(self.parameters[component])
-        for name, unset in ThermalParams.OPTIONAL.items():  # FMI/SSP sentinel 0 = not given
-            if values.get(name, 0.0) == 0.0:
-                values[name] = unset
+    def thermal_params(self, component: str = "thermal") -> ThermalParams:
+        """The thermal solver's parameters of a component (the SSP's FMI values, "not given" restored)."""
+        values = solver_values(ThermalParams.schema(), self.parameters[component])
         cfg = self.build_config[component]
         values.update(n_x=int(cfg["n_x"]), n_phi=int(cfg["n_phi"]),
                       coupled=THERMAL_MODELS[self.model_names[component]])
         return ThermalParams(**values)
 
-    def beam_params(self, component: str = "structure"):  # noqa: ANN201
-        from dataclasses import fields
-
-        from beam_fe import BeamParams
-
-        names = {f.name for f in fields(BeamParams)}
-        values = {k: v for k, v in self.parameters[component].items() if k in names}
+    def beam_params(self, component: str = "structure") -> BeamParams:
+        """The beam solver's parameters of a component (without the section coefficients)."""
+        schema = BeamParams.schema()
+        values = solver_values(schema, {k: v for k, v in self.parameters[component].items() if k in schema})
         return BeamParams(**values, n_el=int(self.build_config[component]["n_el"]))
 
-    def beam_section(self, component: str = "structure"):  # noqa: ANN201
+    def beam_section(self, component: str = "structure") -> CrossSection | None:
         """The CrossSection given by the section coefficients (``section_given``), or None (isotropic tube)."""
-        from beam_fe.coefficients import coefficient_names, section_from_parameters
-
         p = self.parameters[component]
         if not p.get("section_given", False):
             return None
@@ -168,9 +165,6 @@ def _parse_set(item: str, variables: dict[str, dict[str, Any]]) -> tuple[str, st
 
 def validate(prepared: PreparedSystem) -> None:
     """Run the solvers' own parameter validation (names parameter, value and valid range)."""
-    from beam_fe import ParameterError as BeamParameterError
-    from thermal_fe import ParameterError as ThermalParameterError
-
     for comp, model in prepared.model_names.items():
         try:
             if model in THERMAL_MODELS:
@@ -182,5 +176,5 @@ def validate(prepared: PreparedSystem) -> None:
                 for pname, value in prepared.parameters.get(comp, {}).items():
                     if isinstance(value, float) and not math.isfinite(value):
                         raise InputError(f"{comp}.{pname} = {value!r} is not finite")
-        except (ThermalParameterError, BeamParameterError, TypeError, ValueError) as exc:
+        except (ParameterError, TypeError, ValueError) as exc:
             raise InputError(f"component {comp!r}: {exc}") from None

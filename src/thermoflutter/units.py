@@ -1,101 +1,115 @@
-"""Units: the SI unit strings used in FMU descriptions, SSP connectors and CSV headers, their base-unit
-exponents (FMI 2.0 ``BaseUnit`` / SSP ``ssc:BaseUnit``), and parsing of command-line values with unit
-suffixes such as ``80deg`` or ``0.2mm``. This module is the one place for unit knowledge."""
+"""Units, with pint: the FMI/SSP unit strings of the declared parameters and variables (``"W/(m.K)"``,
+``"kg.m2"``), their base-unit exponents (FMI 2.0 ``BaseUnit`` / SSP ``ssc:BaseUnit``), and command-line
+values with units such as ``80deg``, ``590cm`` or ``300rpm``, converted to the parameter's SI unit after a
+dimension check (the radian counted as a base unit, as FMI does, so that ``80deg`` is no length and ``0.1Hz``
+no spin rate in rad/s). This module is the one place for unit knowledge outside the declarations."""
 
 from __future__ import annotations
 
-import math
+import functools
 import re
+from typing import Any
 
-# unit -> base-unit exponents (kg, m, s, A, K, mol, cd, rad) and factor to SI where not 1
-BASE_UNITS: dict[str, dict[str, int]] = {
-    "1": {},
-    "K": {"K": 1},
-    "1/K": {"K": -1},
-    "N": {"kg": 1, "m": 1, "s": -2},
-    "N.m": {"kg": 1, "m": 2, "s": -2},
-    "rad": {"rad": 1},
-    "rad/s": {"rad": 1, "s": -1},
-    "m": {"m": 1},
-    "s": {"s": 1},
-    "Hz": {"s": -1},
-    "kg": {"kg": 1},
-    "kg.m2": {"kg": 1, "m": 2},
-    "W": {"kg": 1, "m": 2, "s": -3},
-    "J": {"kg": 1, "m": 2, "s": -2},
-    "Pa": {"kg": 1, "m": -1, "s": -2},
-    "W/m2": {"kg": 1, "s": -3},
-    "W/(m.K)": {"kg": 1, "m": 1, "s": -3, "K": -1},
-    "W/(m2.K4)": {"kg": 1, "s": -3, "K": -4},
-    "J/(kg.K)": {"m": 2, "s": -2, "K": -1},
-    "kg/m3": {"kg": 1, "m": -3},
-    "kg/m": {"kg": 1, "m": -1},
-    "kg.m": {"kg": 1, "m": 1},
-    "kg.m3": {"kg": 1, "m": 3},
-    "N.m2": {"kg": 1, "m": 3, "s": -2},
-    "N.m3": {"kg": 1, "m": 4, "s": -2},
-    "N.m4": {"kg": 1, "m": 5, "s": -2},
-    "N/(m.K)": {"kg": 1, "s": -2, "K": -1},
-}
+__all__ = ["base_units", "describe_unit", "fmi_base_unit", "parse_value", "pint_unit"]
 
-# what the SI units are called in messages
-_UNIT_NAMES = {"m": "metres", "rad": "radians", "s": "seconds", "K": "kelvin", "Pa": "pascals", "kg": "kilograms",
-               "N": "newtons", "N.m": "newton metres", "Hz": "hertz", "rad/s": "radians per second",
-               "1": "a pure number"}
+# pint's base units -> FMI 2.0 BaseUnit attribute names
+_FMI_BASE = {"kilogram": "kg", "meter": "m", "second": "s", "ampere": "A", "kelvin": "K", "mole": "mol",
+             "candela": "cd", "radian": "rad"}
 
-# suffixes accepted on the command line: suffix -> (factor to SI, SI unit)
-_SUFFIXES: dict[str, tuple[float, str]] = {
-    "deg": (math.pi / 180.0, "rad"),
-    "rad": (1.0, "rad"),
-    "mm": (1e-3, "m"),
-    "cm": (1e-2, "m"),
-    "m": (1.0, "m"),
-    "s": (1.0, "s"),
-    "ms": (1e-3, "s"),
-    "K": (1.0, "K"),
-    "GPa": (1e9, "Pa"),
-    "MPa": (1e6, "Pa"),
-    "Pa": (1.0, "Pa"),
-    "kg": (1.0, "kg"),
-    "g": (1e-3, "kg"),
-    "Hz": (1.0, "Hz"),
-    "rpm": (2 * math.pi / 60.0, "rad/s"),
-    "%": (1e-2, "1"),
-}
+_NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[-+]?nan|[-+]?inf)\s*(.*?)\s*$",
+                     re.IGNORECASE)
 
-_NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[-+]?nan|[-+]?inf)\s*([A-Za-z%/.]*)\s*$")
+
+@functools.lru_cache(maxsize=1)
+def registry() -> Any:
+    """pint's unit registry, loaded on first use (about 0.6 s; a cached copy of its definitions when the user
+    cache folder is writable)."""
+    import pint
+
+    try:
+        return pint.UnitRegistry(cache_folder=":auto:")
+    except Exception:  # noqa: BLE001 - a read-only cache folder: load without the cache
+        return pint.UnitRegistry()
+
+
+def pint_unit(unit: str) -> str:
+    """An FMI/SSP unit string in pint's syntax: ``'W/(m2.K4)'`` -> ``'W/(m**2*K**4)'``, ``'1'`` ->
+    ``'dimensionless'``."""
+    if unit in ("", "1"):
+        return "dimensionless"
+    return re.sub(r"([A-Za-z])(-?\d+)", r"\1**\2", unit.replace(".", "*"))
+
+
+@functools.cache
+def base_units(unit: str) -> tuple[dict[str, int], float]:
+    """The FMI base-unit exponents of an FMI unit string and its factor to them: ``'N.m'`` ->
+    ``({'kg': 1, 'm': 2, 's': -2}, 1.0)``; ``'1'`` -> ``({}, 1.0)``."""
+    q = registry().Quantity(1.0, pint_unit(unit)).to_base_units()
+    exponents = {}
+    for name, power in q.units._units.items():
+        if name not in _FMI_BASE:
+            raise ValueError(f"unit {unit!r}: {name} is not an SI base unit")
+        if power != int(power):
+            raise ValueError(f"unit {unit!r}: fractional power {power} of {name}")
+        exponents[_FMI_BASE[name]] = int(power)
+    return exponents, float(q.magnitude)
+
+
+def fmi_base_unit(unit: str) -> dict[str, str]:
+    """The attributes of an FMI 2.0 ``BaseUnit`` (SSP ``ssc:BaseUnit``) element for a unit string: the
+    exponents, and ``factor`` when the unit is not coherent SI (``{}`` for a pure number)."""
+    exponents, factor = base_units(unit)
+    attrs = {k: str(v) for k, v in exponents.items()}
+    if factor != 1.0:
+        attrs["factor"] = repr(factor)
+    return attrs
 
 
 def describe_unit(unit: str) -> str:
-    """``'m'`` -> ``'m (metres)'``, for messages."""
-    name = _UNIT_NAMES.get(unit)
-    return f"{unit} ({name})" if name else unit
+    """``'m'`` -> ``'m (metre)'``, ``'1'`` -> ``'1 (a pure number)'``, for messages."""
+    if unit in ("", "1"):
+        return "1 (a pure number)"
+    try:
+        name = str(registry().parse_units(pint_unit(unit)))
+    except Exception:  # noqa: BLE001 - a unit pint does not know is shown as given
+        return unit
+    return f"{unit} ({name.replace('_', ' ')})" if name != unit else unit
 
 
 def parse_value(text: str, name: str = "value", unit: str | None = None) -> float | bool:
-    """Parse ``'80deg'`` -> 1.396..., ``'0.235mm'`` -> 2.35e-4, ``'true'`` -> True, ``'1e-3'`` -> 0.001.
+    """``'80deg'`` -> 1.396..., ``'0.235mm'`` -> 2.35e-4, ``'true'`` -> True, ``'1e-3'`` -> 0.001.
 
-    With ``unit`` (the SI unit of the quantity ``name``, e.g. ``'m'``) a unit suffix must be of the same
-    dimension (base-unit exponents of :data:`BASE_UNITS`, the radian counted as a base unit): ``L = 3kg`` and
-    ``L = 80deg`` are errors naming ``name``, the unit given and the unit expected. A plain number is taken as
-    SI. A value that is not a number is an error naming ``name``; NaN and inf are returned as floats (the
-    parameter validation decides whether they are allowed, and names the parameter).
+    ``unit`` is the SI unit of the quantity ``name`` (an FMI unit string such as ``'m'`` or ``'W/(m.K)'``). A
+    value with a unit is converted to it when the dimensions agree (the radian counted as a dimension), and is
+    an error naming ``name``, the unit given and the unit expected otherwise (``L = 3kg``, ``L = 80deg``). A
+    plain number is taken as SI. A value that is not a number is an error naming ``name``; NaN and inf are
+    returned as floats (the parameter's validation decides, and names the parameter).
     """
     low = text.strip().lower()
     if low in ("true", "false"):
         return low == "true"
     m = _NUMBER.match(text)
     if not m:
-        raise ValueError(f"{name} = {text!r} is not a number (a unit suffix such as 80deg or 0.2mm is allowed)")
-    number, suffix = m.group(1), m.group(2)
-    value = float(number)
-    if suffix:
-        if suffix not in _SUFFIXES:
-            raise ValueError(f"{name} = {text!r}: unknown unit suffix {suffix!r}; known: {', '.join(_SUFFIXES)}")
-        factor, si = _SUFFIXES[suffix]
-        if unit is not None and unit in BASE_UNITS and BASE_UNITS[si] != BASE_UNITS[unit]:
-            raise ValueError(f"{name} = {text!r}: the unit {suffix!r} is one of {describe_unit(si)}, but {name} is "
-                             f"in {describe_unit(unit)}; give a plain number in {unit} or a unit of the same "
-                             "dimension")
-        value *= factor
-    return value
+        raise ValueError(f"{name} = {text!r} is not a number (a unit such as 80deg, 0.2mm or 300rpm is allowed)")
+    number, given = float(m.group(1)), m.group(2)
+    if not given:
+        return number
+    ureg = registry()
+    try:
+        quantity = ureg.Quantity(number, given)
+    except Exception as exc:  # noqa: BLE001 - pint raises several kinds for an unknown unit
+        raise ValueError(f"{name} = {text!r}: unknown unit {given!r} ({exc})") from None
+    target = "1" if unit is None else unit
+    try:
+        wanted = ureg.Quantity(1.0, pint_unit(target))
+    except Exception as exc:  # noqa: BLE001
+        raise ValueError(f"{name}: the declared unit {target!r} is not understood ({exc})") from None
+    if _angle_dimension(quantity) != _angle_dimension(wanted) or quantity.dimensionality != wanted.dimensionality:
+        raise ValueError(f"{name} = {text!r}: the unit {given!r} is not of the dimension of {name}, which is in "
+                         f"{describe_unit(target)}; give a plain number in {target} or a unit of that dimension")
+    return float(quantity.to(wanted.units).magnitude)
+
+
+def _angle_dimension(quantity: Any) -> int:
+    """The power of the radian in a quantity's base units (pint counts angles as dimensionless)."""
+    return int(quantity.to_base_units().units._units.get("radian", 0))

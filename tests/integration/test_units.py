@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from thermoflutter.units import BASE_UNITS, parse_value
+from thermoflutter.units import base_units, fmi_base_unit, parse_value, pint_unit
 
 
 @pytest.mark.parametrize("text, unit, si", [
@@ -23,26 +23,69 @@ def test_a_suffix_of_the_parameter_s_dimension_is_converted(text: str, unit: str
     assert parse_value(text, "x", unit) == pytest.approx(si, rel=1e-15)
 
 
-@pytest.mark.parametrize("text, unit, given", [
-    ("3kg", "m", "kg (kilograms)"),
-    ("80deg", "m", "rad (radians)"),
-    ("1Hz", "rad/s", "Hz (hertz)"),  # cycles or radians per second: ambiguous, refused
-    ("5mm", "1", "m (metres)"),
-    ("3s", "Pa", "s (seconds)"),
+@pytest.mark.parametrize("text, unit", [
+    ("3kg", "m"),
+    ("80deg", "m"),
+    ("1Hz", "rad/s"),  # cycles or radians per second: ambiguous, refused
+    ("5mm", "1"),
+    ("3s", "Pa"),
+    ("2%", "rad"),  # a pure number is no angle
 ])
-def test_a_suffix_of_another_dimension_is_an_error_naming_both_units(text: str, unit: str, given: str) -> None:
+def test_a_unit_of_another_dimension_is_an_error_naming_both_units(text: str, unit: str) -> None:
     with pytest.raises(ValueError) as err:
         parse_value(text, "structure.q", unit)
     msg = str(err.value)
-    assert "structure.q" in msg and given in msg and f"is in {unit}" in msg
+    given = text.lstrip("0123456789.")
+    assert "structure.q" in msg and repr(given) in msg and f"is in {unit}" in msg, msg
 
 
-def test_every_unit_the_fmus_declare_has_base_exponents(dist) -> None:  # noqa: ANN001
-    """The dimension check needs the base-unit exponents of every unit in the FMUs' model descriptions."""
+@pytest.mark.parametrize("text, unit, si", [
+    ("20degC", "K", 293.15),  # an offset unit, converted as a temperature
+    ("2.5 GPa", "Pa", 2.5e9),
+    ("1350 W/m**2", "W/m2", 1350.0),
+    ("16.61 W/(m*K)", "W/(m.K)", 16.61),
+])
+def test_compound_and_offset_units_convert(text: str, unit: str, si: float) -> None:
+    assert parse_value(text, "x", unit) == pytest.approx(si, rel=1e-14)
+
+
+def test_an_unknown_unit_is_an_error_naming_the_parameter() -> None:
+    with pytest.raises(ValueError, match=r"thermal\.L = '3furlongz': unknown unit 'furlongz'"):
+        parse_value("3furlongz", "thermal.L", "m")
+
+
+# base-unit exponents (kg, m, s, K, rad) worked out by hand, the oracle of the pint-derived ones
+_BY_HAND = {
+    "N.m": {"kg": 1, "m": 2, "s": -2},
+    "W/(m2.K4)": {"kg": 1, "s": -3, "K": -4},
+    "J/(kg.K)": {"m": 2, "s": -2, "K": -1},
+    "N/(m.K)": {"kg": 1, "s": -2, "K": -1},
+    "kg.m3": {"kg": 1, "m": 3},
+    "N.m4": {"kg": 1, "m": 5, "s": -2},
+    "rad/s": {"rad": 1, "s": -1},
+    "1/K": {"K": -1},
+    "1": {},
+}
+
+
+@pytest.mark.parametrize("unit", sorted(_BY_HAND))
+def test_base_unit_exponents_match_the_hand_derivation(unit: str) -> None:
+    assert base_units(unit) == (_BY_HAND[unit], 1.0)
+    assert pint_unit("W/(m2.K4)") == "W/(m**2*K**4)"
+
+
+def test_every_unit_the_fmus_declare_has_its_base_unit_definition(dist) -> None:  # noqa: ANN001
+    """The model descriptions' UnitDefinitions carry the BaseUnit exponents of every unit they use, as
+    derived from pint, and only coherent SI units (factor 1)."""
     import zipfile
     from xml.etree import ElementTree as ET
 
+    seen = 0
     for fmu in dist.glob("*.fmu"):
         md = ET.fromstring(zipfile.ZipFile(fmu).read("modelDescription.xml"))
         for u in md.iter("Unit"):
-            assert u.get("name") in BASE_UNITS, (fmu.name, u.get("name"))
+            base = u.find("BaseUnit")
+            assert base is not None and dict(base.attrib) == fmi_base_unit(u.get("name")), (fmu.name, u.get("name"))
+            assert "factor" not in base.attrib
+            seen += 1
+    assert seen >= 20

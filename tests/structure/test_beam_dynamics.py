@@ -135,7 +135,7 @@ def test_nan_load_raises_solver_error():
 
 @pytest.mark.parametrize(("field", "value", "pattern"), [
     ("h", -0.001, r"^h = -0\.001 m is out of range: must be > 0$"),
-    ("zeta", 1.5, r"^zeta = 1\.5 is out of range: must be 0 <= zeta < 1$"),
+    ("zeta", 1.5, r"^zeta = 1\.5 is out of range: must be in \[0, 1\)$"),
     ("n_el", 0, r"^n_el = 0 is out of range: must be an integer >= 1$"),
     ("E", float("nan"), r"^E = nan Pa is out of range: must be finite"),
     ("nu", 0.5, r"^nu = 0\.5 is out of range"),
@@ -153,5 +153,6 @@ def test_parameter_info_covers_every_field():
     import dataclasses
 
     names = [f.name for f in dataclasses.fields(BeamParams)]
-    assert set(BeamParams.PARAMETER_INFO) == set(names)
+    assert BeamParams.schema().names == names
+    assert all(p.unit and p.description for p in BeamParams.schema())
     assert BeamParams().validate() is not None

@@ -1,4 +1,4 @@
-"""ThermalParams defaults, PARAMETER_INFO and validation messages (brief: bad input)."""
+"""ThermalParams defaults, declarations and validation messages (brief: bad input)."""
 
 import dataclasses
 import math
@@ -17,11 +17,17 @@ def test_defaults_are_hst_and_valid():
     assert p.k_axial == p.k and p.k_circ == p.k and p.T_reference == p.T0
 
 
-def test_parameter_info_covers_every_field():
-    names = {f.name for f in dataclasses.fields(ThermalParams)}
-    assert set(ThermalParams.PARAMETER_INFO) == names
-    for unit, text in ThermalParams.PARAMETER_INFO.values():
-        assert isinstance(unit, str) and unit and isinstance(text, str) and text
+def test_every_field_is_declared_with_unit_and_description():
+    schema = ThermalParams.schema()
+    assert schema.names == [f.name for f in dataclasses.fields(ThermalParams)]
+    for p in schema:
+        assert p.unit and p.description and p.default == getattr(ThermalParams(), p.name) or p.is_unset(p.default)
+    # the optional ones and what "not given" means for the solver
+    assert {p.name: p.unset for p in schema if p.optional and p.unset is None} == {"k_x": None, "k_s": None,
+                                                                                   "n_T": None}
+    assert sorted(p.name for p in schema if p.optional and p.unset is not None) == ["T_ref", "T_root"]
+    assert [p.name for p in schema if p.build_time] == ["n_x", "n_phi"]
+    assert [p.name for p in schema if not p.fmi] == ["coupled"]
 
 
 def test_negative_h_message():

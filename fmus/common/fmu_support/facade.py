@@ -23,6 +23,9 @@ import numpy as np
 from pythonfmu import Boolean, DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
 
+from parameter_schema import ParameterSchema
+
+from .fmi_parameters import fmi_description, fmi_value, solver_values
 from .state_codec import decode_state, encode_state
 
 
@@ -85,6 +88,7 @@ class FacadeBase(Fmi2Slave):
         self._outputs: dict[str, np.ndarray] = {}
         self._scalar_outputs: dict[str, float] = {}
         self._param_names: list[str] = []
+        self._schema = ParameterSchema(self.MODEL_ID, ())
         self.failed_message = ""
         self._lazy_dirty = True
         self._real: np.ndarray | None = None  # flat store of the array/scalar variables, by value reference
@@ -95,6 +99,7 @@ class FacadeBase(Fmi2Slave):
 
     # ----------------------------------------------------------------------------- registration helpers
     def _param(self, name: str, value: Any, unit: str, description: str) -> None:
+        """Register one parameter (``unit`` "" when ``description`` already ends in ``[unit]``)."""
         setattr(self, name, value)
         desc = f"{description} [{unit}]" if unit else description
         common = dict(causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed, description=desc)
@@ -106,20 +111,13 @@ class FacadeBase(Fmi2Slave):
             self.register_variable(Real(name, **common))
         self._param_names.append(name)
 
-    def _params_from(self, info: dict[str, tuple[str, str]], defaults: Any, skip: tuple[str, ...] = (),
-                     unset_as_zero: tuple[str, ...] = ()) -> None:
-        """Register every field of a parameter dataclass (``info``: name -> (unit, description)) as an FMI
-        parameter with the dataclass default as start value; ``unset_as_zero`` fields (NaN/None = "not
-        given" in the solver) get the FMI sentinel 0."""
-        for name, (unit, desc) in info.items():
-            if name in skip:
-                continue
-            value = getattr(defaults, name)
-            if name in unset_as_zero:
-                value, desc = 0.0, f"{desc}; 0 means not given"
-            value = bool(value) if isinstance(value, bool) else (int(value) if isinstance(value, int)
-                                                                  else float(value))
-            self._param(name, value, unit, desc)
+    def _params_from(self, schema: ParameterSchema) -> None:
+        """Register the FMI parameters of a schema (not the build-time ones) with their declared defaults as
+        start values (the sentinel 0 for an optional parameter, :mod:`fmu_support.fmi_parameters`). The
+        instance then hands the solver values to ``_build_model`` (0 back to "not given", once)."""
+        self._schema = schema
+        for p in schema.fmi_parameters():
+            self._param(p.name, fmi_value(p, p.default), "", fmi_description(p))
 
     def _build_constant(self, name: str, value: int, description: str) -> None:
         """A build-time structural size (mesh), visible to importers as a constant."""
@@ -370,7 +368,7 @@ class FacadeBase(Fmi2Slave):
                 value = getattr(self, name)
                 if isinstance(value, float) and not math.isfinite(value):
                     raise ValueError(f"parameter {name} = {value!r} is not finite")
-            self.model = self._build_model(self._param_values())
+            self.model = self._build_model(solver_values(self._schema, self._param_values()))
             self._refresh_outputs()
             if self._real is None:
                 self._build_fast_path()
@@ -483,6 +481,7 @@ class FacadeBase(Fmi2Slave):
 
     # ----------------------------------------------------------------------------- subclass hooks
     def _build_model(self, params: dict[str, Any]) -> Any:  # pragma: no cover - abstract
+        """The solver for the parameter values (solver values: "not given" is NaN or None, not 0)."""
         raise NotImplementedError
 
     def _step_model(self, dt: float) -> None:  # pragma: no cover - abstract

@@ -14,6 +14,9 @@ import math
 
 import numpy as np
 
+from parameter_schema import Parameter, ParameterSchema
+
+from .params import BeamParams
 from .section import CrossSection
 
 _LENGTH_DIM = (0, 1, 1, 0, 0, 2, 1)
@@ -42,6 +45,25 @@ def coefficient_names() -> dict[str, tuple[str, str]]:
                                           f"({STRAIN_NAMES_7[i]} x {STRAIN_NAMES_7[j]}) of the given section")
     out.update(MASS_TERMS)
     return out
+
+
+SECTION_GIVEN = Parameter("section_given", bool, False, "1",
+                          "true: the section is given by a[i,j] and the inertia terms (a composite section "
+                          "computed by thermoflutter); false: isotropic tube from E, nu, rho, R, h")
+
+
+def section_parameters() -> tuple[Parameter, ...]:
+    """The declarations of ``section_given``, the 28 ``a[i,j]`` (finite) and the 5 inertia terms (>= 0; the
+    mass per length must be > 0 when the section is given, checked by :func:`section_from_parameters`)."""
+    out = [SECTION_GIVEN]
+    for name, (unit, desc) in coefficient_names().items():
+        out.append(Parameter(name, float, 0.0, unit, desc, minimum=0.0 if name in MASS_TERMS else None))
+    return tuple(out)
+
+
+def structure_schema() -> ParameterSchema:
+    """Every parameter of the structural model: :class:`BeamParams` and the section parameters."""
+    return BeamParams.schema().extended("structure", section_parameters())
 
 
 def section_from_parameters(values: dict[str, float]) -> CrossSection:
