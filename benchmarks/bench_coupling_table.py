@@ -14,9 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from thermoflutter.build import build_all
-from thermoflutter.runner import RunOptions, run
-from thermoflutter.system import prepare
+from thermoflutter.app.build import build_all
+from thermoflutter.app.runner import RunOptions, run
+from thermoflutter.io.system import prepare
 
 CASES = {  # name -> (ssp, --set, macro step [s])
     "HST, beta = 80 deg, h = 0.1 s": ("hst_coupled.ssp", ["thermal.beta=80deg"], 0.1),

@@ -40,8 +40,8 @@ sys.path.insert(0, str(ROOT / "tests" / "integration"))
 from test_c_host import HOST_DIR, NATIVE_DIR, python_reference, read_csv, write_config  # noqa: E402
 from test_host_exit import LOAD_THREE, SIMULATE_ONE, fmucheck  # noqa: E402
 
-from thermoflutter import native_loader  # noqa: E402
-from thermoflutter.system import prepare  # noqa: E402
+from thermoflutter.app import native_loader  # noqa: E402
+from thermoflutter.io.system import prepare  # noqa: E402
 
 FMUS = ("thermal", "thermal_uncoupled", "structure")
 ABORT_RX = re.compile(r"corrupted[a-z -]*|free\(\)[a-z :-]*|double free[a-z ]*|Segmentation fault|undefined symbol")

@@ -22,9 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from thermoflutter.build import build_all
-from thermoflutter.runner import RunOptions, run
-from thermoflutter.system import prepare
+from thermoflutter.app.build import build_all
+from thermoflutter.app.runner import RunOptions, run
+from thermoflutter.io.system import prepare
 
 
 def _column(path: Path, name: str) -> np.ndarray:

@@ -20,7 +20,7 @@ from pathlib import Path
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
-from thermoflutter import native_loader
+from thermoflutter.app import native_loader
 
 
 def instantiate(fmu: Path, name: str) -> tuple[FMU2Slave, list[int], list[int]]:

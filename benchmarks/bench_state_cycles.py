@@ -176,7 +176,7 @@ def main(argv: list[str] | None = None) -> int:
     fmus = [f.strip() for f in args.fmus.split(",") if f.strip()]
     dist = args.dist
     if not all((dist / f"{f}.fmu").exists() for f in fmus):
-        from thermoflutter.build import build_all
+        from thermoflutter.app.build import build_all
 
         dist = Path(tempfile.mkdtemp(prefix="bench_state_dist_"))
         print(f"building the FMUs into {dist}", file=sys.stderr)

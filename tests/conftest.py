@@ -9,7 +9,7 @@ import pytest
 
 @pytest.fixture(scope="session")
 def dist(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    from thermoflutter.build import build_all
+    from thermoflutter.app.build import build_all
 
     out = tmp_path_factory.mktemp("dist")
     build_all(out, log=lambda m: None)

@@ -109,11 +109,11 @@ def test_declarations_are_checked() -> None:
 
 
 def test_the_docs_parameter_tables_are_generated_from_the_declarations() -> None:
-    """docs/parameters.md is what thermoflutter.parameter_docs writes (regenerate it after a change)."""
-    from thermoflutter.parameter_docs import render
+    """docs/parameters.md is what thermoflutter.app.parameter_docs writes (regenerate it after a change)."""
+    from thermoflutter.app.parameter_docs import render
 
     committed = (Path(__file__).parents[2] / "docs" / "parameters.md").read_text()
-    assert committed == render(), "docs/parameters.md is stale: python -m thermoflutter.parameter_docs"
+    assert committed == render(), "docs/parameters.md is stale: python -m thermoflutter.app.parameter_docs"
 
 
 def test_both_solvers_share_the_mechanism_and_not_the_declarations() -> None:

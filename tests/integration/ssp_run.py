@@ -1,11 +1,11 @@
-"""Run an SSP system from dist/ through thermoflutter.runner and insist that it completes."""
+"""Run an SSP system from dist/ through thermoflutter.app.runner and insist that it completes."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from thermoflutter.runner import RunOptions, run
-from thermoflutter.system import prepare
+from thermoflutter.app.runner import RunOptions, run
+from thermoflutter.io.system import prepare
 
 
 def run_ssp(dist: Path, ssp: str, out: Path, sets: list[str], **kw) -> dict:  # noqa: ANN003

@@ -1,6 +1,6 @@
 """A non-Python FMI 2.0 host: the C master of ``tests/host/fmi2_host.c`` couples thermal.fmu and structure.fmu
 of ``hst_coupled.ssp`` with explicit (one-pass) coupling and must reproduce the Python master's explicit run
-(``thermoflutter.runner.run`` with ``RunOptions(explicit=True)``) bit for bit, and its FMU state round trips
+(``thermoflutter.app.runner.run`` with ``RunOptions(explicit=True)``) bit for bit, and its FMU state round trips
 (get/set/free and serialize/deserialize) must be bit-identical.
 
 Why bit-identical and not "close": both masters make the same FMI calls in the same order with the same
@@ -38,9 +38,9 @@ import pytest
 from valgrind_check import invalid_accesses, run_under_valgrind
 
 from cosim_master.archive import safe_extract
-from thermoflutter.native_loader import ENV_PYTHON, c_compiler
-from thermoflutter.runner import RunOptions, run
-from thermoflutter.system import PreparedSystem, prepare
+from thermoflutter.app.native_loader import ENV_PYTHON, c_compiler
+from thermoflutter.app.runner import RunOptions, run
+from thermoflutter.io.system import PreparedSystem, prepare
 
 HOST_DIR = Path(__file__).resolve().parents[1] / "host"
 SETS = ["thermal.beta=80deg"]

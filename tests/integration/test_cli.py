@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-TF = [sys.executable, "-m", "thermoflutter.cli"]
+TF = [sys.executable, "-m", "thermoflutter.app.cli"]
 
 
 def tf(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
@@ -180,7 +180,7 @@ def test_spin_sweep_gives_the_dimensionless_frequency_chart(dist: Path, tmp_path
 
 
 def test_spinning_systems_are_built_with_one_spin_rate_in_both_components(dist: Path) -> None:
-    from thermoflutter.system import prepare
+    from thermoflutter.io.system import prepare
 
     for name in ("hst_spinning.ssp", "gr_ep_45_spinning.ssp"):
         prep = prepare(dist / name)

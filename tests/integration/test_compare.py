@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from thermoflutter.signals import dominant_period, measured_growth_rate, oscillation_amplitude
+from thermoflutter.analysis.signals import dominant_period, measured_growth_rate, oscillation_amplitude
 
 
 @pytest.mark.parametrize("period", [5.263, 9.091, 16.48])

@@ -15,9 +15,9 @@ from ssp_run import run_ssp
 
 from beam_fe.coefficients import coefficient_names
 from beam_fe.thinwall import CircularSection
-from thermoflutter.build import COMPOSITE_SYSTEMS, source_root
-from thermoflutter.composite import composite_parameter_sets
-from thermoflutter.ssp import read_ssv
+from thermoflutter.app.build import COMPOSITE_SYSTEMS, source_root
+from thermoflutter.io.composite import composite_parameter_sets
+from thermoflutter.io.ssp import read_ssv
 
 ROOT = source_root()
 

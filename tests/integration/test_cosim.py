@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from ssp_run import run_ssp
 
-from thermoflutter.runner import RunOptions, run
-from thermoflutter.system import prepare
+from thermoflutter.app.runner import RunOptions, run
+from thermoflutter.io.system import prepare
 
 BETA80 = ["thermal.beta=80deg"]
 
@@ -157,7 +157,7 @@ def test_spinning_cosimulation_equals_monolithic(dist: Path, tmp_path: Path) -> 
     (["Omega=nan"], "Omega"),
 ])
 def test_bad_spin_input_is_refused_before_work(dist: Path, tmp_path: Path, sets: list[str], culprit: str) -> None:
-    from thermoflutter.system import InputError
+    from thermoflutter.io.system import InputError
 
     with pytest.raises(InputError, match=culprit):
         p = prepare(dist / "hst_coupled.ssp", sets)

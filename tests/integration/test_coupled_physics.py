@@ -11,8 +11,8 @@ import pytest
 
 from beam_fe import BeamModel, BeamParams
 from thermal_fe import ThermalModel, ThermalParams
-from thermoflutter.monolithic import MonolithicSolver
-from thermoflutter.signals import oscillation_amplitude
+from thermoflutter.analysis.monolithic import MonolithicSolver
+from thermoflutter.analysis.signals import oscillation_amplitude
 
 T_END = 350.0
 DT = 0.1

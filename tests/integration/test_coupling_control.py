@@ -11,8 +11,8 @@ from ssp_run import run_ssp
 
 from cosim_master import CoSimulation, CouplingOptions
 from cosim_master.fmpy_component import FmpyComponent
-from thermoflutter.runner import RunOptions, run
-from thermoflutter.system import prepare
+from thermoflutter.app.runner import RunOptions, run
+from thermoflutter.io.system import prepare
 
 BETA80 = ["thermal.beta=80deg"]
 
@@ -140,7 +140,7 @@ def test_strong_coupling_case_plain_gauss_seidel_stalls_aitken_and_iqn_ils_conve
 def test_step_doubling_takes_the_integrator_order_from_the_fmus(dist: Path) -> None:
     """Crank–Nicolson + Newmark: second order; backward Euler in the thermal FMU (theta = 1): first order, so
     the Richardson estimate |y_h - y_h/2| / (2^p - 1) is not a third of the error it should be."""
-    from thermoflutter.runner import integrator_order
+    from thermoflutter.app.runner import integrator_order
 
     for sets, order in (([], 2), (["thermal.theta=1"], 1)):
         prepared = prepare(dist / "hst_coupled.ssp", sets)

@@ -9,7 +9,12 @@ import math
 import numpy as np
 import pytest
 
-from thermoflutter.stability import eta_critical, floquet_multipliers, inertial_frame_matrix, spinning_growth_rate
+from thermoflutter.analysis.stability import (
+    eta_critical,
+    floquet_multipliers,
+    inertial_frame_matrix,
+    spinning_growth_rate,
+)
 
 KAPPA, ZETA = 0.0353, 0.005  # HST kappa, thermal-notes §4.2
 

@@ -168,7 +168,7 @@ def test_two_meshes_of_the_same_fmu_in_one_process(dist: Path, tmp_path: Path) -
     """pythonfmu imports the FMU's facade module once per process; each instance reads its mesh from its own
     resources folder, so a 10 x 8 build next to the default one (both in this process) steps with its own
     mesh and reports its own loads."""
-    from thermoflutter.build import build_all
+    from thermoflutter.app.build import build_all
 
     small = tmp_path / "small"
     build_all(small, n_el=10, n_phi=8, log=lambda m: None)

@@ -248,7 +248,7 @@ def test_the_host_survives_and_new_instances_work(dist: Path) -> None:
 # ------------------------------------------------------------------------------------------------- master
 def _coupled(dist: Path, sets: list[str]):  # noqa: ANN202 - (CoSimulation, prepared system)
     from cosim_master import CoSimulation, CouplingOptions
-    from thermoflutter.system import prepare
+    from thermoflutter.io.system import prepare
 
     prepared = prepare(dist / "hst_coupled.ssp", sets)
     comps = {n: FmpyComponent(n, prepared.ssp.fmu_path(n)) for n in prepared.system.components}

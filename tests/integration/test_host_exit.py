@@ -26,8 +26,8 @@ from pathlib import Path
 import pytest
 from valgrind_check import invalid_accesses, run_under_valgrind
 
-from thermoflutter import build as build_module
-from thermoflutter import native_loader
+from thermoflutter.app import build as build_module
+from thermoflutter.app import native_loader
 
 ROOT = Path(__file__).resolve().parents[2]
 FMUS = ("thermal", "thermal_uncoupled", "structure")

@@ -15,7 +15,7 @@ EXAMPLES = ROOT / "examples" / "sections"
 
 
 def tf(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "thermoflutter.cli", *args], capture_output=True, text=True,
+    return subprocess.run([sys.executable, "-m", "thermoflutter.app.cli", *args], capture_output=True, text=True,
                           timeout=300)
 
 

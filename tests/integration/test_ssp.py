@@ -8,9 +8,9 @@ from pathlib import Path
 
 from fmpy.ssp.ssd import read_ssd
 
-from thermoflutter.build import DEFAULT_ELEMENTS, hst_system, source_root
-from thermoflutter.cli import validate_ssv_files
-from thermoflutter.ssp import read_ssv, system_to_ssd
+from thermoflutter.app.build import DEFAULT_ELEMENTS, hst_system, source_root
+from thermoflutter.app.cli import validate_ssv_files
+from thermoflutter.io.ssp import read_ssv, system_to_ssd
 
 ROOT = source_root()
 

@@ -14,7 +14,7 @@ import pytest
 
 from beam_fe import BeamParams
 from thermal_fe import ThermalParams
-from thermoflutter.stability import critical_damping, cubic_roots, eta_critical, one_mode_stability
+from thermoflutter.analysis.stability import critical_damping, cubic_roots, eta_critical, one_mode_stability
 
 
 @pytest.mark.parametrize("kappa", [0.0353, 0.3, 1.0, 3.0])
@@ -66,7 +66,7 @@ def test_one_mode_growth_rate_matches_the_coupled_fe_time_history() -> None:
 
 
 def test_stability_command_json(dist: Path) -> None:
-    p = subprocess.run([sys.executable, "-m", "thermoflutter.cli", "stability", str(dist / "hst_coupled.ssp"),
+    p = subprocess.run([sys.executable, "-m", "thermoflutter.app.cli", "stability", str(dist / "hst_coupled.ssp"),
                         "--set", "thermal.beta=80deg", "--set", "structure.zeta=1e-4", "--json"],
                        capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr
@@ -83,7 +83,7 @@ def test_full_model_growth_rate_agrees_with_the_one_mode_estimate() -> None:
     state (beta = 80 deg, zeta = 0) against the one-mode cubic at the same mean temperature: 0.7 % apart here
     (the paper reports about 2 % between its analytical and FE results); the structural modal basis converged
     (10, 20, 40 modes)."""
-    from thermoflutter.linear_stability import linear_stability
+    from thermoflutter.analysis.linear_stability import linear_stability
 
     beta = math.radians(80)
     g = {m: linear_stability(ThermalParams(beta=beta), BeamParams(zeta=0.0), n_modes=m) for m in (10, 20, 40)}
@@ -107,7 +107,7 @@ def test_full_model_growth_rate_agrees_with_the_one_mode_estimate() -> None:
 
 
 def test_full_model_boundary_is_at_the_one_mode_critical_damping() -> None:
-    from thermoflutter.linear_stability import linear_stability
+    from thermoflutter.analysis.linear_stability import linear_stability
 
     beta = math.radians(80)
     full0 = linear_stability(ThermalParams(beta=beta), BeamParams(zeta=0.0))
@@ -124,10 +124,10 @@ def test_time_domain_growth_through_the_fmus_matches_the_full_model_eigenvalue(d
     (150-590 s) matches the full-model eigenvalue within 5 % (measured in-process: 0.4 % / 0.5 %)."""
     import csv
 
-    from thermoflutter.linear_stability import linear_stability
-    from thermoflutter.runner import RunOptions, run
-    from thermoflutter.signals import oscillation_amplitude
-    from thermoflutter.system import prepare
+    from thermoflutter.analysis.linear_stability import linear_stability
+    from thermoflutter.analysis.signals import oscillation_amplitude
+    from thermoflutter.app.runner import RunOptions, run
+    from thermoflutter.io.system import prepare
 
     beta = math.radians(80)
     full0 = linear_stability(ThermalParams(beta=beta), BeamParams(zeta=0.0))

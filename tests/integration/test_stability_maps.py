@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from thermoflutter.stability import eta_critical
-from thermoflutter.stability_maps import figure_data, spinning_boundary
+from thermoflutter.analysis.stability import eta_critical
+from thermoflutter.analysis.stability_maps import figure_data, spinning_boundary
 
 
 def test_fig10_and_11_points_and_the_length_trend() -> None:

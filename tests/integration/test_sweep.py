@@ -14,7 +14,7 @@ import pytest
 
 def test_criterion_sweep_with_a_failing_point(dist: Path, tmp_path: Path) -> None:
     out, png = tmp_path / "s.csv", tmp_path / "s.png"
-    p = subprocess.run([sys.executable, "-m", "thermoflutter.cli", "sweep", str(dist / "hst_coupled.ssp"),
+    p = subprocess.run([sys.executable, "-m", "thermoflutter.app.cli", "sweep", str(dist / "hst_coupled.ssp"),
                         "--grid", "thermal.beta=40deg:80deg:2", "--grid", "structure.zeta=1e-4,1e-3,-1",
                         "--out", str(out), "--plot", str(png), "--json"], capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stderr[-2000:]
@@ -33,7 +33,7 @@ def test_criterion_sweep_with_a_failing_point(dist: Path, tmp_path: Path) -> Non
 
 
 def test_cosim_sweep_point_measures_a_growth_rate(dist: Path, tmp_path: Path) -> None:
-    from thermoflutter.sweep import run_sweep
+    from thermoflutter.app.sweep import run_sweep
 
     s = run_sweep(str(dist / "hst_coupled.ssp"), ["structure.zeta=0"], ["thermal.beta=80deg"], "cosim",
                   tmp_path / "c.csv", workers=1, stop=120.0, step=0.1, progress=False)
@@ -50,7 +50,7 @@ def _rows(path: Path) -> dict[tuple, dict]:
 
 
 def test_two_worker_sweep_equals_the_serial_sweep(dist: Path, tmp_path: Path) -> None:
-    from thermoflutter.sweep import RESULT_FIELDS, run_sweep
+    from thermoflutter.app.sweep import RESULT_FIELDS, run_sweep
 
     run_sweep(str(dist / "hst_coupled.ssp"), GRID, [], "criterion", tmp_path / "par.csv", workers=2, progress=False)
     run_sweep(str(dist / "hst_coupled.ssp"), GRID, [], "criterion", tmp_path / "ser.csv", workers=0, progress=False)
@@ -64,7 +64,7 @@ def test_two_worker_sweep_equals_the_serial_sweep(dist: Path, tmp_path: Path) ->
 def test_killing_a_worker_mid_sweep_loses_no_finished_point(dist: Path, tmp_path: Path) -> None:
     import os
 
-    from thermoflutter.sweep import run_sweep
+    from thermoflutter.app.sweep import run_sweep
 
     killed = []
 

@@ -1,4 +1,4 @@
-"""Command-line values with unit suffixes (thermoflutter.units.parse_value): conversion to SI and the dimension
+"""Command-line values with unit suffixes (thermoflutter.io.units.parse_value): conversion to SI and the dimension
 check against the parameter's SI unit."""
 
 from __future__ import annotations
@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from thermoflutter.units import base_units, fmi_base_unit, parse_value, pint_unit
+from thermoflutter.io.units import base_units, fmi_base_unit, parse_value, pint_unit
 
 
 @pytest.mark.parametrize("text, unit, si", [

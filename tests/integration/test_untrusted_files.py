@@ -23,7 +23,7 @@ import pytest
 from cosim_master.archive import UnsafeArchiveError, UnsafeXMLError, check_xml, safe_extract
 from cosim_master.component import StepRejected
 from cosim_master.fmpy_component import FmpyComponent, FmuError
-from thermoflutter.ssp import SSPError, open_ssp, read_ssd, read_ssv
+from thermoflutter.io.ssp import SSPError, open_ssp, read_ssd, read_ssv
 
 OUTSIDE = "tf_untrusted_escaped.txt"
 

@@ -24,7 +24,7 @@ from beam_fe.shearflow import (
     timoshenko_7x7,
 )
 from beam_fe.thinwall import STRAIN_NAMES_7, BoxSection, CircularSection, SectionError, section_properties
-from thermoflutter.sections import load_section
+from thermoflutter.io.sections import load_section
 
 E, NU, RHO = 70e9, 0.3, 2700.0
 G = E / (2 * (1 + NU))

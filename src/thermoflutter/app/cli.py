@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from . import __version__
+from thermoflutter import __version__
 
 EXAMPLES = """examples:
   thermoflutter build
@@ -49,7 +49,7 @@ def _print_json(obj: Any) -> None:
 
 # ----------------------------------------------------------------------------------------------- build
 def cmd_build(args: argparse.Namespace) -> int:
-    from .build import BuildError, build_all, source_root, write_ssp_sources
+    from thermoflutter.app.build import BuildError, build_all, source_root, write_ssp_sources
 
     if args.write_sources:
         for p in write_ssp_sources(source_root()):
@@ -75,7 +75,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
     if not paths:
         _err(f"nothing to validate: no .fmu or .ssp in {args.dist} (run `thermoflutter build` first)")
         return 1
-    from .native_loader import inspect_binary
+    from thermoflutter.app.native_loader import inspect_binary
 
     problems = 0
     report: dict[str, list[str]] = {}
@@ -131,7 +131,7 @@ def _validate_ssp(path: Path) -> list[str]:
     from fmpy.ssp.ssd import read_ssd
     from fmpy.validation import validate_fmu
 
-    from .system import InputError, prepare
+    from thermoflutter.io.system import InputError, prepare
 
     probs: list[str] = []
     try:
@@ -154,8 +154,8 @@ def _validate_ssp(path: Path) -> list[str]:
 
 # ------------------------------------------------------------------------------------------------- run
 def cmd_run(args: argparse.Namespace) -> int:
-    from .runner import RunOptions, run
-    from .system import InputError, prepare
+    from thermoflutter.app.runner import RunOptions, run
+    from thermoflutter.io.system import InputError, prepare
 
     opts = RunOptions(stop=args.stop, step=args.step, start=args.start, coupling=args.coupling,
                       explicit=args.explicit, rtol=args.rtol, atol=args.atol, max_iterations=args.max_iterations,
@@ -180,7 +180,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     try:
         result = run(prepared, opts, out)
         if args.plot and out is not None and result.summary["rows_written"] > 1:
-            from .plotting import plot_run
+            from thermoflutter.app.plotting import plot_run
 
             figs = plot_run(out, out.with_suffix(""))
             result.summary["plots"] = [str(f) for f in figs]
@@ -222,8 +222,7 @@ def format_timing(timing: dict) -> str:
 # ----------------------------------------------------------------------------------------------- modes
 def cmd_modes(args: argparse.Namespace) -> int:
     from beam_fe import BeamModel
-
-    from .system import InputError, prepare
+    from thermoflutter.io.system import InputError, prepare
 
     try:
         if args.count < 1:
@@ -235,7 +234,7 @@ def cmd_modes(args: argparse.Namespace) -> int:
     try:
         section = prepared.beam_section()
         if args.section:
-            from .sections import SectionFileError, cross_section_from_file
+            from thermoflutter.io.sections import SectionFileError, cross_section_from_file
 
             try:
                 section = cross_section_from_file(args.section)
@@ -252,7 +251,7 @@ def cmd_modes(args: argparse.Namespace) -> int:
              "type": m["type"], "whirl": m.get("whirl", "none"), "stable": bool(m.get("stable", True)),
              "growth_rate_1_s": float(m.get("growth_rate_1_s", 0.0))} for i, m in enumerate(modes)]
     if args.plot:
-        from .plotting import plot_modes
+        from thermoflutter.app.plotting import plot_modes
 
         plot_modes(rows, Path(args.plot))
     if args.json:
@@ -283,7 +282,7 @@ def _spin_sweep(args: argparse.Namespace, params, section) -> int:  # noqa: ANN0
     w = spin_sweep(params, section, mu * omega1, args.count)
     ratio = w / omega1
     if args.plot:
-        from .plotting import plot_spin_sweep
+        from thermoflutter.app.plotting import plot_spin_sweep
 
         plot_spin_sweep(mu, ratio, Path(args.plot))
     if args.json:
@@ -299,8 +298,8 @@ def _spin_sweep(args: argparse.Namespace, params, section) -> int:  # noqa: ANN0
 
 # ------------------------------------------------------------------------------------------- stability
 def cmd_stability(args: argparse.Namespace) -> int:
-    from .stability import one_mode_stability
-    from .system import InputError, prepare
+    from thermoflutter.analysis.stability import one_mode_stability
+    from thermoflutter.io.system import InputError, prepare
 
     try:
         prepared = prepare(args.ssp, args.set)
@@ -315,7 +314,7 @@ def cmd_stability(args: argparse.Namespace) -> int:
                                T_mean=args.T_mean)
         full = None
         if not args.one_mode_only:
-            from .linear_stability import linear_stability
+            from thermoflutter.analysis.linear_stability import linear_stability
 
             full = linear_stability(prepared.thermal_params(), prepared.beam_params(), prepared.beam_section())
     finally:
@@ -338,7 +337,7 @@ def cmd_stability(args: argparse.Namespace) -> int:
 
 
 def cmd_stability_map(args: argparse.Namespace) -> int:
-    from .stability_maps import figure_data, plot_figure
+    from thermoflutter.analysis.stability_maps import figure_data, plot_figure
 
     try:
         data = figure_data(args.figure)
@@ -356,8 +355,8 @@ def cmd_stability_map(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from .sweep import plot_sweep, run_sweep
-    from .system import InputError
+    from thermoflutter.app.sweep import plot_sweep, run_sweep
+    from thermoflutter.io.system import InputError
 
     try:
         summary = run_sweep(args.ssp, args.grid, args.set, args.mode, Path(args.out), scheduler=args.scheduler,
@@ -383,7 +382,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 # --------------------------------------------------------------------------------------------- section
 def cmd_section(args: argparse.Namespace) -> int:
-    from .sections import SectionFileError, section_summary
+    from thermoflutter.io.sections import SectionFileError, section_summary
 
     try:
         summary = section_summary(args.file)

@@ -19,8 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from .system import InputError
-from .units import parse_value
+from thermoflutter.io.system import InputError
+from thermoflutter.io.units import parse_value
 
 MODES = ("criterion", "cosim")
 RESULT_FIELDS = {
@@ -57,7 +57,7 @@ def grid_points(grids: list[str]) -> list[dict[str, str]]:
 def evaluate_point(ssp: str, base_sets: list[str], point: dict[str, str], mode: str, stop: float,
                    step: float) -> dict[str, Any]:
     """One grid point; never raises: failures come back as ``status = failed`` with the message."""
-    from .system import prepare
+    from thermoflutter.io.system import prepare
 
     row: dict[str, Any] = dict(point)
     t0 = time.perf_counter()
@@ -66,8 +66,8 @@ def evaluate_point(ssp: str, base_sets: list[str], point: dict[str, str], mode: 
         prepared = prepare(ssp, sets)
         try:
             if mode == "criterion":
-                from .linear_stability import linear_stability
-                from .stability import one_mode_stability
+                from thermoflutter.analysis.linear_stability import linear_stability
+                from thermoflutter.analysis.stability import one_mode_stability
 
                 one = one_mode_stability(prepared.thermal_params(), prepared.beam_params(), prepared.beam_section())
                 full = linear_stability(prepared.thermal_params(), prepared.beam_params(), prepared.beam_section())
@@ -88,8 +88,8 @@ def evaluate_point(ssp: str, base_sets: list[str], point: dict[str, str], mode: 
 def _cosim_growth(prepared, stop: float, step: float) -> dict[str, Any]:  # noqa: ANN001
     import tempfile
 
-    from .runner import RunOptions, run
-    from .signals import measured_growth_rate
+    from thermoflutter.analysis.signals import measured_growth_rate
+    from thermoflutter.app.runner import RunOptions, run
 
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "run.csv"
@@ -117,7 +117,7 @@ def run_sweep(ssp: str, grids: list[str], base_sets: list[str], mode: str, out: 
     points = grid_points(grids)
     if not points:
         raise InputError("the grid is empty: give at least one --grid")
-    from .system import prepare  # validate the first point before starting workers
+    from thermoflutter.io.system import prepare  # validate the first point before starting workers
 
     prepare(ssp, list(base_sets) + [f"{k}={v}" for k, v in points[0].items()]).close()
     from tqdm import tqdm
@@ -189,7 +189,7 @@ def _summary(points: list[dict], results: list[dict], t0: float, out: Path) -> d
 
 def plot_sweep(csv_path: Path, out: Path, x: str, y: str | None, value: str) -> Path:
     """A stability map of a sweep: colour = ``value`` (e.g. growth_rate_1_s) over one or two grid axes."""
-    from .plotting import _mpl, _save
+    from thermoflutter.app.plotting import _mpl, _save
 
     with open(csv_path) as f:
         rows = [r for r in csv.DictReader(f) if r["status"] == "ok"]

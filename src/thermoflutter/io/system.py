@@ -17,9 +17,8 @@ from beam_fe.coefficients import coefficient_names, section_from_parameters
 from fmu_support.fmi_parameters import solver_values
 from parameter_schema import ParameterError
 from thermal_fe import ThermalParams
-
-from .ssp import OpenedSSP, SSPError, open_ssp
-from .units import parse_value
+from thermoflutter.io.ssp import OpenedSSP, SSPError, open_ssp
+from thermoflutter.io.units import parse_value
 
 THERMAL_MODELS = {"ThermoflutterThermal": True, "ThermoflutterThermalUncoupled": False}
 STRUCTURE_MODELS = {"ThermoflutterStructure"}

@@ -17,7 +17,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from .sections import SectionFileError, load_section
+from thermoflutter.io.sections import SectionFileError, load_section
 
 
 def composite_parameter_sets(toml: str | Path, thermal_base: dict[str, Any],
@@ -34,7 +34,7 @@ def composite_parameter_sets(toml: str | Path, thermal_base: dict[str, Any],
         raise SectionFileError(f"{toml}: a CAS tube has different walls above and below; the thermal model "
                                "needs one wall laminate (use a CUS layup)")
     lam = section.laminate
-    from .sections import section_stiffness
+    from thermoflutter.io.sections import section_stiffness
 
     props, a, _options = section_stiffness(toml)
     k_s, k_x = lam.conductivity()

@@ -18,8 +18,7 @@ from xml.etree import ElementTree as ET
 
 from cosim_master import Connection
 from cosim_master.archive import UnsafeArchiveError, check_xml, safe_extract
-
-from .units import fmi_base_unit
+from thermoflutter.io.units import fmi_base_unit
 
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",

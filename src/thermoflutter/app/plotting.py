@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .signals import oscillation_about_mean
+from thermoflutter.analysis.signals import oscillation_about_mean
 
 
 def _mpl():

@@ -1,4 +1,4 @@
-"""``python -m thermoflutter.compare COUPLED.csv UNCOUPLED.csv --out FIG.png``: the Fig. 7 comparison
+"""``python -m thermoflutter.app.compare COUPLED.csv UNCOUPLED.csv --out FIG.png``: the Fig. 7 comparison
 of a coupled and an uncoupled run, with the oscillation amplitude about the quasi-static path."""
 
 from __future__ import annotations
@@ -6,8 +6,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .plotting import column, plot_comparison, read_csv
-from .signals import dominant_period, oscillation_amplitude
+from thermoflutter.analysis.signals import dominant_period, oscillation_amplitude
+from thermoflutter.app.plotting import column, plot_comparison, read_csv
 
 
 def main(argv: list[str] | None = None) -> int:

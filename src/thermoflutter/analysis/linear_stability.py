@@ -42,7 +42,7 @@ def coupled_steady_state(thermal, beam, tol: float = 1e-9, max_iterations: int =
     Newton runs on T alone with the exact Jacobian J_T + J_s S_V K^-1 G L (dense, n_T x n_T)."""
     import scipy.linalg as sla
 
-    from .stability import march_to_steady
+    from thermoflutter.analysis.stability import march_to_steady
 
     n_st = beam.n_stations
     march_to_steady(thermal)

@@ -1,5 +1,5 @@
 """The parameter tables of ``docs/parameters.md``, generated from the declarations (``ThermalParams``,
-``BeamParams`` and the section coefficients): ``python -m thermoflutter.parameter_docs > docs/parameters.md``.
+``BeamParams`` and the section coefficients): ``python -m thermoflutter.app.parameter_docs > docs/parameters.md``.
 A test checks that the committed page is what this writes."""
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ def render() -> str:
     parts = [
         "# Parameters\n",
         "Generated from the declarations in `fmus/thermal/thermal_fe/params.py`, `fmus/structure/beam_fe/params.py`"
-        " and `fmus/structure/beam_fe/coefficients.py` by `python -m thermoflutter.parameter_docs` (a test checks"
+        " and `fmus/structure/beam_fe/coefficients.py` by `python -m thermoflutter.app.parameter_docs` (a test checks"
         " that this page is current). The same declarations give the FMUs' model descriptions (description,"
         " unit, `min`/`max`), the solvers' validation and the dimension check of `--set`.\n",
         "* Values are SI. `--set` takes a plain SI number or a value with a unit of the same dimension (pint:"

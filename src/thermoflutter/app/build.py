@@ -10,7 +10,7 @@ and module caches must not leak between FMUs). The model description is then pos
   output changes only in ``doStep``) and the ``InitialUnknowns`` that pythonfmu omits (PythonFMU#193);
 
 and every FMU must pass ``fmpy.validation.validate_fmu`` with zero problems. Finally the thermoflutter loader
-(``fmus/native/fmu_loader.c``, :mod:`thermoflutter.native_loader`), compiled once per build with the machine's
+(``fmus/native/fmu_loader.c``, :mod:`thermoflutter.app.native_loader`), compiled once per build with the machine's
 C compiler, is installed in front of pythonfmu's stock library, so that the FMUs load in any FMI host without
 ``LD_PRELOAD`` and exit cleanly (docs/hosts.md). Without a C compiler the stock binary stays, with a warning.
 """
@@ -31,10 +31,9 @@ from xml.etree import ElementTree as ET
 
 from cosim_master import Connection
 from parameter_schema import Parameter, ParameterSchema
-
-from . import native_loader
-from .ssp import ComponentSpec, Connector, SystemSpec, pack_ssp, params_to_ssv, system_to_ssd
-from .units import fmi_base_unit
+from thermoflutter.app import native_loader
+from thermoflutter.io.ssp import ComponentSpec, Connector, SystemSpec, pack_ssp, params_to_ssv, system_to_ssd
+from thermoflutter.io.units import fmi_base_unit
 
 DEFAULT_ELEMENTS = 30
 DEFAULT_CIRCUMFERENTIAL = 24
@@ -47,7 +46,7 @@ class BuildError(RuntimeError):
 def source_root() -> Path:
     """The project source tree (the FMU scripts are not installed as packages)."""
     here = Path(__file__).resolve()
-    for cand in (here.parents[2], Path.cwd()):
+    for cand in (here.parents[3], Path.cwd()):
         if (cand / "fmus" / "thermal" / "thermal_fmu.py").exists():
             return cand
     raise BuildError("cannot find the thermoflutter source tree (fmus/thermal/thermal_fmu.py); "
@@ -122,7 +121,7 @@ def fmu_requirements(root: Path) -> str:
 def build_fmu(kind: str, dist: Path, config: dict, root: Path | None = None, loader: Path | None = None,
               python_env: native_loader.PythonEnvironment | None = None) -> Path:
     """Build one FMU (``thermal``, ``thermal_uncoupled`` or ``structure``) into ``dist``; with ``loader`` (a
-    compiled :mod:`~thermoflutter.native_loader`), install it in front of the stock library."""
+    compiled :mod:`~thermoflutter.app.native_loader`), install it in front of the stock library."""
     root = root or source_root()
     recipe = RECIPES[kind]
     dist.mkdir(parents=True, exist_ok=True)
@@ -362,8 +361,7 @@ def write_ssp_sources(root: Path) -> list[Path]:
     out = [root / "ssp" / "hst_thermal.ssv", root / "ssp" / "hst_structure.ssv"]
     from beam_fe.coefficients import structure_schema
     from thermal_fe import ThermalParams
-
-    from .composite import composite_parameter_sets
+    from thermoflutter.io.composite import composite_parameter_sets
 
     tunits = {p.name: p.unit for p in ThermalParams.schema()}
     sets: dict[str, tuple[dict, dict]] = {"hst": (thermal, structure)}

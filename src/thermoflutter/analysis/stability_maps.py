@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .stability import eta_critical, one_mode_stability, spinning_growth_rate
+from thermoflutter.analysis.stability import eta_critical, one_mode_stability, spinning_growth_rate
 
 ZETAS_NONSPINNING = (1e-2, 1e-3, 1e-4)
 ZETAS_SPINNING = (2e-3, 1e-3, 5e-4)
@@ -47,10 +47,9 @@ def _composite_point(toml: Path, L: float | None = None, label: str = "") -> dic
     from beam_fe.coefficients import coefficient_names, section_from_parameters
     from fmu_support.fmi_parameters import solver_values
     from thermal_fe import ThermalParams
-
-    from .build import source_root
-    from .composite import composite_parameter_sets
-    from .ssp import read_ssv
+    from thermoflutter.app.build import source_root
+    from thermoflutter.io.composite import composite_parameter_sets
+    from thermoflutter.io.ssp import read_ssv
 
     root = source_root()
     base_t = read_ssv((root / "ssp" / "hst_thermal.ssv").read_bytes())
@@ -70,7 +69,7 @@ def _composite_point(toml: Path, L: float | None = None, label: str = "") -> dic
 
 def figure_data(figure: int) -> dict:
     """The data of one figure (boundaries and configuration points)."""
-    from .build import source_root
+    from thermoflutter.app.build import source_root
 
     sections = source_root() / "examples" / "sections"
     if figure == 10:
@@ -114,7 +113,7 @@ def spinning_boundary(kappa: float, zeta: float, mu: float, sign: int, eta_max: 
 
 
 def plot_figure(figure: int, data: dict, out: Path) -> Path:
-    from .plotting import _mpl, _save
+    from thermoflutter.app.plotting import _mpl, _save
 
     plt = _mpl()
     fig, ax = plt.subplots(figsize=(7, 4.8))

@@ -21,8 +21,7 @@ import numpy as np
 from cosim_master import CoSimulation, CouplingError, CouplingOptions, StepRecord, StepRejected, TimeGrid
 from cosim_master.fmpy_component import FmpyComponent, FmuError
 from cosim_master.timegrid import grid_step
-
-from .system import InputError, PreparedSystem
+from thermoflutter.io.system import InputError, PreparedSystem
 
 COUPLINGS = ("gauss-seidel", "jacobi", "monolithic")
 
@@ -490,8 +489,7 @@ def _write_first(record, t0: float, values: np.ndarray) -> None:  # noqa: ANN001
 def _run_monolithic(prepared: PreparedSystem, opts: RunOptions, n_steps: int, rec_vars, record) -> None:  # noqa: ANN001
     from beam_fe import BeamModel
     from thermal_fe import ThermalModel
-
-    from .monolithic import MonolithicSolver
+    from thermoflutter.analysis.monolithic import MonolithicSolver
 
     solver = MonolithicSolver(ThermalModel(prepared.thermal_params()),
                               BeamModel(prepared.beam_params(), section=prepared.beam_section()))

@@ -1,0 +1,1 @@
+"""Files and data: SSP archives and parameter sets, prepared systems, section files, composite booms, units."""
