@@ -56,17 +56,17 @@ def packages() -> dict[str, Path]:
     return dict(sorted(found.items()))
 
 
-def modules(name: str, path: Path) -> list[str]:
-    """Dotted names of the package ``name`` (directory ``path``) and of its public modules and subpackages,
-    depth first, in name order."""
-    out = [name]
+def modules(name: str, path: Path) -> list[tuple[str, Path | None]]:
+    """``(dotted name, directory)`` of the package ``name`` (directory ``path``) and of its public subpackages,
+    ``(dotted name, None)`` of its public modules; depth first, in name order."""
+    out: list[tuple[str, Path | None]] = [(name, path)]
     for info in sorted(pkgutil.iter_modules([str(path)]), key=lambda m: m.name):
         if info.name.startswith("_"):
             continue
         if info.ispkg:
             out += modules(f"{name}.{info.name}", path / info.name)
         else:
-            out.append(f"{name}.{info.name}")
+            out.append((f"{name}.{info.name}", None))
     return out
 
 
@@ -74,11 +74,11 @@ def page(name: str, path: Path) -> str:
     """Markdown of the API page of package ``name``."""
     rel = path.relative_to(ROOT).as_posix()
     lines = [HEADER, "", f"# {name}", "", f"Package `{name}` (`{rel}/`).", ""]
-    for mod in modules(name, path):
+    for mod, pkg_dir in modules(name, path):
         lines.append(f"::: {mod}")
-        if mod == name:
-            # what __init__ defines itself; what it imports is documented in the module that defines it
-            own = defined_names(path / "__init__.py")
+        if pkg_dir is not None:
+            # a package: what its __init__ defines itself; what it imports is documented where it is defined
+            own = defined_names(pkg_dir / "__init__.py")
             lines += ["    options:", f"      members: {json.dumps(own) if own else 'false'}"]
         lines.append("")
     return "\n".join(lines)
