@@ -7,7 +7,7 @@ resultant loads, modal damping and Newmark average-acceleration time integration
 """
 
 from .modal import MODE_TYPES, modes
-from .model import BeamModel, BeamSolverError
+from .model import BeamModel, BeamSolverError, spin_sweep
 from .params import BeamParams, ParameterError
 from .section import (
     DOF_NAMES,
@@ -33,4 +33,5 @@ __all__ = [
     "DOF_NAMES",
     "MODE_TYPES",
     "modes",
+    "spin_sweep",
 ]

@@ -16,8 +16,9 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as sla
 
+#: the DOF groups by which modes are classified (also those of the spinning modes, ``spin_modes``)
 MODE_TYPES: tuple[str, ...] = ("extension", "lateral", "transverse", "torsion")
-# DOF field index (u, V, W, psi_V, psi_W, phi, theta_w) -> mode group index in MODE_TYPES
+#: the mode-group map: DOF field index (u, V, W, psi_V, psi_W, phi, theta_w) -> group index in MODE_TYPES
 FIELD_GROUP = np.array([0, 1, 2, 1, 2, 3, 3])
 
 

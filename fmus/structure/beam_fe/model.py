@@ -27,6 +27,7 @@ numerical damping; with ``K_eff = K + (2/dt) C + (4/dt^2) M``::
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -55,6 +56,7 @@ from .modal import (
 from .modal import modes as _modes
 from .params import BeamParams
 from .section import CrossSection
+from .spin_modes import projected_spin_frequencies, spinning_modes
 
 
 class BeamSolverError(RuntimeError):
@@ -140,9 +142,10 @@ class BeamModel:
     (n_free x 3 n_stations, thermal load operator), ``G_B`` (n_free x n_stations, thermal bimoment operator:
     ``f = G_B @ B_w^T`` at the stations, N m^2), ``S`` (2 n_stations x n_free, slope operator), ``tip``
     (name -> selector row of length n_free for "tip_U", "tip_V", "tip_W", "tip_twist" and "tip_twist_rate"
-    = phi'(L), the tip warping amplitude), ``dof_field`` (field index in DOF_NAMES of every free DOF),
-    ``free_dofs`` (global DOF index of every free DOF), ``warping_restrained`` and the state ``t``, ``u``,
-    ``v``, ``a``.
+    = phi'(L), the tip warping amplitude), ``tip_index`` (name -> index in the free-DOF vector of the same
+    tip quantities: ``u[tip_index[name]] == tip[name] @ u``), ``dof_field`` (field index in DOF_NAMES of every
+    free DOF), ``free_dofs`` (global DOF index of every free DOF), ``warping_restrained`` and the state ``t``,
+    ``u``, ``v``, ``a``.
 
     ``warping_restrained`` (keyword) overrides the root warping condition; default ``a66 > 0``.
     """
@@ -223,7 +226,7 @@ class BeamModel:
             row = np.zeros(self.n_free)
             row[position[N_FIELDS * tip_node + f]] = 1.0
             self.tip[name] = row
-        self._tip_index = {name: int(np.argmax(row)) for name, row in self.tip.items()}
+        self.tip_index = {name: int(np.argmax(row)) for name, row in self.tip.items()}
 
         self._massive = np.any(self.M != 0.0, axis=1)
         self._eig: tuple[np.ndarray, np.ndarray] | None = None  # (omega, Phi), lowest modes
@@ -280,7 +283,7 @@ class BeamModel:
         slopes = self._S_op @ self.u
         ns = self.n_stations
         out = {"slope_V": slopes[:ns].copy(), "slope_W": slopes[ns:].copy()}
-        for name, i in self._tip_index.items():
+        for name, i in self.tip_index.items():
             out[name] = float(self.u[i])
         if self.Omega != 0.0:
             from .spin import body_to_inertial
@@ -534,8 +537,6 @@ class BeamModel:
         """Lowest ``count`` natural frequencies (Hz); spinning: rotating-frame frequencies of the
         gyroscopic problem."""
         if self.Omega != 0.0:  # Galerkin projection on the lowest non-rotating modes (fast; modes() is exact)
-            from .spin_modes import spin_sweep
-
             return spin_sweep(self.params, self.section, np.array([self.Omega]), count)[0] / (2.0 * math.pi)
         omega, _ = self.eigensolution(count)
         return omega / (2.0 * math.pi)
@@ -566,8 +567,6 @@ class BeamModel:
         """Lowest ``count`` modes as dicts ``frequency_hz``, ``omega_rad_s``, ``type``, ``energy_share``,
         ``whirl`` and ``stable`` (spinning: the quadratic eigenproblem in the rotating frame)."""
         if self.Omega != 0.0:
-            from .spin_modes import spinning_modes
-
             return spinning_modes(self, count)
         out = _modes(self, count)
         for m in out:
@@ -575,3 +574,17 @@ class BeamModel:
             m.setdefault("stable", True)
             m.setdefault("growth_rate_1_s", -self.zeta * m["omega_rad_s"])
         return out
+
+
+def spin_sweep(params: BeamParams, section: CrossSection | None, spin_rates: np.ndarray, count: int,
+               n_basis: int = 40) -> np.ndarray:
+    """Rotating-frame frequencies (rad/s, shape (len(spin_rates), count)) for a sweep of spin rates, by a
+    Galerkin projection of eq. (13) on the lowest ``n_basis`` non-rotating modes (M-orthonormal) of the boom
+    ``params`` / ``section`` (``params.Omega`` is ignored; damping on the body-frame velocity):
+    (I s^2 + (Phi^T C Phi + Omega Phi^T G_1 Phi) s + diag(omega^2) + Omega^2 Phi^T K_1 Phi) y = 0
+    (``spin_modes.projected_spin_frequencies``). Used for the frequency-versus-spin-rate plot (Ko & Kim
+    Fig. 4); :meth:`BeamModel.modes` solves the full problem for one spin rate."""
+    ref = BeamModel(dataclasses.replace(params, Omega=1.0, inertial_damping=False), section=section)
+    omega, phi = ref.eigensolution(n_basis)
+    return projected_spin_frequencies(omega, phi.T @ ref.C_D @ phi, phi.T @ ref.G_spin @ phi,
+                                      phi.T @ ref.K_spin @ phi, spin_rates, count)

@@ -2,12 +2,15 @@
 the gyroscopic and spin matrices, in state-space form, in the rotating (body) frame.
 
 For each mode: ``frequency_hz`` = |Im s| / (2 pi) (rotating frame), ``growth_rate_1_s`` = Re s, ``stable``
-(Re s <= 0 to round-off), ``type`` by the kinetic-energy share of the DOF groups ('lateral', 'transverse',
-'bending' for a circular whirl with both, 'torsion', 'extension') and ``whirl``: the sense of the tip orbit
-in the *inertial* frame relative to the spin ('forward': the orbit turns with the spin; 'backward';
-'none' for modes without bending). In the rotating frame an axisymmetric beam's bending frequency omega_n
-splits into |omega_n - Omega| (the forward whirl, zero at the critical speed Omega = omega_n) and
+(Re s <= 0 to round-off), ``type`` by the kinetic-energy share of the DOF groups of ``modal.MODE_TYPES``
+('lateral', 'transverse', 'bending' for a circular whirl with both, 'torsion', 'extension') and ``whirl``: the
+sense of the tip orbit in the *inertial* frame relative to the spin ('forward': the orbit turns with the spin;
+'backward'; 'none' for modes without bending). In the rotating frame an axisymmetric beam's bending frequency
+omega_n splits into |omega_n - Omega| (the forward whirl, zero at the critical speed Omega = omega_n) and
 omega_n + Omega (the backward whirl) (structure-notes §4.3).
+
+The functions work on arrays and on the public attributes of a spinning system (:class:`GyroscopicSystem`,
+which :class:`~.model.BeamModel` satisfies); this module does not import the model.
 """
 
 from __future__ import annotations
@@ -17,10 +20,14 @@ import math
 import numpy as np
 import scipy.linalg as sla
 
-GROUPS = {"extension": (0,), "lateral": (1, 3), "transverse": (2, 4), "torsion": (5, 6)}
+from .modal import FIELD_GROUP, MODE_TYPES
 
 
 def spinning_modes(model, count: int) -> list[dict]:  # noqa: ANN001 - BeamModel
+    """Lowest ``count`` modes of the rotating-frame quadratic eigenproblem of ``model`` (Omega != 0).
+
+    ``model`` provides ``n_free``, ``M``, ``C``, ``K``, ``dof_field``, ``tip_index`` and ``Omega``.
+    """
     n = model.n_free
     M, C, K = model.M, model.C, model.K
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-K, -C]])
@@ -34,14 +41,14 @@ def spinning_modes(model, count: int) -> list[dict]:  # noqa: ANN001 - BeamModel
     s, vecs = s[keep], vecs[:, keep]
     order = np.lexsort((-s.real, np.abs(s.imag)))
     s, vecs = s[order][:count], vecs[:, order][:, :count]
-    field = model.dof_field
-    iv, iw = model._tip_index["tip_V"], model._tip_index["tip_W"]
+    groups = FIELD_GROUP[model.dof_field]
+    iv, iw = model.tip_index["tip_V"], model.tip_index["tip_W"]
     out = []
     for k in range(s.size):
         x = vecs[:, k]
         share = {}
-        for name, fields in GROUPS.items():
-            sel = np.isin(field, fields)
+        for g, name in enumerate(MODE_TYPES):
+            sel = groups == g
             share[name] = float(np.real(np.conj(x[sel]) @ (M[np.ix_(sel, sel)] @ x[sel])))
         total = sum(share.values()) or 1.0
         share = {k2: v / total for k2, v in share.items()}
@@ -71,26 +78,17 @@ def spinning_modes(model, count: int) -> list[dict]:  # noqa: ANN001 - BeamModel
     return out
 
 
-def spin_sweep(params, section, spin_rates: np.ndarray, count: int, n_basis: int = 40) -> np.ndarray:  # noqa: ANN001
-    """Rotating-frame frequencies (rad/s, shape (len(spin_rates), count)) for a sweep of spin rates, by a
-    Galerkin projection of eq. (13) on the lowest ``n_basis`` non-rotating modes (M-orthonormal):
-    (I s^2 + (Phi^T C Phi + Omega Phi^T G_1 Phi) s + diag(omega^2) + Omega^2 Phi^T K_1 Phi) y = 0.
-    Used for the frequency-versus-spin-rate plot (Ko & Kim Fig. 4); ``spinning_modes`` solves the full
-    problem for one spin rate."""
-    import dataclasses
-
-    from .model import BeamModel
-
-    ref = BeamModel(dataclasses.replace(params, Omega=1.0, inertial_damping=False), section=section)
-    omega, phi = ref.eigensolution(min(n_basis, int(ref._massive.sum())))
-    g1 = phi.T @ ref.G_spin @ phi
-    k1 = phi.T @ ref.K_spin @ phi
-    cd = phi.T @ ref.C_D @ phi
+def projected_spin_frequencies(omega: np.ndarray, damping: np.ndarray, gyroscopic: np.ndarray,
+                               spin_stiffness: np.ndarray, spin_rates: np.ndarray, count: int) -> np.ndarray:
+    """Rotating-frame frequencies (rad/s, shape (len(spin_rates), count)) of eq. (13) projected on ``m``
+    M-orthonormal non-rotating modes with the natural frequencies ``omega`` (m,) and the projected
+    ``damping`` = Phi^T C_D Phi, ``gyroscopic`` = Phi^T G_1 Phi and ``spin_stiffness`` = Phi^T K_1 Phi (m, m):
+    (I s^2 + (Phi^T C_D Phi + Omega Phi^T G_1 Phi) s + diag(omega^2) + Omega^2 Phi^T K_1 Phi) y = 0."""
     m = omega.size
     out = np.zeros((len(spin_rates), count))
     for i, om in enumerate(spin_rates):
         A = np.block([[np.zeros((m, m)), np.eye(m)],
-                      [-(np.diag(omega**2) + om**2 * k1), -(cd + om * g1)]])
+                      [-(np.diag(omega**2) + om**2 * spin_stiffness), -(damping + om * gyroscopic)]])
         s = np.linalg.eigvals(A)
         w = np.sort(np.abs(s[s.imag >= -1e-12 * np.max(np.abs(s))].imag))
         out[i, :] = w[:count]
