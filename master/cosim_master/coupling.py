@@ -521,7 +521,9 @@ class CoSimulation:
 
     def _restore_snapshot(self, snap: tuple) -> None:
         latest, previous, h_prev, t, step, acc = snap
-        self._latest, self._previous, self._h_previous, self.t, self.step_index = latest, previous, h_prev, t, step
+        # copies: explicit steps update the values in place, and a snapshot may be restored twice (step doubling)
+        self._latest, self._previous = dict(latest), dict(previous)
+        self._h_previous, self.t, self.step_index = h_prev, t, step
         self.acceleration.restore(acc)
 
     def _save_states(self) -> dict:

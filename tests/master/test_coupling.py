@@ -466,3 +466,21 @@ def test_a_well_predicted_step_costs_one_pass() -> None:
     assert all(co.step(0.1).iterations == 1 for _ in range(20))
     comps["A"].z *= 1.01
     assert co.step(0.1).iterations > 1
+
+
+@pytest.mark.parametrize("scheme", ["gauss-seidel", "jacobi"])
+def test_explicit_step_doubling_retries_from_the_values_at_t(scheme: str) -> None:
+    """Explicit coupling updates the exchanged values in place; step doubling rolls back to the same checkpoint
+    twice (after the full step, and after a rejection), so the retry must start from the values at t, not from
+    the rejected attempt's: an adaptive step accepted after rejections equals the same step taken at once."""
+    def first_step(h_try: float) -> tuple[float, tuple[float, float]]:
+        comps = make()
+        co = CoSimulation(comps, CONNS, CouplingOptions(scheme=scheme, iterative=False, adaptive=True,
+                                                        error_rtol=1e-4, error_atol=1e-8))
+        co.setup(0.0, {})
+        rec = co.adaptive_step(h_try, 10.0)
+        assert bool(rec.attempts) == (h_try == 0.5)
+        return rec.h, (comps["A"].z, comps["B"].z)
+
+    h, after_rejections = first_step(0.5)
+    assert first_step(h) == (h, after_rejections)
