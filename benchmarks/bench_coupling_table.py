@@ -7,16 +7,13 @@ case, through the FMUs, with the deviation from the monolithic solution (the tab
 from __future__ import annotations
 
 import argparse
-import csv
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
+from thermoflutter import simulate
 from thermoflutter.app.build import build_all
-from thermoflutter.app.runner import RunOptions, run
-from thermoflutter.io.system import prepare
 
 CASES = {  # name -> (ssp, --set, macro step [s])
     "HST, beta = 80 deg, h = 0.1 s": ("hst_coupled.ssp", ["thermal.beta=80deg"], 0.1),
@@ -27,21 +24,11 @@ SCHEMES = {"none": {"acceleration": "none"}, "none, max 150": {"acceleration": "
            "aitken": {"acceleration": "aitken"}, "iqn-ils": {"acceleration": "iqn-ils"}}
 
 
-def _tip(path: Path) -> np.ndarray:
-    with open(path) as f:
-        rows = list(csv.reader(f))
-    i = rows[0].index("structure.tip_V [m]")
-    return np.array([float(r[i]) for r in rows[1:]])
-
-
-def _run(dist: Path, ssp: str, sets: list[str], out: Path, **kw) -> dict:  # noqa: ANN003
-    prepared = prepare(dist / ssp, sets)
-    try:
-        t0 = time.perf_counter()
-        r = run(prepared, RunOptions(progress=False, **kw), out)
-        return {**r.summary, "total_s": time.perf_counter() - t0, "ok": r.ok}
-    finally:
-        prepared.close()
+def _run(dist: Path, ssp: str, sets: list[str], **kw) -> tuple[dict, np.ndarray]:  # noqa: ANN003
+    """The run's summary with its total wall time, and its tip deflection history."""
+    t0 = time.perf_counter()
+    r = simulate(dist / ssp, parameters=dict(s.split("=", 1) for s in sets), raise_on_failure=False, **kw)
+    return {**r.summary, "total_s": time.perf_counter() - t0, "ok": r.ok, "error": r.error}, r["structure.tip_V"]
 
 
 def main() -> None:
@@ -53,20 +40,16 @@ def main() -> None:
     dist = Path(args.dist)
     if not (dist / "strong_coupling.ssp").exists():
         build_all(dist, log=lambda m: None)
-    tmp = Path(tempfile.mkdtemp(prefix="coupling_table_"))
     print(f"{'case':<32}{'acceleration':<14}{'passes/step':>12}{'max':>6}{'wall [s]':>10}{'max|dV|/peak vs mono':>22}")
     for case, (ssp, sets, h) in CASES.items():
         stop = args.hst_stop if ssp.startswith("hst") else args.strong_stop
-        mono = tmp / "mono.csv"
-        _run(dist, ssp, sets, mono, stop=stop, step=h, coupling="monolithic")
-        ref = _tip(mono)
+        _, ref = _run(dist, ssp, sets, stop=stop, step=h, coupling="monolithic")
         for name, kw in SCHEMES.items():
-            out = tmp / "co.csv"
-            s = _run(dist, ssp, sets, out, stop=stop, step=h, **kw)
+            s, tip = _run(dist, ssp, sets, stop=stop, step=h, **kw)
             if not s["ok"]:
                 print(f"{case:<32}{name:<14}{'failed: ' + s['error'][:60]}")
                 continue
-            dev = float(np.max(np.abs(_tip(out) - ref)) / np.max(np.abs(ref)))
+            dev = float(np.max(np.abs(tip - ref)) / np.max(np.abs(ref)))
             print(f"{case:<32}{name:<14}{s['iterations_per_step']:>12.2f}{s['iterations_max']:>6}"
                   f"{s['total_s']:>10.2f}{dev:>22.2e}")
 

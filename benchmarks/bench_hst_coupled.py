@@ -22,7 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
+from cosim_master import CouplingOptions
 from thermoflutter.app.build import build_all
+from thermoflutter.app.observers import CsvWriter
 from thermoflutter.app.runner import RunOptions, run
 from thermoflutter.io.system import prepare
 
@@ -39,8 +41,9 @@ def run_case(dist: Path, out: Path, label: str, coupling: str, stop: float, step
     """One run of dist/hst_coupled.ssp at beta = 80 deg; returns the summary with the total wall time."""
     prepared = prepare(dist / "hst_coupled.ssp", ["thermal.beta=80deg"])
     t0 = time.perf_counter()
-    r = run(prepared, RunOptions(stop=stop, step=step, coupling=coupling, rtol=rtol, acceleration=acceleration,
-                                 progress=False), out / f"{label}.csv")
+    r = run(prepared, RunOptions(stop=stop, step=step, coupling=coupling, progress=False,
+                                 settings=CouplingOptions(rtol=rtol, acceleration=acceleration)),
+            [CsvWriter(out / f"{label}.csv")])
     total = time.perf_counter() - t0
     prepared.close()
     if not r.ok:

@@ -6,37 +6,23 @@ through the FMUs (Gauss-Seidel, from the steady mean temperature, oscillation am
 from __future__ import annotations
 
 import argparse
-import csv
 import math
-import tempfile
 from pathlib import Path
-
-import numpy as np
 
 from beam_fe import BeamParams
 from thermal_fe import ThermalParams
+from thermoflutter import simulate
 from thermoflutter.analysis.linear_stability import linear_stability
 from thermoflutter.analysis.signals import oscillation_amplitude
 from thermoflutter.analysis.stability import one_mode_stability
-from thermoflutter.app.runner import RunOptions, run
-from thermoflutter.io.system import prepare
 
 
 def time_domain(dist: Path, beta_deg: float, zeta: float, T0: float) -> float:
     sets = [f"thermal.beta={beta_deg}deg", f"structure.zeta={zeta!r}", f"thermal.T0={T0:.1f}"]
-    with tempfile.TemporaryDirectory() as tmp:
-        out = Path(tmp) / "r.csv"
-        p = prepare(dist / "hst_coupled.ssp", sets)
-        try:
-            res = run(p, RunOptions(stop=600.0, step=0.1, progress=False), out)
-        finally:
-            p.close()
-        assert res.ok, res.summary.get("message")
-        rows = list(csv.reader(open(out)))
-    i = rows[0].index("structure.tip_V [m]")
-    d = np.array([[float(r[0]), float(r[i])] for r in rows[1:]])
-    a1 = oscillation_amplitude(d[:, 0], d[:, 1], 150, 200, 1 / 0.19)
-    a2 = oscillation_amplitude(d[:, 0], d[:, 1], 540, 590, 1 / 0.19)
+    r = simulate(dist / "hst_coupled.ssp", 600.0, 0.1, parameters=dict(s.split("=", 1) for s in sets))
+    t, v = r.time, r["structure.tip_V"]
+    a1 = oscillation_amplitude(t, v, 150, 200, 1 / 0.19)
+    a2 = oscillation_amplitude(t, v, 540, 590, 1 / 0.19)
     return math.log(a2 / a1) / 390.0
 
 

@@ -117,15 +117,17 @@ def test_full_model_boundary_is_at_the_one_mode_critical_damping() -> None:
 
 
 @pytest.mark.slow
-def test_time_domain_growth_through_the_fmus_matches_the_full_model_eigenvalue(dist: Path, tmp_path: Path) -> None:
+def test_time_domain_growth_through_the_fmus_matches_the_full_model_eigenvalue(dist: Path, full_length: bool) -> None:
     """Ko & Kim Figs. 12a/b: one point on each side of the boundary (zeta = zeta_crit/2 and
     2 zeta_crit, beta = 80 deg), run through the FMUs with the Gauss–Seidel master from the steady mean
     temperature: one grows, one decays, and the growth rate of the oscillation about the quasi-static path
-    (150-590 s) matches the full-model eigenvalue within 5 % (measured in-process: 0.4 % / 0.5 %)."""
-    import csv
+    matches the full-model eigenvalue within 5 %: from the amplitudes at 150-200 s and 540-590 s (--all;
+    measured in-process: 0.4 % / 0.5 %), or at 150-200 s and 340-390 s (reduced: the same amplitude errors
+    over half the span, about twice the rate error)."""
 
     from thermoflutter.analysis.linear_stability import linear_stability
     from thermoflutter.analysis.signals import oscillation_amplitude
+    from thermoflutter.app.observers import ArrayRecorder
     from thermoflutter.app.runner import RunOptions, run
     from thermoflutter.io.system import prepare
 
@@ -133,24 +135,22 @@ def test_time_domain_growth_through_the_fmus_matches_the_full_model_eigenvalue(d
     full0 = linear_stability(ThermalParams(beta=beta), BeamParams(zeta=0.0))
     zc = one_mode_stability(ThermalParams(beta=beta), BeamParams(zeta=0.0), T_mean=full0.T_mean_K).zeta_critical
     rates = []
+    stop = 600.0 if full_length else 400.0
     for f in (0.5, 2.0):
         zeta = f * zc
         predicted = linear_stability(ThermalParams(beta=beta), BeamParams(zeta=zeta)).growth_rate_1_s
-        out = tmp_path / f"z{f}.csv"
+        recorder = ArrayRecorder()
         p = prepare(dist / "hst_coupled.ssp", ["thermal.beta=80deg", f"structure.zeta={zeta!r}",
                                                f"thermal.T0={round(full0.T_mean_K, 1)}"])
         try:
-            res = run(p, RunOptions(stop=600.0, step=0.1, progress=False, output_interval=1), out)
+            res = run(p, RunOptions(stop=stop, step=0.1, progress=False, output_interval=1), [recorder])
         finally:
             p.close()
         assert res.ok, res.summary.get("message")
-        with open(out) as fh:
-            rows = list(csv.reader(fh))
-        i = rows[0].index("structure.tip_V [m]")
-        data = np.array([[float(r[0]), float(r[i])] for r in rows[1:]])
-        a1 = oscillation_amplitude(data[:, 0], data[:, 1], 150, 200, 1 / 0.19)
-        a2 = oscillation_amplitude(data[:, 0], data[:, 1], 540, 590, 1 / 0.19)
-        measured = math.log(a2 / a1) / 390.0
+        t, v = recorder.time, recorder.values[:, recorder.variables.index(("structure", "tip_V"))]
+        a1 = oscillation_amplitude(t, v, 150, 200, 1 / 0.19)
+        a2 = oscillation_amplitude(t, v, stop - 60.0, stop - 10.0, 1 / 0.19)
+        measured = math.log(a2 / a1) / (stop - 210.0)
         rates.append(measured)
         assert measured == pytest.approx(predicted, rel=0.05)
     assert rates[0] > 0 > rates[1]

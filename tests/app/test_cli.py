@@ -66,11 +66,11 @@ def test_validate_exit_code_is_the_number_of_problems(dist: Path, tmp_path: Path
         (["--set", "thermal.beta=nan"], "beta"),
         (["--set", "thermal.no_such_parameter=1"], "no_such_parameter"),
         (["--set", "thermal.beta=80furlongs"], "furlongs"),
-        (["--set", "structure.L=3kg"], "structure.L = '3kg': the unit 'kg' is one of kg (kilograms), but structure.L "
-                                       "is in m (metres)"),
-        (["--set", "structure.L=80deg"], "the unit 'deg' is one of rad (radians), but structure.L is in m (metres)"),
-        (["--set", "thermal.beta=0.3m"], "thermal.beta is in rad (radians)"),
-        (["--set", "structure.E=70kg"], "structure.E is in Pa (pascals)"),
+        (["--set", "structure.L=3kg"], "structure.L = '3kg': the unit 'kg' is not of the dimension of structure.L, "
+                                       "which is in m (meter)"),
+        (["--set", "structure.L=80deg"], "the unit 'deg' is not of the dimension of structure.L, which is in m (meter)"),
+        (["--set", "thermal.beta=0.3m"], "thermal.beta, which is in rad (radian)"),
+        (["--set", "structure.E=70kg"], "structure.E, which is in Pa (pascal)"),
         (["--stop", "-5"], "stop"),
         (["--step", "0"], "step"),
         (["--rtol", "-1"], "rtol"),

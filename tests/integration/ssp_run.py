@@ -1,18 +1,17 @@
-"""Run an SSP system from dist/ through thermoflutter.app.runner and insist that it completes."""
+"""Run an SSP system from dist/ with thermoflutter.simulate and insist that it completes."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from thermoflutter.app.runner import RunOptions, run
-from thermoflutter.io.system import prepare
+from thermoflutter import SimulationResult, simulate
+from thermoflutter.app.observers import CsvWriter
 
 
-def run_ssp(dist: Path, ssp: str, out: Path, sets: list[str], **kw) -> dict:  # noqa: ANN003
-    prepared = prepare(dist / ssp, sets)
-    try:
-        res = run(prepared, RunOptions(progress=False, **kw), out)
-    finally:
-        prepared.close()
-    assert res.ok, res.summary.get("message")
-    return res.summary
+def run_ssp(dist: Path, ssp: str, out: Path | None, sets: list[str], **kw) -> SimulationResult:  # noqa: ANN003
+    """``sets``: ``--set`` items (``thermal.beta=80deg``); ``out``: also write the results CSV there."""
+    parameters = dict(item.split("=", 1) for item in sets)
+    result = simulate(dist / ssp, kw.pop("stop"), kw.pop("step"), parameters=parameters,
+                      observers=[CsvWriter(out)] if out is not None else [], raise_on_failure=False, **kw)
+    assert result.ok, result.summary.get("message")
+    return result

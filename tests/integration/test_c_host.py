@@ -39,6 +39,7 @@ from valgrind_check import invalid_accesses, run_under_valgrind
 
 from cosim_master.archive import safe_extract
 from thermoflutter.app.native_loader import ENV_PYTHON, c_compiler
+from thermoflutter.app.observers import CsvWriter
 from thermoflutter.app.runner import RunOptions, run
 from thermoflutter.io.system import PreparedSystem, prepare
 
@@ -161,7 +162,7 @@ def python_reference(prepared: PreparedSystem, scheme: str, out: Path, stop: flo
 
     with threadpool_limits(limits=1):
         res = run(prepared, RunOptions(stop=stop, step=STEP_S, coupling=scheme, explicit=True, record="all",
-                                       progress=False), out)
+                                       progress=False), [CsvWriter(out)])
     assert res.ok, res.summary.get("message")
     return read_csv(out)
 

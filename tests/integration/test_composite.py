@@ -5,7 +5,6 @@ co-simulation = monolithic for a composite case."""
 
 from __future__ import annotations
 
-import csv
 import math
 from pathlib import Path
 
@@ -15,6 +14,7 @@ from ssp_run import run_ssp
 
 from beam_fe.coefficients import coefficient_names
 from beam_fe.thinwall import CircularSection
+from thermoflutter import SimulationResult
 from thermoflutter.app.build import COMPOSITE_SYSTEMS, source_root
 from thermoflutter.io.composite import composite_parameter_sets
 from thermoflutter.io.ssp import read_ssv
@@ -22,12 +22,8 @@ from thermoflutter.io.ssp import read_ssv
 ROOT = source_root()
 
 
-def _cols(path: Path, *names: str) -> list[np.ndarray]:
-    with open(path) as f:
-        rows = list(csv.reader(f))
-    head = [h.split(" [")[0] for h in rows[0]]
-    data = np.array([[float(x) for x in r] for r in rows[1:]])
-    return [data[:, head.index(n)] for n in names]
+def _cols(result: SimulationResult, *names: str) -> list[np.ndarray]:
+    return [result.time if n == "time" else result[n] for n in names]
 
 
 _run = run_ssp
@@ -126,17 +122,12 @@ def test_the_currency_check_fails_for_a_changed_ply_angle(tmp_path: Path) -> Non
 
 
 @pytest.fixture(scope="module")
-def fig9(dist: Path, tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
-    out = {}
-    for lay in ("30", "45"):
-        path = tmp_path_factory.mktemp(f"fig9_{lay}") / "run.csv"
-        _run(dist, f"gr_ep_{lay}_coupled.ssp", path, ["thermal.beta=0", "structure.zeta=0"], stop=200.0, step=0.1,
-             record="all")
-        out[lay] = path
-    return out
+def fig9(dist: Path) -> dict[str, SimulationResult]:
+    return {lay: _run(dist, f"gr_ep_{lay}_coupled.ssp", None, ["thermal.beta=0", "structure.zeta=0"], stop=200.0,
+                      step=0.1, record="all") for lay in ("30", "45")}
 
 
-def test_fig9_45_deflects_less_than_30_quasi_statically_and_dynamically(fig9: dict[str, Path]) -> None:
+def test_fig9_45_deflects_less_than_30_quasi_statically_and_dynamically(fig9: dict[str, SimulationResult]) -> None:
     """Ko & Kim Fig. 9: the [45/-45]s boom deflects less than the [30/-30]s boom, in the quasi-static path
     (mean over the last 100 s) and in the dynamic oscillation about it."""
     stats = {}
@@ -149,7 +140,8 @@ def test_fig9_45_deflects_less_than_30_quasi_statically_and_dynamically(fig9: di
 
 
 @pytest.mark.parametrize("lay", ["30", "45"])
-def test_composite_quasi_static_path_matches_the_section_closed_form(fig9: dict[str, Path], lay: str) -> None:
+def test_composite_quasi_static_path_matches_the_section_closed_form(fig9: dict[str, SimulationResult],
+                                                                   lay: str) -> None:
     """Uniform thermal curvature of the composite tube: kappa = M_T / a22 with M_T = n_T pi R^2 T_c
     (n_T the laminate's reduced axial thermal force, Librescu–Song eq. for M^T; structure-notes §2.6), tip
     deflection kappa L^2 / 2; the time mean over the last 100 s of the undamped co-simulation against the
@@ -170,9 +162,8 @@ def test_composite_quasi_static_path_matches_the_section_closed_form(fig9: dict[
 def test_composite_cosimulation_equals_monolithic(dist: Path, tmp_path: Path) -> None:
     """The issue-2 equality for a composite boom ([30/-30]s, beta = 80 deg, 60 s): 1e-8 of the peak."""
     sets = ["thermal.beta=80deg"]
-    a, b = tmp_path / "gs.csv", tmp_path / "mono.csv"
-    _run(dist, "gr_ep_30_coupled.ssp", a, sets, stop=60.0, step=0.1, rtol=1e-10)
-    _run(dist, "gr_ep_30_coupled.ssp", b, sets, stop=60.0, step=0.1, coupling="monolithic")
+    a = _run(dist, "gr_ep_30_coupled.ssp", None, sets, stop=60.0, step=0.1, rtol=1e-10)
+    b = _run(dist, "gr_ep_30_coupled.ssp", None, sets, stop=60.0, step=0.1, coupling="monolithic")
     (v1,), (v2,) = _cols(a, "structure.tip_V"), _cols(b, "structure.tip_V")
     peak = np.max(np.abs(v2))
     assert peak > 1e-3

@@ -10,63 +10,57 @@ import numpy as np
 import pytest
 from ssp_run import run_ssp
 
+from cosim_master import CouplingOptions
+from thermoflutter import SimulationResult
+from thermoflutter.app.observers import CsvWriter, IterationLog
 from thermoflutter.app.runner import RunOptions, run
 from thermoflutter.io.system import prepare
 
 BETA80 = ["thermal.beta=80deg"]
 
 
-def _tip(path: Path) -> tuple[np.ndarray, np.ndarray]:
-    with open(path) as f:
-        rows = list(csv.reader(f))
-    head = rows[0]
-    data = np.array([[float(x) for x in r] for r in rows[1:]])
-    return data[:, 0], data[:, head.index("structure.tip_V [m]")]
+def _tip(result: SimulationResult) -> tuple[np.ndarray, np.ndarray]:
+    return result.time, result["structure.tip_V"]
 
 
-def _run(dist: Path, ssp: str, out: Path, sets=BETA80, **kw) -> dict:  # noqa: ANN001, ANN003
+def _run(dist: Path, ssp: str, out: Path | None = None, sets=BETA80, **kw) -> SimulationResult:  # noqa: ANN001, ANN003
     return run_ssp(dist, ssp, out, sets, **kw)
 
 
 @pytest.fixture(scope="module")
-def monolithic_200(dist: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("mono") / "mono.csv"
-    _run(dist, "hst_coupled.ssp", out, stop=200.0, step=0.1, coupling="monolithic")
-    return out
+def monolithic_200(dist: Path) -> SimulationResult:
+    return _run(dist, "hst_coupled.ssp", stop=200.0, step=0.1, coupling="monolithic")
 
 
-def test_gauss_seidel_cosimulation_equals_monolithic(dist: Path, monolithic_200: Path, tmp_path: Path) -> None:
+def test_gauss_seidel_cosimulation_equals_monolithic(dist: Path, monolithic_200: SimulationResult) -> None:
     """The central promise (co-simulation = monolithic): 200 s of the coupled HST case at beta = 80 deg; the converged
     co-simulated tip deflection equals the monolithic one to 1e-8 of its peak (measured: ~5e-12)."""
-    out = tmp_path / "gs.csv"
-    s = _run(dist, "hst_coupled.ssp", out, stop=200.0, step=0.1, rtol=1e-10)
-    t1, v1 = _tip(out)
+    s = _run(dist, "hst_coupled.ssp", stop=200.0, step=0.1, rtol=1e-10)
+    t1, v1 = _tip(s)
     t2, v2 = _tip(monolithic_200)
     assert np.array_equal(t1, t2)
     peak = np.max(np.abs(v2))
     assert peak > 0.02  # beta = 80 deg: ~4.8 cm
     assert np.max(np.abs(v1 - v2)) / peak <= 1e-8
-    assert s["iterations_per_step"] <= 4.0
+    assert s.summary["iterations_per_step"] <= 4.0
 
 
-def test_explicit_schemes_are_first_order_lagged_not_equal(dist: Path, monolithic_200: Path, tmp_path: Path) -> None:
+def test_explicit_schemes_are_first_order_lagged_not_equal(dist: Path, monolithic_200: SimulationResult) -> None:
     """Explicit (one-pass) coupling is a different, lagged scheme: close to but not equal to the monolithic
     solution at h = 0.1 s (the lag is 0.1 s against tau ~ 24 s)."""
     t2, v2 = _tip(monolithic_200)
     peak = np.max(np.abs(v2))
     for coupling in ("gauss-seidel", "jacobi"):
-        out = tmp_path / f"{coupling}.csv"
-        s = _run(dist, "hst_coupled.ssp", out, stop=50.0, step=0.1, coupling=coupling, explicit=True)
-        assert s["iterations_total"] == 500
-        t1, v1 = _tip(out)
+        s = _run(dist, "hst_coupled.ssp", stop=50.0, step=0.1, coupling=coupling, explicit=True)
+        assert s.summary["iterations_total"] == 500
+        t1, v1 = _tip(s)
         rel = np.max(np.abs(v1 - v2[: len(v1)])) / peak
         assert 1e-7 < rel < 0.05, (coupling, rel)
 
 
 def test_uncoupled_fmu_converges_at_the_first_check_every_step(dist: Path, tmp_path: Path) -> None:
     log = tmp_path / "it.csv"
-    s = _run(dist, "hst_uncoupled.ssp", tmp_path / "u.csv", stop=20.0, step=0.1, rtol=1e-11,
-             iteration_log=log)
+    s = _run(dist, "hst_uncoupled.ssp", stop=20.0, step=0.1, rtol=1e-11, observers=[IterationLog(log)]).summary
     assert s["iterations_total"] == 2 * s["macro_steps"] and s["iterations_max"] == 2
     with open(log) as f:
         rows = [r for r in csv.DictReader(f) if r["iteration"] == "2"]
@@ -109,16 +103,15 @@ def test_libcosim_fixed_step_matches_our_explicit_jacobi(dist: Path, tmp_path: P
     from threadpoolctl import threadpool_limits
 
     pytest.importorskip("libcosimpy")
-    out = tmp_path / "jac.csv"
     with threadpool_limits(limits=1):
-        _run(dist, "hst_coupled.ssp", out, sets=[], stop=60.0, step=0.1, coupling="jacobi", explicit=True)
+        jacobi = _run(dist, "hst_coupled.ssp", sets=[], stop=60.0, step=0.1, coupling="jacobi", explicit=True)
     env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
     proc = subprocess.run([sys.executable, "-c", LIBCOSIM_SCRIPT, str(dist / "hst_coupled.ssp")],
                           capture_output=True, text=True, cwd=tmp_path, timeout=300, env=env)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
     theirs = {int(x.split()[1]): float(x.split()[2]) for x in proc.stdout.splitlines() if x.startswith("TIP")}
     assert sorted(theirs) == [20, 40, 60], proc.stdout[-2000:] + proc.stderr[-2000:]
-    t, v = _tip(out)
+    t, v = _tip(jacobi)
     assert abs(v[-1]) > 1e-3
     ours = {T: v[int(np.flatnonzero(t == T)[0])] for T in theirs}
     assert ours == theirs
@@ -127,11 +120,9 @@ def test_libcosim_fixed_step_matches_our_explicit_jacobi(dist: Path, tmp_path: P
 @pytest.mark.parametrize("kw", [{"order": ("structure", "thermal")}, {"coupling": "jacobi"},
                                 {"acceleration": "aitken"}, {"acceleration": "constant", "relaxation": 0.7},
                                 {"acceleration": "iqn-ils"}])
-def test_reversed_order_and_iterative_jacobi_also_reproduce_monolithic(dist: Path, monolithic_200: Path,
-                                                                       tmp_path: Path, kw: dict) -> None:
-    out = tmp_path / "x.csv"
-    _run(dist, "hst_coupled.ssp", out, stop=30.0, step=0.1, rtol=1e-10, **kw)
-    _, v1 = _tip(out)
+def test_reversed_order_and_iterative_jacobi_also_reproduce_monolithic(dist: Path, monolithic_200: SimulationResult,
+                                                                       kw: dict) -> None:
+    _, v1 = _tip(_run(dist, "hst_coupled.ssp", stop=30.0, step=0.1, rtol=1e-10, **kw))
     _, v2 = _tip(monolithic_200)
     assert np.max(np.abs(v1 - v2[: len(v1)])) / np.max(np.abs(v2)) <= 1e-8
 
@@ -141,11 +132,8 @@ def test_spinning_cosimulation_equals_monolithic(dist: Path, tmp_path: Path) -> 
     60 s): the structure works in the body frame and outputs inertial slopes (beam_fe.spin.body_to_inertial),
     the thermal loads act in the body frame; co-simulation = monolithic to 1e-8 of the peak."""
     sets = ["Omega=0.3", "thermal.beta=80deg"]
-    a, b = tmp_path / "gs.csv", tmp_path / "mono.csv"
-    _run(dist, "hst_coupled.ssp", a, sets=sets, stop=60.0, step=0.1, rtol=1e-10)
-    _run(dist, "hst_coupled.ssp", b, sets=sets, stop=60.0, step=0.1, coupling="monolithic")
-    _, v1 = _tip(a)
-    _, v2 = _tip(b)
+    _, v1 = _tip(_run(dist, "hst_coupled.ssp", sets=sets, stop=60.0, step=0.1, rtol=1e-10))
+    _, v2 = _tip(_run(dist, "hst_coupled.ssp", sets=sets, stop=60.0, step=0.1, coupling="monolithic"))
     peak = np.max(np.abs(v2))
     assert peak > 1e-3
     assert np.max(np.abs(v1 - v2)) / peak <= 1e-8
@@ -162,7 +150,7 @@ def test_bad_spin_input_is_refused_before_work(dist: Path, tmp_path: Path, sets:
     with pytest.raises(InputError, match=culprit):
         p = prepare(dist / "hst_coupled.ssp", sets)
         try:
-            run(p, RunOptions(stop=1.0, step=0.1, progress=False), tmp_path / "x.csv")
+            run(p, RunOptions(stop=1.0, step=0.1, progress=False), [CsvWriter(tmp_path / "x.csv")])
         finally:
             p.close()
     assert not (tmp_path / "x.csv").exists()
@@ -176,12 +164,14 @@ def test_the_output_times_are_the_grid_points_from_the_step_count(dist: Path, tm
 
     out = tmp_path / "grid.csv"
     s = _run(dist, "hst_coupled.ssp", out, sets=[], stop=30.0, step=0.1, **kw)
-    t, _ = _tip(out)
+    t, _ = _tip(s)
     assert t.tolist() == [float(Fraction(k, 10)) for k in range(301)]
-    assert s["reached_time_s"] == 30.0 and s["macro_steps"] == 300
-    s = _run(dist, "hst_coupled.ssp", out, sets=[], start=1.0, stop=1.35, step=0.1, **kw)
-    t, _ = _tip(out)
-    assert t.tolist() == [1.0, 1.1, 1.2, 1.3, 1.35] and s["macro_steps"] == 4
+    assert s.summary["reached_time_s"] == 30.0 and s.summary["macro_steps"] == 300
+    # the CSV's time column is the same grid (repr: read back exactly)
+    assert [float(line.split(",")[0]) for line in out.read_text().splitlines()[1:]] == t.tolist()
+    s = _run(dist, "hst_coupled.ssp", sets=[], start=1.0, stop=1.35, step=0.1, **kw)
+    t, _ = _tip(s)
+    assert t.tolist() == [1.0, 1.1, 1.2, 1.3, 1.35] and s.summary["macro_steps"] == 4
 
 
 def test_run_leaves_the_caller_s_options_unchanged(dist: Path, tmp_path: Path) -> None:
@@ -192,12 +182,12 @@ def test_run_leaves_the_caller_s_options_unchanged(dist: Path, tmp_path: Path) -
 
     prepared = prepare(dist / "hst_coupled.ssp", ["Omega=0.3", "thermal.beta=80deg"])
     try:
-        opts = RunOptions(stop=20.0, step=0.1, adaptive=True, progress=False)
+        opts = RunOptions(stop=20.0, step=0.1, progress=False, settings=CouplingOptions(adaptive=True))
         before = copy.deepcopy(opts)
-        first = run(prepared, opts, tmp_path / "a.csv")
+        first = run(prepared, opts, [CsvWriter(tmp_path / "a.csv")])
         assert first.ok, first.summary.get("message")
-        assert opts == before and opts.max_step is None and opts.integrator_order is None
-        second = run(prepared, opts, tmp_path / "b.csv")
+        assert opts == before and opts.settings.max_step is None and opts.integrator_order is None
+        second = run(prepared, opts, [CsvWriter(tmp_path / "b.csv")])
         assert (tmp_path / "a.csv").read_bytes() == (tmp_path / "b.csv").read_bytes()
         assert second.summary["macro_steps"] == first.summary["macro_steps"]
     finally:

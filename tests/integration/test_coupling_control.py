@@ -11,17 +11,11 @@ from ssp_run import run_ssp
 
 from cosim_master import CoSimulation, CouplingOptions
 from cosim_master.fmpy_component import FmpyComponent
+from thermoflutter.app.observers import StepLog
 from thermoflutter.app.runner import RunOptions, run
 from thermoflutter.io.system import prepare
 
 BETA80 = ["thermal.beta=80deg"]
-
-
-def _column(path: Path, name: str) -> np.ndarray:
-    with open(path) as f:
-        rows = list(csv.reader(f))
-    i = rows[0].index(name)
-    return np.array([float(r[i]) for r in rows[1:]])
 
 
 def _steps(path: Path) -> list[dict]:
@@ -49,11 +43,11 @@ def test_iqn_ils_costs_two_passes_per_step_on_hst(dist: Path, tmp_path: Path) ->
     """With the reuse of past steps the quasi-Newton update after the first pass already meets rtol 1e-8:
     2.0 passes per step (plain Gauss–Seidel: ~2.5), and the same solution as plain Gauss–Seidel."""
     log = tmp_path / "steps.csv"
-    plain = run_ssp(dist, "hst_coupled.ssp", tmp_path / "gs.csv", BETA80, stop=30.0, step=0.1, acceleration="none")
-    iqn = run_ssp(dist, "hst_coupled.ssp", tmp_path / "iqn.csv", BETA80, stop=30.0, step=0.1,
-                  acceleration="iqn-ils", step_log=log)
-    assert iqn["iterations_per_step"] <= 2.05 < plain["iterations_per_step"]
-    v1, v2 = _column(tmp_path / "gs.csv", "structure.tip_V [m]"), _column(tmp_path / "iqn.csv", "structure.tip_V [m]")
+    plain = run_ssp(dist, "hst_coupled.ssp", None, BETA80, stop=30.0, step=0.1, acceleration="none")
+    iqn = run_ssp(dist, "hst_coupled.ssp", None, BETA80, stop=30.0, step=0.1, acceleration="iqn-ils",
+                  observers=[StepLog(log)])
+    assert iqn.summary["iterations_per_step"] <= 2.05 < plain.summary["iterations_per_step"]
+    v1, v2 = plain["structure.tip_V"], iqn["structure.tip_V"]
     assert np.max(np.abs(v1 - v2)) <= 1e-8 * np.max(np.abs(v1))
     rows = _steps(log)
     assert len(rows) == 300 and max(int(r["qn columns"]) for r in rows) >= 2
@@ -69,18 +63,17 @@ def test_step_cut_recovers_from_thermal_newton_failures_and_equals_the_same_step
     sets = BETA80 + ["thermal.max_newton=2"]
     prepared = prepare(dist / "hst_coupled.ssp", sets)
     try:
-        failed = run(prepared, RunOptions(stop=60.0, step=20.0, progress=False), tmp_path / "f.csv")
+        failed = run(prepared, RunOptions(stop=60.0, step=20.0, progress=False))
     finally:
         prepared.close()
     assert not failed.ok and "'thermal' rejected the step" in failed.error and "Newton" in failed.error
     log = tmp_path / "cut_steps.csv"
-    s = run_ssp(dist, "hst_coupled.ssp", tmp_path / "cut.csv", sets, stop=60.0, step=20.0, step_cut=True,
-                step_log=log)
+    s = run_ssp(dist, "hst_coupled.ssp", None, sets, stop=60.0, step=20.0, step_cut=True, observers=[StepLog(log)])
     rows = _steps(log)
-    assert s["rejected_attempts"] >= 3 and len(rows) == 3
+    assert s.summary["rejected_attempts"] >= 3 and len(rows) == 3
     sizes = [float(x) for r in rows for x in (r["substep sizes [s]"].split() or [r["h [s]"]])]
     assert abs(sum(sizes) - 60.0) < 1e-9 and len(sizes) > 3
-    tip = _column(tmp_path / "cut.csv", "structure.tip_V [m]")[-1]
+    tip = s["structure.tip_V"][-1]
     ref = _tip_after_steps(dist, BETA80, sizes)
     assert abs(tip - ref) <= 1e-8 * abs(ref)
 
@@ -91,19 +84,17 @@ def test_adaptive_doubling_grows_the_step_and_tracks_the_fixed_step_solution(dis
     fixed 0.1 s run, and the tip history stays within 6 % of that run's peak (measured 4.1 %; the local
     tolerance bounds the error per step, not globally)."""
     sets = BETA80 + ["structure.zeta=0.02"]
-    fixed = tmp_path / "fixed.csv"
-    run_ssp(dist, "hst_coupled.ssp", fixed, sets, stop=150.0, step=0.1)
+    fixed = run_ssp(dist, "hst_coupled.ssp", None, sets, stop=150.0, step=0.1)
     log = tmp_path / "ad_steps.csv"
-    s = run_ssp(dist, "hst_coupled.ssp", tmp_path / "ad.csv", sets, stop=150.0, step=0.1, adaptive=True,
-                error_rtol=1e-2, step_log=log)
+    s = run_ssp(dist, "hst_coupled.ssp", None, sets, stop=150.0, step=0.1, adaptive=True, error_rtol=1e-2,
+                observers=[StepLog(log)])
     rows = _steps(log)
     hs = np.array([float(r["h [s]"]) for r in rows])
     assert abs(float(rows[-1]["time [s]"]) - 150.0) < 1e-9
-    assert hs.max() > 10.0 and s["macro_steps"] < 100
+    assert hs.max() > 10.0 and s.summary["macro_steps"] < 100
     assert all(float(r["error estimate [1]"]) <= 1.0 for r in rows)
-    t_a = _column(tmp_path / "ad.csv", "time [s]")
-    v_a = _column(tmp_path / "ad.csv", "structure.tip_V [m]")
-    t_f, v_f = _column(fixed, "time [s]"), _column(fixed, "structure.tip_V [m]")
+    t_a, v_a = s.time, s["structure.tip_V"]
+    t_f, v_f = fixed.time, fixed["structure.tip_V"]
     assert np.max(np.abs(v_a - np.interp(t_a, t_f, v_f))) <= 0.06 * np.max(np.abs(v_f))
 
 
@@ -116,23 +107,22 @@ def test_strong_coupling_case_plain_gauss_seidel_stalls_aitken_and_iqn_ils_conve
     1e-7 of the peak tip deflection (measured 2.5e-8 to 4.5e-8: the rtol 1e-8 test is on the fixed-point
     residual r, and the error |x - x*| <= |(I - J)^-1| |r| is amplified where the interface map J is
     strong)."""
-    mono = tmp_path / "mono.csv"
-    run_ssp(dist, "strong_coupling.ssp", mono, [], stop=150.0, step=50.0, coupling="monolithic")
-    v_ref = _column(mono, "structure.tip_V [m]")
+    v_ref = run_ssp(dist, "strong_coupling.ssp", None, [], stop=150.0, step=50.0,
+                    coupling="monolithic")["structure.tip_V"]
     assert np.max(np.abs(v_ref)) > 0.3
     prepared = prepare(dist / "strong_coupling.ssp", [])
     try:
-        stalled = run(prepared, RunOptions(stop=50.0, step=50.0, acceleration="none", progress=False), None)
+        stalled = run(prepared, RunOptions(stop=50.0, step=50.0, progress=False,
+                                           settings=CouplingOptions(acceleration="none")))
     finally:
         prepared.close()
     assert not stalled.ok and "did not converge" in stalled.error and "50 iterations" in stalled.error
     passes = {}
     for acc, max_iterations in (("none", 150), ("aitken", 50), ("iqn-ils", 50)):
-        out = tmp_path / f"{acc}.csv"
-        s = run_ssp(dist, "strong_coupling.ssp", out, [], stop=150.0, step=50.0, acceleration=acc,
+        s = run_ssp(dist, "strong_coupling.ssp", None, [], stop=150.0, step=50.0, acceleration=acc,
                     max_iterations=max_iterations)
-        passes[acc] = s["iterations_per_step"]
-        v = _column(out, "structure.tip_V [m]")
+        passes[acc] = s.summary["iterations_per_step"]
+        v = s["structure.tip_V"]
         assert np.max(np.abs(v - v_ref)) <= 1e-7 * np.max(np.abs(v_ref)), acc
     assert passes["none"] > 50 and passes["aitken"] <= 30 and passes["iqn-ils"] <= 10
 

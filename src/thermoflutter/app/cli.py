@@ -154,22 +154,14 @@ def _validate_ssp(path: Path) -> list[str]:
 
 # ------------------------------------------------------------------------------------------------- run
 def cmd_run(args: argparse.Namespace) -> int:
+    from thermoflutter.app.observers import CsvWriter, IterationLog, RunObserver, StepLog
     from thermoflutter.app.runner import RunOptions, run
     from thermoflutter.io.system import InputError, prepare
 
     opts = RunOptions(stop=args.stop, step=args.step, start=args.start, coupling=args.coupling,
-                      explicit=args.explicit, rtol=args.rtol, atol=args.atol, max_iterations=args.max_iterations,
-                      on_nonconvergence="warn" if args.accept_nonconverged else "error",
-                      order=tuple(args.order.split(",")), record=args.record,
+                      explicit=args.explicit, order=tuple(args.order.split(",")), record=args.record,
                       output_interval=args.output_interval, progress=False if args.json else None,
-                      iteration_log=Path(args.log_iterations) if args.log_iterations else None,
-                      acceleration=args.acceleration, relaxation=args.relaxation, iqn_reuse=args.iqn_reuse,
-                      iqn_columns=args.iqn_columns, iqn_filter=args.iqn_filter, step_cut=args.step_cut,
-                      min_step=args.min_step, adaptive=args.adaptive, error_estimate=args.error_estimate,
-                      error_rtol=args.error_rtol, error_atol=args.error_atol, max_step=args.max_step,
-                      growth=args.growth, shrink=args.shrink, safety=args.safety,
-                      integrator_order=args.integrator_order,
-                      step_log=Path(args.log_steps) if args.log_steps else None)
+                      integrator_order=args.integrator_order, settings=coupling_settings(args))
     try:
         opts.validate()
         prepared = prepare(args.ssp, args.set)
@@ -177,8 +169,13 @@ def cmd_run(args: argparse.Namespace) -> int:
         _err(str(exc))
         return 2
     out = Path(args.out) if args.out else None
+    writers: list[RunObserver] = [CsvWriter(out)] if out else []
+    if args.log_iterations:
+        writers.append(IterationLog(args.log_iterations))
+    if args.log_steps:
+        writers.append(StepLog(args.log_steps))
     try:
-        result = run(prepared, opts, out)
+        result = run(prepared, opts, writers)
         if args.plot and out is not None and result.summary["rows_written"] > 1:
             from thermoflutter.app.plotting import plot_run
 
@@ -207,6 +204,52 @@ def cmd_run(args: argparse.Namespace) -> int:
         _err(s["message"])
         return 1
     return 0
+
+
+# the CouplingOptions fields that run sets from its own flags (--coupling, --explicit, --order,
+# --accept-nonconverged, --integrator-order); every other field is a flag generated from its declaration
+_SET_BY_RUN = ("scheme", "iterative", "order", "on_nonconvergence", "integrator_order")
+
+
+def _coupling_flags() -> list[tuple[str, dict[str, Any]]]:
+    """(flag, argparse keywords) of every CouplingOptions field with a flag, from the field's declaration
+    (its default and its ``help``, ``flag`` and ``choices`` metadata)."""
+    from cosim_master.options import option_fields
+
+    flags = []
+    for f in option_fields():
+        meta = f.metadata
+        if f.name in _SET_BY_RUN or meta.get("cli") is False:
+            continue
+        flag = meta.get("flag", "--" + f.name.replace("_", "-"))
+        default = f.default
+        kw: dict[str, Any] = {"dest": f.name, "default": default}
+        if isinstance(default, bool):
+            kw["action"] = "store_true"
+            kw["help"] = meta["help"]
+        else:
+            kw["type"] = meta.get("type") or (type(default) if default is not None else float)
+            if "choices" in meta:
+                kw["choices"] = list(meta["choices"])
+            shown = "" if default is None else f" (default {default:g})" if isinstance(default, float) \
+                else f" (default {default})"
+            kw["help"] = meta["help"] + shown
+        flags.append((flag, kw))
+    return flags
+
+
+def add_coupling_flags(parser: argparse.ArgumentParser) -> None:
+    """The master's options as flags, generated from :class:`cosim_master.CouplingOptions`."""
+    for flag, kw in _coupling_flags():
+        parser.add_argument(flag, **kw)
+
+
+def coupling_settings(args: argparse.Namespace) -> Any:
+    """The :class:`cosim_master.CouplingOptions` of the parsed flags."""
+    from cosim_master import CouplingOptions
+
+    values = {kw["dest"]: getattr(args, kw["dest"]) for _flag, kw in _coupling_flags()}
+    return CouplingOptions(**values, on_nonconvergence="warn" if args.accept_nonconverged else "error")
 
 
 def format_timing(timing: dict) -> str:
@@ -274,7 +317,7 @@ def _spin_sweep(args: argparse.Namespace, params, section) -> int:  # noqa: ANN0
     import numpy as np
 
     from beam_fe import BeamModel
-    from beam_fe.spin_modes import spin_sweep
+    from beam_fe.model import spin_sweep
 
     base = BeamModel(dataclasses.replace(params, Omega=0.0), section=section)
     omega1 = float(base.modes(1)[0]["omega_rad_s"])
@@ -435,32 +478,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--start", type=float, default=0.0, help="start time [s] (default 0)")
     r.add_argument("--coupling", default="gauss-seidel", choices=["gauss-seidel", "jacobi", "monolithic"])
     r.add_argument("--explicit", action="store_true", help="one pass per macro step, no iteration or rollback")
-    r.add_argument("--rtol", type=float, default=1e-8, help="relative coupling tolerance (default 1e-8)")
-    r.add_argument("--atol", type=float, default=1e-14, help="absolute coupling tolerance (default 1e-14)")
-    r.add_argument("--max-iterations", type=int, default=50, help="coupling iterations per step (default 50)")
-    r.add_argument("--acceleration", default="iqn-ils", choices=["none", "constant", "aitken", "iqn-ils"],
-                   help="acceleration of the coupling iterations (preCICE-style; default iqn-ils)")
-    r.add_argument("--relaxation", type=float, default=None,
-                   help="constant relaxation, or the initial one of Aitken and IQN-ILS, in (0, 1] "
-                        "(default 0.5 for constant and Aitken, 1 for IQN-ILS)")
-    r.add_argument("--iqn-reuse", type=int, default=8, help="IQN-ILS: past steps whose columns are reused (default 8)")
-    r.add_argument("--iqn-columns", type=int, default=50, help="IQN-ILS: maximum columns (default 50)")
-    r.add_argument("--iqn-filter", type=float, default=1e-2, help="IQN-ILS: QR2 filter limit (default 1e-2)")
-    r.add_argument("--step-cut", action="store_true",
-                   help="retry a failed macro step (no convergence, FMU rejected it) with h/2, h/5, h/10, ...")
-    r.add_argument("--min-step", type=float, default=None,
-                   help="smallest step of --step-cut / --adaptive [s] (default: step/1000, adaptive step*1e-6)")
-    r.add_argument("--adaptive", action="store_true", help="error-controlled macro step (--step is the first step)")
-    r.add_argument("--error-estimate", default="doubling", choices=["extrapolation", "doubling"],
-                   help="adaptive: step doubling (default) or the predictor-corrector difference (cheaper per step)")
-    r.add_argument("--error-rtol", type=float, default=1e-3, help="adaptive: local error tolerance (default 1e-3)")
-    r.add_argument("--error-atol", type=float, default=1e-6,
-                   help="adaptive: absolute local error tolerance, in the units of each exchanged field (default 1e-6)")
-    r.add_argument("--max-step", type=float, default=None, help="adaptive: largest macro step [s]")
-    r.add_argument("--growth", type=float, default=2.0, help="adaptive: largest step ratio, in [1, 10] (default 2)")
-    r.add_argument("--shrink", type=float, default=0.2,
-                   help="adaptive: smallest step ratio after a rejection, in [0.01, 1) (default 0.2)")
-    r.add_argument("--safety", type=float, default=0.9, help="adaptive: safety factor, in [0.1, 1] (default 0.9)")
+    add_coupling_flags(r)
     r.add_argument("--integrator-order", type=int, default=None,
                    help="adaptive doubling: order of the FMUs' integrators (default: 2 for Crank-Nicolson, "
                         "1 when thermal.theta != 0.5)")

@@ -1,19 +1,18 @@
-"""``thermoflutter run``: one coupled run of an SSP system, through the FMUs (co-simulation master) or
-in-process (monolithic Newton–Newmark reference), with a progressive CSV, a per-step iteration log and a
-summary. A run that fails keeps everything computed so far in its CSV and says where it stopped."""
+"""One coupled run of an SSP system, through the FMUs (co-simulation master) or in-process (monolithic
+Newton–Newmark reference): its options, the checks before it starts, the loops, and its summary. What it
+produces goes to observers (:mod:`thermoflutter.app.observers`: CSV, logs, arrays). A run that fails keeps
+everything computed so far and says where it stopped."""
 
 from __future__ import annotations
 
-import csv
 import math
 import signal
 import sys
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -21,24 +20,20 @@ import numpy as np
 from cosim_master import CoSimulation, CouplingError, CouplingOptions, StepRecord, StepRejected, TimeGrid
 from cosim_master.fmpy_component import FmpyComponent, FmuError
 from cosim_master.timegrid import grid_step
+from thermoflutter.app.observers import CsvWriter, RunObserver, RunStart
 from thermoflutter.io.system import InputError, PreparedSystem
 
 COUPLINGS = ("gauss-seidel", "jacobi", "monolithic")
 
 
-_C = CouplingOptions  # the coupling defaults live there, once
-
-# RunOptions fields passed to CouplingOptions unchanged (the rest: coupling -> scheme, explicit -> iterative)
-_COUPLING_FIELDS = ("rtol", "atol", "max_iterations", "on_nonconvergence", "acceleration", "relaxation",
-                    "iqn_reuse", "iqn_columns", "iqn_filter", "step_cut", "min_step", "adaptive", "error_estimate",
-                    "error_rtol", "error_atol", "max_step", "growth", "shrink", "safety")
-
-
 @dataclass
 class RunOptions:
-    """One run: time span, coupling (``coupling`` gauss-seidel | jacobi | monolithic, ``explicit``, and the
-    :class:`cosim_master.CouplingOptions` fields named in ``_COUPLING_FIELDS``, with its defaults), output
-    (CSV ``record``, ``output_interval``, ``iteration_log``, ``step_log``) and progress bar."""
+    """One run: the time span, the coupling (``coupling`` gauss-seidel | jacobi | monolithic, ``explicit``
+    one pass per step, ``order`` of the Gauss–Seidel passes), the master's settings (``settings``, a
+    :class:`cosim_master.CouplingOptions`, which declares them and their defaults once; its scheme,
+    iteration and order are set from the fields here), what is recorded (``record``, every
+    ``output_interval``-th step) and the progress bar. ``integrator_order`` (step doubling): None takes it
+    from the FMUs (2 for Crank–Nicolson + Newmark, 1 otherwise)."""
 
     stop: float
     step: float
@@ -49,28 +44,8 @@ class RunOptions:
     record: str = "default"
     output_interval: int = 1
     progress: bool | None = None
-    iteration_log: Path | None = None
-    step_log: Path | None = None
-    rtol: float = _C.rtol
-    atol: float = _C.atol
-    max_iterations: int = _C.max_iterations
-    on_nonconvergence: str = _C.on_nonconvergence
-    acceleration: str = _C.acceleration
-    relaxation: float | None = _C.relaxation
-    iqn_reuse: int = _C.iqn_reuse
-    iqn_columns: int = _C.iqn_columns
-    iqn_filter: float = _C.iqn_filter
-    step_cut: bool = _C.step_cut
-    min_step: float | None = _C.min_step
-    adaptive: bool = _C.adaptive
-    error_estimate: str = _C.error_estimate
-    error_rtol: float = _C.error_rtol
-    error_atol: float = _C.error_atol
-    max_step: float | None = _C.max_step
-    growth: float = _C.growth
-    shrink: float = _C.shrink
-    safety: float = _C.safety
-    integrator_order: int | None = None  # None: from the FMUs (2 for Crank-Nicolson + Newmark, 1 otherwise)
+    integrator_order: int | None = None
+    settings: CouplingOptions = field(default_factory=CouplingOptions)
 
     def validate(self) -> None:
         if not (isinstance(self.step, (int, float)) and math.isfinite(self.step) and self.step > 0):
@@ -82,7 +57,7 @@ class RunOptions:
                              f"start time {self.start!r} s")
         if self.coupling not in COUPLINGS:
             raise InputError(f"coupling = {self.coupling!r} is not one of {', '.join(COUPLINGS)}")
-        if self.coupling == "monolithic" and (self.adaptive or self.step_cut):
+        if self.coupling == "monolithic" and (self.settings.adaptive or self.settings.step_cut):
             raise InputError("adaptive steps and step cuts are options of the co-simulation master; the monolithic "
                              "reference runs fixed steps (drop --adaptive/--step-cut or use --coupling gauss-seidel)")
         if self.output_interval < 1:
@@ -93,14 +68,18 @@ class RunOptions:
             raise InputError(str(exc)) from None
 
     def coupling_options(self) -> CouplingOptions:
+        """The master's options of this run: ``settings`` with the scheme, iteration, order and integrator
+        order of the run."""
         scheme = self.coupling if self.coupling != "monolithic" else "gauss-seidel"
-        return CouplingOptions(scheme=scheme, iterative=not self.explicit, order=self.order,
-                               integrator_order=self.integrator_order or _C.integrator_order,
-                               **{name: getattr(self, name) for name in _COUPLING_FIELDS})
+        return replace(self.settings, scheme=scheme, iterative=not self.explicit, order=self.order,
+                       integrator_order=self.integrator_order or self.settings.integrator_order)
 
 
 @dataclass
 class RunResult:
+    """What a run returns: its summary (the dict ``run --json`` prints), whether it completed, the error
+    otherwise, and the CSV columns."""
+
     summary: dict[str, Any]
     ok: bool
     error: str = ""
@@ -129,32 +108,6 @@ def recorded_variables(prepared: PreparedSystem, mode: str) -> list[tuple[str, s
     return out
 
 
-class _CsvRecorder:
-    def __init__(self, path: Path | None, columns: list[str]) -> None:
-        self.path = path
-        self._f = None
-        self.rows = 0
-        if path is not None:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            # line-buffered: every row reaches the file whole as it is written, so a run that is killed
-            # (even by SIGKILL) leaves complete rows up to its last step
-            self._f = open(path, "w", newline="", buffering=1)  # noqa: SIM115 - closed in close()
-            self._w = csv.writer(self._f, lineterminator="\n")
-            self._w.writerow(columns)
-
-    def write(self, t: float, values: np.ndarray) -> None:
-        if self._f is not None:
-            # repr of a Python float is the shortest round-trip form (what csv.writer would write, faster)
-            self._f.write(repr(float(t)) + "," + ",".join(map(repr, values.tolist())) + "\n")
-            self.rows += 1
-
-    def close(self) -> None:
-        if self._f is not None:
-            self._f.flush()
-            self._f.close()
-            self._f = None
-
-
 def _progress(total: int | None, enabled: bool | None, span: float):  # noqa: ANN202
     try:
         from tqdm import tqdm
@@ -176,9 +129,10 @@ def check_inner_tolerance(prepared: PreparedSystem, opts: RunOptions) -> None:
         if model.startswith("ThermoflutterThermal"):
             p = prepared.thermal_params(comp)
             inner = p.newton_tol / p.T0
-            if opts.rtol > 0 and opts.rtol < 100 * inner:
+            rtol = opts.settings.rtol
+            if rtol > 0 and rtol < 100 * inner:
                 raise InputError(
-                    f"rtol = {opts.rtol:g} is too tight for the thermal inner tolerance: {comp}.newton_tol = "
+                    f"rtol = {rtol:g} is too tight for the thermal inner tolerance: {comp}.newton_tol = "
                     f"{p.newton_tol:g} K is {inner:.2g} relative to T0 = {p.T0:g} K, and the coupling tolerance "
                     f"must be >= 100x that ({100 * inner:.2g}); lower {comp}.newton_tol or raise --rtol")
 
@@ -217,37 +171,43 @@ def integrator_order(prepared: PreparedSystem) -> int:
     return order
 
 
-def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResult:
+def run(prepared: PreparedSystem, opts: RunOptions, observers: Sequence[RunObserver] = ()) -> RunResult:
     """Run the prepared system; always returns a summary (``ok`` False with ``error`` on failure).
 
-    Logs (optional): ``opts.iteration_log`` one row per coupling pass (residual of every fed-back field, pass
-    wall time), ``opts.step_log`` one row per macro step (step size, passes, sub-steps and rejected attempts,
-    error estimate, IQN-ILS columns, wall time and time in each component's doStep), both written progressively
-    like preCICE's convergence and iteration logs. The summary has a ``timing`` table (where the time went)."""
+    What the run produces goes to the ``observers`` (:mod:`thermoflutter.app.observers`: the recorded rows to
+    :meth:`~RunObserver.sample`, the co-simulation's step records to :meth:`~RunObserver.step`); the results
+    CSV, the iteration and step logs and the in-memory arrays of :func:`thermoflutter.simulate` are observers.
+    The summary has a ``timing`` table (where the time went); ``results_csv`` names the first
+    :class:`CsvWriter`."""
     opts.validate()
     check_inner_tolerance(prepared, opts)
-    dt_allowed = check_common_spin(prepared, opts.step if opts.max_step is None else max(opts.step, opts.max_step))
+    settings = opts.settings
+    dt_allowed = check_common_spin(prepared, opts.step if settings.max_step is None
+                                   else max(opts.step, settings.max_step))
     # the defaults this run derives go into a copy: the caller's options stay as given (and reusable)
-    if opts.adaptive and opts.max_step is None and math.isfinite(dt_allowed):
-        opts = replace(opts, max_step=dt_allowed)  # the adaptive step may not outgrow the spin resolution
-    if opts.adaptive and opts.integrator_order is None:
+    if settings.adaptive and settings.max_step is None and math.isfinite(dt_allowed):
+        # the adaptive step may not outgrow the spin resolution
+        opts = replace(opts, settings=replace(settings, max_step=dt_allowed))
+    if settings.adaptive and opts.integrator_order is None:
         opts = replace(opts, integrator_order=integrator_order(prepared))
     rec_vars = recorded_variables(prepared, opts.record)
-    columns = ["time [s]"] + [f"{c}.{v} [{prepared.unit(c, v)}]" for c, v in rec_vars]
-    recorder = _CsvRecorder(out, columns)
+    units = [prepared.unit(c, v) for c, v in rec_vars]
+    columns = ["time [s]"] + [f"{c}.{v} [{u}]" for (c, v), u in zip(rec_vars, units, strict=True)]
+    csv_out = next((o for o in observers if isinstance(o, CsvWriter)), None)
     n_steps, whole_span = TimeGrid(opts.start, opts.step).steps(opts.stop)
     tip_col = next((i for i, (c, v) in enumerate(rec_vars) if (c, v) == ("structure", "tip_V")), None)
     tipw_col = next((i for i, (c, v) in enumerate(rec_vars) if (c, v) == ("structure", "tip_W")), None)
     stats: dict[str, Any] = {"iterations_total": 0, "iterations_max": 0, "peak": 0.0, "peak_W": 0.0,
                              "t": opts.start, "steps": 0, "nonconverged": 0, "rejected": 0, "timing": {}}
-    logs = _Logs(opts.iteration_log, opts.step_log)
-    bar = _progress(None if opts.adaptive else n_steps, opts.progress, opts.stop - opts.start)
+    bar = _progress(None if settings.adaptive else n_steps, opts.progress, opts.stop - opts.start)
     t_wall = time.perf_counter()
     error = ""
     interrupt = {"requested": False}
     quarter = max(1, n_steps // 4)
-    marks = {1, 1 + quarter, n_steps - quarter, n_steps} if not opts.adaptive and n_steps >= 8 else set()
+    marks = {1, 1 + quarter, n_steps - quarter, n_steps} if not settings.adaptive and n_steps >= 8 else set()
     stats["marks"] = {}
+    stats["rows"] = 0
+    started: list[RunObserver] = []
 
     def record(t: float, values: np.ndarray, step_index: int, iterations: int, last: bool = False) -> None:
         if tip_col is not None:
@@ -255,7 +215,9 @@ def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResu
         if tipw_col is not None:
             stats["peak_W"] = max(stats["peak_W"], abs(float(values[tipw_col])))
         if step_index % opts.output_interval == 0 or last or step_index == n_steps:
-            recorder.write(t, values)
+            for o in observers:
+                o.sample(t, values)
+            stats["rows"] += 1
         stats["t"] = t
         stats["steps"] = step_index
         if step_index in marks:  # wall clock at the quarter marks: cost per step early vs late in the run
@@ -268,11 +230,14 @@ def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResu
             raise KeyboardInterrupt
 
     try:
+        for o in observers:
+            o.start(RunStart(rec_vars, columns, units, None if settings.adaptive else n_steps))
+            started.append(o)
         with _deferred_interrupt() as interrupt:
             if opts.coupling == "monolithic":
                 _run_monolithic(prepared, opts, n_steps, rec_vars, record)
             else:
-                _run_cosim(prepared, opts, whole_span, rec_vars, record, logs, stats)
+                _run_cosim(prepared, opts, whole_span, rec_vars, record, observers, stats)
     except InputError:
         raise  # bad input found while setting up: exit code 2, nothing was computed
     except (CouplingError, StepRejected, FmuError, RuntimeError, ValueError) as exc:
@@ -282,15 +247,15 @@ def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResu
     finally:
         if bar is not None:
             bar.close()
-        recorder.close()
-        logs.close()
+        for o in started:
+            o.close()
     wall = time.perf_counter() - t_wall
     steps = stats["steps"]
     summary: dict[str, Any] = {
         "status": "completed" if not error else "failed",
         "coupling": opts.coupling + (" (explicit)" if opts.explicit and opts.coupling != "monolithic" else ""),
-        "acceleration": opts.acceleration if opts.coupling != "monolithic" else None,
-        "adaptive": opts.adaptive,
+        "acceleration": settings.acceleration if opts.coupling != "monolithic" else None,
+        "adaptive": settings.adaptive,
         "start_s": opts.start,
         "stop_s": opts.stop,
         "step_s": opts.step,
@@ -306,14 +271,15 @@ def run(prepared: PreparedSystem, opts: RunOptions, out: Path | None) -> RunResu
         "ms_per_step_first_last_quarter": _quarters(stats["marks"], marks, quarter),
         "tip_deflection_peak_m": stats["peak"],
         "tip_W_peak_m": stats["peak_W"],
-        "results_csv": str(out) if out else None,
-        "rows_written": recorder.rows,
+        "results_csv": str(csv_out.path) if csv_out else None,
+        "rows_written": stats["rows"],
         "timing": stats["timing"],
     }
     if error:
         summary["error"] = error
         summary["message"] = (f"run stopped at t = {stats['t']:g} s after {steps} of {n_steps} macro steps: {error}; "
-                              f"the {recorder.rows} rows computed so far are in {out}")
+                              f"the {stats['rows']} rows computed so far are in "
+                              + (str(csv_out.path) if csv_out else "the result"))
     return RunResult(summary, not error, error, columns)
 
 
@@ -351,63 +317,6 @@ def _quarters(stamps: dict[int, float], marks: set[int], quarter: int) -> list[f
     return [1e3 * (stamps[q1] - stamps[first]) / quarter, 1e3 * (stamps[last] - stamps[q3]) / quarter]
 
 
-class _Logs:
-    """Progressive iteration and step logs (CSV, line-buffered: every row on disk as it is written)."""
-
-    def __init__(self, iteration_log: Path | None, step_log: Path | None) -> None:
-        self._files = []
-        self.iterations = self.steps = None
-        self._fields: list[str] | None = None
-        self._components: list[str] | None = None
-        self._it_path, self._step_path = iteration_log, step_log
-
-    def _open(self, path: Path, header: list[str]):  # noqa: ANN202
-        path.parent.mkdir(parents=True, exist_ok=True)
-        f = open(path, "w", newline="", buffering=1)  # noqa: SIM115 - closed in close(); line-buffered
-        self._files.append(f)
-        w = csv.writer(f)
-        w.writerow(header)
-        return w
-
-    def write(self, rec: StepRecord, do_step_times: dict[str, float]) -> None:
-        if self._it_path is not None:
-            if self.iterations is None:
-                self._fields = list(rec.residuals[0]) if rec.residuals else []
-                self.iterations = self._open(self._it_path, [
-                    "step", "time [s]", "h [s]", "attempt", "iteration", "converged", "pass wall time [s]",
-                    *[f"residual {k} [1]" for k in self._fields]])
-            times = rec.pass_times_s or [math.nan] * len(rec.residuals)
-            # attempts: the rejected tries, sub-steps and step-doubling parts of this step, each numbered
-            # from pass 1; "converged" marks the last pass of an attempt that converged
-            segments = rec.segments or [(len(rec.residuals), rec.converged)]
-            passes = iter(zip(rec.residuals, times, strict=False))
-            for attempt, (n, converged) in enumerate(segments, start=1):
-                for i in range(1, n + 1):
-                    res, pt = next(passes, ({}, math.nan))
-                    self.iterations.writerow([rec.step + 1, repr(rec.time), repr(rec.h), attempt, i,
-                                              int(converged and i == n), f"{pt:.6e}",
-                                              *[repr(res.get(k, math.nan)) for k in self._fields]])
-        if self._step_path is not None:
-            if self.steps is None:
-                self._components = list(do_step_times)
-                self.steps = self._open(self._step_path, [
-                    "step", "time [s]", "h [s]", "iterations", "converged", "substeps", "rejected attempts",
-                    "error estimate [1]", "qn columns", "qn deleted columns", "final residual [1]",
-                    "wall time [s]", *[f"{c} doStep time [s]" for c in self._components], "substep sizes [s]"])
-            final = max(rec.residuals[-1].values(), default=0.0) if rec.residuals else math.nan
-            self.steps.writerow([rec.step + 1, repr(rec.time), repr(rec.h), rec.iterations, int(rec.converged),
-                                 rec.substeps, len(rec.attempts), repr(rec.error), rec.qn.columns,
-                                 rec.qn.deleted_columns, repr(final), f"{rec.wall_time_s:.6e}",
-                                 *[f"{do_step_times.get(c, 0.0):.6e}" for c in self._components],
-                                 " ".join(repr(x) for x in rec.substep_sizes) if rec.substeps > 1 else ""])
-
-    def close(self) -> None:
-        for f in self._files:
-            f.flush()
-            f.close()
-        self._files = []
-
-
 def timing_table(timers, wall: float, steps: int, setup: float) -> dict[str, Any]:  # noqa: ANN001
     """Where the time went: per component doStep, exchange (get/set), FMU state, acceleration, the rest of the
     master (Python bookkeeping), sampling and CSV output, and the setup (loading, instantiating and initializing
@@ -424,8 +333,8 @@ def timing_table(timers, wall: float, steps: int, setup: float) -> dict[str, Any
         "_passes": timers.passes}
 
 
-def _run_cosim(prepared: PreparedSystem, opts: RunOptions, whole_span: bool, rec_vars, record, logs,  # noqa: ANN001
-               stats) -> None:  # noqa: ANN001
+def _run_cosim(prepared: PreparedSystem, opts: RunOptions, whole_span: bool, rec_vars: list[tuple[str, str]],
+               record: Callable[..., None], observers: Sequence[RunObserver], stats: dict[str, Any]) -> None:
     """``whole_span``: stop - start is a whole number of steps (``TimeGrid.steps``)."""
     comps: dict[str, FmpyComponent] = {}
     t_start = time.perf_counter()
@@ -436,7 +345,7 @@ def _run_cosim(prepared: PreparedSystem, opts: RunOptions, whole_span: bool, rec
             comps[name] = FmpyComponent(name, prepared.ssp.fmu_path(name))
         order = tuple(n for n in opts.order if n in comps) + tuple(n for n in comps if n not in opts.order)
         co = CoSimulation(comps, prepared.system.connections, replace(opts.coupling_options(), order=order))
-        if co.fixed_step_components and not opts.adaptive and not whole_span:
+        if co.fixed_step_components and not opts.settings.adaptive and not whole_span:
             raise InputError(f"stop - start = {opts.stop - opts.start:g} s is not a whole number of steps of "
                              f"{opts.step:g} s, and {co.fixed_step_components[0]!r} cannot take a shorter last "
                              "step (canHandleVariableCommunicationStepSize = false)")
@@ -454,15 +363,18 @@ def _run_cosim(prepared: PreparedSystem, opts: RunOptions, whole_span: bool, rec
             return values
 
         _write_first(record, opts.start, sample())
-        logged = opts.step_log is not None or opts.iteration_log is not None
+        # the observers of the step records (the logs); the per-step doStep times are computed only for them
+        steppers = [o for o in observers if type(o).step is not RunObserver.step]
         last_times = dict(co.timers.do_step)  # doStep times so far, for the per-step times of the step log
         done = 0
 
         def on_step(t: float, rec: StepRecord) -> None:
             nonlocal last_times, done
-            if logged:
+            if steppers:
                 now = co.timers.do_step
-                logs.write(rec, {c: now.get(c, 0.0) - last_times.get(c, 0.0) for c in comps})
+                times = {c: now.get(c, 0.0) - last_times.get(c, 0.0) for c in comps}
+                for o in steppers:
+                    o.step(rec, times)
                 last_times = dict(now)
             if not rec.converged and co.options.iterative:
                 stats["nonconverged"] += 1

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from thermoflutter.io.system import InputError
-from thermoflutter.io.units import parse_value
+from thermoflutter.io.units import parse_value, split_unit
 
 MODES = ("criterion", "cosim")
 RESULT_FIELDS = {
@@ -39,13 +39,19 @@ def parse_grid(spec: str) -> tuple[str, list[str]]:
         if len(parts) != 3:
             raise InputError(f"--grid {spec!r}: a range is start:stop:count")
         try:
-            a, b = parse_value(parts[0], key), parse_value(parts[1], key)
+            (a, unit_a), (b, unit_b) = split_unit(parts[0], key), split_unit(parts[1], key)
             n = int(parts[2])
         except ValueError as exc:
             raise InputError(f"--grid {spec!r}: {exc}") from None
         if n < 1:
             raise InputError(f"--grid {spec!r}: count = {n} must be >= 1")
-        return key, [repr(float(x)) for x in np.linspace(float(a), float(b), n)]
+        if unit_a == unit_b:  # the points keep the unit, checked against the parameter's like any --set value
+            return key, [repr(float(x)) + unit_a for x in np.linspace(a, b, n)]
+        try:  # two different units: both endpoints in SI base units
+            a, b = float(parse_value(parts[0], key)), float(parse_value(parts[1], key))
+        except ValueError as exc:
+            raise InputError(f"--grid {spec!r}: {exc}") from None
+        return key, [repr(float(x)) for x in np.linspace(a, b, n)]
     return key, [v.strip() for v in values.split(",") if v.strip()]
 
 
@@ -86,21 +92,15 @@ def evaluate_point(ssp: str, base_sets: list[str], point: dict[str, str], mode: 
 
 
 def _cosim_growth(prepared, stop: float, step: float) -> dict[str, Any]:  # noqa: ANN001
-    import tempfile
-
     from thermoflutter.analysis.signals import measured_growth_rate
+    from thermoflutter.app.observers import ArrayRecorder
     from thermoflutter.app.runner import RunOptions, run
 
-    with tempfile.TemporaryDirectory() as tmp:
-        out = Path(tmp) / "run.csv"
-        res = run(prepared, RunOptions(stop=stop, step=step, progress=False), out)
-        if not res.ok:
-            raise RuntimeError(res.summary.get("message", res.error))
-        with open(out) as f:
-            rows = list(csv.reader(f))
-    i = rows[0].index("structure.tip_V [m]")
-    data = np.array([[float(r[0]), float(r[i])] for r in rows[1:]])
-    t, v = data[:, 0], data[:, 1]
+    recorder = ArrayRecorder()
+    res = run(prepared, RunOptions(stop=stop, step=step, progress=False), [recorder])
+    if not res.ok:
+        raise RuntimeError(res.summary.get("message", res.error))
+    t, v = recorder.time, recorder.values[:, recorder.variables.index(("structure", "tip_V"))]
     growth, _period = measured_growth_rate(t, v)  # the run's own period (a sweep may change L or the section)
     return {"growth_rate_measured_1_s": growth, "tip_deflection_peak_m": res.summary["tip_deflection_peak_m"],
             "iterations_per_step": res.summary["iterations_per_step"]}

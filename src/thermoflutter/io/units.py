@@ -10,7 +10,7 @@ import functools
 import re
 from typing import Any
 
-__all__ = ["base_units", "describe_unit", "fmi_base_unit", "parse_value", "pint_unit"]
+__all__ = ["base_units", "describe_unit", "fmi_base_unit", "parse_value", "pint_unit", "split_unit"]
 
 # pint's base units -> FMI 2.0 BaseUnit attribute names
 _FMI_BASE = {"kilogram": "kg", "meter": "m", "second": "s", "ampere": "A", "kelvin": "K", "mole": "mol",
@@ -76,11 +76,20 @@ def describe_unit(unit: str) -> str:
     return f"{unit} ({name.replace('_', ' ')})" if name != unit else unit
 
 
+def split_unit(text: str, name: str = "value") -> tuple[float, str]:
+    """``'80deg'`` -> ``(80.0, 'deg')``, ``'0.1'`` -> ``(0.1, '')``: the number and the unit as written."""
+    m = _NUMBER.match(text)
+    if not m:
+        raise ValueError(f"{name} = {text!r} is not a number (a unit such as 80deg, 0.2mm or 300rpm is allowed)")
+    return float(m.group(1)), m.group(2)
+
+
 def parse_value(text: str, name: str = "value", unit: str | None = None) -> float | bool:
     """``'80deg'`` -> 1.396..., ``'0.235mm'`` -> 2.35e-4, ``'true'`` -> True, ``'1e-3'`` -> 0.001.
 
-    ``unit`` is the SI unit of the quantity ``name`` (an FMI unit string such as ``'m'`` or ``'W/(m.K)'``). A
-    value with a unit is converted to it when the dimensions agree (the radian counted as a dimension), and is
+    ``unit`` is the SI unit of the quantity ``name`` (an FMI unit string such as ``'m'`` or ``'W/(m.K)'``;
+    None: no check, the value in coherent SI base units). A value with a unit is converted to it when the
+    dimensions agree (the radian counted as a dimension), and is
     an error naming ``name``, the unit given and the unit expected otherwise (``L = 3kg``, ``L = 80deg``). A
     plain number is taken as SI. A value that is not a number is an error naming ``name``; NaN and inf are
     returned as floats (the parameter's validation decides, and names the parameter).
@@ -99,7 +108,9 @@ def parse_value(text: str, name: str = "value", unit: str | None = None) -> floa
         quantity = ureg.Quantity(number, given)
     except Exception as exc:  # noqa: BLE001 - pint raises several kinds for an unknown unit
         raise ValueError(f"{name} = {text!r}: unknown unit {given!r} ({exc})") from None
-    target = "1" if unit is None else unit
+    if unit is None:  # no declared unit to check against: the value in coherent SI base units
+        return float(quantity.to_base_units().magnitude)
+    target = unit
     try:
         wanted = ureg.Quantity(1.0, pint_unit(target))
     except Exception as exc:  # noqa: BLE001

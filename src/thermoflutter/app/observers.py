@@ -1,0 +1,178 @@
+"""Observers of a run: what a run produces besides its summary goes to observers, which the run calls at its
+start, for every recorded row, for every macro step of the co-simulation and at its end.
+
+* :class:`ArrayRecorder`: the recorded rows in memory (numpy arrays; :func:`thermoflutter.simulate`);
+* :class:`CsvWriter`: the results CSV (``time [s]``, then ``component.variable [unit]``), line-buffered so
+  that a run that is killed leaves complete rows up to its last step;
+* :class:`IterationLog`: one row per coupling pass (residual of every fed-back field, pass wall time);
+* :class:`StepLog`: one row per macro step (step size, passes, sub-steps, rejected attempts, error estimate,
+  IQN-ILS columns, wall time and each component's doStep time).
+
+The logs are written progressively, like preCICE's convergence and iteration logs.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import IO, Any
+
+import numpy as np
+
+from cosim_master import StepRecord
+
+__all__ = ["ArrayRecorder", "CsvWriter", "IterationLog", "RunObserver", "RunStart", "StepLog"]
+
+
+@dataclass(frozen=True)
+class RunStart:
+    """What an observer learns when a run starts: the recorded variables, their column names in the CSV
+    (``component.variable [unit]``) and the number of macro steps (None for adaptive steps)."""
+
+    variables: list[tuple[str, str]]
+    columns: list[str]
+    units: list[str]
+    steps: int | None
+
+
+class RunObserver:
+    """Base of the observers: every hook does nothing."""
+
+    def start(self, run: RunStart) -> None:
+        """The run starts (before the first row)."""
+
+    def sample(self, t: float, values: np.ndarray) -> None:
+        """A recorded row: the time and the recorded variables' values (the array is reused: copy it)."""
+
+    def step(self, record: StepRecord, do_step_times: dict[str, float]) -> None:
+        """A macro step of the co-simulation is accepted (its record and each component's doStep time)."""
+
+    def close(self) -> None:
+        """The run ends, completed or not (also after an error)."""
+
+
+class ArrayRecorder(RunObserver):
+    """The recorded rows in memory, in arrays that grow by doubling (no per-row allocation)."""
+
+    def __init__(self, capacity: int = 1024) -> None:
+        self._time = np.empty(capacity)
+        self._values = np.empty((capacity, 0))
+        self.rows = 0
+        self.variables: list[tuple[str, str]] = []
+        self.units: list[str] = []
+
+    def start(self, run: RunStart) -> None:
+        capacity = max(len(self._time), (run.steps or 0) + 2)
+        self._time = np.empty(capacity)
+        self._values = np.empty((capacity, len(run.variables)))
+        self.variables, self.units, self.rows = list(run.variables), list(run.units), 0
+
+    def sample(self, t: float, values: np.ndarray) -> None:
+        if self.rows == len(self._time):
+            self._time = np.concatenate([self._time, np.empty_like(self._time)])
+            self._values = np.concatenate([self._values, np.empty_like(self._values)])
+        self._time[self.rows] = t
+        self._values[self.rows] = values
+        self.rows += 1
+
+    @property
+    def time(self) -> np.ndarray:
+        """The times of the recorded rows [s]."""
+        return self._time[: self.rows]
+
+    @property
+    def values(self) -> np.ndarray:
+        """The recorded values, one row per time, one column per variable."""
+        return self._values[: self.rows]
+
+
+class _CsvLog(RunObserver):
+    """A line-buffered CSV file: every row reaches the file whole as it is written, so that a run that is killed
+    (even by SIGKILL) leaves complete rows up to its last step. Opened at the first row (a log's columns
+    depend on the first record)."""
+
+    def __init__(self, path: Path | str) -> None:
+        self.path = Path(path)
+        self._f: IO[str] | None = None
+        self._w: Any = None
+
+    def _open(self, header: list[str], lineterminator: str = "\r\n") -> Any:
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._f = open(self.path, "w", newline="", buffering=1)  # noqa: SIM115 - closed in close()
+        self._w = csv.writer(self._f, lineterminator=lineterminator)
+        self._w.writerow(header)
+        return self._w
+
+    def close(self) -> None:
+        if self._f is not None:
+            self._f.flush()
+            self._f.close()
+            self._f = None
+
+
+class CsvWriter(_CsvLog):
+    """The results CSV: ``time [s]``, then ``component.variable [unit]``; floats written with ``repr``, the
+    shortest form that reads back to the same double."""
+
+    def __init__(self, path: Path | str) -> None:
+        super().__init__(path)
+        self.rows = 0
+
+    def start(self, run: RunStart) -> None:
+        self._open(run.columns, lineterminator="\n")
+
+    def sample(self, t: float, values: np.ndarray) -> None:
+        if self._f is not None:
+            self._f.write(repr(float(t)) + "," + ",".join(map(repr, values.tolist())) + "\n")
+            self.rows += 1
+
+
+class IterationLog(_CsvLog):
+    """One row per coupling pass: step, time, h, attempt (the rejected tries, sub-steps and step-doubling parts
+    of a step, each numbered from pass 1), pass, converged (the last pass of an attempt that converged), pass
+    wall time and the relative fixed-point residual of every fed-back field."""
+
+    def __init__(self, path: Path | str) -> None:
+        super().__init__(path)
+        self._fields: list[str] = []
+
+    def step(self, record: StepRecord, do_step_times: dict[str, float]) -> None:
+        rec = record
+        if self._w is None:
+            self._fields = list(rec.residuals[0]) if rec.residuals else []
+            self._open(["step", "time [s]", "h [s]", "attempt", "iteration", "converged", "pass wall time [s]",
+                        *[f"residual {k} [1]" for k in self._fields]])
+        times = rec.pass_times_s or [math.nan] * len(rec.residuals)
+        segments = rec.segments or [(len(rec.residuals), rec.converged)]
+        passes = iter(zip(rec.residuals, times, strict=False))
+        for attempt, (n, converged) in enumerate(segments, start=1):
+            for i in range(1, n + 1):
+                res, pt = next(passes, ({}, math.nan))
+                self._w.writerow([rec.step + 1, repr(rec.time), repr(rec.h), attempt, i, int(converged and i == n),
+                                  f"{pt:.6e}", *[repr(res.get(k, math.nan)) for k in self._fields]])
+
+
+class StepLog(_CsvLog):
+    """One row per macro step: step, time, h, passes, converged, sub-steps, rejected attempts, error estimate,
+    IQN-ILS columns (used, deleted), final residual, wall time, each component's doStep time and the sizes of
+    the sub-steps."""
+
+    def __init__(self, path: Path | str) -> None:
+        super().__init__(path)
+        self._components: list[str] = []
+
+    def step(self, record: StepRecord, do_step_times: dict[str, float]) -> None:
+        rec = record
+        if self._w is None:
+            self._components = list(do_step_times)
+            self._open(["step", "time [s]", "h [s]", "iterations", "converged", "substeps", "rejected attempts",
+                        "error estimate [1]", "qn columns", "qn deleted columns", "final residual [1]",
+                        "wall time [s]", *[f"{c} doStep time [s]" for c in self._components], "substep sizes [s]"])
+        final = max(rec.residuals[-1].values(), default=0.0) if rec.residuals else math.nan
+        self._w.writerow([rec.step + 1, repr(rec.time), repr(rec.h), rec.iterations, int(rec.converged),
+                          rec.substeps, len(rec.attempts), repr(rec.error), rec.qn.columns, rec.qn.deleted_columns,
+                          repr(final), f"{rec.wall_time_s:.6e}",
+                          *[f"{do_step_times.get(c, 0.0):.6e}" for c in self._components],
+                          " ".join(repr(x) for x in rec.substep_sizes) if rec.substeps > 1 else ""])

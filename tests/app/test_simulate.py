@@ -1,0 +1,117 @@
+"""thermoflutter.simulate: the in-memory API gives the numbers of `thermoflutter run`, bit for bit, and its
+observers (CSV, logs) are the CLI's writers."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from thermoflutter import SimulationError, SimulationResult, simulate
+from thermoflutter.app.observers import ArrayRecorder, CsvWriter, IterationLog, RunStart, StepLog
+from thermoflutter.app.simulation import parameter_settings
+from thermoflutter.io.system import InputError
+
+
+def _csv(path: Path) -> tuple[list[str], np.ndarray]:
+    lines = path.read_text().splitlines()
+    return lines[0].split(","), np.array([[float(x) for x in line.split(",")] for line in lines[1:]])
+
+
+@pytest.mark.parametrize("extra", [[], ["--coupling", "monolithic"], ["--coupling", "jacobi", "--explicit"]])
+def test_simulate_returns_the_cli_run_bit_for_bit(dist: Path, tmp_path: Path, extra: list[str]) -> None:
+    """The issue's example: 10 s of HST at beta = 80 deg, through the CLI (CSV, then parsed) and in memory:
+    every recorded column and the time are equal to the bit, and the summary has the keys of run --json."""
+    out = tmp_path / "cli.csv"
+    p = subprocess.run([sys.executable, "-m", "thermoflutter.app.cli", "run", str(dist / "hst_coupled.ssp"),
+                        "--stop", "10", "--step", "0.1", "--set", "thermal.beta=80deg", "--out", str(out), "--json",
+                        *extra], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    kw = {}
+    if extra:
+        kw["coupling"] = extra[1]
+        kw["explicit"] = "--explicit" in extra
+    r = simulate(dist / "hst_coupled.ssp", stop=10, step=0.1, parameters={"thermal.beta": "80deg"}, **kw)
+    head, data = _csv(out)
+    assert head[1:] == [f"{v} [{r.units[v]}]" for v in r.keys()]
+    assert np.array_equal(data[:, 0], r.time) and np.array_equal(data[:, 1:], r.values)
+    assert r["structure.tip_V"].shape == (101,) and abs(r["structure.tip_V"][-1]) > 1e-4
+    import json
+
+    cli_summary = json.loads(p.stdout)
+    assert set(r.summary) == set(cli_summary) - {"plots"}
+    assert r.summary["macro_steps"] == cli_summary["macro_steps"] == 100
+    assert r.summary["iterations_total"] == cli_summary["iterations_total"]
+    assert r.summary["results_csv"] is None and r.summary["rows_written"] == 101
+
+
+def test_observers_write_what_the_cli_writes(dist: Path, tmp_path: Path) -> None:
+    """A CsvWriter and the logs attached to simulate() write the CLI's files: the CSV byte for byte."""
+    cli = tmp_path / "cli"
+    subprocess.run([sys.executable, "-m", "thermoflutter.app.cli", "run", str(dist / "hst_coupled.ssp"), "--stop", "3",
+                    "--step", "0.1", "--out", str(cli / "r.csv"), "--log-steps", str(cli / "s.csv"), "--json"],
+                   check=True, capture_output=True)
+    api = tmp_path / "api"
+    r = simulate(dist / "hst_coupled.ssp", 3, 0.1, observers=[CsvWriter(api / "r.csv"), StepLog(api / "s.csv"),
+                                                             IterationLog(api / "i.csv")])
+    assert (api / "r.csv").read_bytes() == (cli / "r.csv").read_bytes()
+    head, rows = (api / "s.csv").read_text().splitlines()[0], (api / "s.csv").read_text().splitlines()[1:]
+    assert head == (cli / "s.csv").read_text().splitlines()[0] and len(rows) == 30
+    passes = len((api / "i.csv").read_text().splitlines()) - 1
+    assert passes == r.summary["iterations_total"]
+
+
+def test_parameters_take_numbers_and_unit_strings(dist: Path) -> None:
+    a = simulate(dist / "hst_coupled.ssp", 1, 0.1, parameters={"thermal.beta": "80deg", "structure.L": "591cm"})
+    b = simulate(dist / "hst_coupled.ssp", 1, 0.1, parameters={"thermal.beta": math.radians(80), "structure.L": 5.91})
+    assert np.array_equal(a.values, b.values)
+    assert parameter_settings({"x.n": 3, "x.f": 0.1, "x.b": True, "Omega": "0.3"}) == [
+        "x.n=3", "x.f=0.1", "x.b=true", "Omega=0.3"]
+
+
+@pytest.mark.parametrize(("kw", "culprit"), [
+    ({"parameters": {"structure.L": "3kg"}}, "structure.L"),
+    ({"rtool": 1e-8}, "unknown option.*rtool"),
+    ({"rtol": -1.0}, "rtol = -1.0"),
+    ({"step": 0.0}, "step = 0.0"),
+])
+def test_bad_input_is_an_input_error_before_work(dist: Path, kw: dict, culprit: str) -> None:
+    args = {"stop": 1.0, "step": 0.1, **kw}
+    with pytest.raises(InputError, match=culprit):
+        simulate(dist / "hst_coupled.ssp", **args)
+
+
+def test_a_failed_run_raises_with_what_it_computed(dist: Path) -> None:
+    """thermal.max_newton = 2 makes the thermal FMU reject 20 s steps: SimulationError, its result holding the
+    initial row; with raise_on_failure=False the same result is returned with ok False."""
+    kw = {"parameters": {"thermal.beta": "80deg", "thermal.max_newton": 2}}
+    with pytest.raises(SimulationError, match="rejected the step") as err:
+        simulate(dist / "hst_coupled.ssp", 60, 20, **kw)
+    r = err.value.result
+    assert isinstance(r, SimulationResult) and not r.ok and r.time.tolist() == [0.0]
+    assert "rows computed so far are in the result" in r.summary["message"]
+    again = simulate(dist / "hst_coupled.ssp", 60, 20, raise_on_failure=False, **kw)
+    assert not again.ok and np.array_equal(again.values, r.values)
+
+
+def test_the_array_recorder_grows_past_its_capacity() -> None:
+    rec = ArrayRecorder(capacity=2)
+    rec.start(RunStart([("a", "x"), ("b", "y")], ["time [s]", "a.x [m]", "b.y [m]"], ["m", "m"], None))
+    for k in range(37):
+        rec.sample(0.1 * k, np.array([k, -k], dtype=float))
+    assert rec.rows == 37 and rec.time[-1] == 0.1 * 36 and rec.values[:, 1].tolist() == [-k for k in range(37)]
+
+
+def test_to_dataframe_and_unknown_names() -> None:
+    r = SimulationResult(np.array([0.0, 0.1]), np.array([[1.0], [2.0]]), ["structure.tip_V"],
+                         {"structure.tip_V": "m"}, {})
+    with pytest.raises(KeyError, match="no recorded variable 'structure.tip_W'.*record='all'"):
+        r["structure.tip_W"]
+    pd = pytest.importorskip("pandas")
+    df = r.to_dataframe()
+    assert isinstance(df, pd.DataFrame) and list(df.columns) == ["structure.tip_V [m]"]
+    assert df.index.name == "time [s]" and df.iloc[1, 0] == 2.0
