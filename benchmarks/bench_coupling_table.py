@@ -24,7 +24,7 @@ SCHEMES = {"none": {"acceleration": "none"}, "none, max 150": {"acceleration": "
            "aitken": {"acceleration": "aitken"}, "iqn-ils": {"acceleration": "iqn-ils"}}
 
 
-def _run(dist: Path, ssp: str, sets: list[str], **kw) -> tuple[dict, np.ndarray]:  # noqa: ANN003
+def _run(dist: Path, ssp: str, sets: list[str], **kw) -> tuple[dict, np.ndarray]:
     """The run's summary with its total wall time, and its tip deflection history."""
     t0 = time.perf_counter()
     r = simulate(dist / ssp, parameters=dict(s.split("=", 1) for s in sets), raise_on_failure=False, **kw)

@@ -93,7 +93,7 @@ def main() -> int:
         (work / "simulate_one.py").write_text(SIMULATE_ONE)
         (work / "load_three.py").write_text(LOAD_THREE)
 
-        def row(label: str, make: callable, n: int, markers: tuple[str, ...]) -> None:  # noqa: ANN001
+        def row(label: str, make: callable, n: int, markers: tuple[str, ...]) -> None:
             if n <= 0:
                 return
             out = []

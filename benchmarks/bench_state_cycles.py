@@ -92,7 +92,7 @@ def _summary(fmu: str, loop: str, n: int, state_bytes: int, samples: list[tuple[
     )
 
 
-def stepped_component(dist: Path, fmu: str, steps: int = 5):  # noqa: ANN201 - FmpyComponent
+def stepped_component(dist: Path, fmu: str, steps: int = 5):
     """An initialized instance of ``fmu`` with non-zero inputs, stepped ``steps`` times; returns it, the time
     reached and the output references."""
     from cosim_master.fmpy_component import FmpyComponent

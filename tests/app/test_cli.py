@@ -68,7 +68,8 @@ def test_validate_exit_code_is_the_number_of_problems(dist: Path, tmp_path: Path
         (["--set", "thermal.beta=80furlongs"], "furlongs"),
         (["--set", "structure.L=3kg"], "structure.L = '3kg': the unit 'kg' is not of the dimension of structure.L, "
                                        "which is in m (meter)"),
-        (["--set", "structure.L=80deg"], "the unit 'deg' is not of the dimension of structure.L, which is in m (meter)"),
+        (["--set", "structure.L=80deg"], "the unit 'deg' is not of the dimension of structure.L, which is in "
+                                         "m (meter)"),
         (["--set", "thermal.beta=0.3m"], "thermal.beta, which is in rad (radian)"),
         (["--set", "structure.E=70kg"], "structure.E, which is in Pa (pascal)"),
         (["--stop", "-5"], "stop"),

@@ -70,7 +70,7 @@ def test_killing_a_worker_mid_sweep_loses_no_finished_point(dist: Path, tmp_path
 
     import signal
 
-    def kill_one(row, client):  # noqa: ANN001, ANN202
+    def kill_one(row, client):
         if not killed:
             pids = client.run(os.getpid)  # worker address -> process id
             addr = sorted(pids)[0]

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "fmus" / "common"))
-from fmu_support.state_codec import StateFormatError, decode_state, encode_state  # noqa: E402
+from fmu_support.state_codec import StateFormatError, decode_state, encode_state
 
 STATE = {"model": {"t": 1.5, "T": np.linspace(290, 300, 7), "n": np.int64(3)}, "inputs": {"u": np.zeros(4)}}
 

@@ -74,7 +74,7 @@ def test_base_unit_exponents_match_the_hand_derivation(unit: str) -> None:
     assert pint_unit("W/(m2.K4)") == "W/(m**2*K**4)"
 
 
-def test_every_unit_the_fmus_declare_has_its_base_unit_definition(dist) -> None:  # noqa: ANN001
+def test_every_unit_the_fmus_declare_has_its_base_unit_definition(dist) -> None:
     """The model descriptions' UnitDefinitions carry the BaseUnit exponents of every unit they use, as
     derived from pint, and only coherent SI units (factor 1)."""
     import zipfile

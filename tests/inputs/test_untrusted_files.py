@@ -33,7 +33,7 @@ def _listing(root: Path) -> set[str]:
 
 
 @pytest.fixture
-def work(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):  # noqa: ANN201
+def work(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
     """A working folder; temp folders (FMU/SSP extraction) go inside it. Yields it and asserts afterwards that
     its parent holds exactly what it held before apart from the working folder itself, that no escaped file
     exists anywhere we can check, and that the temp folder is empty again."""
@@ -207,7 +207,7 @@ class _RunsCode:
 
     marker = ""
 
-    def __reduce__(self):  # noqa: ANN204
+    def __reduce__(self):
         return (open, (self.marker, "w"))
 
 
@@ -277,7 +277,7 @@ def _states(dist: Path, tmp: Path) -> dict[str, tuple[bytes, str]]:
     }
 
 
-def _reencoded(blob: bytes, edit) -> bytes:  # noqa: ANN001
+def _reencoded(blob: bytes, edit) -> bytes:
     """A structure state decoded, edited and encoded again with the FMU's own codec (valid checksum)."""
     import sys
 

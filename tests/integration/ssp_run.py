@@ -8,7 +8,7 @@ from thermoflutter import SimulationResult, simulate
 from thermoflutter.app.observers import CsvWriter
 
 
-def run_ssp(dist: Path, ssp: str, out: Path | None, sets: list[str], **kw) -> SimulationResult:  # noqa: ANN003
+def run_ssp(dist: Path, ssp: str, out: Path | None, sets: list[str], **kw) -> SimulationResult:
     """``sets``: ``--set`` items (``thermal.beta=80deg``); ``out``: also write the results CSV there."""
     parameters = dict(item.split("=", 1) for item in sets)
     result = simulate(dist / ssp, kw.pop("stop"), kw.pop("step"), parameters=parameters,

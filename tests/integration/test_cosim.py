@@ -23,7 +23,7 @@ def _tip(result: SimulationResult) -> tuple[np.ndarray, np.ndarray]:
     return result.time, result["structure.tip_V"]
 
 
-def _run(dist: Path, ssp: str, out: Path | None = None, sets=BETA80, **kw) -> SimulationResult:  # noqa: ANN001, ANN003
+def _run(dist: Path, ssp: str, out: Path | None = None, sets=BETA80, **kw) -> SimulationResult:
     return run_ssp(dist, ssp, out, sets, **kw)
 
 

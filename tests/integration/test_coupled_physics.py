@@ -50,7 +50,7 @@ def _one_mode(T_bar: float, beta: float) -> dict[str, float]:
     return {"tau": tau, "theta0": theta0, "kappa": kappa, "eta": eta, "omega1": omega1}
 
 
-def test_uncoupled_response_settles_to_a_constant_oscillation(runs) -> None:  # noqa: ANN001
+def test_uncoupled_response_settles_to_a_constant_oscillation(runs) -> None:
     """Ko & Kim Fig. 7, uncoupled: after ~120 s a constant amplitude about the quasi-static path, of size
     delta_qs / sqrt(1 + (omega_1 tau)^2) (Boley-type result, thermal-notes §2.3) within 10 %."""
     t, v, _ = runs[False]
@@ -65,7 +65,7 @@ def test_uncoupled_response_settles_to_a_constant_oscillation(runs) -> None:  # 
     assert a1 == pytest.approx(expected, rel=0.10)
 
 
-def test_coupled_response_grows_at_the_one_mode_thermal_flutter_rate(runs) -> None:  # noqa: ANN001
+def test_coupled_response_grows_at_the_one_mode_thermal_flutter_rate(runs) -> None:
     """Ko & Kim Fig. 7, coupled (beta = 80 deg, zeta = 0): the oscillation grows. One-mode model
     (thermal-notes §3.2): near lambda = i the cubic gives Re(lambda) = kappa eta / (2 (1 + kappa^2)) omega_1;
     the measured growth rate agrees within 15 % (measured: within ~1 %)."""
@@ -79,7 +79,7 @@ def test_coupled_response_grows_at_the_one_mode_thermal_flutter_rate(runs) -> No
     assert sigma_measured == pytest.approx(sigma_one_mode, rel=0.15)
 
 
-def test_coupled_and_uncoupled_share_the_quasi_static_path(runs) -> None:  # noqa: ANN001
+def test_coupled_and_uncoupled_share_the_quasi_static_path(runs) -> None:
     (tc, vc, _), (_tu, vu, _) = runs[True], runs[False]
     sel = (tc > 100) & (tc < 340)
     w = int(round(1 / 0.19 / DT))

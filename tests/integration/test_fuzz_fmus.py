@@ -177,7 +177,7 @@ def _expect_error(comp: FmpyComponent, call: Callable[[], object], *words: str) 
     n, errors = comp._n_logged, comp._n_errors
     try:
         call()
-    except Exception:  # noqa: BLE001 - fmpy's FMICallException or the component's errors
+    except Exception:
         pass
     else:
         assert comp._n_errors > errors, "the call was accepted silently"
@@ -246,7 +246,7 @@ def test_the_host_survives_and_new_instances_work(dist: Path) -> None:
 
 
 # ------------------------------------------------------------------------------------------------- master
-def _coupled(dist: Path, sets: list[str]):  # noqa: ANN202 - (CoSimulation, prepared system)
+def _coupled(dist: Path, sets: list[str]):
     from cosim_master import CoSimulation, CouplingOptions
     from thermoflutter.io.system import prepare
 
@@ -256,7 +256,7 @@ def _coupled(dist: Path, sets: list[str]):  # noqa: ANN202 - (CoSimulation, prep
     return co, comps, prepared
 
 
-def _close(comps: dict[str, FmpyComponent], prepared) -> None:  # noqa: ANN001
+def _close(comps: dict[str, FmpyComponent], prepared) -> None:
     for c in comps.values():
         c.terminate()
     prepared.close()
@@ -293,7 +293,7 @@ def test_coupled_run_names_the_fmu_and_variable_of_a_rejected_step(dist: Path, m
         cls = _fmu_class("structure_fmu", "ThermoflutterStructure")
         original = cls._refresh_outputs
 
-        def bad_refresh(self) -> None:  # noqa: ANN001
+        def bad_refresh(self) -> None:
             original(self)
             if self.model.t > 0.25:
                 self._outputs["slope_V"][7] = math.nan
@@ -319,14 +319,14 @@ def test_coupled_run_names_the_fmu_and_variable_of_non_finite_outputs(dist: Path
         cls = _fmu_class("thermal_fmu", "ThermoflutterThermal")
         original = cls.do_step
 
-        def lying_step(self, current_time: float, step_size: float) -> bool:  # noqa: ANN001
+        def lying_step(self, current_time: float, step_size: float) -> bool:
             ok = original(self, current_time, step_size)
             if ok and current_time > 0.15:
                 self._outputs["M_T_V"][4] = math.nan  # after the FMU's own output check: status OK
             return ok
 
         monkeypatch.setattr(cls, "do_step", lying_step)
-        with pytest.raises(Exception) as info:  # noqa: PT011 - CouplingError or FmuError, the message matters
+        with pytest.raises(Exception) as info:
             for _ in range(5):
                 co.step(0.1)
         msg = str(info.value)

@@ -29,7 +29,7 @@ SINGLE_THREAD = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_T
 
 
 def run_under_valgrind(cmd: list[str], log: Path, env: dict[str, str],
-                       **kwargs) -> subprocess.CompletedProcess:  # noqa: ANN003
+                       **kwargs) -> subprocess.CompletedProcess:
     """``cmd`` under memcheck with one BLAS thread, the log in ``log``."""
     vg = valgrind_or_skip()
     return subprocess.run([vg, "--error-exitcode=0", f"--suppressions={SUPPRESSIONS}", f"--log-file={log}", *cmd],

@@ -302,7 +302,7 @@ class FacadeBase(Fmi2Slave):
                 if not isinstance(var, kind):
                     raise TypeError(f"variable {var.name} (value reference {vr}) is not of type {kind.__name__}")
                 out.append(cast(var.getter()))
-            except Exception as exc:  # noqa: BLE001
+            except Exception as exc:
                 self._callback_error(f"get{kind.__name__}: {exc}")
                 out.append(invalid)
         return out
@@ -326,7 +326,7 @@ class FacadeBase(Fmi2Slave):
                     raise PermissionError(f"parameter {var.name} = {value!r} cannot be changed after "
                                           "initialization (variability fixed)")
                 var.setter(value)
-            except Exception as exc:  # noqa: BLE001
+            except Exception as exc:
                 self._callback_error(f"set{kind.__name__}: {exc}")
 
     def _update_lazy(self) -> None:
@@ -377,7 +377,7 @@ class FacadeBase(Fmi2Slave):
                 raise ValueError(f"initial output {bad} is not finite (check the parameters)")
             self._lazy_dirty = True
             self.failed_message = ""
-        except Exception as exc:  # noqa: BLE001
+        except Exception as exc:
             self.model = None
             self.failed_message = f"{self.MODEL_ID}: initialization failed: {exc}"
             self.log(self.failed_message, Fmi2Status.error)
@@ -457,7 +457,7 @@ class FacadeBase(Fmi2Slave):
             self._lazy_dirty = True
             self.failed_message = ""
             self._pending_error = ""
-        except Exception as exc:  # noqa: BLE001 - see exit_initialization_mode
+        except Exception as exc:
             self.failed_message = f"{self.MODEL_ID}: setFMUstate rejected the state: {exc}"
             self.log(self.failed_message, Fmi2Status.error)
 
@@ -476,7 +476,7 @@ class FacadeBase(Fmi2Slave):
         instance refuses to step until a valid state is set (no exception, see exit_initialization_mode)."""
         try:
             return decode_state(blob, cls.MODEL_ID)
-        except Exception as exc:  # noqa: BLE001
+        except Exception as exc:
             return {"__error__": _text(f"serialized state rejected: {exc}")}
 
     # ----------------------------------------------------------------------------- subclass hooks

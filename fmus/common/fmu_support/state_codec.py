@@ -158,7 +158,7 @@ def decode_state(blob: bytes, model_id: str) -> dict[str, Any]:
         flat = _read_npz(payload)
     except StateFormatError:
         raise
-    except Exception as exc:  # noqa: BLE001 - any parse failure is a format error
+    except Exception as exc:
         raise StateFormatError(f"serialized state payload unreadable: {exc}") from exc
     stored_id = bytes(flat.pop("__model_id__", np.zeros(0, np.uint8))).decode(errors="replace")
     if stored_id != model_id:

@@ -37,7 +37,7 @@ class LinearStability:
                 "T_mean_K": self.T_mean_K, "steady_tip_V_m": self.tip_V_m}
 
 
-def coupled_steady_state(thermal, beam, tol: float = 1e-9, max_iterations: int = 40):  # noqa: ANN001, ANN201
+def coupled_steady_state(thermal, beam, tol: float = 1e-9, max_iterations: int = 40):
     """(T*, u*) of the coupled steady problem: the structure is linear and static, u = K^-1 G (L T + l0), so
     Newton runs on T alone with the exact Jacobian J_T + J_s S_V K^-1 G L (dense, n_T x n_T)."""
     import scipy.linalg as sla
@@ -65,7 +65,7 @@ def coupled_steady_state(thermal, beam, tol: float = 1e-9, max_iterations: int =
     raise RuntimeError(f"coupled steady state did not converge in {max_iterations} Newton iterations")
 
 
-def linear_stability(thermal_params, beam_params, section=None, n_modes: int = 40) -> LinearStability:  # noqa: ANN001
+def linear_stability(thermal_params, beam_params, section=None, n_modes: int = 40) -> LinearStability:
     """Eigenvalues of the coupled FE model linearized about its steady state; the structure is expanded in
     its lowest ``n_modes`` modes (mass-normalized; the thermal field keeps every DOF)."""
     from beam_fe import BeamModel

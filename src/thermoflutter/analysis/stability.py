@@ -75,7 +75,7 @@ class OneModeStability:
         return dict(self.__dict__)
 
 
-def one_mode_stability(thermal_params, beam_params, section=None, T_mean: float | None = None) -> OneModeStability:  # noqa: ANN001
+def one_mode_stability(thermal_params, beam_params, section=None, T_mean: float | None = None) -> OneModeStability:
     """The eq. (15) criterion for the boom described by the solver parameters (ThermalParams, BeamParams and
     an optional composite CrossSection). ``T_mean``: the mean wall temperature of the linearization (default:
     the steady mean temperature of the thermal FE model at the given beta)."""
@@ -111,7 +111,7 @@ def one_mode_stability(thermal_params, beam_params, section=None, T_mean: float 
         growth_rate_one_mode_1_s=float(np.max(roots.real)) * omega1)
 
 
-def steady_mean_temperature(thermal_params) -> float:  # noqa: ANN001
+def steady_mean_temperature(thermal_params) -> float:
     """Steady circumferential-mean wall temperature of the thermal FE model (uncoupled, undeformed boom), by
     implicit steps of growing length."""
     import dataclasses
@@ -124,7 +124,7 @@ def steady_mean_temperature(thermal_params) -> float:  # noqa: ANN001
     return float(np.mean(m.outputs()["T_mean"]))
 
 
-def march_to_steady(thermal) -> None:  # noqa: ANN001 - thermal_fe.ThermalModel
+def march_to_steady(thermal) -> None:
     """Drive a thermal model from its initial condition to the steady state of the undeformed boom (zero
     slopes) by implicit steps of growing length (1 s to 1000 s, ~2.3e4 s in all, many times the
     mean-temperature time constant of ~400 s)."""

@@ -26,7 +26,7 @@ LAYUPS = {"[30/-30]s": "gr_ep_tube_30.toml", "[45/-45]s": "gr_ep_tube_45.toml", 
           "[0/45/-45/90]s": "gr_ep_tube_qi.toml"}
 
 
-def boundary_curves(zetas=ZETAS_NONSPINNING, kappa=None) -> dict:  # noqa: ANN001
+def boundary_curves(zetas=ZETAS_NONSPINNING, kappa=None) -> dict:
     kappa = np.logspace(-3, 2, 400) if kappa is None else np.asarray(kappa)
     return {"kappa": kappa.tolist(), "eta_critical": {f"{z:g}": eta_critical(kappa, z).tolist() for z in zetas}}
 

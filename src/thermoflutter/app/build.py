@@ -154,7 +154,7 @@ def build_fmu(kind: str, dist: Path, config: dict, root: Path | None = None, loa
     return out
 
 
-def compile_loader_or_warn(root: Path, folder: Path, log=print) -> Path | None:  # noqa: ANN001
+def compile_loader_or_warn(root: Path, folder: Path, log=print) -> Path | None:
     """The loader compiled into ``folder``, or None (with a warning) when the machine has no C compiler. A
     compiler that fails on our source is an error, not a fallback."""
     compiler = native_loader.c_compiler()
@@ -313,7 +313,7 @@ def ssv_sources(root: Path, parameter_set: str = "hst") -> dict[str, Path]:
 
 
 def build_all(dist: Path, n_el: int = DEFAULT_ELEMENTS, n_phi: int = DEFAULT_CIRCUMFERENTIAL,
-              log=print) -> dict[str, Path]:  # noqa: ANN001
+              log=print) -> dict[str, Path]:
     """Build the three FMUs, validate them, and pack ``hst_coupled.ssp`` and ``hst_uncoupled.ssp``."""
     if n_el < 1:
         raise BuildError(f"elements = {n_el} is out of range: must be an integer >= 1")

@@ -143,7 +143,7 @@ def _validate_ssp(path: Path) -> list[str]:
             probs += validate_ssv_files(sorted((folder / "resources").glob("*.ssv")))
             for fmu in sorted((folder / "resources").glob("*.fmu")):
                 probs += [f"{fmu.name}: {m}" for m in validate_fmu(str(fmu))]
-    except Exception as exc:  # noqa: BLE001 - every failure is a problem to report
+    except Exception as exc:
         probs.append(f"SSD schema validation failed: {exc}")
     try:
         prepare(path).close()
@@ -310,7 +310,7 @@ def cmd_modes(args: argparse.Namespace) -> int:
     return 0
 
 
-def _spin_sweep(args: argparse.Namespace, params, section) -> int:  # noqa: ANN001
+def _spin_sweep(args: argparse.Namespace, params, section) -> int:
     """Frequencies versus spin rate, dimensionless (Ko & Kim Fig. 4): omega/omega_1 against mu = Omega/omega_1."""
     import dataclasses
 

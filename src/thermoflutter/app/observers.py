@@ -100,7 +100,7 @@ class _CsvLog(RunObserver):
 
     def _open(self, header: list[str], lineterminator: str = "\r\n") -> Any:
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._f = open(self.path, "w", newline="", buffering=1)  # noqa: SIM115 - closed in close()
+        self._f = open(self.path, "w", newline="", buffering=1)
         self._w = csv.writer(self._f, lineterminator=lineterminator)
         self._w.writerow(header)
         return self._w

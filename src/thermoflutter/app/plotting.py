@@ -20,7 +20,7 @@ def _mpl():
     return plt
 
 
-def _save(fig, out: Path) -> Path:  # noqa: ANN001
+def _save(fig, out: Path) -> Path:
     import matplotlib.pyplot as plt
 
     fig.tight_layout()

@@ -108,7 +108,7 @@ def recorded_variables(prepared: PreparedSystem, mode: str) -> list[tuple[str, s
     return out
 
 
-def _progress(total: int | None, enabled: bool | None, span: float):  # noqa: ANN202
+def _progress(total: int | None, enabled: bool | None, span: float):
     try:
         from tqdm import tqdm
     except ImportError:  # pragma: no cover - tqdm is a dependency
@@ -295,7 +295,7 @@ def _deferred_interrupt() -> Iterator[dict[str, bool]]:
         return
     previous = signal.getsignal(signal.SIGINT)
 
-    def handler(signum: int, frame: Any) -> None:  # noqa: ANN401
+    def handler(signum: int, frame: Any) -> None:
         if state["requested"]:
             raise KeyboardInterrupt
         state["requested"] = True
@@ -317,7 +317,7 @@ def _quarters(stamps: dict[int, float], marks: set[int], quarter: int) -> list[f
     return [1e3 * (stamps[q1] - stamps[first]) / quarter, 1e3 * (stamps[last] - stamps[q3]) / quarter]
 
 
-def timing_table(timers, wall: float, steps: int, setup: float) -> dict[str, Any]:  # noqa: ANN001
+def timing_table(timers, wall: float, steps: int, setup: float) -> dict[str, Any]:
     """Where the time went: per component doStep, exchange (get/set), FMU state, acceleration, the rest of the
     master (Python bookkeeping), sampling and CSV output, and the setup (loading, instantiating and initializing
     the FMUs), in seconds, milliseconds per step and share of the wall time."""
@@ -389,16 +389,16 @@ def _run_cosim(prepared: PreparedSystem, opts: RunOptions, whole_span: bool, rec
         for c in comps.values():
             try:
                 c.terminate()
-            except Exception:  # noqa: BLE001 - best effort on the way out
+            except Exception:
                 pass
 
 
-def _write_first(record, t0: float, values: np.ndarray) -> None:  # noqa: ANN001
+def _write_first(record, t0: float, values: np.ndarray) -> None:
     """Row 0 (the initial state) is written but counts no step."""
     record(t0, values, 0, 0)
 
 
-def _run_monolithic(prepared: PreparedSystem, opts: RunOptions, n_steps: int, rec_vars, record) -> None:  # noqa: ANN001
+def _run_monolithic(prepared: PreparedSystem, opts: RunOptions, n_steps: int, rec_vars, record) -> None:
     from beam_fe import BeamModel
     from thermal_fe import ThermalModel
     from thermoflutter.analysis.monolithic import MonolithicSolver

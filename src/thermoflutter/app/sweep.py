@@ -85,13 +85,13 @@ def evaluate_point(ssp: str, base_sets: list[str], point: dict[str, str], mode: 
         finally:
             prepared.close()
         row["status"] = "ok"
-    except Exception as exc:  # noqa: BLE001 - a failing point is data, not the end of the sweep
+    except Exception as exc:
         row["status"] = f"failed: {exc}"
     row["wall_time_s"] = time.perf_counter() - t0
     return row
 
 
-def _cosim_growth(prepared, stop: float, step: float) -> dict[str, Any]:  # noqa: ANN001
+def _cosim_growth(prepared, stop: float, step: float) -> dict[str, Any]:
     from thermoflutter.analysis.signals import measured_growth_rate
     from thermoflutter.app.observers import ArrayRecorder
     from thermoflutter.app.runner import RunOptions, run
@@ -108,7 +108,7 @@ def _cosim_growth(prepared, stop: float, step: float) -> dict[str, Any]:  # noqa
 
 def run_sweep(ssp: str, grids: list[str], base_sets: list[str], mode: str, out: Path, scheduler: str | None = None,
               workers: int = 2, stop: float = 300.0, step: float = 0.1, progress: bool | None = None,
-              on_result=None) -> dict[str, Any]:  # noqa: ANN001
+              on_result=None) -> dict[str, Any]:
     """Evaluate the grid on Dask (``workers = 0``: serially in this process); returns a summary. The CSV is
     written and flushed as points complete, so a sweep that dies keeps its finished points. ``on_result(row,
     client)`` is called after each point (tests use it to kill a worker mid-sweep)."""
@@ -164,7 +164,7 @@ def run_sweep(ssp: str, grids: list[str], base_sets: list[str], mode: str, out: 
     return _summary(points, results, t0, out)
 
 
-def _serial(ssp, base_sets, points, mode, stop, step, progress, out, fields) -> dict[str, Any]:  # noqa: ANN001
+def _serial(ssp, base_sets, points, mode, stop, step, progress, out, fields) -> dict[str, Any]:
     from tqdm import tqdm
 
     t0 = time.perf_counter()

@@ -67,7 +67,7 @@ def _choice(table: dict, key: str, where: str, choices: dict | tuple, default: s
     return value
 
 
-def load_section(path: str | Path):  # noqa: ANN201 - returns a beam_fe.thinwall section
+def load_section(path: str | Path):
     """Read a TOML section file and return the beam_fe.thinwall section object."""
     from beam_fe.laminate import Laminate, LaminateError, Material, parse_stacking
     from beam_fe.thinwall import BoxSection, CircularSection
@@ -148,7 +148,7 @@ def load_section(path: str | Path):  # noqa: ANN201 - returns a beam_fe.thinwall
         raise SectionFileError(f"{path.name}: {exc}") from None
 
 
-def section_stiffness(path: str | Path):  # noqa: ANN201 - (SectionProperties, 7x7 ndarray, options)
+def section_stiffness(path: str | Path):
     """Section properties of a TOML file and the 7x7 stiffness of its ``shear_model``."""
     from beam_fe.thinwall import section_properties
 
@@ -198,7 +198,7 @@ def section_summary(path: str | Path) -> dict[str, Any]:
     }
 
 
-def cross_section_from_file(path: str | Path):  # noqa: ANN201 - beam_fe.CrossSection
+def cross_section_from_file(path: str | Path):
     """The beam_fe CrossSection of a TOML section file (stiffness and inertia per length)."""
     from beam_fe import CrossSection
 

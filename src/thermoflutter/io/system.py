@@ -38,7 +38,7 @@ class PreparedSystem:
     variables: dict[str, dict[str, Any]] = field(default_factory=dict)  # comp -> name -> fmpy variable
 
     @property
-    def system(self):  # noqa: ANN201
+    def system(self):
         return self.ssp.system
 
     def unit(self, component: str, variable: str) -> str:

@@ -28,7 +28,7 @@ def registry() -> Any:
 
     try:
         return pint.UnitRegistry(cache_folder=":auto:")
-    except Exception:  # noqa: BLE001 - a read-only cache folder: load without the cache
+    except Exception:
         return pint.UnitRegistry()
 
 
@@ -71,7 +71,7 @@ def describe_unit(unit: str) -> str:
         return "1 (a pure number)"
     try:
         name = str(registry().parse_units(pint_unit(unit)))
-    except Exception:  # noqa: BLE001 - a unit pint does not know is shown as given
+    except Exception:
         return unit
     return f"{unit} ({name.replace('_', ' ')})" if name != unit else unit
 
@@ -106,14 +106,14 @@ def parse_value(text: str, name: str = "value", unit: str | None = None) -> floa
     ureg = registry()
     try:
         quantity = ureg.Quantity(number, given)
-    except Exception as exc:  # noqa: BLE001 - pint raises several kinds for an unknown unit
+    except Exception as exc:
         raise ValueError(f"{name} = {text!r}: unknown unit {given!r} ({exc})") from None
     if unit is None:  # no declared unit to check against: the value in coherent SI base units
         return float(quantity.to_base_units().magnitude)
     target = unit
     try:
         wanted = ureg.Quantity(1.0, pint_unit(target))
-    except Exception as exc:  # noqa: BLE001
+    except Exception as exc:
         raise ValueError(f"{name}: the declared unit {target!r} is not understood ({exc})") from None
     if _angle_dimension(quantity) != _angle_dimension(wanted) or quantity.dimensionality != wanted.dimensionality:
         raise ValueError(f"{name} = {text!r}: the unit {given!r} is not of the dimension of {name}, which is in "
