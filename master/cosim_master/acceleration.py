@@ -29,14 +29,21 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass
+from typing import Any, cast
 
 import numpy as np
+import numpy.typing as npt
 
 ACCELERATIONS = ("none", "constant", "aitken", "iqn-ils")
 # relaxation when none is given: constant and Aitken start from 0.5 (preCICE's usual choice); IQN-ILS takes
 # the plain fixed-point update in the first pass without columns (w0 = 1), so that a step whose prediction
 # is exact, or a component that ignores its inputs, costs two passes from the first step on
 DEFAULT_RELAXATION = {"none": 1.0, "constant": 0.5, "aitken": 0.5, "iqn-ils": 1.0}
+
+FloatArray = npt.NDArray[np.float64]
+IndexArray = npt.NDArray[np.intp]
+# IQN-ILS's memory across steps: the columns (V, W) of the past steps by step size, and the current step size
+_IQNSnapshot = tuple[dict[float, list[tuple[FloatArray, FloatArray]]], float | None]
 
 
 @dataclass
@@ -58,7 +65,7 @@ class Acceleration:
         """A new macro step (or a retry of one) of size h begins."""
         self.stats = AccelerationStats()
 
-    def next_input(self, k: int, x: np.ndarray, x_tilde: np.ndarray) -> np.ndarray:
+    def next_input(self, k: int, x: FloatArray, x_tilde: FloatArray) -> FloatArray:
         """Input of pass k + 1 from the delivered ``x`` and the produced ``x_tilde`` of pass k."""
         return x_tilde
 
@@ -80,7 +87,7 @@ class ConstantRelaxation(Acceleration):
         super().__init__(slices)
         self.w = relaxation
 
-    def next_input(self, k: int, x: np.ndarray, x_tilde: np.ndarray) -> np.ndarray:
+    def next_input(self, k: int, x: FloatArray, x_tilde: FloatArray) -> FloatArray:
         return x + self.w * (x_tilde - x)
 
 
@@ -90,7 +97,7 @@ class Aitken(Acceleration):
     def __init__(self, slices: list[slice], relaxation: float) -> None:
         super().__init__(slices)
         self.w0 = relaxation
-        self._r_prev: np.ndarray | None = None
+        self._r_prev: FloatArray | None = None
         self._w = relaxation
 
     def start_step(self, h: float) -> None:
@@ -98,7 +105,7 @@ class Aitken(Acceleration):
         self._r_prev = None
         self._w = self.w0
 
-    def next_input(self, k: int, x: np.ndarray, x_tilde: np.ndarray) -> np.ndarray:
+    def next_input(self, k: int, x: FloatArray, x_tilde: FloatArray) -> FloatArray:
         r = x_tilde - x
         if self._r_prev is not None:
             dr = r - self._r_prev
@@ -119,16 +126,16 @@ class IQNILS(Acceleration):
         self.reuse = reuse
         self.max_columns = max_columns
         self.filter_limit = filter_limit
-        self._banks: dict[float, deque[tuple[np.ndarray, np.ndarray]]] = {}  # step size -> its columns
-        self._past: deque[tuple[np.ndarray, np.ndarray]] = deque()  # (V, W) of accepted steps, newest last
-        self._past_v: np.ndarray | None = None  # the past columns side by side, newest first
-        self._past_w: np.ndarray | None = None
+        self._banks: dict[float, deque[tuple[FloatArray, FloatArray]]] = {}  # step size -> its columns
+        self._past: deque[tuple[FloatArray, FloatArray]] = deque()  # (V, W) of accepted steps, newest last
+        self._past_v: FloatArray | None = None  # the past columns side by side, newest first
+        self._past_w: FloatArray | None = None
         self._h: float | None = None
-        self._v: list[np.ndarray] = []  # this step's columns, oldest first
-        self._w: list[np.ndarray] = []
-        self._r_prev: np.ndarray | None = None
-        self._xt_prev: np.ndarray | None = None
-        self._scale: np.ndarray | None = None
+        self._v: list[FloatArray] = []  # this step's columns, oldest first
+        self._w: list[FloatArray] = []
+        self._r_prev: FloatArray | None = None
+        self._xt_prev: FloatArray | None = None
+        self._scale: FloatArray | None = None
 
     MAX_BANKS = 4
 
@@ -150,45 +157,46 @@ class IQNILS(Acceleration):
         self._r_prev = self._xt_prev = None
         self._scale = None
 
-    def _relaxed(self, x: np.ndarray, x_tilde: np.ndarray, r: np.ndarray) -> np.ndarray:
+    def _relaxed(self, x: FloatArray, x_tilde: FloatArray, r: FloatArray) -> FloatArray:
         """x + w0 r without columns; exactly x~ for w0 = 1 (x + (x~ - x) may differ from x~ in the last bit)."""
         return x_tilde if self.w0 == 1.0 else x + self.w0 * r
 
-    def _weights(self, x_tilde: np.ndarray) -> np.ndarray:
+    def _weights(self, x_tilde: FloatArray) -> FloatArray:
         w = np.ones_like(x_tilde)
         for s in self.slices:
             n = math.sqrt(float(x_tilde[s] @ x_tilde[s]))
             w[s] = 1.0 / n if n > 0.0 and math.isfinite(n) else 1.0
         return w
 
-    def next_input(self, k: int, x: np.ndarray, x_tilde: np.ndarray) -> np.ndarray:
+    def next_input(self, k: int, x: FloatArray, x_tilde: FloatArray) -> FloatArray:
         r = x_tilde - x
-        if self._scale is None:
-            self._scale = self._weights(x_tilde)
-        if self._r_prev is not None:
+        scale = self._scale if self._scale is not None else self._weights(x_tilde)
+        self._scale = scale
+        if self._r_prev is not None and self._xt_prev is not None:  # both set after the first pass
             self._v.append(r - self._r_prev)
             self._w.append(x_tilde - self._xt_prev)
         self._r_prev, self._xt_prev = r, x_tilde
         # newest first: this step's columns, then the past steps' (newest step first)
         v_blocks = [np.column_stack(self._v[::-1])] if self._v else []
         w_blocks = [np.column_stack(self._w[::-1])] if self._w else []
-        if self._past_v is not None:
+        if self._past_v is not None and self._past_w is not None:  # both set together
             v_blocks.append(self._past_v)
             w_blocks.append(self._past_w)
         if not v_blocks:
             return self._relaxed(x, x_tilde, r)
         v = np.hstack(v_blocks)[:, : self.max_columns] if len(v_blocks) > 1 else v_blocks[0][:, : self.max_columns]
         w = np.hstack(w_blocks)[:, : self.max_columns] if len(w_blocks) > 1 else w_blocks[0][:, : self.max_columns]
-        alpha, kept = self._least_squares(v, r)
+        alpha, kept = self._least_squares(v, r, scale)
         self.stats.columns = len(kept)
         self.stats.deleted_columns = v.shape[1] - len(kept)
         if not len(kept):
             return self._relaxed(x, x_tilde, r)
         return x_tilde + w[:, kept] @ alpha
 
-    def _least_squares(self, v: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """alpha = argmin |D (V alpha + r)| over the columns that pass the QR2 filter; returns alpha and the
-        indices of the kept columns.
+    def _least_squares(self, v: FloatArray, r: FloatArray,
+                       d: FloatArray) -> tuple[npt.NDArray[np.floating[Any]], IndexArray]:
+        """alpha = argmin |D (V alpha + r)| (D = diag(d), the field scaling) over the columns that pass the QR2
+        filter; returns alpha and the indices of the kept columns.
 
         With the columns ordered newest first, |R_jj| of V's QR decomposition is the norm of column j's part
         orthogonal to the newer columns; columns with |R_jj| < ``filter_limit`` |v_j| are dropped and the
@@ -196,7 +204,6 @@ class IQNILS(Acceleration):
         same R up to signs; m <= 50 columns, so this is one small matmul instead of a QR of the n x m matrix):
         the filter bounds the condition number of the kept columns, so squaring it costs no accuracy that a
         quasi-Newton update needs (the convergence test is on the next pass's residual)."""
-        d = self._scale
         vs = d[:, None] * v
         gram = vs.T @ vs
         norms = np.sqrt(np.diagonal(gram))
@@ -233,10 +240,11 @@ class IQNILS(Acceleration):
             self._past_v = self._past_w = None
 
     def snapshot(self) -> object:
-        return ({k: list(v) for k, v in self._banks.items()}, self._h)
+        memory: _IQNSnapshot = ({k: list(v) for k, v in self._banks.items()}, self._h)
+        return memory
 
     def restore(self, snap: object) -> None:
-        banks, h = snap  # type: ignore[misc]
+        banks, h = cast(_IQNSnapshot, snap)  # made by snapshot()
         self._banks = {k: deque(v) for k, v in banks.items()}
         self._h = h
         key = next((k for k in self._banks if h is not None and abs(h - k) <= 1e-2 * k), None)

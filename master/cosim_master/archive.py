@@ -14,6 +14,7 @@ from __future__ import annotations
 import stat
 import zipfile
 from pathlib import Path, PurePosixPath
+from typing import NoReturn
 from xml.parsers import expat
 
 MAX_UNCOMPRESSED_BYTES = 2 * 1024**3  # 2 GiB: far above any FMU/SSP of this project
@@ -69,7 +70,7 @@ def check_xml(data: bytes, what: str) -> None:
     entity; malformed XML raises :class:`ValueError` with expat's message. Nothing is expanded or fetched:
     expat reports the DOCTYPE before it reads the declarations in it."""
 
-    def refuse(*_args: object) -> None:
+    def refuse(*_args: object) -> NoReturn:  # every handler's signature (external entities: -> int)
         raise UnsafeXMLError(f"{what}: DOCTYPE/ENTITY declarations are not allowed (entity expansion and "
                              "external entities are refused)")
 

@@ -16,6 +16,7 @@ import shutil
 import tempfile
 import weakref
 import zipfile
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -30,6 +31,7 @@ from fmpy.fmi2 import (
     fmi2CallbackLoggerTYPE,
     fmi2FMUstate,
 )
+from fmpy.model_description import ModelDescription, ScalarVariable
 
 from .archive import check_xml, safe_extract
 from .component import StepRejected
@@ -42,18 +44,18 @@ _DOUBLE_P = ctypes.POINTER(ctypes.c_double)
 _EXTRACTED: dict[str, str] = {}
 
 
-def _status_of(wrapper):  # noqa: ANN001, ANN202
+def _status_of(wrapper: Callable[..., object]) -> Callable[..., int]:
     """An fmpy wrapper (raises on a failed call) as a function returning the FMI status."""
-    def call(*args):  # noqa: ANN002, ANN202
+    def call(*args: object) -> int:
         try:
             wrapper(*args)
-        except Exception:  # noqa: BLE001 - fmpy raises FMICallException with the status
+        except Exception:  # fmpy raises FMICallException with the status
             return 3
         return 0
     return call
 
 
-class _NotInstantiated(dict):
+class _NotInstantiated(dict[str, Any]):
     """Stands in for the call table until the first call: binds it if the slave has been instantiated (also by
     a direct ``slave.instantiate()``), else the call is an error naming the component."""
 
@@ -61,7 +63,7 @@ class _NotInstantiated(dict):
         super().__init__()
         self.owner = owner
 
-    def __missing__(self, key: str):  # noqa: ANN204
+    def __missing__(self, key: str) -> Any:
         owner = self.owner
         if owner._released:
             raise FmuError(f"component {owner.name!r}: {key} called after the FMU instance was freed "
@@ -96,13 +98,21 @@ def _shared_extraction(fmu: Path) -> str:
     return folder
 
 
-_LIVE: dict[int, weakref.ref] = {}  # componentEnvironment token -> component
+_LIVE: dict[int, weakref.ref[FmpyComponent]] = {}  # componentEnvironment token -> component
 
 
 _TOKENS = itertools.count(1)
 
 
-def _dispatch_log(env, instance_name, status, category, message) -> None:  # noqa: ANN001
+def _forget(token: int) -> Callable[[weakref.ref[FmpyComponent]], None]:
+    """The weak reference callback that drops ``token`` from the live components (it must not hold the component)."""
+    def callback(_ref: weakref.ref[FmpyComponent]) -> None:
+        _LIVE.pop(token, None)
+    return callback
+
+
+def _dispatch_log(env: int | None, instance_name: bytes | str, status: int, category: bytes | str,
+                  message: bytes | str) -> None:
     """The one logger callback of every instance. fmpy's native logger proxy (``addLoggerProxy``, which formats
     printf-style messages) keeps the Python logger in a single global slot: with per-instance callbacks every
     FMU's messages would reach the most recently instantiated component (and a freed callback would crash the
@@ -140,7 +150,7 @@ class FmuStepRejected(StepRejected):
         self.variable = variable
 
 
-def _read_model_description(fmu: Path):  # noqa: ANN202 - fmpy ModelDescription
+def _read_model_description(fmu: Path) -> ModelDescription:
     """fmpy's model description of ``fmu`` after the XML passed :func:`~cosim_master.archive.check_xml`
     (fmpy parses with lxml, which expands internal entities)."""
     try:
@@ -170,7 +180,7 @@ class FmpyComponent:
         self.messages: list[str] = []
         self._callbacks = fmi2CallbackFunctions()
         self._token = next(_TOKENS)
-        _LIVE[self._token] = weakref.ref(self, lambda _r, token=self._token: _LIVE.pop(token, None))
+        _LIVE[self._token] = weakref.ref(self, _forget(self._token))
         self._callbacks.componentEnvironment = self._token
         self._callbacks.logger = _LOGGER
         self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
@@ -179,7 +189,7 @@ class FmpyComponent:
             from fmpy.logging import addLoggerProxy
 
             addLoggerProxy(ctypes.byref(self._callbacks))
-        except Exception:  # noqa: BLE001 - the proxy only formats printf-style messages
+        except Exception:  # the proxy only formats printf-style messages: the FMU works without it
             pass
         cs = self.model_description.coSimulation
         if cs is None:
@@ -205,7 +215,8 @@ class FmpyComponent:
         self._fatal = False
 
     # ----------------------------------------------------------------------------- logging
-    def _log(self, component, instance_name, status, category, message) -> None:  # noqa: ANN001
+    def _log(self, component: int | None, instance_name: bytes | str, status: int, category: bytes | str,
+             message: bytes | str) -> None:
         text = message.decode("utf-8", errors="replace") if isinstance(message, bytes) else str(message)
         label = _LABELS[status] if 0 <= status < len(_LABELS) else str(status)
         self.messages.append(f"[{label}] {text}")
@@ -236,7 +247,7 @@ class FmpyComponent:
     def variable_names(self, causality: str | None = None) -> list[str]:
         return [n for n, v in self._vars.items() if causality is None or v.causality == causality]
 
-    def variable(self, name: str):  # noqa: ANN201 - fmpy ScalarVariable
+    def variable(self, name: str) -> ScalarVariable:
         try:
             return self._vars[name]
         except KeyError:
