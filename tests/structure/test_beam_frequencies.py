@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from beam_fe import BeamModel, BeamParams
+from beam_fe import BeamModel, BeamParams, CrossSection
 
 
 def tip_mass_roots(mass_ratio: float, count: int) -> list[float]:
@@ -103,3 +103,64 @@ def test_axial_and_torsion_frequencies_closed_form():
     f_torsion = (2 * n - 1) / (4 * p.L) * math.sqrt(sec.stiffness[6, 6] / sec.polar_inertia)
     np.testing.assert_allclose(axial, f_axial, rtol=1e-4)
     np.testing.assert_allclose(torsion, f_torsion, rtol=1e-4)
+
+
+def _coupled_tube() -> tuple[BeamParams, CrossSection]:
+    """The HST tube with extension-twist (a17) and bending-shear (a25) couplings and a warping rigidity."""
+    import dataclasses
+
+    p = BeamParams(tip_mass=0.5)
+    sec = p.section()
+    a = np.array(sec.stiffness)
+    a[0, 6] = a[6, 0] = 0.3 * math.sqrt(a[0, 0] * a[6, 6])
+    a[1, 4] = a[4, 1] = 0.3 * math.sqrt(a[1, 1] * a[4, 4])
+    a[5, 5] = 1e-4 * a[1, 1] * p.R**2
+    return p, dataclasses.replace(sec, stiffness=a, warping_inertia=1e-4 * sec.rotary_inertia_V * p.R**2)
+
+
+@pytest.mark.parametrize("case", ["hst", "no_rotary_inertia", "no_tip_mass", "coupled"])
+@pytest.mark.parametrize("count", [6, 20])
+def test_lowest_modes_agree_with_the_dense_inverse_problem(case, count):
+    """The lowest modes of BeamModel.eigensolution (subspace iteration on the inverse problem) against a
+    dense solve of M phi = mu K phi for the largest mu. Both work with a Cholesky factor of K, whose round-off
+    (backward error |dK| <= (kd + 1) eps |L||L^T| for the bandwidth kd) moves lambda_j = omega_j^2 by up to
+    (kd + 1) eps kappa_j relative, kappa_j = |phi_j|^T |L||L^T| |phi_j| / lambda_j (1.8e8 for the HST omega_1:
+    its ~1e-9 difference is that round-off, the solvers' common accuracy), and both solve a reduced symmetric
+    problem with an absolute error ~ eps mu_1 per unit of its order p, eps p omega_j^2 / omega_1^2 relative.
+    omega moves by half of the sum in each solver. Measured: below 1 % of the bound. The vectors are
+    M-orthonormal and the isotropic tube's pairs stay pairs."""
+    import scipy.linalg as sla
+
+    params, section = {
+        "hst": (BeamParams(), None),
+        "no_rotary_inertia": (BeamParams(rotary_inertia=False), None),
+        "no_tip_mass": (BeamParams(tip_mass=0.0), None),
+        "coupled": _coupled_tube(),
+    }[case]
+    model = BeamModel(params, section=section)
+    omega, phi = model.eigensolution(count)
+    K, M = model.K_E, model.M
+    massive = np.any(M != 0.0, axis=1)
+    m, s = massive, ~massive  # massless DOFs (no rotary inertia) statically condensed
+    k_c = K[np.ix_(m, m)] - K[np.ix_(m, s)] @ np.linalg.solve(K[np.ix_(s, s)], K[np.ix_(s, m)])
+    nm = int(m.sum())
+    mu = sla.eigh(M[np.ix_(m, m)], k_c, eigvals_only=True, subset_by_index=[nm - count, nm - 1])
+    dense = np.sqrt(1.0 / mu[::-1])
+    lower = np.linalg.cholesky(K)
+    abs_llt = np.abs(lower) @ np.abs(lower).T
+    kappa = np.einsum("ij,ik,kj->j", np.abs(phi), abs_llt, np.abs(phi)) / omega**2
+    rows, cols = np.nonzero(K)
+    kd = int(np.max(np.abs(rows - cols)))
+    eps = np.finfo(float).eps
+    p = max(2 * count, count + 8)  # the order of the reduced problem
+    tol = (kd + 1) * eps * kappa + p * eps * (omega / omega[0]) ** 2
+    assert np.all(np.abs(omega / dense - 1.0) <= tol)
+    assert np.max(np.abs(phi.T @ M @ phi - np.eye(count))) < 1e-13
+    if case != "coupled":
+        # the lateral/transverse pairs (neighbours within 1e-6) stay equal to the error scale of the inverse
+        # problem, eps omega_j^2 / omega_1^2 per unit of the reduced order p (measured: at most 7 units)
+        close = np.abs(omega[1:] / omega[:-1] - 1.0)
+        pairs = close < 1e-6
+        assert pairs[:5:2].all()
+        assert np.all(close[pairs] <= p * eps * (omega[1:][pairs] / omega[0]) ** 2)
+

@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.linalg as sla
+import scipy.sparse as sp
+from scipy.linalg import lapack
 
 #: the DOF groups by which modes are classified (also those of the spinning modes, ``spin_modes``)
 MODE_TYPES: tuple[str, ...] = ("extension", "lateral", "transverse", "torsion")
@@ -22,9 +24,99 @@ MODE_TYPES: tuple[str, ...] = ("extension", "lateral", "transverse", "torsion")
 FIELD_GROUP = np.array([0, 1, 2, 1, 2, 3, 3])
 
 
-def eigensolve(K: np.ndarray, M: np.ndarray, n_modes: int | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Lowest ``n_modes`` (all if None) eigenpairs: ``omega`` (rad/s, ascending), mass-normalized ``Phi``."""
+#: subspace iteration: converged when every wanted Ritz pair has ||K^-1 M x_j - mu_j x_j||_M <= SUBSPACE_RTOL
+#: mu_j + SUBSPACE_ATOL mu_1 (relative to its own mu_j, with a floor at the error scale of the largest: the
+#: round-off of the solve), or within SUBSPACE_STALL of that and no longer shrinking (by 10 % an iteration)
+SUBSPACE_RTOL = 1e-12
+SUBSPACE_ATOL = 8.0 * float(np.finfo(float).eps)
+SUBSPACE_STALL = 1e3
+#: iterations before the subspace iteration gives up (then the dense solver answers)
+SUBSPACE_MAX_ITERATIONS = 60
+
+
+def _band_cholesky(a: np.ndarray) -> np.ndarray | None:
+    """Banded Cholesky factor of the symmetric ``a`` (LAPACK dpbtrf, upper band storage), or None when the
+    non-zero pattern is not narrow (bandwidth kd with 4 (2 kd + 1) > n) or ``a`` is not positive definite."""
+    n = a.shape[0]
+    rows, cols = np.nonzero(a)
+    kd = int(np.max(np.abs(rows - cols), initial=0))
+    if 4 * (2 * kd + 1) > n:
+        return None
+    up = rows <= cols
+    ab = np.zeros((kd + 1, n))
+    ab[kd + rows[up] - cols[up], cols[up]] = a[rows[up], cols[up]]
+    factor, info = lapack.dpbtrf(ab)
+    return factor if info == 0 else None
+
+
+def subspace_eigensolve(K: np.ndarray, M: np.ndarray, n_modes: int) -> tuple[np.ndarray, np.ndarray] | None:
+    """Lowest ``n_modes`` eigenpairs by subspace iteration on the inverse problem, or None where it does not
+    apply (K not banded or not positive definite, a subspace of more than half the modes, no convergence).
+
+    Iterates on ``p = max(2 k, k + 8)`` vectors X (Bathe, *Finite Element Procedures*, §11.6): ``Z = K^-1 M X``
+    (one banded Cholesky solve), the Rayleigh-Ritz step for the operator K^-1 M on span(X) in the M inner
+    product, ``X^T M Z c = mu X^T M X c``, gives Ritz pairs (mu, X c) and with ``Z c`` their residuals
+    ``K^-1 M x - mu x`` for free; ``Z c`` is the next X. The stiffness enters only through the solve, never
+    through a product with the shear-stiff K (whose rounding would cost ~1e-8 of the frequencies), and the
+    reduced matrix ~ diag(mu) is solved with the well-conditioned X^T M X as metric: like the dense inverse
+    problem it finds omega_k to ~ eps omega_k^2 / omega_1^2 (mu_1 = 1/omega_1^2 sets the error scale), with
+    M-orthonormal vectors; the pairs of an isotropic tube stay equal. Converged when the residual
+    ||K^-1 M x_j - mu_j x_j||_M of every wanted pair is below ``SUBSPACE_RTOL`` mu_j + ``SUBSPACE_ATOL`` mu_1,
+    or near that and no longer shrinking (the round-off floor of the solve). Massless DOFs need no
+    condensation: ``K Z = M X`` has zero right-hand sides there and Z carries their static response.
+
+    Cost: a banded factorization, then per iteration one banded solve with p right-hand sides, sparse
+    products and a p x p eigenproblem; the dense solver's reduction of the whole n x n pencil (thousands of
+    small, threaded BLAS calls) is avoided. Deterministic: the start vectors come from a fixed seed.
+    """
     n = K.shape[0]
+    nm = int(np.count_nonzero(np.any(M != 0.0, axis=1)))
+    k = int(n_modes)
+    p = min(max(2 * k, k + 8), nm)
+    if not 0 < k < nm or 2 * p > nm:
+        return None
+    factor = _band_cholesky(K)
+    if factor is None:
+        return None
+    m_op = sp.csr_array(M)
+    x = np.random.default_rng(0).standard_normal((n, p))
+    previous = np.inf
+    for _ in range(SUBSPACE_MAX_ITERATIONS):
+        mx = m_op @ x
+        z, info = lapack.dpbtrs(factor, mx)
+        if info != 0:
+            return None
+        gram = x.T @ mx
+        h = z.T @ mx  # X^T M K^-1 M X
+        try:
+            mu, c = sla.eigh(0.5 * (h + h.T), 0.5 * (gram + gram.T))
+        except np.linalg.LinAlgError:
+            return None
+        if not mu[0] > 0.0:
+            return None
+        mu, c = mu[::-1], c[:, ::-1]
+        x, z = x @ c, z @ c  # M-orthonormal Ritz vectors and K^-1 M of them
+        r = z[:, :k] - x[:, :k] * mu[:k]
+        res = np.sqrt(np.einsum("ij,ij->j", r, m_op @ r))
+        err = float(np.max(res / (SUBSPACE_RTOL * mu[:k] + SUBSPACE_ATOL * mu[0])))
+        if err <= 1.0 or (err <= SUBSPACE_STALL and err > 0.9 * previous):
+            return np.sqrt(1.0 / mu[:k]), x[:, :k]
+        previous = err
+        x = z / mu  # the next subspace, columns of M-norm ~1
+    return None
+
+
+def eigensolve(K: np.ndarray, M: np.ndarray, n_modes: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Lowest ``n_modes`` (all if None) eigenpairs: ``omega`` (rad/s, ascending), mass-normalized ``Phi``.
+
+    A few of many modes come from :func:`subspace_eigensolve`; the full spectrum, or when that does not apply,
+    from the dense solver below.
+    """
+    n = K.shape[0]
+    if n_modes is not None:
+        found = subspace_eigensolve(K, M, max(1, int(n_modes)))
+        if found is not None:
+            return found
     massive = np.any(M != 0.0, axis=1)
     if massive.all():
         kc, mc, x = K, M, None
