@@ -164,3 +164,29 @@ def test_lowest_modes_agree_with_the_dense_inverse_problem(case, count):
         assert pairs[:5:2].all()
         assert np.all(close[pairs] <= p * eps * (omega[1:][pairs] / omega[0]) ** 2)
 
+
+def test_initialization_solves_no_full_size_dense_problem(monkeypatch):
+    """BeamModel(...).initialize and frequencies_hz(6), what the structure FMU runs at initialization, call
+    no dense LAPACK factorization or eigensolver of the n x n matrices (banded Cholesky and a subspace of
+    max(2 k, k + 8) = 14 vectors instead): a dense n x n reduction is thousands of small BLAS calls, each
+    threaded, whose OpenBLAS workers spin for minutes when a host runs one thread at a time (valgrind)."""
+    import scipy.linalg as sla
+
+    orders: list[int] = []
+
+    def recording(name):
+        original = getattr(sla, name)
+
+        def wrapper(a, *args, **kwargs):
+            orders.append(np.shape(a)[0])
+            return original(a, *args, **kwargs)
+
+        return wrapper
+
+    for name in ("eigh", "eig", "cho_factor", "lu_factor", "cholesky"):
+        monkeypatch.setattr(sla, name, recording(name))
+    model = BeamModel(BeamParams())
+    model.initialize(0.0, np.ones(3 * model.n_stations))
+    freqs = model.frequencies_hz(6)
+    assert model.n_free == 421 and orders and max(orders) <= 14
+    np.testing.assert_allclose(freqs[::2], eb_frequencies_hz(BeamParams(), 3), rtol=5e-4)

@@ -351,12 +351,15 @@ class BeamModel:
 
     # ------------------------------------------------------------------ time integration
     def _solve_acceleration(self, rhs: np.ndarray) -> np.ndarray:
-        """``M a = rhs`` on the DOFs with mass; massless DOFs (no rotary inertia) get a = 0 (never used)."""
+        """``M a = rhs`` on the DOFs with mass; massless DOFs (no rotary inertia) get a = 0 (never used).
+
+        Banded Cholesky (M is element-assembled): a dense factorization of the full M is a threaded LAPACK
+        call whose BLAS workers spin when a host runs one thread at a time (valgrind)."""
         m = self._massive
         if self._m_factor is None:
-            self._m_factor = sla.cho_factor(self.M[np.ix_(m, m)])
+            self._m_factor = _factor(self.M[np.ix_(m, m)], symmetric=True)
         a = np.zeros(self.n_free)
-        a[m] = sla.cho_solve(self._m_factor, rhs[m])
+        a[m] = _fsolve(self._m_factor, rhs[m])
         return a
 
     def initialize(self, t0: float, loads0: np.ndarray, u0: np.ndarray | None = None,
