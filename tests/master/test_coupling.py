@@ -36,24 +36,24 @@ class LinearComponent:
             raise KeyError(variable)
         return refs[variable]
 
-    def variable_names(self, causality=None):  # noqa: ANN001, ANN201
+    def variable_names(self, causality=None):
         return ["u", "z"]
 
-    def enter_initialization(self, start_time, parameters):  # noqa: ANN001, ANN201
+    def enter_initialization(self, start_time, parameters):
         self.t = start_time
 
-    def exit_initialization(self):  # noqa: ANN201
+    def exit_initialization(self):
         pass
 
-    def set(self, refs, values):  # noqa: ANN001, ANN201
+    def set(self, refs, values):
         for r, v in zip(refs, values, strict=False):
             assert r == 0
             self.u = float(v)
 
-    def get(self, refs):  # noqa: ANN001, ANN201
+    def get(self, refs):
         return np.array([self.z if r == 1 else self.u for r in refs])
 
-    def do_step(self, t, h):  # noqa: ANN001, ANN201
+    def do_step(self, t, h):
         assert abs(t - self.t) < 1e-12, "doStep must start where the state is"
         if self.fail_at is not None and t + h > self.fail_at:
             raise StepRejected(self.name, t, "Newton diverged (test)")
@@ -61,25 +61,25 @@ class LinearComponent:
         self.t = t + h
         self.steps += 1
 
-    def save_state(self):  # noqa: ANN201
+    def save_state(self):
         key = len(self.saved) + 1
         self.saved[key] = (self.z, self.u, self.t)
         return key
 
-    def restore_state(self, s):  # noqa: ANN001, ANN201
+    def restore_state(self, s):
         self.z, self.u, self.t = self.saved[s]
 
-    def free_state(self, s):  # noqa: ANN001, ANN201
+    def free_state(self, s):
         del self.saved[s]
 
-    def terminate(self):  # noqa: ANN201
+    def terminate(self):
         pass
 
 
 CONNS = [Connection("A", "z", "B", "u"), Connection("B", "z", "A", "u")]
 
 
-def monolithic(a, b, c, d, e, h, n):  # noqa: ANN001, ANN201
+def monolithic(a, b, c, d, e, h, n):
     x = y = 0.0
     out = []
     M = np.array([[1 + h * a, -h * b], [-h * d, 1 + h * c]])
@@ -89,7 +89,7 @@ def monolithic(a, b, c, d, e, h, n):  # noqa: ANN001, ANN201
     return np.array(out)
 
 
-def make(b=0.5, d=0.8, e=1.0):  # noqa: ANN001, ANN201
+def make(b=0.5, d=0.8, e=1.0):
     return {"A": LinearComponent("A", 1.0, b), "B": LinearComponent("B", 2.0, d, e)}
 
 
@@ -249,45 +249,45 @@ class VectorLinear:
             return 1000 + i
         raise KeyError(variable)
 
-    def variable_names(self, causality=None):  # noqa: ANN001, ANN201
+    def variable_names(self, causality=None):
         return []
 
-    def enter_initialization(self, start_time, parameters):  # noqa: ANN001, ANN201
+    def enter_initialization(self, start_time, parameters):
         self.t = start_time
 
-    def exit_initialization(self):  # noqa: ANN201
+    def exit_initialization(self):
         pass
 
-    def set(self, refs, values):  # noqa: ANN001, ANN201
+    def set(self, refs, values):
         self.u[np.asarray(refs)] = values
 
-    def get(self, refs):  # noqa: ANN001, ANN201
+    def get(self, refs):
         return self.z[np.asarray(refs) - 1000].copy()
 
-    def do_step(self, t, h):  # noqa: ANN001, ANN201
+    def do_step(self, t, h):
         n = self.z.size
         self.z = np.linalg.solve(np.eye(n) + h * self.k, self.z + h * (self.g @ self.u + self.f))
         self.t = t + h
 
-    def save_state(self):  # noqa: ANN201
+    def save_state(self):
         key = len(self.saved) + 1
         while key in self.saved:
             key += 1
         self.saved[key] = (self.z.copy(), self.u.copy(), self.t)
         return key
 
-    def restore_state(self, s):  # noqa: ANN001, ANN201
+    def restore_state(self, s):
         z, u, t = self.saved[s]
         self.z, self.u, self.t = z.copy(), u.copy(), t
 
-    def free_state(self, s):  # noqa: ANN001, ANN201
+    def free_state(self, s):
         del self.saved[s]
 
-    def terminate(self):  # noqa: ANN201
+    def terminate(self):
         pass
 
 
-def _vector_pair(n: int = 6, gain: float = 25.0):  # noqa: ANN202
+def _vector_pair(n: int = 6, gain: float = 25.0):
     rng = np.random.default_rng(7)
     ka = np.diag(rng.uniform(0.5, 2.0, n))
     kb = np.diag(rng.uniform(1.0, 3.0, n))

@@ -42,7 +42,7 @@ class Recorder:
 
     ``reject(t, h)`` True makes doStep raise StepRejected (for step cuts); ``capabilities`` as an FMU's."""
 
-    def __init__(self, name: str, reject=None, capabilities: dict | None = None) -> None:  # noqa: ANN001
+    def __init__(self, name: str, reject=None, capabilities: dict | None = None) -> None:
         self.name = name
         self.z = self.u = 0.0
         self.calls: list[tuple[float, float]] = []  # every doStep, rejected ones included
@@ -54,48 +54,48 @@ class Recorder:
     def reference(self, variable: str) -> int:
         return {"u": 0, "z": 1}[variable]
 
-    def variable_names(self, causality=None):  # noqa: ANN001, ANN201
+    def variable_names(self, causality=None):
         return ["u", "z"]
 
-    def enter_initialization(self, start_time, parameters):  # noqa: ANN001, ANN201
+    def enter_initialization(self, start_time, parameters):
         self.z = 1.0 if self.name == "A" else 0.0
 
-    def exit_initialization(self):  # noqa: ANN201
+    def exit_initialization(self):
         pass
 
-    def set(self, refs, values):  # noqa: ANN001, ANN201
+    def set(self, refs, values):
         self.u = float(values[0])
 
-    def get(self, refs):  # noqa: ANN001, ANN201
+    def get(self, refs):
         return np.array([self.z if r == 1 else self.u for r in refs])
 
-    def do_step(self, t, h):  # noqa: ANN001, ANN201
+    def do_step(self, t, h):
         self.calls.append((t, h))
         if self.reject is not None and self.reject(t, h):
             raise StepRejected(self.name, t, "too large a step (test)")
         self.z += h * (self.u - self.z)
         self.accepted.append((t, h))
 
-    def save_state(self):  # noqa: ANN201
+    def save_state(self):
         key = len(self._states) + 1
         self._states[key] = (self.z, self.u, len(self.accepted))
         return key
 
-    def restore_state(self, s):  # noqa: ANN001, ANN201
+    def restore_state(self, s):
         self.z, self.u, n = self._states[s]
         del self.accepted[n:]
 
-    def free_state(self, s):  # noqa: ANN001, ANN201
+    def free_state(self, s):
         self._states.pop(s, None)
 
-    def terminate(self):  # noqa: ANN201
+    def terminate(self):
         pass
 
 
 CONNS = [Connection("A", "z", "B", "u"), Connection("B", "z", "A", "u")]
 
 
-def pair(t0: float = 0.0, reject=None, capabilities=None, **options) -> tuple[CoSimulation, dict]:  # noqa: ANN001
+def pair(t0: float = 0.0, reject=None, capabilities=None, **options) -> tuple[CoSimulation, dict]:
     comps = {"A": Recorder("A", reject, capabilities), "B": Recorder("B", None, capabilities)}
     co = CoSimulation(comps, CONNS, CouplingOptions(**({"scheme": "jacobi", "iterative": False} | options)))
     co.setup(t0, {})
