@@ -83,8 +83,8 @@ class CouplingOptions:
                 "warning)",
         "choices": NONCONVERGENCE, "flag": "--accept-nonconverged", "cli": False})
     extrapolation: int = field(default=1, metadata={
-        "help": "prediction of the fed-back values at the end of a step: 0 the values at its start, 1 linear "
-                "extrapolation of the last two steps (preCICE extrapolation-order)",
+        "help": "prediction of the fed-back values at the end of a step, as preCICE's extrapolation-order: 0 "
+                "the values at its start, 1 linear extrapolation of the last two steps",
         "choices": (0, 1), "flag": "--extrapolation", "unit": "1"})
     acceleration: str = field(default="iqn-ils", metadata={
         "help": "acceleration of the coupling iterations (preCICE-style): none, constant under-relaxation, "
@@ -101,8 +101,8 @@ class CouplingOptions:
         "help": "IQN-ILS: most columns of the least-squares problem, an integer >= 1",
         "flag": "--iqn-columns", "unit": "1"})
     iqn_filter: float = field(default=1e-2, metadata={
-        "help": "IQN-ILS: QR2 filter limit, in [0, 1) (a column whose part orthogonal to the newer columns is "
-                "below this fraction of its norm is dropped)",
+        "help": "IQN-ILS: QR2 filter limit, in [0, 1): a column is dropped when its part orthogonal to the "
+                "newer columns is below this fraction of its norm",
         "flag": "--iqn-filter", "unit": "1"})
     step_cut: bool = field(default=False, metadata={
         "help": "retry a failed macro step (no convergence, or a component rejected it) with h/2, h/5, h/10, "
