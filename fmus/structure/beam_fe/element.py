@@ -39,6 +39,9 @@ from __future__ import annotations
 from fractions import Fraction
 
 import numpy as np
+import numpy.typing as npt
+
+from .section import FloatArray, RealArray
 
 N_NODES = 3
 N_FIELDS = 7
@@ -66,7 +69,7 @@ BIMOMENT_MAP[5, 0] = 1.0
 _RT3 = {2: ((-1.0, 1.0), (1.0, 1.0), 3), 3: ((-1.0, 0.0, 1.0), (5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0), 5)}
 
 
-def gauss(n: int, dtype=float) -> tuple[np.ndarray, np.ndarray]:
+def gauss(n: int, dtype: npt.DTypeLike = float) -> tuple[RealArray, RealArray]:
     """Gauss-Legendre points and weights on [-1, 1], accurate in ``dtype`` (Newton-polished for longdouble)."""
     if n in _RT3:
         sgn, _, q = _RT3[n]
@@ -75,16 +78,16 @@ def gauss(n: int, dtype=float) -> tuple[np.ndarray, np.ndarray]:
         wts = np.asarray([5, 8, 5], dtype=dtype) / 9 if n == 3 else np.ones(2, dtype=dtype)
         return xi, wts
     x0, _ = np.polynomial.legendre.leggauss(n)
-    x = x0.astype(dtype)
+    x: RealArray = x0.astype(dtype)
     for _ in range(3):  # Newton on P_n in the target precision
         p, dp = _legendre_and_derivative(n, x)
         x = x - p / dp
     _, dp = _legendre_and_derivative(n, x)
-    w = 2 / ((1 - x * x) * dp * dp)
+    w: RealArray = 2 / ((1 - x * x) * dp * dp)
     return x, w
 
 
-def _legendre_and_derivative(n: int, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _legendre_and_derivative(n: int, x: RealArray) -> tuple[RealArray, RealArray]:
     p0, p1 = np.ones_like(x), x.copy()
     for k in range(2, n + 1):
         p0, p1 = p1, ((2 * k - 1) * x * p1 - (k - 1) * p0) / k
@@ -122,43 +125,43 @@ def _hermite5_coefficients() -> list[list[Fraction]]:
 _H5 = _hermite5_coefficients()
 
 
-def hermite5(xi: np.ndarray, dtype=float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def hermite5(xi: npt.ArrayLike, dtype: npt.DTypeLike = float) -> tuple[RealArray, RealArray, RealArray]:
     """Quintic Hermite functions and their first two xi-derivatives, each (n_pts, 6).
 
     Columns ``[H_1, H_2, H_3, Ht_1, Ht_2, Ht_3]`` (value functions of the nodes xi = -1, 0, 1, then the
     unit-d/dxi-slope functions).
     """
-    xi = np.atleast_1d(np.asarray(xi, dtype=dtype))
+    x: RealArray = np.atleast_1d(np.asarray(xi, dtype=dtype))
     c = np.array([[float(v) for v in row] for row in _H5], dtype=dtype) if dtype is float else np.array(
         [[np.asarray(v.numerator, dtype=dtype) / np.asarray(v.denominator, dtype=dtype) for v in row]
          for row in _H5], dtype=dtype)
     k = np.arange(6)
-    powers = xi[:, None] ** k[None, :]
+    powers = x[:, None] ** k[None, :]
     d1 = np.zeros_like(powers)
-    d1[:, 1:] = k[1:] * xi[:, None] ** (k[1:] - 1)
+    d1[:, 1:] = k[1:] * x[:, None] ** (k[1:] - 1)
     d2 = np.zeros_like(powers)
-    d2[:, 2:] = k[2:] * (k[2:] - 1) * xi[:, None] ** (k[2:] - 2)
+    d2[:, 2:] = k[2:] * (k[2:] - 1) * x[:, None] ** (k[2:] - 2)
     return powers @ c.T, d1 @ c.T, d2 @ c.T
 
 
-def lagrange3(xi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def lagrange3(xi: npt.ArrayLike) -> tuple[RealArray, RealArray]:
     """Quadratic Lagrange shape functions and d/dxi, each of shape (len(xi), 3)."""
-    xi = np.atleast_1d(np.asarray(xi))
-    if xi.dtype.kind != "f":
-        xi = xi.astype(float)
-    n = np.stack([xi * (xi - 1) / 2, 1 - xi**2, xi * (xi + 1) / 2], axis=-1)
-    dn = np.stack([xi - 0.5, -2 * xi, xi + 0.5], axis=-1)
+    x = np.atleast_1d(np.asarray(xi))
+    if x.dtype.kind != "f":
+        x = x.astype(float)
+    n: RealArray = np.stack([x * (x - 1) / 2, 1 - x**2, x * (x + 1) / 2], axis=-1)
+    dn: RealArray = np.stack([x - 0.5, -2 * x, x + 0.5], axis=-1)
     return n, dn
 
 
-def interpolation_matrices(xi: np.ndarray, le: np.ndarray, dtype=float) -> np.ndarray:
+def interpolation_matrices(xi: npt.ArrayLike, le: npt.ArrayLike, dtype: npt.DTypeLike = float) -> RealArray:
     """Inertia-field interpolation ``[u, V, W, psi_V, psi_W, phi, phi'](xi) = Nm q_e``: (n_el, n_pts, 7, 21)."""
-    xi = np.atleast_1d(np.asarray(xi, dtype=dtype))
-    le = np.asarray(le, dtype=dtype)
-    jac = le / 2
-    n, _ = lagrange3(xi)
-    h, dh, _ = hermite5(xi, dtype)
-    nm = np.zeros((le.size, xi.size, N_INERTIA, N_EDOF), dtype=dtype)
+    x: RealArray = np.atleast_1d(np.asarray(xi, dtype=dtype))
+    lengths: RealArray = np.asarray(le, dtype=dtype)
+    jac = lengths / 2
+    n, _ = lagrange3(x)
+    h, dh, _ = hermite5(x, dtype)
+    nm: RealArray = np.zeros((lengths.size, x.size, N_INERTIA, N_EDOF), dtype=dtype)
     for a in range(N_NODES):
         for f in (U, V, W, PSI_V, PSI_W):
             nm[:, :, f, N_FIELDS * a + f] = n[None, :, a]
@@ -169,13 +172,13 @@ def interpolation_matrices(xi: np.ndarray, le: np.ndarray, dtype=float) -> np.nd
     return nm
 
 
-def _raw_strain_matrices(xi: np.ndarray, le: np.ndarray, dtype) -> np.ndarray:
+def _raw_strain_matrices(xi: RealArray, le: npt.ArrayLike, dtype: npt.DTypeLike) -> RealArray:
     """Displacement-compatible ``B`` (n_el, n_pts, 7, 21), shear strains not projected."""
-    le = np.asarray(le, dtype=dtype)
-    jac = le / 2
+    lengths: RealArray = np.asarray(le, dtype=dtype)
+    jac = lengths / 2
     n, dn = lagrange3(xi)
     _, dh, d2h = hermite5(xi, dtype)
-    b = np.zeros((le.size, xi.size, N_STRAINS, N_EDOF), dtype=dtype)
+    b: RealArray = np.zeros((lengths.size, xi.size, N_STRAINS, N_EDOF), dtype=dtype)
     for a in range(N_NODES):
         for k, f in LAGRANGE_DERIV.items():
             b[:, :, k, N_FIELDS * a + f] = dn[None, :, a] / jac[:, None]
@@ -188,31 +191,32 @@ def _raw_strain_matrices(xi: np.ndarray, le: np.ndarray, dtype) -> np.ndarray:
     return b
 
 
-def strain_matrices(xi: np.ndarray, le: np.ndarray, assumed_shear: bool = True, dtype=float) -> np.ndarray:
+def strain_matrices(xi: npt.ArrayLike, le: npt.ArrayLike, assumed_shear: bool = True,
+                    dtype: npt.DTypeLike = float) -> RealArray:
     """``B`` for every element and point: (n_el, n_pts, 7, 21).
 
     With ``assumed_shear`` the shear rows are the linear interpolant of their values at the 2-point Gauss
     stations (B-bar, see the module docstring); otherwise the displacement-compatible (locking) strains.
     """
-    xi = np.atleast_1d(np.asarray(xi, dtype=dtype))
-    b = _raw_strain_matrices(xi, le, dtype)
+    x: RealArray = np.atleast_1d(np.asarray(xi, dtype=dtype))
+    b = _raw_strain_matrices(x, le, dtype)
     if assumed_shear:
         xg, _ = gauss(2, dtype)
         bg = _raw_strain_matrices(xg, le, dtype)
         # linear Lagrange through xg: L_0 = (xg1 - xi) / (xg1 - xg0), L_1 = (xi - xg0) / (xg1 - xg0)
-        lin = np.stack([(xg[1] - xi) / (xg[1] - xg[0]), (xi - xg[0]) / (xg[1] - xg[0])], axis=-1)
+        lin = np.stack([(xg[1] - x) / (xg[1] - xg[0]), (x - xg[0]) / (xg[1] - xg[0])], axis=-1)
         rows = list(SHEAR_ROWS)
         b[:, :, rows, :] = np.einsum("pg,egki->epki", lin, bg[:, :, rows, :])
     return b
 
 
-def _per_element(a: np.ndarray, n_el: int, dtype=float) -> np.ndarray:
-    a = np.asarray(a, dtype=dtype)
-    return np.broadcast_to(a, (n_el, *a.shape[-2:])) if a.ndim == 2 else a
+def _per_element(a: npt.ArrayLike, n_el: int, dtype: npt.DTypeLike = float) -> RealArray:
+    arr: RealArray = np.asarray(a, dtype=dtype)
+    return np.broadcast_to(arr, (n_el, *arr.shape[-2:])) if arr.ndim == 2 else arr
 
 
-def element_stiffness(stiffness: np.ndarray, le: np.ndarray, n_gauss: int = 5, dtype=float,
-                      assumed_shear: bool = True) -> np.ndarray:
+def element_stiffness(stiffness: npt.ArrayLike, le: npt.ArrayLike, n_gauss: int = 5, dtype: npt.DTypeLike = float,
+                      assumed_shear: bool = True) -> RealArray:
     """``K_e = sum_g w_g J Bb_g^T A Bb_g`` for all elements, (n_el, 21, 21).
 
     ``stiffness`` is the 7x7 section matrix over ``STRAIN_NAMES_7`` (or (n_el, 7, 7)). The default 5-point
@@ -220,33 +224,35 @@ def element_stiffness(stiffness: np.ndarray, le: np.ndarray, n_gauss: int = 5, d
     for slender beams (kept for the locking test). ``dtype=np.longdouble`` evaluates the matrices in extended
     precision (used for the refined static solve).
     """
-    le = np.asarray(le, dtype=dtype)
+    lengths: RealArray = np.asarray(le, dtype=dtype)
     xi, w = gauss(n_gauss, dtype)
-    b = strain_matrices(xi, le, assumed_shear, dtype)
-    a = _per_element(stiffness, le.size, dtype)
-    return np.einsum("g,e,egki,ekl,eglj->eij", w, le / 2, b, a, b)
+    b = strain_matrices(xi, lengths, assumed_shear, dtype)
+    a = _per_element(stiffness, lengths.size, dtype)
+    ke: RealArray = np.einsum("g,e,egki,ekl,eglj->eij", w, lengths / 2, b, a, b)
+    return ke
 
 
-def element_mass(section_mass: np.ndarray, le: np.ndarray, n_gauss: int = 6) -> np.ndarray:
+def element_mass(section_mass: npt.ArrayLike, le: npt.ArrayLike, n_gauss: int = 6) -> FloatArray:
     """Consistent mass ``M_e = sum_g w_g J Nm_g^T M_s Nm_g``, (n_el, 21, 21); 6 points are exact."""
-    le = np.asarray(le, dtype=float)
+    lengths = np.asarray(le, dtype=float)
     xi, w = gauss(n_gauss)
-    nm = interpolation_matrices(xi, le)
-    ms = _per_element(section_mass, le.size)
-    return np.einsum("g,e,egki,ekl,eglj->eij", w, 0.5 * le, nm, ms, nm)
+    nm = interpolation_matrices(xi, lengths)
+    ms = _per_element(section_mass, lengths.size)
+    me: FloatArray = np.einsum("g,e,egki,ekl,eglj->eij", w, 0.5 * lengths, nm, ms, nm)
+    return me
 
 
-def _thermal_operator(le: np.ndarray, pmap: np.ndarray, n_gauss: int) -> np.ndarray:
-    le = np.asarray(le, dtype=float)
+def _thermal_operator(le: npt.ArrayLike, pmap: FloatArray, n_gauss: int) -> FloatArray:
+    lengths = np.asarray(le, dtype=float)
     xi, w = gauss(n_gauss)
-    b = strain_matrices(xi, le)
+    b = strain_matrices(xi, lengths)
     lin = np.stack([0.5 * (1.0 - xi), 0.5 * (1.0 + xi)], axis=-1)  # (ng, 2)
     bp = np.einsum("egki,kc->egic", b, pmap)  # (ne, ng, 21, nc)
-    ge = np.einsum("g,e,egic,gs->eisc", w, 0.5 * le, bp, lin)  # (ne, 21, 2, nc)
-    return ge.reshape(le.size, N_EDOF, 2 * pmap.shape[1])
+    ge: FloatArray = np.einsum("g,e,egic,gs->eisc", w, 0.5 * lengths, bp, lin)  # (ne, 21, 2, nc)
+    return ge.reshape(lengths.size, N_EDOF, 2 * pmap.shape[1])
 
 
-def element_thermal_load(le: np.ndarray, n_gauss: int = 5) -> np.ndarray:
+def element_thermal_load(le: npt.ArrayLike, n_gauss: int = 5) -> FloatArray:
     """Consistent thermal load operator, (n_el, 21, 6).
 
     ``f_e = Ge @ [s_left, s_right]`` with ``s = [N_T, M_T_V, M_T_W]`` at the element end stations, linearly
@@ -256,14 +262,15 @@ def element_thermal_load(le: np.ndarray, n_gauss: int = 5) -> np.ndarray:
     return _thermal_operator(le, THERMAL_MAP, n_gauss)
 
 
-def element_bimoment_load(le: np.ndarray, n_gauss: int = 5) -> np.ndarray:
+def element_bimoment_load(le: npt.ArrayLike, n_gauss: int = 5) -> FloatArray:
     """Thermal bimoment load operator, (n_el, 21, 2): ``f_e = int (-phi'')_q B_w^T dx``, B_w^T linear."""
     return _thermal_operator(le, BIMOMENT_MAP, n_gauss)
 
 
-def end_slope_weights(le: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def end_slope_weights(le: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
     """dN/dx of the 3 nodes at the left (xi = -1) and right (xi = +1) element end, each (n_el, 3)."""
-    le = np.asarray(le, dtype=float)
+    jac = (0.5 * np.asarray(le, dtype=float))[:, None]
     _, dn = lagrange3(np.array([-1.0, 1.0]))
-    jac = (0.5 * le)[:, None]
-    return dn[0][None] / jac, dn[1][None] / jac
+    left: FloatArray = dn[0][None] / jac
+    right: FloatArray = dn[1][None] / jac
+    return left, right

@@ -49,6 +49,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .section import FloatArray
+
 __all__ = ["LaminateError", "Material", "Ply", "Laminate", "parse_stacking", "REDUCED_STRAIN_NAMES"]
 
 #: Order of the wall strains/resultants of :meth:`Laminate.reduced_stiffness`.
@@ -108,25 +110,25 @@ class Material:
     def validate(self) -> None:
         """Raise :class:`LaminateError` naming the constant, its value and the violated condition."""
         owner = f"Material {self.name!r}"
+        v: dict[str, float] = {}  # the constants as checked floats (also stored back as such)
         for key in ("E1", "E2", "E3", "G12", "G13", "G23", "nu12", "nu23", "rho", "alpha1", "alpha2",
                     "k1", "k2", "c"):
-            setattr(self, key, _check_finite(owner, key, getattr(self, key)))
+            v[key] = _check_finite(owner, key, getattr(self, key))
+            setattr(self, key, v[key])
         for key in ("E1", "E2", "E3", "G12", "G13", "G23", "rho"):
-            value = getattr(self, key)
-            if value <= 0.0:
-                raise LaminateError(f"{owner}: {key} = {value!r} violates {key} > 0")
+            if v[key] <= 0.0:
+                raise LaminateError(f"{owner}: {key} = {v[key]!r} violates {key} > 0")
         for key in ("k1", "k2", "c"):
-            value = getattr(self, key)
-            if value < 0.0:
-                raise LaminateError(f"{owner}: {key} = {value!r} violates {key} >= 0")
-        det = 1.0 - self.nu12**2 * self.E2 / self.E1
+            if v[key] < 0.0:
+                raise LaminateError(f"{owner}: {key} = {v[key]!r} violates {key} >= 0")
+        det = 1.0 - v["nu12"] ** 2 * v["E2"] / v["E1"]
         if det <= 0.0:
             raise LaminateError(
-                f"{owner}: nu12 = {self.nu12!r} violates the plane-stress positive-definiteness condition "
+                f"{owner}: nu12 = {v['nu12']!r} violates the plane-stress positive-definiteness condition "
                 f"1 - nu12^2 E2/E1 > 0 (got {det:.6g}); |nu12| must be < sqrt(E1/E2) = "
-                f"{math.sqrt(self.E1 / self.E2):.6g}")
-        if abs(self.nu23) >= 1.0:
-            raise LaminateError(f"{owner}: nu23 = {self.nu23!r} violates |nu23| < 1")
+                f"{math.sqrt(v['E1'] / v['E2']):.6g}")
+        if abs(v["nu23"]) >= 1.0:
+            raise LaminateError(f"{owner}: nu23 = {v['nu23']!r} violates |nu23| < 1")
 
     @classmethod
     def isotropic(cls, name: str, E: float, nu: float, rho: float, alpha: float = 0.0, k: float = 0.0,
@@ -136,7 +138,7 @@ class Material:
         return cls(name, E, E, g, nu, rho, E3=E, G13=g, G23=g, nu23=nu, alpha1=alpha, alpha2=alpha,
                    k1=k, k2=k, c=c)
 
-    def Q(self) -> np.ndarray:
+    def Q(self) -> FloatArray:
         """Reduced (plane-stress) stiffness in the material axes, ordering (1, 2, 6)."""
         nu21 = self.nu12 * self.E2 / self.E1
         d = 1.0 - self.nu12 * nu21
@@ -169,15 +171,15 @@ class Laminate:
             if not isinstance(ply.material, Material):
                 raise LaminateError(f"Ply {i}: material must be a Material, got {type(ply.material).__name__}")
         self.plies: list[Ply] = plies
-        t = np.array([p.thickness for p in plies], dtype=float)
-        self.thickness: float = float(t.sum())
+        thicknesses = np.array([p.thickness for p in plies], dtype=float)
+        self.thickness: float = float(thicknesses.sum())
         #: ply interfaces, z[0] = +h/2 (outer surface) ... z[-1] = -h/2.
-        self.z: np.ndarray = self.thickness / 2.0 - np.concatenate([[0.0], np.cumsum(t)])
+        self.z: FloatArray = self.thickness / 2.0 - np.concatenate([[0.0], np.cumsum(thicknesses)])
         zt, zb = self.z[:-1], self.z[1:]
-        self.Qbar: np.ndarray = np.array([_qbar(p.material.Q(), p.angle) for p in plies])  # (n, 3, 3)
-        self.A: np.ndarray = np.einsum("kij,k->ij", self.Qbar, zt - zb)
-        self.B: np.ndarray = np.einsum("kij,k->ij", self.Qbar, (zt**2 - zb**2) / 2.0)
-        self.D: np.ndarray = np.einsum("kij,k->ij", self.Qbar, (zt**3 - zb**3) / 3.0)
+        self.Qbar: FloatArray = np.array([_qbar(p.material.Q(), p.angle) for p in plies])  # (n, 3, 3)
+        self.A: FloatArray = np.einsum("kij,k->ij", self.Qbar, zt - zb)
+        self.B: FloatArray = np.einsum("kij,k->ij", self.Qbar, (zt**2 - zb**2) / 2.0)
+        self.D: FloatArray = np.einsum("kij,k->ij", self.Qbar, (zt**3 - zb**3) / 3.0)
         th = np.radians([p.angle for p in plies])
         g13 = np.array([p.material.G13 for p in plies])
         g23 = np.array([p.material.G23 for p in plies])
@@ -204,7 +206,7 @@ class Laminate:
         self.K44 = float(D[1, 1] - B[0, 1] ** 2 / a11)
         self.K53 = float(D[2, 2] - B[0, 2] ** 2 / a11)
 
-    def reduced_stiffness(self) -> np.ndarray:
+    def reduced_stiffness(self) -> FloatArray:
         """4x4 wall matrix ``Kw`` over :data:`REDUCED_STRAIN_NAMES` (module docstring)."""
         return np.array([[self.K11, self.K12, self.K14, self.K13],
                          [self.K12, self.K22, self.K24, self.K23],
@@ -212,12 +214,12 @@ class Laminate:
                          [self.K13, self.K23, self.K43, self.K53]])
 
     @property
-    def ABD(self) -> np.ndarray:
+    def ABD(self) -> FloatArray:
         """6x6 ``[[A, B], [B, D]]``."""
         return np.block([[self.A, self.B], [self.B, self.D]])
 
     # ------------------------------------------------------------------ thermal
-    def thermal_resultants(self) -> tuple[np.ndarray, np.ndarray]:
+    def thermal_resultants(self) -> tuple[FloatArray, FloatArray]:
         """Unreduced ``(N_T, M_T)`` (3,) each, per unit uniform temperature rise (N/(m K), N/K).
 
         Isotropic ply: ``N_T = E alpha h / (1 - nu) [1, 1, 0]``.
@@ -225,11 +227,11 @@ class Laminate:
         zt, zb = self.z[:-1], self.z[1:]
         alpha = np.array([_alpha_bar(p.material.alpha1, p.material.alpha2, p.angle) for p in self.plies])
         qa = np.einsum("kij,kj->ki", self.Qbar, alpha)
-        n_t = np.einsum("ki,k->i", qa, zt - zb)
-        m_t = np.einsum("ki,k->i", qa, (zt**2 - zb**2) / 2.0)
+        n_t: FloatArray = np.einsum("ki,k->i", qa, zt - zb)
+        m_t: FloatArray = np.einsum("ki,k->i", qa, (zt**2 - zb**2) / 2.0)
         return n_t, m_t
 
-    def reduced_thermal_all(self) -> np.ndarray:
+    def reduced_thermal_all(self) -> FloatArray:
         """Reduced (``N_ss = 0``) thermal resultants ``[n_T, n_sT, m_T, m_sT]`` per unit temperature rise.
 
         Conjugate to :data:`REDUCED_STRAIN_NAMES`; see the module docstring.
@@ -274,7 +276,7 @@ class Laminate:
         return f"Laminate([{angles}] from s, h={self.thickness:.6g} m)"
 
 
-def _qbar(Q: np.ndarray, angle_deg: float) -> np.ndarray:
+def _qbar(Q: FloatArray, angle_deg: float) -> FloatArray:
     """Transformed reduced stiffness for a ply at ``angle_deg`` from axis 1 (= s) toward axis 2 (= x)."""
     th = math.radians(angle_deg)
     c, s = math.cos(th), math.sin(th)
@@ -289,7 +291,7 @@ def _qbar(Q: np.ndarray, angle_deg: float) -> np.ndarray:
     return np.array([[b11, b12, b16], [b12, b22, b26], [b16, b26, b66]])
 
 
-def _alpha_bar(alpha1: float, alpha2: float, angle_deg: float) -> np.ndarray:
+def _alpha_bar(alpha1: float, alpha2: float, angle_deg: float) -> FloatArray:
     """Thermal expansion ``(alpha_s, alpha_x, gamma_sx)`` of a ply at ``angle_deg`` from s (engineering shear)."""
     th = math.radians(angle_deg)
     c, s = math.cos(th), math.sin(th)

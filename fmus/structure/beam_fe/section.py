@@ -31,8 +31,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any, TypeAlias
 
 import numpy as np
+import numpy.typing as npt
+
+#: Array types of beam_fe: float64 arrays; float64 or np.longdouble arrays where a function also runs in
+#: extended precision (the element matrices of the refined static solve); index and mask arrays.
+FloatArray: TypeAlias = npt.NDArray[np.float64]
+RealArray: TypeAlias = npt.NDArray[np.floating[Any]]
+IntArray: TypeAlias = npt.NDArray[np.intp]
+BoolArray: TypeAlias = npt.NDArray[np.bool_]
 
 #: Canonical generalized strains, the row/column order of :attr:`CrossSection.stiffness` (7x7):
 #: ``[u', psi_V', psi_W', V' - psi_V, W' - psi_W, -phi'', phi']``.
@@ -52,12 +61,11 @@ DOF_NAMES: tuple[str, ...] = ("u", "V", "W", "psi_V", "psi_W", "phi", "theta_w")
 INERTIA_FIELDS: tuple[str, ...] = ("u", "V", "W", "psi_V", "psi_W", "phi", "phi'")
 
 
-def legacy_to_7(a6: np.ndarray) -> np.ndarray:
+def legacy_to_7(a6: npt.ArrayLike) -> FloatArray:
     """Re-order a 6x6 matrix over :data:`STRAIN_NAMES` into 7x7 over :data:`STRAIN_NAMES_7` (zero warping)."""
-    a6 = np.asarray(a6, dtype=float)
     a7 = np.zeros((7, 7))
     idx = np.array(LEGACY_TO_7)
-    a7[np.ix_(idx, idx)] = a6
+    a7[np.ix_(idx, idx)] = np.asarray(a6, dtype=float)
     return a7
 
 
@@ -90,14 +98,14 @@ class CrossSection:
         :meth:`mass_matrix`, which must stay positive semi-definite. ``None`` = no couplings.
     """
 
-    stiffness: np.ndarray
+    stiffness: FloatArray
     mass_per_length: float
     rotary_inertia_V: float
     rotary_inertia_W: float
     polar_inertia: float
-    info: dict = field(default_factory=dict)
+    info: dict[str, Any] = field(default_factory=dict)
     warping_inertia: float = 0.0
-    mass_couplings: np.ndarray | None = None
+    mass_couplings: FloatArray | None = None
 
     def __post_init__(self) -> None:
         a = np.array(self.stiffness, dtype=float)
@@ -147,17 +155,18 @@ class CrossSection:
                 raise ValueError("CrossSection.mass_matrix() with mass_couplings is not positive semi-definite")
 
     @property
-    def stiffness6(self) -> np.ndarray:
+    def stiffness6(self) -> FloatArray:
         """Legacy 6x6 view over :data:`STRAIN_NAMES` (the warping row/column dropped)."""
         idx = np.array(LEGACY_TO_7)
-        return self.stiffness[np.ix_(idx, idx)].copy()
+        a6: FloatArray = self.stiffness[np.ix_(idx, idx)].copy()
+        return a6
 
     @property
     def warping_rigidity(self) -> float:
         """``a66 = E Gamma`` (N m^4)."""
         return float(self.stiffness[5, 5])
 
-    def mass_matrix(self) -> np.ndarray:
+    def mass_matrix(self) -> FloatArray:
         """Section inertia matrix (7x7) over :data:`INERTIA_FIELDS` ``[u, V, W, psi_V, psi_W, phi, phi']``.
 
         Kinetic energy per length ``T = 1/2 fdot^T M_s fdot`` with
@@ -165,8 +174,8 @@ class CrossSection:
         (Librescu & Song's b1, b4+b14, b5+b15, I_p, b10+b18; structure notes §2.5).
         """
         m = self.mass_per_length
-        ms = np.diag([m, m, m, self.rotary_inertia_V, self.rotary_inertia_W, self.polar_inertia,
-                      self.warping_inertia])
+        ms: FloatArray = np.diag([m, m, m, self.rotary_inertia_V, self.rotary_inertia_W, self.polar_inertia,
+                                  self.warping_inertia])
         if self.mass_couplings is not None:
             ms = ms + self.mass_couplings
         return ms

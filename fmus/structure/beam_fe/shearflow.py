@@ -77,10 +77,22 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
+import numpy.typing as npt
 
-from .thinwall import STRAIN_NAMES_7, BoxSection, CircularSection, SectionError, SectionProperties, section_properties
+from .laminate import Laminate
+from .section import FloatArray
+from .thinwall import (
+    STRAIN_NAMES_7,
+    BoxSection,
+    CircularSection,
+    SectionError,
+    SectionProperties,
+    WallSegment,
+    section_properties,
+)
 
 __all__ = ["STRAIN_NAMES_6", "FORCE_NAMES_6", "WALL_BENDING_MODES", "ShearFlowError", "ShearFlowFields",
            "shear_flow_fields", "shear_flow_compliance", "shear_flow_stiffness", "classical_from_6x6",
@@ -110,23 +122,23 @@ class ShearFlowFields:
     ``compliance`` the 6x6 membrane compliance ``C``; ``enclosed_area`` ``A_c``.
     """
 
-    s: np.ndarray
-    y: np.ndarray
-    z: np.ndarray
-    dy: np.ndarray
-    dz: np.ndarray
-    weights: np.ndarray
-    r_n: np.ndarray
-    N_xx: np.ndarray
-    q: np.ndarray
-    eps: np.ndarray
-    gamma: np.ndarray
-    compliance: np.ndarray
+    s: FloatArray
+    y: FloatArray
+    z: FloatArray
+    dy: FloatArray
+    dz: FloatArray
+    weights: FloatArray
+    r_n: FloatArray
+    N_xx: FloatArray
+    q: FloatArray
+    eps: FloatArray
+    gamma: FloatArray
+    compliance: FloatArray
     centroid: tuple[float, float]
     enclosed_area: float
 
 
-def _wall_compliance(lam, where: str) -> np.ndarray:
+def _wall_compliance(lam: Laminate, where: str) -> FloatArray:
     """2x2 membrane compliance ``[eps_xx, gamma_sx] = c [N_xx, N_sx]`` at ``N_ss = 0``; B = 0 required."""
     amax = float(np.abs(lam.A).max())
     bmax = float(np.abs(lam.B).max())
@@ -135,10 +147,10 @@ def _wall_compliance(lam, where: str) -> np.ndarray:
             f"{where}: laminate {lam!r} has membrane-bending coupling max|B_ij| = {bmax:.6g} N "
             f"(> {_B_TOL:g} max|A_ij| h = {_B_TOL * amax * lam.thickness:.6g}); the shear-flow method of "
             "beam_fe.shearflow supports symmetric walls (B = 0) only")
-    return np.linalg.inv(lam.A)[1:, 1:]
+    return cast(FloatArray, np.linalg.inv(lam.A)[1:, 1:])  # inv of a float64 matrix is float64
 
 
-def _geometry(seg, t: np.ndarray):
+def _geometry(seg: WallSegment, t: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Position (Y, Z) and unit tangent (Y', Z') of a thinwall segment at parameters ``t`` in [0, 1]."""
     if seg.kind == "line":
         (y0, z0), (y1, z1) = seg.p0, seg.p1
@@ -232,13 +244,13 @@ def shear_flow_fields(section: CircularSection | BoxSection, n_gauss: int | None
         centroid=(yc, zc), enclosed_area=0.5 * two_ac)
 
 
-def shear_flow_compliance(section: CircularSection | BoxSection, n_gauss: int | None = None) -> np.ndarray:
+def shear_flow_compliance(section: CircularSection | BoxSection, n_gauss: int | None = None) -> FloatArray:
     """6x6 membrane compliance ``C`` over :data:`FORCE_NAMES_6` (``U* = 1/2 F^T C F``; module docstring)."""
     return shear_flow_fields(section, n_gauss).compliance
 
 
 def _wall_bending_stiffness(section: CircularSection | BoxSection, fields: ShearFlowFields,
-                            n_gauss: int, mode: str) -> np.ndarray:
+                            n_gauss: int, mode: str) -> FloatArray:
     """Wall plate stiffness ``oint P_b^T Kb P_b ds`` (B = 0), our signs, 6x6; ``Kb`` over [kappa_xx, kappa_sx]:
     ``[[K44, K43], [K43, K53]]`` (mode "librescu", kappa_ss = 0) or ``inv((D^-1)[x, sx])`` (mode "free", M_ss = 0)."""
     segs = section.segments()
@@ -251,12 +263,12 @@ def _wall_bending_stiffness(section: CircularSection | BoxSection, fields: Shear
     pb = np.zeros((n, 2, 6))
     pb[:, 0, 1], pb[:, 0, 2] = -fields.dz, fields.dy  # kappa_xx = Z' theta_y' - Y' theta_x' (Librescu), theta = -psi
     pb[:, 1, 5] = 2.0  # kappa_sx = 2 phi'
-    kbend = np.einsum("pki,pkl,plj,p->ij", pb, kb, pb, fields.weights)
+    kbend: FloatArray = np.einsum("pki,pkl,plj,p->ij", pb, kb, pb, fields.weights)
     return 0.5 * (kbend + kbend.T)
 
 
 def shear_flow_stiffness(section: CircularSection | BoxSection, n_gauss: int | None = None,
-                         wall_bending: str = "librescu") -> np.ndarray:
+                         wall_bending: str = "librescu") -> FloatArray:
     """6x6 Timoshenko section stiffness over :data:`STRAIN_NAMES_6` by the shear-flow (flexibility) method.
 
     ``[N, M_V, M_W, Q_V, Q_W, T] = K @ [u', kappa_V, kappa_W, gamma_V, gamma_W, phi']`` in the conventions of
@@ -270,22 +282,23 @@ def shear_flow_stiffness(section: CircularSection | BoxSection, n_gauss: int | N
         raise ShearFlowError(f"wall_bending = {wall_bending!r}: expected one of {WALL_BENDING_MODES}")
     n_gauss = int(section.default_gauss if n_gauss is None else n_gauss)
     fields = shear_flow_fields(section, n_gauss)
-    k = np.linalg.inv(fields.compliance)
+    k = cast(FloatArray, np.linalg.inv(fields.compliance))  # float64 in, float64 out
     if wall_bending != "none":
         k = k + _wall_bending_stiffness(section, fields, n_gauss, wall_bending)
     return 0.5 * (k + k.T)
 
 
-def classical_from_6x6(k6: np.ndarray) -> np.ndarray:
+def classical_from_6x6(k6: npt.ArrayLike) -> FloatArray:
     """4x4 stiffness over ``[extension, bending_V, bending_W, twist]`` with the shear strains condensed out
     (``Q_V = Q_W = 0``; same as :meth:`beam_fe.thinwall.SectionProperties.classical_stiffness`)."""
-    k6 = np.asarray(k6, dtype=float)
+    k = np.asarray(k6, dtype=float)
     e, g = [0, 1, 2, 5], [3, 4]
-    return k6[np.ix_(e, e)] - k6[np.ix_(e, g)] @ np.linalg.solve(k6[np.ix_(g, g)], k6[np.ix_(g, e)])
+    condensed: FloatArray = k[np.ix_(e, e)] - k[np.ix_(e, g)] @ np.linalg.solve(k[np.ix_(g, g)], k[np.ix_(g, e)])
+    return condensed
 
 
 def timoshenko_7x7(section: CircularSection | BoxSection, include_warping_from: SectionProperties | None = None,
-                   n_gauss: int | None = None, wall_bending: str = "librescu") -> np.ndarray:
+                   n_gauss: int | None = None, wall_bending: str = "librescu") -> FloatArray:
     """7x7 section stiffness over ``STRAIN_NAMES_7`` for :mod:`beam_fe` elements.
 
     The 6x6 of :func:`shear_flow_stiffness` fills the extension, bending, shear and twist rows/columns; the

@@ -23,15 +23,22 @@ the stability at Omega = omega (thermal-notes §4.3).
 
 from __future__ import annotations
 
+from typing import TypeVar
+
 import numpy as np
+import numpy.typing as npt
 
 from .element import N_EDOF, N_FIELDS, gauss, interpolation_matrices
+from .section import FloatArray, IntArray
+
+#: a scalar or an array of body-frame components (:func:`body_to_inertial`)
+Components = TypeVar("Components", float, FloatArray)
 
 _V, _W, _PSI_V, _PSI_W = 1, 2, 3, 4
 
 
 def element_spin_matrices(mass_per_length: float, rotary_V: float, rotary_W: float,
-                          le: np.ndarray, n_gauss: int = 6) -> tuple[np.ndarray, np.ndarray]:
+                          le: npt.ArrayLike, n_gauss: int = 6) -> tuple[FloatArray, FloatArray]:
     """Per-element (G_1, K_1), each (n_el, 21, 21), by exact Gauss quadrature of the interpolations."""
     xi, w = gauss(n_gauss)
     nm = interpolation_matrices(xi, np.asarray(le, dtype=float))  # (n_el, n_pts, 7, 21)
@@ -46,7 +53,7 @@ def element_spin_matrices(mass_per_length: float, rotary_V: float, rotary_W: flo
     return g1, k1
 
 
-def rotation_generator(dof_field: np.ndarray) -> np.ndarray:
+def rotation_generator(dof_field: IntArray) -> FloatArray:
     """J with (J U)_V = -W, (J U)_W = V (and the same for psi_V, psi_W) node by node: the body-frame
     velocity of the frame rotation is Omega J U. ``dof_field`` is the field index of every (free) DOF, in
     node order (7 fields per node, some clamped away)."""
@@ -62,7 +69,7 @@ def rotation_generator(dof_field: np.ndarray) -> np.ndarray:
     return J
 
 
-def body_to_inertial(angle: float, a_V, a_W):  # noqa: ANN001, ANN201 - floats or arrays
+def body_to_inertial(angle: float, a_V: Components, a_W: Components) -> tuple[Components, Components]:
     """Components along the inertial Y, Z of a body-frame (V, W) pair, the body frame being turned by
     ``angle`` = Omega t about X (at t = 0 the frames coincide; thermal_fe heats with cos(phi + Omega t),
     i.e. the sub-solar generator is at phi = -Omega t in the body). The one place of this transformation."""
@@ -70,7 +77,7 @@ def body_to_inertial(angle: float, a_V, a_W):  # noqa: ANN001, ANN201 - floats o
     return c * a_V - s * a_W, s * a_V + c * a_W
 
 
-def tip_spin_terms(n_dof: int, tip_node: int, tip_mass: float) -> tuple[np.ndarray, np.ndarray]:
+def tip_spin_terms(n_dof: int, tip_node: int, tip_mass: float) -> tuple[FloatArray, FloatArray]:
     """(G_1, K_1) contributions of the tip point mass on the full DOF vector."""
     g = np.zeros((n_dof, n_dof))
     k = np.zeros((n_dof, n_dof))

@@ -54,12 +54,13 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+import numpy.typing as npt
 
 from .laminate import Laminate, LaminateError
-from .section import STRAIN_NAMES_7  # the one declaration of the generalized strains
+from .section import STRAIN_NAMES_7, FloatArray, IntArray  # STRAIN_NAMES_7: the one declaration of the strains
 
-__all__ = ["STRAIN_NAMES_7", "LIBRESCU_STRAIN_NAMES", "SectionError", "CircularSection", "BoxSection",
-           "SectionProperties", "section_properties"]
+__all__ = ["STRAIN_NAMES_7", "LIBRESCU_STRAIN_NAMES", "SectionError", "WallSegment", "CircularSection",
+           "BoxSection", "SectionProperties", "section_properties"]
 
 #: Our 7 generalized strains, the row/column order of :attr:`SectionProperties.a`.
 #: Librescu's 7 generalized strains, the order of :attr:`SectionProperties.a_librescu`.
@@ -91,8 +92,9 @@ def _check_layup(layup: str) -> str:
 
 
 @dataclass
-class _Segment:
-    """Straight wall (kind 'line', from p0 to p1) or circular arc (kind 'arc', angles t0..t1, radius R)."""
+class WallSegment:
+    """One wall of a section's contour (:meth:`CircularSection.segments`, :meth:`BoxSection.segments`): a
+    straight wall (kind 'line', from p0 to p1) or a circular arc (kind 'arc', angles t0..t1, radius R)."""
 
     kind: str
     laminate: Laminate
@@ -124,10 +126,10 @@ class CircularSection:
         self.laminate = laminate
         self.layup = _check_layup(layup)
 
-    def segments(self) -> list[_Segment]:
+    def segments(self) -> list[WallSegment]:
         lower = self.laminate if self.layup == "CUS" else self.laminate.mirrored()
-        return [_Segment("arc", self.laminate, radius=self.R, t0=0.0, t1=math.pi),
-                _Segment("arc", lower, radius=self.R, t0=math.pi, t1=2.0 * math.pi)]
+        return [WallSegment("arc", self.laminate, radius=self.R, t0=0.0, t1=math.pi),
+                WallSegment("arc", lower, radius=self.R, t0=math.pi, t1=2.0 * math.pi)]
 
     default_gauss = 32
 
@@ -183,19 +185,19 @@ class BoxSection:
         self.width = width  # mid-line
         self.height = height  # mid-line
 
-    def segments(self) -> list[_Segment]:
+    def segments(self) -> list[WallSegment]:
         w2, h2 = self.width / 2.0, self.height / 2.0
         wl = dict(self.walls)
         upper_l, upper_r = wl["left"], wl["right"]
         lower_l, lower_r, bottom = wl["left"], wl["right"], wl["bottom"]
         if self.layup == "CAS":
             lower_l, lower_r, bottom = lower_l.mirrored(), lower_r.mirrored(), bottom.mirrored()
-        return [_Segment("line", upper_r, (w2, 0.0), (w2, h2)),
-                _Segment("line", wl["top"], (w2, h2), (-w2, h2)),
-                _Segment("line", upper_l, (-w2, h2), (-w2, 0.0)),
-                _Segment("line", lower_l, (-w2, 0.0), (-w2, -h2)),
-                _Segment("line", bottom, (-w2, -h2), (w2, -h2)),
-                _Segment("line", lower_r, (w2, -h2), (w2, 0.0))]
+        return [WallSegment("line", upper_r, (w2, 0.0), (w2, h2)),
+                WallSegment("line", wl["top"], (w2, h2), (-w2, h2)),
+                WallSegment("line", upper_l, (-w2, h2), (-w2, 0.0)),
+                WallSegment("line", lower_l, (-w2, 0.0), (-w2, -h2)),
+                WallSegment("line", bottom, (-w2, -h2), (w2, -h2)),
+                WallSegment("line", lower_r, (w2, -h2), (w2, 0.0))]
 
 
 @dataclass
@@ -210,8 +212,8 @@ class SectionProperties:
     twist rows are non-zero only for laminates with A16 != 0).
     """
 
-    a: np.ndarray
-    a_librescu: np.ndarray
+    a: FloatArray
+    a_librescu: FloatArray
     mass_per_length: float
     rotary_inertia_V: float
     rotary_inertia_W: float
@@ -220,17 +222,17 @@ class SectionProperties:
     centroid: tuple[float, float]
     enclosed_area: float
     perimeter: float
-    s: np.ndarray
-    y: np.ndarray
-    z: np.ndarray
-    weights: np.ndarray
-    psi: np.ndarray
-    F_w: np.ndarray
-    secondary_warping: np.ndarray
-    thermal: np.ndarray
-    thermal_weights: np.ndarray
+    s: FloatArray
+    y: FloatArray
+    z: FloatArray
+    weights: FloatArray
+    psi: FloatArray
+    F_w: FloatArray
+    secondary_warping: FloatArray
+    thermal: FloatArray
+    thermal_weights: FloatArray
     include_A44: bool = True
-    mass_terms: dict = field(default_factory=dict)
+    mass_terms: dict[str, float] = field(default_factory=dict)
     strain_names: tuple[str, ...] = STRAIN_NAMES_7
 
     @property
@@ -273,19 +275,22 @@ class SectionProperties:
         """Warping rigidity a66 = E Gamma (N m^4), named as :attr:`beam_fe.section.CrossSection.warping_rigidity`."""
         return float(self.a[5, 5])
 
-    def thermal_loads(self, dT: np.ndarray) -> np.ndarray:
+    def thermal_loads(self, dT: npt.ArrayLike) -> FloatArray:
         """Thermal generalized forces ``f_T`` (7,) over :data:`STRAIN_NAMES_7` for ``dT`` at the Gauss points."""
-        return self.thermal_weights @ np.asarray(dT, dtype=float)
+        f_t: FloatArray = self.thermal_weights @ np.asarray(dT, dtype=float)
+        return f_t
 
-    def classical_stiffness(self) -> np.ndarray:
+    def classical_stiffness(self) -> FloatArray:
         """4x4 stiffness over ``[extension, bending_V, bending_W, twist]`` with the transverse shears condensed
         out (``Q_V = Q_W = 0``) and free warping (``-phi''`` dropped)."""
         e, g = [0, 1, 2, 6], [3, 4]
         a = self.a
-        return a[np.ix_(e, e)] - a[np.ix_(e, g)] @ np.linalg.solve(a[np.ix_(g, g)], a[np.ix_(g, e)])
+        condensed: FloatArray = a[np.ix_(e, e)] - a[np.ix_(e, g)] @ np.linalg.solve(a[np.ix_(g, g)], a[np.ix_(g, e)])
+        return condensed
 
 
-def _contour_points(segments: list[_Segment], n_gauss: int):
+def _contour_points(segments: list[WallSegment], n_gauss: int) -> tuple[
+        FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, IntArray, FloatArray, FloatArray]:
     """Gauss points of every segment: positions, tangents, weights, segment index, local arc length."""
     xi, wi = np.polynomial.legendre.leggauss(n_gauss)
     t = 0.5 * (xi + 1.0)  # (n_gauss,) in (0, 1)
