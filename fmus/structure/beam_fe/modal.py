@@ -13,15 +13,56 @@ is pure V or pure W bending before it is classified.
 
 from __future__ import annotations
 
+from typing import Protocol, TypedDict
+
 import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 from scipy.linalg import lapack
 
+from .section import FloatArray, IntArray
+
 #: the DOF groups by which modes are classified (also those of the spinning modes, ``spin_modes``)
 MODE_TYPES: tuple[str, ...] = ("extension", "lateral", "transverse", "torsion")
 #: the mode-group map: DOF field index (u, V, W, psi_V, psi_W, phi, theta_w) -> group index in MODE_TYPES
-FIELD_GROUP = np.array([0, 1, 2, 1, 2, 3, 3])
+FIELD_GROUP: IntArray = np.array([0, 1, 2, 1, 2, 3, 3], dtype=np.intp)
+
+
+class ClassifiedMode(TypedDict):
+    """One mode of :func:`modes`: natural frequency, type (one of MODE_TYPES, or 'bending' for a spinning
+    beam's circular whirl) and the kinetic-energy share of every group."""
+
+    frequency_hz: float
+    omega_rad_s: float
+    type: str
+    energy_share: dict[str, float]
+
+
+class Mode(ClassifiedMode):
+    """One mode of ``BeamModel.modes``: with the sense of the tip's whirl ('forward', 'backward' or 'none'),
+    the growth rate Re s (1/s) and whether it is stable."""
+
+    whirl: str
+    stable: bool
+    growth_rate_1_s: float
+
+
+class ModeShapes(TypedDict):
+    """The lowest modes with their shapes (``BeamModel.mode_shapes``): frequencies, mass-normalized shapes
+    (n_free x count), energy shares (count x 4 over ``type_names`` = MODE_TYPES) and the types."""
+
+    frequency_hz: FloatArray
+    omega_rad_s: FloatArray
+    shapes: FloatArray
+    energy_share: FloatArray
+    types: list[str]
+    type_names: tuple[str, ...]
+
+
+class HasModeShapes(Protocol):
+    """What :func:`modes` needs of a model (``BeamModel`` has it)."""
+
+    def mode_shapes(self, count: int, rtol: float = ...) -> ModeShapes: ...
 
 
 #: subspace iteration: converged when every wanted Ritz pair has ||K^-1 M x_j - mu_j x_j||_M <= SUBSPACE_RTOL
@@ -34,7 +75,7 @@ SUBSPACE_STALL = 1e3
 SUBSPACE_MAX_ITERATIONS = 60
 
 
-def _band_cholesky(a: np.ndarray) -> np.ndarray | None:
+def _band_cholesky(a: FloatArray) -> FloatArray | None:
     """Banded Cholesky factor of the symmetric ``a`` (LAPACK dpbtrf, upper band storage), or None when the
     non-zero pattern is not narrow (bandwidth kd with 4 (2 kd + 1) > n) or ``a`` is not positive definite."""
     n = a.shape[0]
@@ -45,11 +86,12 @@ def _band_cholesky(a: np.ndarray) -> np.ndarray | None:
     up = rows <= cols
     ab = np.zeros((kd + 1, n))
     ab[kd + rows[up] - cols[up], cols[up]] = a[rows[up], cols[up]]
+    factor: FloatArray
     factor, info = lapack.dpbtrf(ab)
     return factor if info == 0 else None
 
 
-def subspace_eigensolve(K: np.ndarray, M: np.ndarray, n_modes: int) -> tuple[np.ndarray, np.ndarray] | None:
+def subspace_eigensolve(K: FloatArray, M: FloatArray, n_modes: int) -> tuple[FloatArray, FloatArray] | None:
     """Lowest ``n_modes`` eigenpairs by subspace iteration on the inverse problem, or None where it does not
     apply (K not banded or not positive definite, a subspace of more than half the modes, no convergence).
 
@@ -82,12 +124,15 @@ def subspace_eigensolve(K: np.ndarray, M: np.ndarray, n_modes: int) -> tuple[np.
     x = np.random.default_rng(0).standard_normal((n, p))
     previous = np.inf
     for _ in range(SUBSPACE_MAX_ITERATIONS):
-        mx = m_op @ x
+        mx: FloatArray = m_op @ x
+        z: FloatArray
         z, info = lapack.dpbtrs(factor, mx)
         if info != 0:
             return None
         gram = x.T @ mx
         h = z.T @ mx  # X^T M K^-1 M X
+        mu: FloatArray
+        c: FloatArray
         try:
             mu, c = sla.eigh(0.5 * (h + h.T), 0.5 * (gram + gram.T))
         except np.linalg.LinAlgError:
@@ -97,7 +142,7 @@ def subspace_eigensolve(K: np.ndarray, M: np.ndarray, n_modes: int) -> tuple[np.
         mu, c = mu[::-1], c[:, ::-1]
         x, z = x @ c, z @ c  # M-orthonormal Ritz vectors and K^-1 M of them
         r = z[:, :k] - x[:, :k] * mu[:k]
-        res = np.sqrt(np.einsum("ij,ij->j", r, m_op @ r))
+        res: FloatArray = np.sqrt(np.einsum("ij,ij->j", r, m_op @ r))
         err = float(np.max(res / (SUBSPACE_RTOL * mu[:k] + SUBSPACE_ATOL * mu[0])))
         if err <= 1.0 or (err <= SUBSPACE_STALL and err > 0.9 * previous):
             return np.sqrt(1.0 / mu[:k]), x[:, :k]
@@ -106,7 +151,7 @@ def subspace_eigensolve(K: np.ndarray, M: np.ndarray, n_modes: int) -> tuple[np.
     return None
 
 
-def eigensolve(K: np.ndarray, M: np.ndarray, n_modes: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+def eigensolve(K: FloatArray, M: FloatArray, n_modes: int | None = None) -> tuple[FloatArray, FloatArray]:
     """Lowest ``n_modes`` (all if None) eigenpairs: ``omega`` (rad/s, ascending), mass-normalized ``Phi``.
 
     A few of many modes come from :func:`subspace_eigensolve`; the full spectrum, or when that does not apply,
@@ -118,8 +163,9 @@ def eigensolve(K: np.ndarray, M: np.ndarray, n_modes: int | None = None) -> tupl
         if found is not None:
             return found
     massive = np.any(M != 0.0, axis=1)
+    x: FloatArray | None = None
     if massive.all():
-        kc, mc, x = K, M, None
+        kc, mc = K, M
     else:
         s, m = ~massive, massive
         ksm = K[np.ix_(s, m)]
@@ -129,7 +175,8 @@ def eigensolve(K: np.ndarray, M: np.ndarray, n_modes: int | None = None) -> tupl
         mc = M[np.ix_(m, m)]
     nm = kc.shape[0]
     k = nm if n_modes is None else max(1, min(int(n_modes), nm))
-    lam = None
+    lam: FloatArray | None = None
+    vec: FloatArray
     if k < nm:
         # The lowest k as the largest k of the inverse problem M phi = mu K phi (mu = 1/omega^2). A dense
         # symmetric eigensolver finds every eigenvalue to an absolute error ~ eps * (largest eigenvalue) (the
@@ -140,6 +187,7 @@ def eigensolve(K: np.ndarray, M: np.ndarray, n_modes: int | None = None) -> tupl
         # largest, mu_1 = 1/omega_1^2 sets the error scale, and omega_1 agrees to ~1e-9 across those (omega_k
         # to ~ eps omega_k^2 / omega_1^2). The full spectrum (k = nm, e.g. for modal damping) needs the top
         # of it as accurately as the bottom and stays with the direct problem.
+        mu: FloatArray | None
         try:
             mu, vec = sla.eigh(mc, kc, subset_by_index=[nm - k, nm - 1])
         except np.linalg.LinAlgError:  # K not positive definite: keep the direct problem
@@ -160,7 +208,7 @@ def eigensolve(K: np.ndarray, M: np.ndarray, n_modes: int | None = None) -> tupl
     return omega, phi
 
 
-def modal_damping_matrix(M: np.ndarray, omega: np.ndarray, phi: np.ndarray, zeta: float) -> np.ndarray:
+def modal_damping_matrix(M: FloatArray, omega: FloatArray, phi: FloatArray, zeta: float) -> FloatArray:
     """Modal damping ``C = M Phi diag(2 zeta omega_i) Phi^T M`` (dense, symmetric).
 
     With mass-normalized ``Phi`` of *all* modes of the constrained system,
@@ -175,7 +223,7 @@ def modal_damping_matrix(M: np.ndarray, omega: np.ndarray, phi: np.ndarray, zeta
     return 0.5 * (c + c.T)
 
 
-def group_energy_shares(M: np.ndarray, phi: np.ndarray, dof_field: np.ndarray) -> np.ndarray:
+def group_energy_shares(M: FloatArray, phi: FloatArray, dof_field: IntArray) -> FloatArray:
     """Kinetic-energy share of each group in MODE_TYPES for each mode: (n_modes, 4)."""
     mphi = M @ phi
     dens = phi * mphi  # (n, k)
@@ -184,11 +232,12 @@ def group_energy_shares(M: np.ndarray, phi: np.ndarray, dof_field: np.ndarray) -
     for g in range(len(MODE_TYPES)):
         shares[:, g] = dens[groups == g].sum(axis=0)
     total = shares.sum(axis=1, keepdims=True)
-    return shares / np.where(total > 0.0, total, 1.0)
+    normalized: FloatArray = shares / np.where(total > 0.0, total, 1.0)
+    return normalized
 
 
-def separate_degenerate(M: np.ndarray, omega: np.ndarray, phi: np.ndarray, dof_field: np.ndarray,
-                        rtol: float = 1e-6) -> np.ndarray:
+def separate_degenerate(M: FloatArray, omega: FloatArray, phi: FloatArray, dof_field: IntArray,
+                        rtol: float = 1e-6) -> FloatArray:
     """Rotate eigenvectors inside clusters of equal ``omega^2`` to diagonalize the lateral-group mass.
 
     Returns a new ``Phi`` (still mass-orthonormal); in each cluster the most lateral vector comes first and
@@ -216,19 +265,19 @@ def separate_degenerate(M: np.ndarray, omega: np.ndarray, phi: np.ndarray, dof_f
     return phi
 
 
-def classify(shares: np.ndarray) -> list[str]:
+def classify(shares: FloatArray) -> list[str]:
     """Mode type = group with the largest kinetic-energy share."""
     return [MODE_TYPES[int(g)] for g in np.argmax(shares, axis=1)]
 
 
-def modes(model, count: int) -> list[dict]:
+def modes(model: HasModeShapes, count: int) -> list[ClassifiedMode]:
     """Lowest ``count`` modes of a :class:`~.model.BeamModel` as dicts.
 
     Keys: ``frequency_hz``, ``omega_rad_s``, ``type`` (one of MODE_TYPES) and ``energy_share`` (dict type ->
     kinetic-energy share).
     """
     data = model.mode_shapes(count)
-    out = []
+    out: list[ClassifiedMode] = []
     for i in range(len(data["types"])):
         out.append({
             "frequency_hz": float(data["frequency_hz"][i]),

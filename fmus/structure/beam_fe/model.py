@@ -29,8 +29,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
+from typing import Literal, TypeAlias
 
 import numpy as np
+import numpy.typing as npt
 import scipy.linalg as sla
 import scipy.sparse as sp
 from scipy.linalg import lapack
@@ -47,6 +50,8 @@ from .element import (
 )
 from .modal import (
     MODE_TYPES,
+    Mode,
+    ModeShapes,
     classify,
     eigensolve,
     group_energy_shares,
@@ -55,7 +60,8 @@ from .modal import (
 )
 from .modal import modes as _modes
 from .params import BeamParams
-from .section import CrossSection
+from .section import BoolArray, CrossSection, FloatArray, IntArray, RealArray
+from .spin import body_to_inertial, element_spin_matrices, rotation_generator, tip_spin_terms
 from .spin_modes import projected_spin_frequencies, spinning_modes
 
 
@@ -66,27 +72,33 @@ class BeamSolverError(RuntimeError):
 #: banded storage is used when the (lower + upper) bandwidth times this factor is below the matrix order
 _BAND_FACTOR = 4
 
-
-def _fsolve(fac: tuple, rhs: np.ndarray) -> np.ndarray:
-    """Solve with a factorization ``(kind, data)`` from :func:`_factor`.
-
-    ``kind``: "cho" / "lu" (dense, scipy.linalg), "band_cho" (LAPACK dpbtrf, upper banded storage),
-    "band_lu" (LAPACK dgbtrf, ``data = (lu, ipiv, kl, ku)``) or "inv" (dense explicit inverse).
-    """
-    kind, f = fac
-    if kind == "inv":
-        return f @ rhs
-    if kind == "band_cho":
-        return lapack.dpbtrs(f, rhs)[0]
-    if kind == "band_lu":
-        lu, piv, kl, ku = f
-        return lapack.dgbtrs(lu, kl, ku, rhs, piv)[0]
-    if kind == "lu":
-        return sla.lu_solve(f, rhs, check_finite=False)
-    return sla.cho_solve(f, rhs, check_finite=False)
+#: A factorization for repeated solves, ``(kind, data)`` (:func:`_factor`, :func:`_fsolve`): "inv" (dense
+#: explicit inverse), "band_cho" (LAPACK dpbtrf factor, upper band storage), "band_lu" (LAPACK dgbtrf,
+#: ``data = (lu, ipiv, kl, ku)``), "lu" / "cho" (dense, scipy.linalg lu_factor / cho_factor).
+Factorization: TypeAlias = (tuple[Literal["inv", "band_cho"], FloatArray]
+                            | tuple[Literal["band_lu"], tuple[FloatArray, IntArray, int, int]]
+                            | tuple[Literal["lu"], tuple[FloatArray, IntArray]]
+                            | tuple[Literal["cho"], tuple[FloatArray, bool]])
 
 
-def _factor(a: np.ndarray, symmetric: bool) -> tuple:
+def _fsolve(fac: Factorization, rhs: FloatArray) -> FloatArray:
+    """Solve with a :data:`Factorization` ``(kind, data)`` from :func:`_factor` (or scipy's dense ones)."""
+    x: FloatArray
+    if fac[0] == "inv":
+        x = fac[1] @ rhs
+    elif fac[0] == "band_cho":
+        x = lapack.dpbtrs(fac[1], rhs)[0]
+    elif fac[0] == "band_lu":
+        lu, piv, kl, ku = fac[1]
+        x = lapack.dgbtrs(lu, kl, ku, rhs, piv)[0]
+    elif fac[0] == "lu":
+        x = sla.lu_solve(fac[1], rhs, check_finite=False)
+    else:
+        x = sla.cho_solve(fac[1], rhs, check_finite=False)
+    return x
+
+
+def _factor(a: FloatArray, symmetric: bool) -> Factorization:
     """Factorize the square matrix ``a`` for repeated solves: Cholesky if ``symmetric`` (positive definite),
     else LU with partial pivoting. In LAPACK banded storage when the non-zero pattern is narrow (the
     element-assembled K, M and the gyroscopic matrix are); a dense matrix (the modal damping matrix is dense)
@@ -122,17 +134,18 @@ def _factor(a: np.ndarray, symmetric: bool) -> tuple:
     return "band_lu", (lu, piv, kl, ku)
 
 
-def _sparse_or_dense(a: np.ndarray):
+def _sparse_or_dense(a: FloatArray) -> FloatArray | sp.csr_array:
     """``a`` as a CSR matrix if it is sparse (<= 25 % non-zeros), else ``a`` itself: for fast matvecs."""
     nnz = np.count_nonzero(a)
     return sp.csr_array(a) if 4 * nnz <= a.size else a
 
 
-def _assemble(ke: np.ndarray, rows: np.ndarray, cols: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+def _assemble(ke: RealArray, rows: IntArray, cols: IntArray, shape: tuple[int, int]) -> FloatArray:
     """Dense sum of element blocks ``ke[e]`` into ``(rows[e], cols[e])`` (vectorized, via COO)."""
     r = np.broadcast_to(rows[:, :, None], ke.shape).ravel()
     c = np.broadcast_to(cols[:, None, :], ke.shape).ravel()
-    return sp.coo_matrix((ke.ravel(), (r, c)), shape=shape).toarray()
+    dense: FloatArray = sp.coo_matrix((ke.ravel(), (r, c)), shape=shape).toarray()
+    return dense
 
 
 class BeamModel:
@@ -152,6 +165,13 @@ class BeamModel:
 
     KEFF_CACHE_SIZE = 8
 
+    # set by _add_spin for a spinning model (Omega != 0) only
+    G_spin: FloatArray
+    K_spin: FloatArray
+    C_G: FloatArray
+    K_Omega: FloatArray
+    J: FloatArray
+
     def __init__(self, params: BeamParams, section: CrossSection | None = None, *,
                  warping_restrained: bool | None = None) -> None:
         params.validate()
@@ -166,19 +186,19 @@ class BeamModel:
             warping_restrained = self.section.warping_rigidity > 0.0
         self.warping_restrained = bool(warping_restrained)
         fixed = np.arange(N_FIELDS) if self.warping_restrained else np.arange(N_FIELDS - 1)
-        free_dofs = np.setdiff1d(np.arange(self.n_dof), fixed)
+        free_dofs: IntArray = np.setdiff1d(np.arange(self.n_dof), fixed)
         self.free_dofs = free_dofs
-        self.n_free = free_dofs.size
+        self.n_free = int(free_dofs.size)
         self.n_stations = n_el + 1
-        self.x_nodes = np.linspace(0.0, length, self.n_nodes)
-        self.x_stations = self.x_nodes[::2].copy()
-        self.dof_field = np.tile(np.arange(N_FIELDS), self.n_nodes)[free_dofs]
+        self.x_nodes: FloatArray = np.linspace(0.0, length, self.n_nodes)
+        self.x_stations: FloatArray = self.x_nodes[::2].copy()
+        self.dof_field: IntArray = np.tile(np.arange(N_FIELDS), self.n_nodes)[free_dofs]
         le = np.diff(self.x_stations)
 
         # element DOF index arrays (built once)
-        e = np.arange(n_el)
+        e: IntArray = np.arange(n_el)
         nodes = 2 * e[:, None] + np.arange(3)[None, :]  # (n_el, 3)
-        edofs = (N_FIELDS * nodes[:, :, None] + np.arange(N_FIELDS)[None, None, :]).reshape(n_el, N_EDOF)
+        edofs: IntArray = (N_FIELDS * nodes[:, :, None] + np.arange(N_FIELDS)[None, None, :]).reshape(n_el, N_EDOF)
         nd = self.n_dof
 
         # stiffness evaluated in extended precision, kept per element for the refined static solve
@@ -213,24 +233,25 @@ class BeamModel:
             np.add.at(s_full, (rows_r, cols), wr / n_adj[e + 1][:, None])
 
         free = np.ix_(free_dofs, free_dofs)
-        self.K = np.ascontiguousarray(0.5 * (k_full[free] + k_full[free].T))
+        self.K: FloatArray = np.ascontiguousarray(0.5 * (k_full[free] + k_full[free].T))
         self.K_E = self.K  # elastic stiffness (non-rotating modes, modal damping); K gets the spin terms
-        self.M = np.ascontiguousarray(0.5 * (m_full[free] + m_full[free].T))
-        self.G = np.ascontiguousarray(g_full[free_dofs])
-        self.G_B = np.ascontiguousarray(gb_full[free_dofs])
-        self.S = np.ascontiguousarray(s_full[:, free_dofs])
+        self.M: FloatArray = np.ascontiguousarray(0.5 * (m_full[free] + m_full[free].T))
+        self.G: FloatArray = np.ascontiguousarray(g_full[free_dofs])
+        self.G_B: FloatArray = np.ascontiguousarray(gb_full[free_dofs])
+        self.S: FloatArray = np.ascontiguousarray(s_full[:, free_dofs])
         position = np.full(self.n_dof, -1)
         position[free_dofs] = np.arange(self.n_free)
-        self.tip: dict[str, np.ndarray] = {}
+        self.tip: dict[str, FloatArray] = {}
         for name, f in (("tip_U", 0), ("tip_V", 1), ("tip_W", 2), ("tip_twist", 5), ("tip_twist_rate", THETA)):
             row = np.zeros(self.n_free)
             row[position[N_FIELDS * tip_node + f]] = 1.0
             self.tip[name] = row
         self.tip_index = {name: int(np.argmax(row)) for name, row in self.tip.items()}
 
-        self._massive = np.any(self.M != 0.0, axis=1)
-        self._eig: tuple[np.ndarray, np.ndarray] | None = None  # (omega, Phi), lowest modes
+        self._massive: BoolArray = np.any(self.M != 0.0, axis=1)
+        self._eig: tuple[FloatArray, FloatArray] | None = None  # (omega, Phi), lowest modes
         self.zeta = float(params.zeta)
+        self.C: FloatArray
         if self.zeta > 0.0:
             omega, phi = self.eigensolution()
             self.C = modal_damping_matrix(self.M, omega, phi, self.zeta)
@@ -246,75 +267,75 @@ class BeamModel:
         self._M_op = _sparse_or_dense(self.M)
         self._C_op = _sparse_or_dense(self.C)
         self._S_op = _sparse_or_dense(self.S)
-        self._keff_cache: dict[float, tuple] = {}
-        self._k_factor = None
-        self._m_factor = None
-        self._k_nz = None
-        self._km_nz = None
+        self._keff_cache: dict[float, tuple[Factorization, sp.csr_array]] = {}
+        self._k_factor: Factorization | None = None
+        self._m_factor: Factorization | None = None
+        self._k_nz: tuple[IntArray, IntArray, RealArray] | None = None
+        self._km_nz: tuple[IntArray, IntArray, RealArray, RealArray] | None = None
         #: mixed-precision refinement steps in :meth:`effective_solve` (0 = plain Cholesky solve)
         self.refine_solves = 1
 
         self.t = 0.0
-        self.u = np.zeros(self.n_free)
-        self.v = np.zeros(self.n_free)
-        self.a = np.zeros(self.n_free)
+        self.u: FloatArray = np.zeros(self.n_free)
+        self.v: FloatArray = np.zeros(self.n_free)
+        self.a: FloatArray = np.zeros(self.n_free)
 
     # ------------------------------------------------------------------ loads and outputs
-    def load_vector(self, loads: np.ndarray) -> np.ndarray:
+    def load_vector(self, loads: npt.ArrayLike) -> FloatArray:
         """``f = G @ loads`` with ``loads = concat(N_T, M_T_V, M_T_W)`` at the stations (N, N m)."""
-        loads = np.asarray(loads, dtype=float).ravel()
-        if loads.size != 3 * self.n_stations:
+        values = np.asarray(loads, dtype=float).ravel()
+        if values.size != 3 * self.n_stations:
             raise ValueError(f"loads must have length 3 * n_stations = {3 * self.n_stations}, "
-                             f"got {loads.size}")
-        return self.G @ loads  # dense: bit-equal to ``model.G @ loads`` of callers that assemble rhs themselves
+                             f"got {values.size}")
+        f: FloatArray = self.G @ values  # dense: bit-equal to ``model.G @ loads`` of callers that assemble rhs
+        return f
 
-    def bimoment_load_vector(self, bimoments: np.ndarray) -> np.ndarray:
+    def bimoment_load_vector(self, bimoments: npt.ArrayLike) -> FloatArray:
         """``f = G_B @ B_w^T`` with the thermal bimoment ``B_w^T`` (N m^2) at the stations."""
-        bimoments = np.asarray(bimoments, dtype=float).ravel()
-        if bimoments.size != self.n_stations:
-            raise ValueError(f"bimoments must have length n_stations = {self.n_stations}, got {bimoments.size}")
-        return self.G_B @ bimoments
+        values = np.asarray(bimoments, dtype=float).ravel()
+        if values.size != self.n_stations:
+            raise ValueError(f"bimoments must have length n_stations = {self.n_stations}, got {values.size}")
+        f: FloatArray = self.G_B @ values
+        return f
 
-    def outputs(self) -> dict:
+    def outputs(self) -> dict[str, FloatArray | float]:
         """Station slopes ``slope_V``/``slope_W`` (rad), ``tip_V``/``tip_W``/``tip_U`` (m), ``tip_twist`` (rad),
         ``tip_twist_rate`` (phi'(L), rad/m), all in the **inertial** frame (V along Y, W along Z). Spinning
         (Omega != 0): the model works in the body frame; its slopes and tip displacements are turned by the
         spin angle Omega t (``beam_fe.spin.body_to_inertial``) and also returned as ``*_body``."""
-        slopes = self._S_op @ self.u
+        slopes: FloatArray = self._S_op @ self.u
         ns = self.n_stations
-        out = {"slope_V": slopes[:ns].copy(), "slope_W": slopes[ns:].copy()}
-        for name, i in self.tip_index.items():
-            out[name] = float(self.u[i])
+        slope_v, slope_w = slopes[:ns].copy(), slopes[ns:].copy()
+        tips = {name: float(self.u[i]) for name, i in self.tip_index.items()}
+        out: dict[str, FloatArray | float] = {"slope_V": slope_v, "slope_W": slope_w, **tips}
         if self.Omega != 0.0:
-            from .spin import body_to_inertial
-
             angle = self.Omega * self.t
-            for a, b in (("slope_V", "slope_W"), ("tip_V", "tip_W")):
-                out[a + "_body"], out[b + "_body"] = out[a], out[b]
-                out[a], out[b] = body_to_inertial(angle, out[a + "_body"], out[b + "_body"])
+            out["slope_V_body"], out["slope_W_body"] = slope_v, slope_w
+            out["slope_V"], out["slope_W"] = body_to_inertial(angle, slope_v, slope_w)
+            out["tip_V_body"], out["tip_W_body"] = tips["tip_V"], tips["tip_W"]
+            out["tip_V"], out["tip_W"] = body_to_inertial(angle, tips["tip_V"], tips["tip_W"])
         return out
 
-    def inertial_slope_operator(self, t: float) -> np.ndarray:
+    def inertial_slope_operator(self, t: float) -> FloatArray:
         """``S_in(t)`` with ``concat(slope_V, slope_W)`` (inertial) ``= S_in(t) @ U``: the slope operator turned
         by the spin angle Omega t (equal to ``S`` without spin); used by the monolithic solver."""
         if self.Omega == 0.0:
             return self.S
-        from .spin import body_to_inertial
-
         ns = self.n_stations
         sv, sw = body_to_inertial(self.Omega * t, self.S[:ns], self.S[ns:])
         return np.vstack([sv, sw])
 
-    def _k_matvec_ext(self, u: np.ndarray) -> np.ndarray:
+    def _k_matvec_ext(self, u: FloatArray) -> RealArray:
         """``K @ u`` in extended precision (np.longdouble), element by element (vectorized)."""
         uf = np.zeros(self.n_dof, dtype=np.longdouble)
         uf[self.free_dofs] = u
         fe = np.einsum("eij,ej->ei", self._ke_ext, uf[self._edofs])
         out = np.zeros(self.n_dof, dtype=np.longdouble)
         np.add.at(out, self._edofs, fe)
-        return out[self.free_dofs]
+        ku: RealArray = out[self.free_dofs]
+        return ku
 
-    def static_solve(self, loads: np.ndarray, refine: int = 2) -> np.ndarray:
+    def static_solve(self, loads: npt.ArrayLike, refine: int = 2) -> FloatArray:
         """Static displacement ``U`` with ``K U = G @ loads``.
 
         Cholesky solve followed by ``refine`` steps of mixed-precision iterative refinement (residual with the
@@ -322,16 +343,19 @@ class BeamModel:
         accuracy in plain double precision; refinement restores ~1e-12 where
         np.longdouble is wider than double (x86).
         """
-        if self._k_factor is None:
-            if self._nonsymmetric:  # spinning: K_E + K_Omega may be indefinite above a critical speed
-                self._k_factor = ("lu", sla.lu_factor(self.K))
-            else:
-                self._k_factor = ("cho", sla.cho_factor(self.K))
+        fac: Factorization
+        if self._k_factor is not None:
+            fac = self._k_factor
+        elif self._nonsymmetric:  # spinning: K_E + K_Omega may be indefinite above a critical speed
+            fac = ("lu", sla.lu_factor(self.K))
+        else:
+            fac = ("cho", sla.cho_factor(self.K))
+        self._k_factor = fac
         f = self.load_vector(loads)
-        u = _fsolve(self._k_factor, f)
+        u = _fsolve(fac, f)
         for _ in range(int(refine)):
             r = np.asarray(f.astype(np.longdouble) - self._k_matvec_ext(u), dtype=float)
-            u = u + _fsolve(self._k_factor, r)
+            u = u + _fsolve(fac, r)
         return u
 
     def energy(self) -> float:
@@ -350,20 +374,21 @@ class BeamModel:
         return float(0.5 * self.v @ (self.M @ self.v) + 0.5 * float(strain))
 
     # ------------------------------------------------------------------ time integration
-    def _solve_acceleration(self, rhs: np.ndarray) -> np.ndarray:
+    def _solve_acceleration(self, rhs: FloatArray) -> FloatArray:
         """``M a = rhs`` on the DOFs with mass; massless DOFs (no rotary inertia) get a = 0 (never used).
 
         Banded Cholesky (M is element-assembled): a dense factorization of the full M is a threaded LAPACK
         call whose BLAS workers spin when a host runs one thread at a time (valgrind)."""
         m = self._massive
-        if self._m_factor is None:
-            self._m_factor = _factor(self.M[np.ix_(m, m)], symmetric=True)
+        fac = self._m_factor
+        if fac is None:
+            fac = self._m_factor = _factor(self.M[np.ix_(m, m)], symmetric=True)
         a = np.zeros(self.n_free)
-        a[m] = _fsolve(self._m_factor, rhs[m])
+        a[m] = _fsolve(fac, rhs[m])
         return a
 
-    def initialize(self, t0: float, loads0: np.ndarray, u0: np.ndarray | None = None,
-                   v0: np.ndarray | None = None) -> None:
+    def initialize(self, t0: float, loads0: npt.ArrayLike, u0: npt.ArrayLike | None = None,
+                   v0: npt.ArrayLike | None = None) -> None:
         """Set ``t = t0``, ``u = v = 0`` (or optional ``u0``, ``v0``); ``a`` from ``M a0 = f0 - C v0 - K u0``.
 
         ``loads0`` = concat(N_T, M_T_V, M_T_W) at the stations (length 3 n_stations).
@@ -381,7 +406,7 @@ class BeamModel:
             raise ValueError(f"dt = {dt!r} s is out of range: must be finite and > 0")
         return dt
 
-    def effective_factor(self, dt: float):
+    def effective_factor(self, dt: float) -> Factorization:
         """Factorization ``(kind, data)`` of ``K_eff = K + (2/dt) C + (4/dt^2) M``, cached by ``dt``.
 
         Cholesky (symmetric: non-spinning) or LU (spinning: the gyroscopic matrix makes K_eff unsymmetric), in
@@ -390,7 +415,7 @@ class BeamModel:
         """
         return self._effective(dt)[0]
 
-    def _effective(self, dt: float) -> tuple:
+    def _effective(self, dt: float) -> tuple[Factorization, sp.csr_array]:
         """Cached ``(factorization, K + 4/dt^2 M in extended precision as CSR)`` for ``dt``."""
         dt = self._check_dt(dt)
         entry = self._keff_cache.get(dt)
@@ -413,12 +438,10 @@ class BeamModel:
             self._keff_cache[dt] = entry
         return entry
 
-    def _add_spin(self, params: BeamParams, le: np.ndarray, edofs: np.ndarray, nd: int, tip_node: int,
-                  free: tuple) -> None:
+    def _add_spin(self, params: BeamParams, le: FloatArray, edofs: IntArray, nd: int, tip_node: int,
+                  free: tuple[IntArray, ...]) -> None:
         """Gyroscopic and spin-stiffness matrices (beam_fe.spin): K = K_E + Omega^2 K_1 (+ Omega C_D J),
         C = C_D + Omega G_1."""
-        from .spin import element_spin_matrices, rotation_generator, tip_spin_terms
-
         sec = self.section
         g_e, k_e = element_spin_matrices(sec.mass_per_length, sec.rotary_inertia_V, sec.rotary_inertia_W, le)
         g_full = _assemble(g_e, edofs, edofs, (nd, nd))
@@ -439,7 +462,7 @@ class BeamModel:
             self.J = rotation_generator(self.dof_field)
             self.K = self.K + self.Omega * (self.C_D @ self.J)
 
-    def _km_nonzeros(self):
+    def _km_nonzeros(self) -> tuple[IntArray, IntArray, RealArray, RealArray]:
         """Common sparsity pattern of K and M (row-sorted) with their values in extended precision."""
         if self._km_nz is None:
             rows, cols = np.nonzero((self.K != 0.0) | (self.M != 0.0))
@@ -447,7 +470,7 @@ class BeamModel:
                            self.M[rows, cols].astype(np.longdouble))
         return self._km_nz
 
-    def effective_solve(self, dt: float, rhs: np.ndarray) -> np.ndarray:
+    def effective_solve(self, dt: float, rhs: npt.ArrayLike) -> FloatArray:
         """Solve ``K_eff x = rhs`` with the cached factorization (rhs may be (n_free,) or (n_free, k)).
 
         ``refine_solves`` (default 1) steps of mixed-precision iterative refinement follow the solve with the
@@ -459,34 +482,34 @@ class BeamModel:
         """
         dt = self._check_dt(dt)
         fac, ext_op = self._effective(dt)
-        rhs = np.asarray(rhs, dtype=float)
-        x = _fsolve(fac, rhs)
+        b = np.asarray(rhs, dtype=float)
+        x = _fsolve(fac, b)
         for _ in range(int(self.refine_solves)):
             if not np.all(np.isfinite(x)):
                 break
-            r = (rhs.astype(np.longdouble) - ext_op @ x.astype(np.longdouble)).astype(float)
+            r: FloatArray = (b.astype(np.longdouble) - ext_op @ x.astype(np.longdouble)).astype(float)
             if self._damped:
                 r -= (2.0 / dt) * (self._C_op @ x)
             x = x + _fsolve(fac, r)
         return x
 
-    def predictor_rhs(self, dt: float) -> np.ndarray:
+    def predictor_rhs(self, dt: float) -> FloatArray:
         """``b`` such that the new displacement solves ``K_eff u1 = b + f1`` (``f1 = G @ loads1``)."""
         dt = self._check_dt(dt)
-        b = self._M_op @ ((4.0 / dt**2) * self.u + (4.0 / dt) * self.v + self.a)
+        b: FloatArray = self._M_op @ ((4.0 / dt**2) * self.u + (4.0 / dt) * self.v + self.a)
         if self._damped:
             b += self._C_op @ ((2.0 / dt) * self.u + self.v)
         return b
 
-    def commit(self, u1: np.ndarray, dt: float) -> None:
+    def commit(self, u1: npt.ArrayLike, dt: float) -> None:
         """Accept ``u1`` as the displacement at ``t + dt``; update ``v``, ``a`` by the Newmark relations."""
         dt = self._check_dt(dt)
-        u1 = np.array(u1, dtype=float).reshape(self.n_free)
-        if not np.all(np.isfinite(u1)):
+        u = np.array(u1, dtype=float).reshape(self.n_free)
+        if not np.all(np.isfinite(u)):
             raise BeamSolverError(f"non-finite displacement committed at t = {self.t + dt!r} s")
-        self._advance(u1, dt)
+        self._advance(u, dt)
 
-    def _advance(self, u1: np.ndarray, dt: float) -> None:
+    def _advance(self, u1: FloatArray, dt: float) -> None:
         """:meth:`commit` of a checked, finite, model-owned ``u1`` (float64, shape (n_free,))."""
         du = u1 - self.u
         a1 = (4.0 / dt**2) * du - (4.0 / dt) * self.v - self.a
@@ -494,7 +517,7 @@ class BeamModel:
         self.u, self.v, self.a = u1, v1, a1
         self.t = self.t + dt
 
-    def step(self, dt: float, loads1: np.ndarray) -> None:
+    def step(self, dt: float, loads1: npt.ArrayLike) -> None:
         """One Newmark step to ``t + dt`` under the thermal loads ``loads1`` at ``t + dt``."""
         dt = self._check_dt(dt)
         rhs = self.predictor_rhs(dt)
@@ -510,23 +533,23 @@ class BeamModel:
         self._advance(u1, dt)
 
     # ------------------------------------------------------------------ state
-    def get_state(self) -> dict:
+    def get_state(self) -> dict[str, float | FloatArray]:
         """Copies of the state: ``t`` (float) and ``u``, ``v``, ``a`` (float arrays); npz-serializable."""
         return {"t": float(self.t), "u": self.u.copy(), "v": self.v.copy(), "a": self.a.copy()}
 
-    def set_state(self, state: dict) -> None:
+    def set_state(self, state: Mapping[str, npt.ArrayLike]) -> None:
         """Restore a state from :meth:`get_state` (bit-exact copy)."""
-        arrays = {}
+        arrays: dict[str, FloatArray] = {}
         for key in ("u", "v", "a"):
             arr = np.array(state[key], dtype=float)
             if arr.shape != (self.n_free,):
                 raise ValueError(f"state[{key!r}] has shape {arr.shape}, expected ({self.n_free},)")
             arrays[key] = arr
-        self.t = float(state["t"])
+        self.t = float(np.asarray(state["t"], dtype=float))
         self.u, self.v, self.a = arrays["u"], arrays["v"], arrays["a"]
 
     # ------------------------------------------------------------------ modal analysis
-    def eigensolution(self, count: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    def eigensolution(self, count: int | None = None) -> tuple[FloatArray, FloatArray]:
         """Lowest ``count`` (all if None) eigenpairs ``(omega, Phi)``, Phi mass-normalized; cached."""
         n_avail = int(self._massive.sum())
         need = n_avail if count is None else min(int(count), n_avail)
@@ -536,15 +559,16 @@ class BeamModel:
         omega, phi = self._eig
         return omega[:need], phi[:, :need]
 
-    def frequencies_hz(self, count: int) -> np.ndarray:
+    def frequencies_hz(self, count: int) -> FloatArray:
         """Lowest ``count`` natural frequencies (Hz); spinning: rotating-frame frequencies of the
         gyroscopic problem."""
         if self.Omega != 0.0:  # Galerkin projection on the lowest non-rotating modes (fast; modes() is exact)
-            return spin_sweep(self.params, self.section, np.array([self.Omega]), count)[0] / (2.0 * math.pi)
+            rotating: FloatArray = spin_sweep(self.params, self.section, np.array([self.Omega]), count)[0]
+            return rotating / (2.0 * math.pi)
         omega, _ = self.eigensolution(count)
         return omega / (2.0 * math.pi)
 
-    def mode_shapes(self, count: int, rtol: float = 1e-6) -> dict:
+    def mode_shapes(self, count: int, rtol: float = 1e-6) -> ModeShapes:
         """Lowest ``count`` modes with degenerate pairs separated into pure V / pure W bending.
 
         Returns arrays ``frequency_hz``, ``omega_rad_s``, ``shapes`` (n_free x count, mass-normalized),
@@ -566,21 +590,18 @@ class BeamModel:
             "type_names": MODE_TYPES,
         }
 
-    def modes(self, count: int) -> list[dict]:
+    def modes(self, count: int) -> list[Mode]:
         """Lowest ``count`` modes as dicts ``frequency_hz``, ``omega_rad_s``, ``type``, ``energy_share``,
-        ``whirl`` and ``stable`` (spinning: the quadratic eigenproblem in the rotating frame)."""
+        ``whirl``, ``stable`` and ``growth_rate_1_s`` (spinning: the quadratic eigenproblem in the rotating
+        frame; not spinning: no whirl, stable, growth rate -zeta omega of the modal damping)."""
         if self.Omega != 0.0:
             return spinning_modes(self, count)
-        out = _modes(self, count)
-        for m in out:
-            m.setdefault("whirl", "none")
-            m.setdefault("stable", True)
-            m.setdefault("growth_rate_1_s", -self.zeta * m["omega_rad_s"])
-        return out
+        return [Mode(**m, whirl="none", stable=True, growth_rate_1_s=-self.zeta * m["omega_rad_s"])
+                for m in _modes(self, count)]
 
 
-def spin_sweep(params: BeamParams, section: CrossSection | None, spin_rates: np.ndarray, count: int,
-               n_basis: int = 40) -> np.ndarray:
+def spin_sweep(params: BeamParams, section: CrossSection | None, spin_rates: npt.ArrayLike, count: int,
+               n_basis: int = 40) -> FloatArray:
     """Rotating-frame frequencies (rad/s, shape (len(spin_rates), count)) for a sweep of spin rates, by a
     Galerkin projection of eq. (13) on the lowest ``n_basis`` non-rotating modes (M-orthonormal) of the boom
     ``params`` / ``section`` (``params.Omega`` is ignored; damping on the body-frame velocity):

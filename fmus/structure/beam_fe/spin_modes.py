@@ -16,22 +16,45 @@ which :class:`~.model.BeamModel` satisfies); this module does not import the mod
 from __future__ import annotations
 
 import math
+from typing import Protocol
 
 import numpy as np
+import numpy.typing as npt
 import scipy.linalg as sla
 
-from .modal import FIELD_GROUP, MODE_TYPES
+from .modal import FIELD_GROUP, MODE_TYPES, Mode
+from .section import FloatArray, IntArray
 
 
-def spinning_modes(model, count: int) -> list[dict]:  # noqa: ANN001 - BeamModel
-    """Lowest ``count`` modes of the rotating-frame quadratic eigenproblem of ``model`` (Omega != 0).
+class GyroscopicSystem(Protocol):
+    """What :func:`spinning_modes` reads of a spinning model (``BeamModel`` with Omega != 0): the matrices of
+    ``M U'' + C U' + K U = F`` on the free DOFs, their field indices, the free-DOF index of the tip
+    displacements ``tip_V`` and ``tip_W`` and the spin rate (rad/s)."""
 
-    ``model`` provides ``n_free``, ``M``, ``C``, ``K``, ``dof_field``, ``tip_index`` and ``Omega``.
-    """
+    @property
+    def n_free(self) -> int: ...
+    @property
+    def M(self) -> FloatArray: ...
+    @property
+    def C(self) -> FloatArray: ...
+    @property
+    def K(self) -> FloatArray: ...
+    @property
+    def dof_field(self) -> IntArray: ...
+    @property
+    def tip_index(self) -> dict[str, int]: ...
+    @property
+    def Omega(self) -> float: ...
+
+
+def spinning_modes(model: GyroscopicSystem, count: int) -> list[Mode]:
+    """Lowest ``count`` modes of the rotating-frame quadratic eigenproblem of ``model`` (Omega != 0)."""
     n = model.n_free
     M, C, K = model.M, model.C, model.K
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-K, -C]])
     B = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), M]])
+    s: npt.NDArray[np.complex128]
+    vecs: npt.NDArray[np.complex128]
     s, vecs = sla.eig(A, B)
     finite = np.isfinite(s)
     s, vecs = s[finite], vecs[:n, finite]
@@ -43,10 +66,10 @@ def spinning_modes(model, count: int) -> list[dict]:  # noqa: ANN001 - BeamModel
     s, vecs = s[order][:count], vecs[:, order][:, :count]
     groups = FIELD_GROUP[model.dof_field]
     iv, iw = model.tip_index["tip_V"], model.tip_index["tip_W"]
-    out = []
+    out: list[Mode] = []
     for k in range(s.size):
         x = vecs[:, k]
-        share = {}
+        share: dict[str, float] = {}
         for g, name in enumerate(MODE_TYPES):
             sel = groups == g
             share[name] = float(np.real(np.conj(x[sel]) @ (M[np.ix_(sel, sel)] @ x[sel])))
@@ -56,7 +79,7 @@ def spinning_modes(model, count: int) -> list[dict]:  # noqa: ANN001 - BeamModel
         if bend >= 0.5 and min(share["lateral"], share["transverse"]) > 0.3 * bend:
             mtype = "bending"
         else:
-            mtype = max(share, key=share.get)
+            mtype = max(share, key=lambda name: share[name])
         xv, xw = x[iv], x[iw]
         orbit = float(np.imag(np.conj(xv) * xw))
         amp = float(abs(xv) ** 2 + abs(xw) ** 2)
@@ -78,15 +101,16 @@ def spinning_modes(model, count: int) -> list[dict]:  # noqa: ANN001 - BeamModel
     return out
 
 
-def projected_spin_frequencies(omega: np.ndarray, damping: np.ndarray, gyroscopic: np.ndarray,
-                               spin_stiffness: np.ndarray, spin_rates: np.ndarray, count: int) -> np.ndarray:
+def projected_spin_frequencies(omega: FloatArray, damping: FloatArray, gyroscopic: FloatArray,
+                               spin_stiffness: FloatArray, spin_rates: npt.ArrayLike, count: int) -> FloatArray:
     """Rotating-frame frequencies (rad/s, shape (len(spin_rates), count)) of eq. (13) projected on ``m``
     M-orthonormal non-rotating modes with the natural frequencies ``omega`` (m,) and the projected
     ``damping`` = Phi^T C_D Phi, ``gyroscopic`` = Phi^T G_1 Phi and ``spin_stiffness`` = Phi^T K_1 Phi (m, m):
     (I s^2 + (Phi^T C_D Phi + Omega Phi^T G_1 Phi) s + diag(omega^2) + Omega^2 Phi^T K_1 Phi) y = 0."""
     m = omega.size
-    out = np.zeros((len(spin_rates), count))
-    for i, om in enumerate(spin_rates):
+    rates = np.atleast_1d(np.asarray(spin_rates, dtype=float))
+    out = np.zeros((rates.size, count))
+    for i, om in enumerate(rates):
         A = np.block([[np.zeros((m, m)), np.eye(m)],
                       [-(np.diag(omega**2) + om**2 * spin_stiffness), -(damping + om * gyroscopic)]])
         s = np.linalg.eigvals(A)
