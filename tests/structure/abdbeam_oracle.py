@@ -3,11 +3,15 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 import pytest
 
+from beam_fe.laminate import Laminate
 
-def abdbeam_4x4(points, laminates) -> np.ndarray:  # noqa: ANN001 - list of (y, z), list of beam_fe Laminate
+
+def abdbeam_4x4(points: Sequence[tuple[float, float]], laminates: Sequence[Laminate]) -> np.ndarray:
     """Segment i runs from point i to point i+1 (closed) with laminates[i]; abdbeam's laminate x is the beam
     axis, so the angles are theta_axis = 90 - theta_s (B = 0 laminates: the normal sense is moot)."""
     ab = pytest.importorskip("abdbeam")
