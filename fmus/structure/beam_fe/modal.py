@@ -1,8 +1,11 @@
 """Eigen-analysis, mode classification and modal damping.
 
 Free vibration of the semi-discrete system (Ko & Kim eq. (13), non-spinning): ``K phi = omega^2 M phi`` with
-mass-normalized eigenvectors (``Phi^T M Phi = I``). DOFs without mass (rotations when the rotary inertia is
-switched off) are statically condensed: ``K_c = K_mm - K_ms K_ss^-1 K_sm``, ``phi_s = -K_ss^-1 K_sm phi_m``.
+mass-normalized eigenvectors (``Phi^T M Phi = I``). A few of many modes come from a subspace iteration on the
+inverse problem with a banded Cholesky factor of K (:func:`subspace_eigensolve`), the full spectrum from a
+dense solver. DOFs without mass (rotations when the rotary inertia is switched off) follow statically: the
+solves ``K z = M x`` give them directly; the dense solver condenses them, ``K_c = K_mm - K_ms K_ss^-1 K_sm``,
+``phi_s = -K_ss^-1 K_sm phi_m``.
 
 Modes are classified by the kinetic-energy share ``e_g = phi_g . (M phi)_g`` of the DOF groups
 (extension: u; lateral: V, psi_V; transverse: W, psi_W; torsion: phi, theta_w); the shares sum to 1. The isotropic
