@@ -127,31 +127,27 @@ class FacadeBase(Fmi2Slave):
                                                    "thermoflutter build --elements/--circumferential)"))
 
     def _array_input(self, name: str, n: int, unit: str, description: str) -> None:
-        arr = np.zeros(n)
-        self._inputs[name] = arr
-        for i in range(n):
-            self.register_variable(
-                Real(
-                    f"{name}[{i + 1}]",
-                    causality=Fmi2Causality.input,
-                    variability=Fmi2Variability.continuous,
-                    description=f"{description}, station {i + 1} [{unit}]",
-                    getter=lambda name=name, i=i: self._inputs[name][i],
-                    setter=lambda v, name=name, i=i: self._inputs[name].__setitem__(i, v),
-                ),
-                nested=False,
-            )
+        """An input array ``name[1]`` .. ``name[n]`` (one Real per station)."""
+        self._inputs[name] = np.zeros(n)
+        self._array_variables(self._inputs, name, Fmi2Causality.input, unit, description, "station")
 
     def _array_output(self, name: str, n: int, unit: str, description: str, label: str = "station") -> None:
+        """An output array ``name[1]`` .. ``name[n]`` (one Real per station, or per ``label``)."""
         self._outputs[name] = np.zeros(n)
-        for i in range(n):
+        self._array_variables(self._outputs, name, Fmi2Causality.output, unit, description, label)
+
+    def _array_variables(self, store: dict[str, np.ndarray], name: str, causality: Fmi2Causality, unit: str,
+                         description: str, label: str) -> None:
+        settable = causality == Fmi2Causality.input
+        for i in range(len(store[name])):
             self.register_variable(
                 Real(
                     f"{name}[{i + 1}]",
-                    causality=Fmi2Causality.output,
+                    causality=causality,
                     variability=Fmi2Variability.continuous,
                     description=f"{description}, {label} {i + 1} [{unit}]",
-                    getter=lambda name=name, i=i: self._outputs[name][i],
+                    getter=lambda name=name, i=i: store[name][i],
+                    setter=(lambda v, name=name, i=i: store[name].__setitem__(i, v)) if settable else None,
                 ),
                 nested=False,
             )
