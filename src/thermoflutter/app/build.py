@@ -44,13 +44,16 @@ class BuildError(RuntimeError):
 
 
 def source_root() -> Path:
-    """The project source tree (the FMU scripts are not installed as packages)."""
+    """Where the FMU scripts, the native loader's source, the SSP sources and the example sections are: the
+    project checkout this module runs from (editable install), or the copy a wheel carries in
+    ``thermoflutter/_project`` (the same layout: ``fmus/``, ``ssp/``, ``examples/sections/``), so that
+    ``thermoflutter build`` works from an installed package in any folder."""
     here = Path(__file__).resolve()
-    for cand in (here.parents[3], Path.cwd()):
-        if (cand / "fmus" / "thermal" / "thermal_fmu.py").exists():
+    for cand in (here.parents[3], here.parents[1] / "_project"):
+        if (cand / "fmus" / "thermal" / "thermal_fmu.py").is_file():
             return cand
-    raise BuildError("cannot find the thermoflutter source tree (fmus/thermal/thermal_fmu.py); "
-                     "run `thermoflutter build` from the project folder")
+    raise BuildError(f"cannot find the FMU sources (fmus/thermal/thermal_fmu.py) in {here.parents[3]} or "
+                     f"{here.parents[1] / '_project'}: reinstall thermoflutter")
 
 
 @dataclass(frozen=True)
@@ -93,6 +96,19 @@ def _ignore(_dir: str, names: list[str]) -> list[str]:
 FMU_REQUIREMENTS = ("numpy", "scipy")
 
 
+def _declared_dependencies(root: Path) -> list[str]:
+    """The project's dependency specifiers: from ``pyproject.toml`` in a checkout, else from the installed
+    distribution's metadata (the same list; extras' requirements left out)."""
+    pyproject = root / "pyproject.toml"
+    if pyproject.is_file():
+        import tomllib
+
+        return list(tomllib.loads(pyproject.read_text())["project"]["dependencies"])
+    from importlib.metadata import requires
+
+    return [r.split(";")[0] for r in requires("thermoflutter") or [] if "extra ==" not in r]
+
+
 def fmu_requirements(root: Path) -> str:
     """The ``resources/requirements.txt`` of every FMU (``pythonfmu deploy -f X.fmu`` pip-installs it into the
     Python that runs the FMU): the numpy and scipy version ranges of the project's ``pyproject.toml``.
@@ -101,13 +117,11 @@ def fmu_requirements(root: Path) -> str:
     environment, where exact pins would make pip up- or downgrade packages the host also uses; the ranges are
     what the project itself declares to work with.
     """
-    import tomllib
-
-    deps = tomllib.loads((root / "pyproject.toml").read_text())["project"]["dependencies"]
+    deps = _declared_dependencies(root)
     by_name = {re.match(r"[A-Za-z0-9_.\-]+", d).group(0).lower(): d.replace(" ", "") for d in deps}
     missing = [n for n in FMU_REQUIREMENTS if n not in by_name]
     if missing:
-        raise BuildError(f"pyproject.toml declares no {', '.join(missing)}: cannot write the FMUs' requirements.txt")
+        raise BuildError(f"the project declares no {', '.join(missing)}: cannot write the FMUs' requirements.txt")
     from importlib.metadata import version
 
     built_with = ", ".join(f"{n} {version(n)}" for n in FMU_REQUIREMENTS)
