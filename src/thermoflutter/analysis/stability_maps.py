@@ -113,9 +113,9 @@ def spinning_boundary(kappa: float, zeta: float, mu: float, sign: int, eta_max: 
 
 
 def plot_figure(figure: int, data: dict, out: Path) -> Path:
-    from thermoflutter.app.plotting import _mpl, _save
+    from thermoflutter.app.plotting import pyplot, save_figure
 
-    plt = _mpl()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 4.8))
     if figure in (10, 11, 13, 14):
         k = np.array(data["kappa"])
@@ -140,4 +140,4 @@ def plot_figure(figure: int, data: dict, out: Path) -> Path:
         ax.set_title(f"Spinning beam, eq. (16) (cf. Ko & Kim Fig. {figure})\n{data['model']}", fontsize=10)
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7)
-    return _save(fig, out)
+    return save_figure(fig, out)

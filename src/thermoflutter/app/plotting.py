@@ -5,14 +5,20 @@ from __future__ import annotations
 
 import csv
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from thermoflutter.analysis.signals import oscillation_about_mean
 
 
-def _mpl():
-    import matplotlib
+def pyplot() -> Any:
+    """matplotlib's pyplot on the non-interactive Agg backend (figures are written to files); a clear error
+    when matplotlib is not installed (it is the ``[plot]`` extra)."""
+    try:
+        import matplotlib
+    except ImportError as exc:
+        raise ImportError("plots need matplotlib: pip install 'thermoflutter[plot]'") from exc
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -20,7 +26,8 @@ def _mpl():
     return plt
 
 
-def _save(fig, out: Path) -> Path:
+def save_figure(fig: Any, out: Path) -> Path:
+    """Lay out, write (120 dpi) and close a figure; returns its path."""
     import matplotlib.pyplot as plt
 
     fig.tight_layout()
@@ -45,7 +52,7 @@ def column(head: list[str], data: np.ndarray, prefix: str) -> np.ndarray | None:
 
 
 def plot_run(csv_path: Path, stem: Path) -> list[Path]:
-    plt = _mpl()
+    plt = pyplot()
     head, data = read_csv(csv_path)
     t = data[:, 0]
     figs = []
@@ -57,7 +64,7 @@ def plot_run(csv_path: Path, stem: Path) -> list[Path]:
         ax.set_ylabel("tip deflection V [cm]")
         ax.set_title("Tip deflection (cf. Ko & Kim Figs. 5a, 7)")
         ax.grid(alpha=0.3)
-        figs.append(_save(fig, Path(f"{stem}_tip.png")))
+        figs.append(save_figure(fig, Path(f"{stem}_tip.png")))
     tcols = [(i, h) for i, h in enumerate(head) if h.startswith("thermal.T_mean") or h.startswith("thermal.T_pert")]
     if tcols:
         fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
@@ -70,7 +77,7 @@ def plot_run(csv_path: Path, stem: Path) -> list[Path]:
             a.grid(alpha=0.3)
             a.legend(fontsize=8)
         fig.suptitle("Wall temperatures (cf. Ko & Kim Fig. 5b)")
-        figs.append(_save(fig, Path(f"{stem}_temperature.png")))
+        figs.append(save_figure(fig, Path(f"{stem}_temperature.png")))
     t_end = float(data[-1, 0])
     ring = plot_ring(csv_path, Path(f"{stem}_ring.png"), tuple(x for x in (10.0, 60.0, 600.0) if x <= t_end)
                      or (t_end,))
@@ -83,7 +90,7 @@ def plot_comparison(runs: dict[str, Path], out: Path, title: str,
                     periods: dict[str, float] | None = None) -> Path:
     """Tip deflection of several runs; with ``periods`` (s, each run's first bending period) a second panel
     with the oscillation about the quasi-static path, where thermal flutter shows as a growing envelope."""
-    plt = _mpl()
+    plt = pyplot()
     if periods is None:
         fig, ax = plt.subplots(figsize=(8, 4.5))
         axes = [ax]
@@ -106,11 +113,11 @@ def plot_comparison(runs: dict[str, Path], out: Path, title: str,
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend()
-    return _save(fig, out)
+    return save_figure(fig, out)
 
 
 def plot_modes(rows: list[dict], out: Path) -> Path:
-    plt = _mpl()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 4))
     colors = {"lateral": "C0", "transverse": "C1", "torsion": "C2", "extension": "C3"}
     for r in rows:
@@ -121,7 +128,7 @@ def plot_modes(rows: list[dict], out: Path) -> Path:
     ax.set_yscale("log")
     ax.set_xlabel("mode")
     ax.set_ylabel("natural frequency [Hz]")
-    return _save(fig, out)
+    return save_figure(fig, out)
 
 
 def plot_ring(csv_path: Path, out: Path, times: tuple[float, ...] = (60.0,)) -> Path | None:
@@ -130,7 +137,7 @@ def plot_ring(csv_path: Path, out: Path, times: tuple[float, ...] = (60.0,)) -> 
     cols = [i for i, h in enumerate(head) if h.startswith("thermal.T_ring[")]
     if not cols:
         return None
-    plt = _mpl()
+    plt = pyplot()
     n = len(cols)
     phi = np.degrees(2 * np.pi * np.arange(n) / n)
     fig, ax = plt.subplots(figsize=(7, 4))
@@ -143,12 +150,12 @@ def plot_ring(csv_path: Path, out: Path, times: tuple[float, ...] = (60.0,)) -> 
     ax.set_title("Temperature around the mid-span section (cf. Ko & Kim Fig. 5c)")
     ax.grid(alpha=0.3)
     ax.legend()
-    return _save(fig, out)
+    return save_figure(fig, out)
 
 
 def plot_spin_sweep(mu: np.ndarray, ratio: np.ndarray, out: Path) -> Path:
     """Dimensionless rotating-frame frequencies against the dimensionless spin rate (cf. Ko & Kim Fig. 4)."""
-    plt = _mpl()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for k in range(ratio.shape[1]):
         ax.plot(mu, ratio[:, k], marker="o", ms=2, lw=1, label=f"mode {k + 1}")
@@ -159,4 +166,4 @@ def plot_spin_sweep(mu: np.ndarray, ratio: np.ndarray, out: Path) -> Path:
     ax.set_title("Frequencies of the spinning beam (cf. Ko & Kim Fig. 4)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    return _save(fig, out)
+    return save_figure(fig, out)

@@ -189,11 +189,11 @@ def _summary(points: list[dict], results: list[dict], t0: float, out: Path) -> d
 
 def plot_sweep(csv_path: Path, out: Path, x: str, y: str | None, value: str) -> Path:
     """A stability map of a sweep: colour = ``value`` (e.g. growth_rate_1_s) over one or two grid axes."""
-    from thermoflutter.app.plotting import _mpl, _save
+    from thermoflutter.app.plotting import pyplot, save_figure
 
     with open(csv_path) as f:
         rows = [r for r in csv.DictReader(f) if r["status"] == "ok"]
-    plt = _mpl()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 4.5))
     xs = np.array([parse_value(r[x], x) for r in rows], dtype=float)
     vs = np.array([float(r[value]) for r in rows])
@@ -212,4 +212,4 @@ def plot_sweep(csv_path: Path, out: Path, x: str, y: str | None, value: str) -> 
     ax.set_xlabel(x)
     ax.grid(alpha=0.3)
     ax.set_title(f"Sweep: {value}")
-    return _save(fig, out)
+    return save_figure(fig, out)
