@@ -550,6 +550,15 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    if getattr(args, "plot", None) or (args.func is cmd_stability_map and args.out):
+        from thermoflutter.app.extras import require_extra
+        from thermoflutter.io.system import InputError
+
+        try:  # before any work: a figure was asked for
+            require_extra("plot")
+        except InputError as exc:
+            _err(str(exc))
+            return 2
     try:
         return int(args.func(args))
     except BrokenPipeError:  # output piped into `head` and the like

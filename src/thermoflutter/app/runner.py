@@ -20,6 +20,7 @@ import numpy as np
 from cosim_master import CoSimulation, CouplingError, CouplingOptions, StepRecord, StepRejected, TimeGrid
 from cosim_master.fmpy_component import FmpyComponent, FmuError
 from cosim_master.timegrid import grid_step
+from thermoflutter.app.extras import progress_bar
 from thermoflutter.app.observers import CsvWriter, RunObserver, RunStart
 from thermoflutter.io.system import InputError, PreparedSystem
 
@@ -108,17 +109,6 @@ def recorded_variables(prepared: PreparedSystem, mode: str) -> list[tuple[str, s
     return out
 
 
-def _progress(total: int | None, enabled: bool | None, span: float):
-    try:
-        from tqdm import tqdm
-    except ImportError:  # pragma: no cover - tqdm is a dependency
-        return None
-    disable = (not sys.stderr.isatty()) if enabled is None else (not enabled)
-    if total is not None and total < 200 and enabled is None:
-        disable = True
-    return tqdm(total=total, unit="step", disable=disable, file=sys.stderr, dynamic_ncols=True)
-
-
 def check_inner_tolerance(prepared: PreparedSystem, opts: RunOptions) -> None:
     """The FMUs' inner (Newton) tolerance must be at least 100x tighter than the coupling tolerance
     (preCICE's rule): the thermal solver stops at max|dT| <= newton_tol (K), i.e. a relative
@@ -199,7 +189,9 @@ def run(prepared: PreparedSystem, opts: RunOptions, observers: Sequence[RunObser
     tipw_col = next((i for i, (c, v) in enumerate(rec_vars) if (c, v) == ("structure", "tip_W")), None)
     stats: dict[str, Any] = {"iterations_total": 0, "iterations_max": 0, "peak": 0.0, "peak_W": 0.0,
                              "t": opts.start, "steps": 0, "nonconverged": 0, "rejected": 0, "timing": {}}
-    bar = _progress(None if settings.adaptive else n_steps, opts.progress, opts.stop - opts.start)
+    # a bar on long runs in a terminal (tqdm, the [progress] extra)
+    bar = progress_bar(total=None if settings.adaptive else n_steps, unit="step", enabled=opts.progress,
+                       min_total=200)
     t_wall = time.perf_counter()
     error = ""
     interrupt = {"requested": False}
@@ -224,7 +216,7 @@ def run(prepared: PreparedSystem, opts: RunOptions, observers: Sequence[RunObser
             stats["marks"][step_index] = time.perf_counter()
         stats["iterations_total"] += iterations
         stats["iterations_max"] = max(stats["iterations_max"], iterations)
-        if bar is not None and step_index > 0:
+        if step_index > 0:
             bar.update(1)
         if interrupt["requested"]:  # Ctrl-C: stop here, after this step's row, outside any FMU call
             raise KeyboardInterrupt
@@ -245,8 +237,7 @@ def run(prepared: PreparedSystem, opts: RunOptions, observers: Sequence[RunObser
     except KeyboardInterrupt:
         error = "interrupted (Ctrl-C)"
     finally:
-        if bar is not None:
-            bar.close()
+        bar.close()
         for o in started:
             o.close()
     wall = time.perf_counter() - t_wall

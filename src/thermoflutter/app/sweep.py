@@ -12,13 +12,13 @@ from __future__ import annotations
 
 import csv
 import itertools
-import sys
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from thermoflutter.app.extras import progress_bar, require_extra
 from thermoflutter.io.system import InputError
 from thermoflutter.io.units import parse_value, split_unit
 
@@ -120,7 +120,7 @@ def run_sweep(ssp: str, grids: list[str], base_sets: list[str], mode: str, out: 
     from thermoflutter.io.system import prepare  # validate the first point before starting workers
 
     prepare(ssp, list(base_sets) + [f"{k}={v}" for k, v in points[0].items()]).close()
-    from tqdm import tqdm
+    require_extra("sweep", "dask", "threadpoolctl")
 
     out.parent.mkdir(parents=True, exist_ok=True)
     fields = list(points[0]) + RESULT_FIELDS[mode] + ["status", "wall_time_s"]
@@ -143,8 +143,7 @@ def run_sweep(ssp: str, grids: list[str], base_sets: list[str], mode: str, out: 
     results = []
     try:
         futures = [client.submit(evaluate_point, ssp, base_sets, p, mode, stop, step, pure=False) for p in points]
-        bar = tqdm(total=len(futures), unit="point", file=sys.stderr,
-                   disable=(not sys.stderr.isatty()) if progress is None else not progress)
+        bar = progress_bar(total=len(futures), unit="point", enabled=progress)
         with open(out, "w", newline="") as f:
             writer = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
             writer.writeheader()
@@ -165,15 +164,12 @@ def run_sweep(ssp: str, grids: list[str], base_sets: list[str], mode: str, out: 
 
 
 def _serial(ssp, base_sets, points, mode, stop, step, progress, out, fields) -> dict[str, Any]:
-    from tqdm import tqdm
-
     t0 = time.perf_counter()
     results = []
     with open(out, "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
         writer.writeheader()
-        for p in tqdm(points, unit="point", file=sys.stderr,
-                      disable=(not sys.stderr.isatty()) if progress is None else not progress):
+        for p in progress_bar(points, total=len(points), unit="point", enabled=progress):
             row = evaluate_point(ssp, base_sets, p, mode, stop, step)
             results.append(row)
             writer.writerow(row)
