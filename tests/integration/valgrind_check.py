@@ -24,7 +24,8 @@ def valgrind_or_skip() -> str:
 
 
 # valgrind runs one thread at a time: OpenBLAS's worker threads, which spin while they wait for each other,
-# then slow a threaded LAPACK call (the beam's eigensolve at initialization) by orders of magnitude
+# slow any threaded BLAS call by orders of magnitude (the beam's initialization no longer makes large ones since
+# its modes come from a subspace iteration with banded solves; one thread keeps the check independent of that)
 SINGLE_THREAD = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 

@@ -156,3 +156,11 @@ def test_parameter_info_covers_every_field():
     assert BeamParams.schema().names == names
     assert all(p.unit and p.description for p in BeamParams.schema())
     assert BeamParams().validate() is not None
+
+
+def test_an_overflow_of_valid_parameters_is_an_error_naming_them():
+    """rho = 1e308 kg/m3 is in range, but the modal analysis of M overflows: a ParameterError naming the
+    parameters the matrices are made of, not scipy's "array must not contain infs or NaNs"."""
+    model = BeamModel(BeamParams(rho=1e308))
+    with pytest.raises(ParameterError, match=r"modal analysis overflows.*rho = 1e\+308"):
+        model.frequencies_hz(6)

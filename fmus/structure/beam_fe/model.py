@@ -59,7 +59,7 @@ from .modal import (
     separate_degenerate,
 )
 from .modal import modes as _modes
-from .params import BeamParams
+from .params import BeamParams, ParameterError
 from .section import BoolArray, CrossSection, FloatArray, IntArray, RealArray
 from .spin import body_to_inertial, element_spin_matrices, rotation_generator, tip_spin_terms
 from .spin_modes import projected_spin_frequencies, spinning_modes
@@ -236,6 +236,7 @@ class BeamModel:
         self.K: FloatArray = np.ascontiguousarray(0.5 * (k_full[free] + k_full[free].T))
         self.K_E = self.K  # elastic stiffness (non-rotating modes, modal damping); K gets the spin terms
         self.M: FloatArray = np.ascontiguousarray(0.5 * (m_full[free] + m_full[free].T))
+        _check_finite_matrices(self.K, self.M, params, self.section)
         self.G: FloatArray = np.ascontiguousarray(g_full[free_dofs])
         self.G_B: FloatArray = np.ascontiguousarray(gb_full[free_dofs])
         self.S: FloatArray = np.ascontiguousarray(s_full[:, free_dofs])
@@ -555,7 +556,13 @@ class BeamModel:
         need = n_avail if count is None else min(int(count), n_avail)
         if self._eig is None or self._eig[0].size < need:
             full = count is None or need >= n_avail
-            self._eig = eigensolve(self.K_E, self.M, None if full else need)
+            try:
+                eig = eigensolve(self.K_E, self.M, None if full else need)
+            except ValueError as exc:  # scipy's check of non-finite intermediate values
+                raise _overflow_error("modal analysis", self.params, self.section) from exc
+            if not (np.isfinite(eig[0]).all() and np.isfinite(eig[1]).all()):
+                raise _overflow_error("modal analysis", self.params, self.section)
+            self._eig = eig
         omega, phi = self._eig
         return omega[:need], phi[:, :need]
 
@@ -598,6 +605,31 @@ class BeamModel:
             return spinning_modes(self, count)
         return [Mode(**m, whirl="none", stable=True, growth_rate_1_s=-self.zeta * m["omega_rad_s"])
                 for m in _modes(self, count)]
+
+
+# the parameters each matrix of the isotropic tube is computed from
+_MATRIX_INPUTS = {"stiffness": ("E", "nu", "R", "h", "L", "shear_correction"),
+                  "mass": ("rho", "R", "h", "L", "tip_mass")}
+
+
+def _overflow_error(what: str, params: BeamParams, section: CrossSection,
+                    inputs: tuple[str, ...] = ("E", "nu", "rho", "R", "h", "L", "tip_mass", "shear_correction")
+                    ) -> ParameterError:
+    """The error for a floating-point overflow in ``what``: each parameter is valid on its own (e.g. rho =
+    1e308 kg/m3), their products are not; the message names the parameters the matrices are made of."""
+    if section.info.get("given"):
+        names = "the given section's a[i,j] and inertia terms, L and tip_mass"
+    else:
+        names = ", ".join(f"{p} = {getattr(params, p)!r}" for p in inputs)
+    return ParameterError(f"the {what} overflows (non-finite values): the parameters it is made of ({names}) are "
+                          "too large together")
+
+
+def _check_finite_matrices(K: FloatArray, M: FloatArray, params: BeamParams, section: CrossSection) -> None:
+    """:class:`ParameterError` when the assembled stiffness or mass matrix overflowed."""
+    for name, matrix in (("stiffness", K), ("mass", M)):
+        if not np.isfinite(matrix).all():
+            raise _overflow_error(f"{name} matrix", params, section, _MATRIX_INPUTS[name])
 
 
 def spin_sweep(params: BeamParams, section: CrossSection | None, spin_rates: npt.ArrayLike, count: int,
