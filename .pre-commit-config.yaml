@@ -16,11 +16,6 @@ repos:
         entry: .venv/bin/ruff format --force-exclude
         language: system
         types_or: [python, pyi]
-        # Most of the code is not in ruff's format yet (ruff format --check: 89 of 129 files), and this hook
-        # would rewrite every file a commit touches. It runs only when asked for, until one commit formats the
-        # whole tree: .venv/bin/pre-commit run --hook-stage manual ruff-format --files FILE...
-        # (then delete the next line).
-        stages: [manual]
 
       - id: mypy
         name: mypy (strict packages)

@@ -19,9 +19,13 @@ CASES = {  # name -> (ssp, --set, macro step [s])
     "HST, beta = 80 deg, h = 0.1 s": ("hst_coupled.ssp", ["thermal.beta=80deg"], 0.1),
     "strong coupling, h = 50 s": ("strong_coupling.ssp", [], 50.0),
 }
-SCHEMES = {"none": {"acceleration": "none"}, "none, max 150": {"acceleration": "none", "max_iterations": 150},
-           "constant 0.5": {"acceleration": "constant", "relaxation": 0.5},
-           "aitken": {"acceleration": "aitken"}, "iqn-ils": {"acceleration": "iqn-ils"}}
+SCHEMES = {
+    "none": {"acceleration": "none"},
+    "none, max 150": {"acceleration": "none", "max_iterations": 150},
+    "constant 0.5": {"acceleration": "constant", "relaxation": 0.5},
+    "aitken": {"acceleration": "aitken"},
+    "iqn-ils": {"acceleration": "iqn-ils"},
+}
 
 
 def _run(dist: Path, ssp: str, sets: list[str], **kw) -> tuple[dict, np.ndarray]:
@@ -50,8 +54,10 @@ def main() -> None:
                 print(f"{case:<32}{name:<14}{'failed: ' + s['error'][:60]}")
                 continue
             dev = float(np.max(np.abs(tip - ref)) / np.max(np.abs(ref)))
-            print(f"{case:<32}{name:<14}{s['iterations_per_step']:>12.2f}{s['iterations_max']:>6}"
-                  f"{s['total_s']:>10.2f}{dev:>22.2e}")
+            print(
+                f"{case:<32}{name:<14}{s['iterations_per_step']:>12.2f}{s['iterations_max']:>6}"
+                f"{s['total_s']:>10.2f}{dev:>22.2e}"
+            )
 
 
 if __name__ == "__main__":

@@ -98,8 +98,11 @@ def main() -> None:
     for n_x, n_phi in MESHES:
         s, p = thermal_times(n_x, n_phi, args.steps, args.repeat)
         print(f"{'thermal (beta = 80 deg)':<34}{f'{n_x}x{n_phi}':>10}{s:>12.1f}{p:>12.1f}")
-    cases = (("structure (undamped)", {}), ("structure (zeta = 0.01)", {"zeta": 0.01}),
-             ("structure (Omega = 0.5, zeta 0.01)", {"Omega": 0.5, "zeta": 0.01}))
+    cases = (
+        ("structure (undamped)", {}),
+        ("structure (zeta = 0.01)", {"zeta": 0.01}),
+        ("structure (Omega = 0.5, zeta 0.01)", {"Omega": 0.5, "zeta": 0.01}),
+    )
     for name, kw in cases:
         for n_el, _ in MESHES:
             s, p = beam_times(n_el, args.steps, args.repeat, **kw)

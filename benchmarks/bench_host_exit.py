@@ -59,6 +59,7 @@ def environments() -> dict[str, dict[str, str]]:
 def run_many(cmds: list[tuple[list[str], dict[str, str], Path]], markers: tuple[str, ...]) -> tuple[int, str]:
     """Run the commands two at a time; the number that failed (exit code not 0, or a marker missing from the
     output) and the first failure's message."""
+
     def one(item: tuple[list[str], dict[str, str], Path]) -> tuple[bool, str]:
         cmd, env, cwd = item
         p = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=cwd, timeout=600)
@@ -105,52 +106,89 @@ def main() -> int:
             print(f"{label:<44} loader {out[0]:<28} stock {out[1]}", flush=True)
 
         py = sys.executable
-        row("fmpy: simulate_fmu(thermal.fmu)",
+        row(
+            "fmpy: simulate_fmu(thermal.fmu)",
             lambda v, f, i: ([py, str(work / "simulate_one.py"), str(f / "thermal.fmu")], env["python"], work),
-            args.simulate, ("done",))
-        row("fmpy: three FMUs, state get/set/free",
-            lambda v, f, i: ([py, str(work / "load_three.py"), str(f), "5"], env["python"], work), args.load3,
-            ("done",))
+            args.simulate,
+            ("done",),
+        )
+        row(
+            "fmpy: three FMUs, state get/set/free",
+            lambda v, f, i: ([py, str(work / "load_three.py"), str(f), "5"], env["python"], work),
+            args.load3,
+            ("done",),
+        )
         checker = fmucheck()
         if checker is None:
             print("FMI Compliance Checker not found (FMUCHECK): skipped")
         else:
             for name in FMUS:
-                row(f"fmuCheck -h 0.1 -s 10 {name}.fmu",
-                    lambda v, f, i, name=name: ([str(checker), "-h", "0.1", "-s", "10", "-o", os.devnull,
-                                                 str(f / f"{name}.fmu")], env[v], work), args.fmucheck,
-                    ("0 Warning(s)", "0 Error(s)"))
+                row(
+                    f"fmuCheck -h 0.1 -s 10 {name}.fmu",
+                    lambda v, f, i, name=name: (
+                        [str(checker), "-h", "0.1", "-s", "10", "-o", os.devnull, str(f / f"{name}.fmu")],
+                        env[v],
+                        work,
+                    ),
+                    args.fmucheck,
+                    ("0 Warning(s)", "0 Error(s)"),
+                )
         if args.c_host > 0:
             exe = work / "fmi2_host"
-            subprocess.run([native_loader.c_compiler(), "-std=c99", "-O2", "-I", str(NATIVE_DIR), "-o", str(exe),
-                            str(HOST_DIR / "fmi2_host.c"), "-ldl", "-lm"], check=True)
+            subprocess.run(
+                [
+                    native_loader.c_compiler(),
+                    "-std=c99",
+                    "-O2",
+                    "-I",
+                    str(NATIVE_DIR),
+                    "-o",
+                    str(exe),
+                    str(HOST_DIR / "fmi2_host.c"),
+                    "-ldl",
+                    "-lm",
+                ],
+                check=True,
+            )
             system = prepare(dist / "hst_coupled.ssp", ["thermal.beta=80deg"])
             cfgs: dict[tuple[str, int], Path] = {}
             for variant in variants:
                 for i in range(args.c_host):  # a folder per run: two runs at a time must not share files
                     vdir = work / f"c_{variant}_{i}"
                     vdir.mkdir()
-                    cfgs[variant, i] = write_config(system, vdir, "gauss-seidel", vdir / "out.csv",
-                                                    stop=args.c_host_stop)
+                    cfgs[variant, i] = write_config(
+                        system, vdir, "gauss-seidel", vdir / "out.csv", stop=args.c_host_stop
+                    )
                     if variant == "stock":  # the stock library back in the binary's place, after extraction
                         for comp in ("thermal", "structure"):
                             lib = vdir / comp / native_loader.PLATFORM_DIR
                             ident = next(p for p in lib.glob("*.so") if p.name != native_loader.STOCK_NAME)
                             ident.write_bytes((lib / native_loader.STOCK_NAME).read_bytes())
-            row(f"C host (tests/host), {args.c_host_stop:g} s, state round trips",
-                lambda v, f, i: ([str(exe), str(cfgs[v, i])], env[v], cfgs[v, i].parent), args.c_host, ("FREED",))
-            outputs = {hashlib.sha256((cfg.parent / "out.csv").read_bytes()).hexdigest()
-                       for cfg in cfgs.values() if (cfg.parent / "out.csv").is_file()}
+            row(
+                f"C host (tests/host), {args.c_host_stop:g} s, state round trips",
+                lambda v, f, i: ([str(exe), str(cfgs[v, i])], env[v], cfgs[v, i].parent),
+                args.c_host,
+                ("FREED",),
+            )
+            outputs = {
+                hashlib.sha256((cfg.parent / "out.csv").read_bytes()).hexdigest()
+                for cfg in cfgs.values()
+                if (cfg.parent / "out.csv").is_file()
+            }
             print(f"C host CSVs: {len(outputs)} distinct output(s) over all {len(cfgs)} runs of both binaries")
             ours = read_csv(cfgs["loader", 0].parent / "out.csv")
             ref = python_reference(system, "gauss-seidel", work / "python.csv", stop=args.c_host_stop)
             differ = [k for k in ours if not (k in ref and np.array_equal(ours[k], ref[k]))]
-            print(f"C host vs the Python master's explicit run: {len(ours) - len(differ)} of {len(ours)} columns "
-                  f"bit-identical" + (f"; differing: {differ[:5]}" if differ else ""))
+            print(
+                f"C host vs the Python master's explicit run: {len(ours) - len(differ)} of {len(ours)} columns "
+                f"bit-identical" + (f"; differing: {differ[:5]}" if differ else "")
+            )
             system.close()
     print()
-    print("| host | thermoflutter loader (no LD_PRELOAD, PATH=/usr/bin:/bin) | stock pythonfmu binary (LD_PRELOAD) "
-          "| time [s] |")
+    print(
+        "| host | thermoflutter loader (no LD_PRELOAD, PATH=/usr/bin:/bin) | stock pythonfmu binary (LD_PRELOAD) "
+        "| time [s] |"
+    )
     print("|---|---|---|---|")
     for label, a, b, t in rows:
         print(f"| {label} | {a} | {b} | {t:.0f} |")

@@ -36,14 +36,23 @@ def _column(path: Path, name: str) -> np.ndarray:
     return np.array([float(r[i]) for r in rows[1:]])
 
 
-def run_case(dist: Path, out: Path, label: str, coupling: str, stop: float, step: float, rtol: float,
-             acceleration: str = "none") -> dict:
+def run_case(
+    dist: Path, out: Path, label: str, coupling: str, stop: float, step: float, rtol: float, acceleration: str = "none"
+) -> dict:
     """One run of dist/hst_coupled.ssp at beta = 80 deg; returns the summary with the total wall time."""
     prepared = prepare(dist / "hst_coupled.ssp", ["thermal.beta=80deg"])
     t0 = time.perf_counter()
-    r = run(prepared, RunOptions(stop=stop, step=step, coupling=coupling, progress=False,
-                                 settings=CouplingOptions(rtol=rtol, acceleration=acceleration)),
-            [CsvWriter(out / f"{label}.csv")])
+    r = run(
+        prepared,
+        RunOptions(
+            stop=stop,
+            step=step,
+            coupling=coupling,
+            progress=False,
+            settings=CouplingOptions(rtol=rtol, acceleration=acceleration),
+        ),
+        [CsvWriter(out / f"{label}.csv")],
+    )
     total = time.perf_counter() - t0
     prepared.close()
     if not r.ok:
@@ -94,22 +103,27 @@ def main() -> None:
 
     runs = {
         "gauss-seidel": run_case(dist, out, "gauss-seidel", "gauss-seidel", stop, args.step, args.rtol),
-        "gauss-seidel + iqn-ils": run_case(dist, out, "iqn-ils", "gauss-seidel", stop, args.step, args.rtol,
-                                           "iqn-ils"),
+        "gauss-seidel + iqn-ils": run_case(dist, out, "iqn-ils", "gauss-seidel", stop, args.step, args.rtol, "iqn-ils"),
         "monolithic": run_case(dist, out, "monolithic", "monolithic", stop, args.step, args.rtol),
     }
     mono = runs["monolithic"]
     ref = _column(mono["csv"], "structure.tip_V [m]")
-    print(f"HST coupled, beta = 80 deg, {stop:g} s at {args.step:g} s macro steps ({mono['macro_steps']} steps), "
-          f"coupling rtol {args.rtol:g}, 2 FMUs through fmpy")
-    print(f"{'run':<26}{'wall [s]':>10}{'ms/step':>10}{'passes/step':>13}{'vs mono':>9}{'max |dV|/peak':>15}"
-          f"{'ms/step 1st/last 1/4':>22}")
+    print(
+        f"HST coupled, beta = 80 deg, {stop:g} s at {args.step:g} s macro steps ({mono['macro_steps']} steps), "
+        f"coupling rtol {args.rtol:g}, 2 FMUs through fmpy"
+    )
+    print(
+        f"{'run':<26}{'wall [s]':>10}{'ms/step':>10}{'passes/step':>13}{'vs mono':>9}{'max |dV|/peak':>15}"
+        f"{'ms/step 1st/last 1/4':>22}"
+    )
     for name, s in runs.items():
         dev = float(np.max(np.abs(_column(s["csv"], "structure.tip_V [m]") - ref)) / np.max(np.abs(ref)))
         quarters = s["ms_per_step_first_last_quarter"]
         qtxt = f"{quarters[0]:.3f} / {quarters[1]:.3f}" if quarters else "-"
-        print(f"{name:<26}{s['total_s']:>10.2f}{1e3 * s['total_s'] / s['macro_steps']:>10.3f}"
-              f"{s['iterations_per_step']:>13.3f}{s['total_s'] / mono['total_s']:>9.2f}{dev:>15.2e}{qtxt:>22}")
+        print(
+            f"{name:<26}{s['total_s']:>10.2f}{1e3 * s['total_s'] / s['macro_steps']:>10.3f}"
+            f"{s['iterations_per_step']:>13.3f}{s['total_s'] / mono['total_s']:>9.2f}{dev:>15.2e}{qtxt:>22}"
+        )
     print("(monolithic: Newton iterations per step in the passes column)")
 
     fe = fe_step_times(30, 24)
@@ -126,26 +140,31 @@ def main() -> None:
             comp = key.split(" ")[0]
             if key.endswith("doStep") and comp in fe:
                 solve = fe[comp] * 1e-3 * passes / steps
-                print(f"    {'of which the FE solve (in-process step x passes)':<46}{solve:>9.3f}"
-                      f"{100 * solve / row['ms_per_step']:>7.1f}% of the doStep")
+                print(
+                    f"    {'of which the FE solve (in-process step x passes)':<46}{solve:>9.3f}"
+                    f"{100 * solve / row['ms_per_step']:>7.1f}% of the doStep"
+                )
 
     if args.quick:
         return
     print(f"\ncost per step vs mesh size ({args.mesh_stop:g} s runs, IQN-ILS co-simulation and monolithic):")
-    print(f"{'mesh (axial x circ.)':<22}{'thermal DOF':>12}{'beam DOF':>10}{'FE thermal us':>15}"
-          f"{'FE beam us':>12}{'cosim ms/step':>15}{'passes':>8}{'mono ms/step':>14}")
+    print(
+        f"{'mesh (axial x circ.)':<22}{'thermal DOF':>12}{'beam DOF':>10}{'FE thermal us':>15}"
+        f"{'FE beam us':>12}{'cosim ms/step':>15}{'passes':>8}{'mono ms/step':>14}"
+    )
     for spec in args.meshes.split(","):
         n_el, n_phi = (int(v) for v in spec.lower().split("x"))
         mdist = out / f"dist_{n_el}x{n_phi}"
         if not (mdist / "hst_coupled.ssp").exists():
             build_all(mdist, n_el=n_el, n_phi=n_phi, log=lambda m: None)
-        co = run_case(mdist, out, f"mesh_{spec}_cosim", "gauss-seidel", args.mesh_stop, args.step, args.rtol,
-                      "iqn-ils")
+        co = run_case(mdist, out, f"mesh_{spec}_cosim", "gauss-seidel", args.mesh_stop, args.step, args.rtol, "iqn-ils")
         mo = run_case(mdist, out, f"mesh_{spec}_mono", "monolithic", args.mesh_stop, args.step, args.rtol)
         fe = fe_step_times(n_el, n_phi)
-        print(f"{spec:<22}{(n_el + 1) * n_phi:>12}{7 * (2 * n_el + 1) - 7:>10}{fe['thermal']:>15.1f}"
-              f"{fe['structure']:>12.1f}{1e3 * co['total_s'] / co['macro_steps']:>15.3f}"
-              f"{co['iterations_per_step']:>8.2f}{1e3 * mo['total_s'] / mo['macro_steps']:>14.3f}")
+        print(
+            f"{spec:<22}{(n_el + 1) * n_phi:>12}{7 * (2 * n_el + 1) - 7:>10}{fe['thermal']:>15.1f}"
+            f"{fe['structure']:>12.1f}{1e3 * co['total_s'] / co['macro_steps']:>15.3f}"
+            f"{co['iterations_per_step']:>8.2f}{1e3 * mo['total_s'] / mo['macro_steps']:>14.3f}"
+        )
 
 
 if __name__ == "__main__":

@@ -81,14 +81,23 @@ def run_cycles(cycle: Callable[[], None], n: int, samples: int = 20) -> tuple[li
     return out, time.perf_counter() - t0
 
 
-def _summary(fmu: str, loop: str, n: int, state_bytes: int, samples: list[tuple[int, int]],
-             seconds: float) -> CycleReport:
+def _summary(
+    fmu: str, loop: str, n: int, state_bytes: int, samples: list[tuple[int, int]], seconds: float
+) -> CycleReport:
     rss = dict(samples)
     k10 = max(n // 10, 1)
     return CycleReport(
-        fmu=fmu, loop=loop, cycles=n, state_bytes=state_bytes, rss_start=rss[0], rss_10pct=rss[k10],
-        rss_end=rss[n], growth_per_cycle_after_warmup=(rss[n] - rss[k10]) / max(n - k10, 1),
-        growth_per_cycle_total=(rss[n] - rss[0]) / n, time_per_cycle_us=seconds / n * 1e6, samples=samples,
+        fmu=fmu,
+        loop=loop,
+        cycles=n,
+        state_bytes=state_bytes,
+        rss_start=rss[0],
+        rss_10pct=rss[k10],
+        rss_end=rss[n],
+        growth_per_cycle_after_warmup=(rss[n] - rss[k10]) / max(n - k10, 1),
+        growth_per_cycle_total=(rss[n] - rss[0]) / n,
+        time_per_cycle_us=seconds / n * 1e6,
+        samples=samples,
     )
 
 
@@ -169,8 +178,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--dist", type=Path, default=Path("dist"))
     ap.add_argument("--fmus", default=",".join(FMUS), help="comma-separated subset of " + ",".join(FMUS))
     ap.add_argument("--samples", type=int, default=20, help="RSS samples per loop")
-    ap.add_argument("--reuse-handle", type=int, default=0, metavar="N",
-                    help="also N calls of fmi2GetFMUstate into one reused handle (shows pythonfmu's leak)")
+    ap.add_argument(
+        "--reuse-handle",
+        type=int,
+        default=0,
+        metavar="N",
+        help="also N calls of fmi2GetFMUstate into one reused handle (shows pythonfmu's leak)",
+    )
     ap.add_argument("--json", action="store_true", help="print the reports as JSON")
     args = ap.parse_args(argv)
     fmus = [f.strip() for f in args.fmus.split(",") if f.strip()]
@@ -186,11 +200,13 @@ def main(argv: list[str] | None = None) -> int:
         for r in bench_fmu(dist, fmu, args.cycles, args.samples, args.reuse_handle):
             reports.append(r)
             if not args.json:
-                print(f"{r.fmu:18s} {r.loop:24s} N={r.cycles}  state {r.state_bytes} B  "
-                      f"RSS start {_mib(r.rss_start)}  10% {_mib(r.rss_10pct)}  end {_mib(r.rss_end)}  "
-                      f"growth {r.growth_per_cycle_after_warmup:8.2f} B/cycle after 10% "
-                      f"({r.growth_per_cycle_total:8.2f} total)  {r.time_per_cycle_us:7.1f} us/cycle",
-                      flush=True)
+                print(
+                    f"{r.fmu:18s} {r.loop:24s} N={r.cycles}  state {r.state_bytes} B  "
+                    f"RSS start {_mib(r.rss_start)}  10% {_mib(r.rss_10pct)}  end {_mib(r.rss_end)}  "
+                    f"growth {r.growth_per_cycle_after_warmup:8.2f} B/cycle after 10% "
+                    f"({r.growth_per_cycle_total:8.2f} total)  {r.time_per_cycle_us:7.1f} us/cycle",
+                    flush=True,
+                )
     if args.json:
         print(json.dumps([asdict(r) for r in reports], indent=1))
     return 0

@@ -60,8 +60,12 @@ def main() -> None:
     ang = np.radians(50)
     b.plot([0, np.sin(ang)], [0, np.cos(ang)], "C0")
     b.text(0.25, 0.55, "φ", fontsize=13, color="C0")
-    b.text(-1.9, -1.55, "X points into the page (Z = X × Y);\nwall point y = R cos φ, z = R sin φ;\n"
-           "heating ∝ max(cos(φ + Ωt), 0)", fontsize=8)
+    b.text(
+        -1.9,
+        -1.55,
+        "X points into the page (Z = X × Y);\nwall point y = R cos φ, z = R sin φ;\nheating ∝ max(cos(φ + Ωt), 0)",
+        fontsize=8,
+    )
     b.set_aspect("equal")
     b.set_xlim(-2, 2)
     b.set_ylim(-1.8, 2)

@@ -35,8 +35,18 @@ PSI = 6894.757293168361  # Pa
 LB_S2_PER_IN4 = 4.4482216152605 / 0.0254**4  # lbf s^2/in^4 -> kg/m^3 (= 1.0687e7)
 
 #: Librescu-Song graphite/epoxy (structure notes §1.2, [recalled]); 1 = fibre, 2 = 3 = transverse.
-MATERIAL = Material("Librescu-Song gr/ep", E1=30e6 * PSI, E2=0.75e6 * PSI, G12=0.37e6 * PSI, nu12=0.25,
-                    rho=14.3e-5 * LB_S2_PER_IN4, E3=0.75e6 * PSI, G13=0.37e6 * PSI, G23=0.45e6 * PSI, nu23=0.25)
+MATERIAL = Material(
+    "Librescu-Song gr/ep",
+    E1=30e6 * PSI,
+    E2=0.75e6 * PSI,
+    G12=0.37e6 * PSI,
+    nu12=0.25,
+    rho=14.3e-5 * LB_S2_PER_IN4,
+    E3=0.75e6 * PSI,
+    G13=0.37e6 * PSI,
+    G23=0.45e6 * PSI,
+    nu23=0.25,
+)
 
 #: Documented box (structure notes §1.2), SI, mid-line dimensions.
 BOX = {"width": 0.254, "height": 0.0681, "wall": 0.0102, "length": 2.032, "n_plies": 6}
@@ -66,10 +76,14 @@ def box_properties(theta: float, layup: str = "CUS", include_A44: bool = True) -
 
 def cross_section(props: SectionProperties, stiffness=None) -> CrossSection:
     """Beam cross-section from the thin-wall coefficients (``stiffness`` overrides ``props.a``)."""
-    return CrossSection(stiffness=props.a if stiffness is None else stiffness,
-                        mass_per_length=props.mass_per_length, rotary_inertia_V=props.rotary_inertia_V,
-                        rotary_inertia_W=props.rotary_inertia_W, polar_inertia=props.polar_inertia,
-                        warping_inertia=props.warping_inertia)
+    return CrossSection(
+        stiffness=props.a if stiffness is None else stiffness,
+        mass_per_length=props.mass_per_length,
+        rotary_inertia_V=props.rotary_inertia_V,
+        rotary_inertia_W=props.rotary_inertia_W,
+        polar_inertia=props.polar_inertia,
+        warping_inertia=props.warping_inertia,
+    )
 
 
 def bending_frequencies(section: CrossSection, n_el: int, n_modes: int = 16) -> dict[str, tuple[float, float]]:
@@ -84,8 +98,12 @@ def bending_frequencies(section: CrossSection, n_el: int, n_modes: int = 16) -> 
             found[mode["type"]].append((mode["omega_rad_s"], mode["energy_share"][mode["type"]]))
     if len(found["lateral"]) < 2 or len(found["transverse"]) < 2:
         raise RuntimeError(f"fewer than two lateral/transverse modes among the first {n_modes}; raise n_modes")
-    return {"lat1": found["lateral"][0], "lat2": found["lateral"][1],
-            "tra1": found["transverse"][0], "tra2": found["transverse"][1]}
+    return {
+        "lat1": found["lateral"][0],
+        "lat2": found["lateral"][1],
+        "tra1": found["transverse"][0],
+        "tra2": found["transverse"][1],
+    }
 
 
 def compute(n_el: int) -> dict[int, dict[str, tuple[float, float]]]:
@@ -99,12 +117,17 @@ def _f(x: float | None, fmt: str = ".1f") -> str:
 
 def markdown(n_el: int, ours: dict, fine: dict) -> str:
     """Convergence table, table beside the paper's, ratios and trends, as markdown."""
-    out = [f"# Ko & Kim Table 1 structure: documented CUS box, n_el = {n_el} (3-node elements)", "",
-           f"Box (mid-line): width {BOX['width']} m, depth {BOX['height']} m, wall {BOX['wall']} m, "
-           f"L = {BOX['length']} m; [theta]_{BOX['n_plies']} CUS, theta from s; clamped, warping restrained.", "",
-           f"## Mesh convergence: omega(n_el = {n_el}) and relative change to n_el = {2 * n_el}", "",
-           "| ply angle | " + " | ".join(MODE_LABELS[k] for k in MODE_KEYS) + " |",
-           "|---|" + "---|" * len(MODE_KEYS)]
+    out = [
+        f"# Ko & Kim Table 1 structure: documented CUS box, n_el = {n_el} (3-node elements)",
+        "",
+        f"Box (mid-line): width {BOX['width']} m, depth {BOX['height']} m, wall {BOX['wall']} m, "
+        f"L = {BOX['length']} m; [theta]_{BOX['n_plies']} CUS, theta from s; clamped, warping restrained.",
+        "",
+        f"## Mesh convergence: omega(n_el = {n_el}) and relative change to n_el = {2 * n_el}",
+        "",
+        "| ply angle | " + " | ".join(MODE_LABELS[k] for k in MODE_KEYS) + " |",
+        "|---|" + "---|" * len(MODE_KEYS),
+    ]
     worst = 0.0
     for th in ANGLES:
         cells = []
@@ -114,12 +137,18 @@ def markdown(n_el: int, ours: dict, fine: dict) -> str:
             worst = max(worst, abs(rel))
             cells.append(f"{w0:.2f} ({rel:+.1e})")
         out.append(f"| {th} | " + " | ".join(cells) + " |")
-    out += ["", f"Largest relative change from n_el = {n_el} to {2 * n_el}: {worst:.1e}.", "",
-            "## Frequencies (rad/s): ours beside Ko & Kim Table 1 (Ref. 17 / Present)", "",
-            "Each cell: ours | Ref. 17 | Ko & Kim present | ours / present. Ours at n_el = "
-            f"{2 * n_el}; (share) = kinetic-energy share of the named bending direction when below 0.95.", "",
-            "| ply angle | " + " | ".join(f"{MODE_LABELS[k]}: ours | Ref.17 | K&K | ratio" for k in MODE_KEYS)
-            + " |", "|---|" + "---|---|---|---|" * len(MODE_KEYS)]
+    out += [
+        "",
+        f"Largest relative change from n_el = {n_el} to {2 * n_el}: {worst:.1e}.",
+        "",
+        "## Frequencies (rad/s): ours beside Ko & Kim Table 1 (Ref. 17 / Present)",
+        "",
+        "Each cell: ours | Ref. 17 | Ko & Kim present | ours / present. Ours at n_el = "
+        f"{2 * n_el}; (share) = kinetic-energy share of the named bending direction when below 0.95.",
+        "",
+        "| ply angle | " + " | ".join(f"{MODE_LABELS[k]}: ours | Ref.17 | K&K | ratio" for k in MODE_KEYS) + " |",
+        "|---|" + "---|---|---|---|" * len(MODE_KEYS),
+    ]
     for th in ANGLES:
         cells = []
         for k in MODE_KEYS:
@@ -132,15 +161,20 @@ def markdown(n_el: int, ours: dict, fine: dict) -> str:
     ours_w = {th: {k: fine[th][k][0] for k in MODE_KEYS} for th in ANGLES}
     paper_w = {th: {k: PAPER[th][k][1] for k in MODE_KEYS} for th in ANGLES}
     trends = [(f"{MODE_LABELS[k]}: f(theta)/f(0)", lambda t, th, k=k: t[th][k] / t[0][k]) for k in MODE_KEYS]
-    trends += [("lateral 1 / transverse 1", lambda t, th: t[th]["lat1"] / t[th]["tra1"]),
-               ("lateral 2 / lateral 1", lambda t, th: t[th]["lat2"] / t[th]["lat1"]),
-               ("transverse 2 / transverse 1", lambda t, th: t[th]["tra2"] / t[th]["tra1"])]
-    out += ["", "## Trends (ours / Ko & Kim present)", "",
-            "| quantity | " + " | ".join(f"{th} deg" for th in ANGLES) + " |",
-            "|---|" + "---|" * len(ANGLES)]
+    trends += [
+        ("lateral 1 / transverse 1", lambda t, th: t[th]["lat1"] / t[th]["tra1"]),
+        ("lateral 2 / lateral 1", lambda t, th: t[th]["lat2"] / t[th]["lat1"]),
+        ("transverse 2 / transverse 1", lambda t, th: t[th]["tra2"] / t[th]["tra1"]),
+    ]
+    out += [
+        "",
+        "## Trends (ours / Ko & Kim present)",
+        "",
+        "| quantity | " + " | ".join(f"{th} deg" for th in ANGLES) + " |",
+        "|---|" + "---|" * len(ANGLES),
+    ]
     for name, fn in trends:
-        out.append(f"| {name} | " + " | ".join(f"{fn(ours_w, th):.2f} / {fn(paper_w, th):.2f}" for th in ANGLES)
-                   + " |")
+        out.append(f"| {name} | " + " | ".join(f"{fn(ours_w, th):.2f} / {fn(paper_w, th):.2f}" for th in ANGLES) + " |")
     return "\n".join(out) + "\n"
 
 

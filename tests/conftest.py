@@ -17,8 +17,12 @@ def dist(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:
-    parser.addoption("--all", action="store_true", default=False,
-                     help="run the tests marked slow at full length (without it, CI's default, in a reduced form)")
+    parser.addoption(
+        "--all",
+        action="store_true",
+        default=False,
+        help="run the tests marked slow at full length (without it, CI's default, in a reduced form)",
+    )
 
 
 @pytest.fixture

@@ -70,8 +70,9 @@ class ThermoflutterStructure(FacadeBase):
         model = BeamModel(BeamParams(**params, n_el=self.n_el), section=section)
         model.initialize(self._start_time, self._loads())
         freqs = model.frequencies_hz(N_FREQUENCIES)
-        self._frequencies = {f"frequency_hz[{k + 1}]": float(freqs[k]) if k < len(freqs) else 0.0
-                             for k in range(N_FREQUENCIES)}
+        self._frequencies = {
+            f"frequency_hz[{k + 1}]": float(freqs[k]) if k < len(freqs) else 0.0 for k in range(N_FREQUENCIES)
+        }
         return model
 
     def _step_model(self, dt: float) -> None:
@@ -85,5 +86,4 @@ class ThermoflutterStructure(FacadeBase):
     def _lazy_scalars(self) -> dict[str, float]:
         """The tip motion from the model's present state (also right after a restore), the frequencies."""
         out = self.model.outputs()
-        return {**{name: float(out[name]) for name in ("tip_V", "tip_W", "tip_U", "tip_twist")},
-                **self._frequencies}
+        return {**{name: float(out[name]) for name in ("tip_V", "tip_W", "tip_U", "tip_twist")}, **self._frequencies}

@@ -42,8 +42,13 @@ class ThermalFacade(FacadeBase):
         self._array_output("N_T", n_st, "N", "thermal axial force int E alpha_T (T - T_ref) dA")
         self._array_output("M_T_V", n_st, "N.m", "thermal moment int E alpha_T (T - T_ref) y dA (XY plane)")
         self._array_output("M_T_W", n_st, "N.m", "thermal moment int E alpha_T (T - T_ref) z dA (XZ plane)")
-        self._array_output("T_ring", self.n_phi, "K", "wall temperature around the mid-span section "
-                           "(phi_j = 2 pi (j - 1) / n_phi from +Y toward +Z)", label="node")
+        self._array_output(
+            "T_ring",
+            self.n_phi,
+            "K",
+            "wall temperature around the mid-span section (phi_j = 2 pi (j - 1) / n_phi from +Y toward +Z)",
+            label="node",
+        )
         self._scalar_output("T_max", "K", "maximum wall temperature")
         self._scalar_output("T_min", "K", "minimum wall temperature")
         self._scalar_output("absorbed_power", "W", "absorbed solar power")
@@ -53,8 +58,9 @@ class ThermalFacade(FacadeBase):
 
     def _build_model(self, params: dict[str, Any]) -> ThermalModel:
         model = ThermalModel(ThermalParams(**params, n_x=self.n_x, n_phi=self.n_phi, coupled=self.COUPLED))
-        model.initialize(0.0 if self._start_time is None else self._start_time,
-                         self._inputs["slope_V"], self._inputs["slope_W"])
+        model.initialize(
+            0.0 if self._start_time is None else self._start_time, self._inputs["slope_V"], self._inputs["slope_W"]
+        )
         return model
 
     _start_time: float | None = None

@@ -119,8 +119,14 @@ class Aitken(Acceleration):
 class IQNILS(Acceleration):
     """Interface quasi-Newton, inverse Jacobian by least squares, with reuse of past steps and QR2 filter."""
 
-    def __init__(self, slices: list[slice], initial_relaxation: float, reuse: int = 8, max_columns: int = 50,
-                 filter_limit: float = 1e-2) -> None:
+    def __init__(
+        self,
+        slices: list[slice],
+        initial_relaxation: float,
+        reuse: int = 8,
+        max_columns: int = 50,
+        filter_limit: float = 1e-2,
+    ) -> None:
         super().__init__(slices)
         self.w0 = initial_relaxation
         self.reuse = reuse
@@ -193,8 +199,9 @@ class IQNILS(Acceleration):
             return self._relaxed(x, x_tilde, r)
         return x_tilde + w[:, kept] @ alpha
 
-    def _least_squares(self, v: FloatArray, r: FloatArray,
-                       d: FloatArray) -> tuple[npt.NDArray[np.floating[Any]], IndexArray]:
+    def _least_squares(
+        self, v: FloatArray, r: FloatArray, d: FloatArray
+    ) -> tuple[npt.NDArray[np.floating[Any]], IndexArray]:
         """alpha = argmin |D (V alpha + r)| (D = diag(d), the field scaling) over the columns that pass the QR2
         filter; returns alpha and the indices of the kept columns.
 
@@ -252,8 +259,14 @@ class IQNILS(Acceleration):
         self._stack_past()
 
 
-def make_acceleration(name: str, slices: list[slice], relaxation: float | None, reuse: int = 8,
-                      max_columns: int = 50, filter_limit: float = 1e-2) -> Acceleration:
+def make_acceleration(
+    name: str,
+    slices: list[slice],
+    relaxation: float | None,
+    reuse: int = 8,
+    max_columns: int = 50,
+    filter_limit: float = 1e-2,
+) -> Acceleration:
     """The acceleration scheme ``name`` (one of :data:`ACCELERATIONS`) on a vector made of ``slices``;
     ``relaxation`` None takes the scheme's :data:`DEFAULT_RELAXATION`."""
     if relaxation is None:

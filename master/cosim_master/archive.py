@@ -34,8 +34,9 @@ def _check_member(archive: str | Path, info: zipfile.ZipInfo, dest: Path) -> Non
     label = Path(archive).name
     pure = PurePosixPath(name.replace("\\", "/"))
     if pure.is_absolute() or ".." in pure.parts or (pure.parts and ":" in pure.parts[0]) or "\x00" in name:
-        raise UnsafeArchiveError(f"{label}: member {name!r} would be written outside the extraction folder "
-                                 "(path traversal refused)")
+        raise UnsafeArchiveError(
+            f"{label}: member {name!r} would be written outside the extraction folder (path traversal refused)"
+        )
     mode = info.external_attr >> 16
     if info.create_system == 3 and mode:  # Unix attributes
         if stat.S_ISLNK(mode):
@@ -58,8 +59,9 @@ def safe_extract(archive: str | Path, dest: str | Path, max_bytes: int = MAX_UNC
             _check_member(archive, info, dest)
             total += info.file_size
         if total > max_bytes:
-            raise UnsafeArchiveError(f"{Path(archive).name}: expands to {total} bytes, more than the bound of "
-                                     f"{max_bytes} bytes (refused)")
+            raise UnsafeArchiveError(
+                f"{Path(archive).name}: expands to {total} bytes, more than the bound of {max_bytes} bytes (refused)"
+            )
         dest.mkdir(parents=True, exist_ok=True)
         zf.extractall(dest)
     return dest
@@ -71,8 +73,9 @@ def check_xml(data: bytes, what: str) -> None:
     expat reports the DOCTYPE before it reads the declarations in it."""
 
     def refuse(*_args: object) -> NoReturn:  # every handler's signature (external entities: -> int)
-        raise UnsafeXMLError(f"{what}: DOCTYPE/ENTITY declarations are not allowed (entity expansion and "
-                             "external entities are refused)")
+        raise UnsafeXMLError(
+            f"{what}: DOCTYPE/ENTITY declarations are not allowed (entity expansion and external entities are refused)"
+        )
 
     parser = expat.ParserCreate()
     parser.StartDoctypeDeclHandler = refuse

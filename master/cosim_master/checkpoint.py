@@ -55,8 +55,15 @@ class Checkpoint:
     (for an attempt that rolls its components back itself).
     """
 
-    def __init__(self, components: Mapping[str, Component], memory: MasterMemory, acceleration: Acceleration,
-                 timers: Timers, *, states: bool = True) -> None:
+    def __init__(
+        self,
+        components: Mapping[str, Component],
+        memory: MasterMemory,
+        acceleration: Acceleration,
+        timers: Timers,
+        *,
+        states: bool = True,
+    ) -> None:
         self._components = components
         self._memory = memory
         self._acceleration = acceleration

@@ -37,22 +37,33 @@ class CoSimulation:
     ``iteration``, ``time_control``.
     """
 
-    def __init__(self, components: dict[str, Component], connections: Sequence[Connection],
-                 options: CouplingOptions | None = None) -> None:
+    def __init__(
+        self,
+        components: dict[str, Component],
+        connections: Sequence[Connection],
+        options: CouplingOptions | None = None,
+    ) -> None:
         self.options = options or CouplingOptions()
         self.options.validate()
         self.components = dict(components)
         self.topology = Topology(self.components, connections, self.options.scheme, self.options.order)
         opts = self.options
         self.acceleration: Acceleration = make_acceleration(
-            opts.acceleration, list(self.topology.slices.values()), opts.relaxation, reuse=opts.iqn_reuse,
-            max_columns=opts.iqn_columns, filter_limit=opts.iqn_filter)
+            opts.acceleration,
+            list(self.topology.slices.values()),
+            opts.relaxation,
+            reuse=opts.iqn_reuse,
+            max_columns=opts.iqn_columns,
+            filter_limit=opts.iqn_filter,
+        )
         self.timers = Timers()
         self.memory = MasterMemory()
-        self.iteration = CouplingIteration(self.components, self.topology, opts, self.acceleration, self.memory,
-                                           self.timers)
-        self.time_control = TimeControl(self.components, self.topology, opts, self.acceleration, self.memory,
-                                        self.timers, self.iteration)
+        self.iteration = CouplingIteration(
+            self.components, self.topology, opts, self.acceleration, self.memory, self.timers
+        )
+        self.time_control = TimeControl(
+            self.components, self.topology, opts, self.acceleration, self.memory, self.timers, self.iteration
+        )
 
     @property
     def order(self) -> tuple[str, ...]:
@@ -133,8 +144,9 @@ class CoSimulation:
             raise RuntimeError("CoSimulation.initialize(t0) must be called before adaptive_step()")
         return self.time_control.adaptive_step(h_try, h_limit)
 
-    def run(self, t0: float, t_end: float, h: float,
-            on_step: Callable[[float, StepRecord], None] | None = None) -> list[StepRecord]:
+    def run(
+        self, t0: float, t_end: float, h: float, on_step: Callable[[float, StepRecord], None] | None = None
+    ) -> list[StepRecord]:
         """Initialize and advance from t0 to t_end with macro steps h (the last one may be shorter); with
         ``adaptive`` h is the first step and the steps follow the error control. Returns the step records,
         or, with ``on_step``, hands each to ``on_step(t, record)`` and keeps none (long runs)."""

@@ -46,12 +46,14 @@ _EXTRACTED: dict[str, str] = {}
 
 def _status_of(wrapper: Callable[..., object]) -> Callable[..., int]:
     """An fmpy wrapper (raises on a failed call) as a function returning the FMI status."""
+
     def call(*args: object) -> int:
         try:
             wrapper(*args)
         except Exception:  # fmpy raises FMICallException with the status
             return 3
         return 0
+
     return call
 
 
@@ -66,8 +68,9 @@ class _NotInstantiated(dict[str, Any]):
     def __missing__(self, key: str) -> Any:
         owner = self.owner
         if owner._released:
-            raise FmuError(f"component {owner.name!r}: {key} called after the FMU instance was freed "
-                           "(terminate)", owner.name)
+            raise FmuError(
+                f"component {owner.name!r}: {key} called after the FMU instance was freed (terminate)", owner.name
+            )
         if getattr(owner.slave, "component", None):
             owner._bind_raw_calls()
             return owner._raw[key]
@@ -106,13 +109,16 @@ _TOKENS = itertools.count(1)
 
 def _forget(token: int) -> Callable[[weakref.ref[FmpyComponent]], None]:
     """The weak reference callback that drops ``token`` from the live components (it must not hold the component)."""
+
     def callback(_ref: weakref.ref[FmpyComponent]) -> None:
         _LIVE.pop(token, None)
+
     return callback
 
 
-def _dispatch_log(env: int | None, instance_name: bytes | str, status: int, category: bytes | str,
-                  message: bytes | str) -> None:
+def _dispatch_log(
+    env: int | None, instance_name: bytes | str, status: int, category: bytes | str, message: bytes | str
+) -> None:
     """The one logger callback of every instance. fmpy's native logger proxy (``addLoggerProxy``, which formats
     printf-style messages) keeps the Python logger in a single global slot: with per-instance callbacks every
     FMU's messages would reach the most recently instantiated component (and a freed callback would crash the
@@ -215,8 +221,14 @@ class FmpyComponent:
         self._fatal = False
 
     # ----------------------------------------------------------------------------- logging
-    def _log(self, component: int | None, instance_name: bytes | str, status: int, category: bytes | str,
-             message: bytes | str) -> None:
+    def _log(
+        self,
+        component: int | None,
+        instance_name: bytes | str,
+        status: int,
+        category: bytes | str,
+        message: bytes | str,
+    ) -> None:
         text = message.decode("utf-8", errors="replace") if isinstance(message, bytes) else str(message)
         label = _LABELS[status] if 0 <= status < len(_LABELS) else str(status)
         self.messages.append(f"[{label}] {text}")
@@ -289,8 +301,7 @@ class FmpyComponent:
         call, 20 calls per macro step); the status is checked here exactly as fmpy does (> fmi2Warning is an
         error). Falls back to fmpy's public methods when that table is not there."""
         table = getattr(self.slave, "_functions", None)
-        names = ("fmi2GetReal", "fmi2SetReal", "fmi2DoStep", "fmi2GetFMUstate", "fmi2SetFMUstate",
-                 "fmi2FreeFMUstate")
+        names = ("fmi2GetReal", "fmi2SetReal", "fmi2DoStep", "fmi2GetFMUstate", "fmi2SetFMUstate", "fmi2FreeFMUstate")
         if isinstance(table, dict) and all(n in table for n in names):
             self._raw = {n: table[n] for n in names}
         else:  # pragma: no cover - other fmpy versions: the wrappers raise instead of returning the status
@@ -298,15 +309,15 @@ class FmpyComponent:
         self._c = self.slave.component
 
     # ----------------------------------------------------------------------------- life cycle
-    def enter_initialization(self, start_time: float, parameters: dict[str, Any],
-                             stop_time: float | None = None) -> None:
+    def enter_initialization(
+        self, start_time: float, parameters: dict[str, Any], stop_time: float | None = None
+    ) -> None:
         """Instantiate, set up the experiment, enter initialization mode and apply the parameters
         (by name, checked against the model description)."""
         for pname in parameters:
             var = self.variable(pname)
             if var.causality != "parameter":
-                raise KeyError(f"variable {pname!r} of component {self.name!r} is a {var.causality}, "
-                               "not a parameter")
+                raise KeyError(f"variable {pname!r} of component {self.name!r} is a {var.causality}, not a parameter")
         errors = self._n_errors
         try:
             self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)

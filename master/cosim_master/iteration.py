@@ -56,8 +56,15 @@ class CouplingIteration:
     """One macro step attempt at a time, from the state at t (components and master memory); the attempt
     updates the master's exchanged values (``memory.latest``) but neither t nor the step index."""
 
-    def __init__(self, components: Mapping[str, Component], topology: Topology, options: CouplingOptions,
-                 acceleration: Acceleration, memory: MasterMemory, timers: Timers) -> None:
+    def __init__(
+        self,
+        components: Mapping[str, Component],
+        topology: Topology,
+        options: CouplingOptions,
+        acceleration: Acceleration,
+        memory: MasterMemory,
+        timers: Timers,
+    ) -> None:
         self.components = components
         self.topology = topology
         self.options = options
@@ -171,11 +178,15 @@ class CouplingIteration:
                     next_input = acc.next_input(k, x, xt)
                     timers.acceleration += _time.perf_counter() - t0
             if not converged:
-                msg = (f"coupling did not converge at t = {t + h:g} s (step {memory.step_index + 1}, "
-                       f"h = {h:g} s) within {opts.max_iterations} iterations; residual history: "
-                       + "; ".join(f"pass {i}: " + ", ".join(f"{n} {v:.3e}" for n, v in r.items())
-                                   for i, r in list(enumerate(history, start=1))[-4:])
-                       + f" (rtol {opts.rtol:g}, atol {opts.atol:g})")
+                msg = (
+                    f"coupling did not converge at t = {t + h:g} s (step {memory.step_index + 1}, "
+                    f"h = {h:g} s) within {opts.max_iterations} iterations; residual history: "
+                    + "; ".join(
+                        f"pass {i}: " + ", ".join(f"{n} {v:.3e}" for n, v in r.items())
+                        for i, r in list(enumerate(history, start=1))[-4:]
+                    )
+                    + f" (rtol {opts.rtol:g}, atol {opts.atol:g})"
+                )
                 if opts.on_nonconvergence == "error" or opts.step_cut or opts.adaptive:
                     raise CouplingError(msg, t + h, memory.step_index + 1, k, history)
                 # stacklevel: the step control's call of attempt()
@@ -193,8 +204,7 @@ class CouplingIteration:
         acc.end_step(True)
         memory.previous = accepted_before
         memory.h_previous = h
-        return StepRecord(memory.step_index, t + h, h, k, converged, history, pass_times_s=pass_times,
-                          qn=acc.stats)
+        return StepRecord(memory.step_index, t + h, h, k, converged, history, pass_times_s=pass_times, qn=acc.stats)
 
     def _get_finite(self, f: Field, t: float, k: int) -> FloatArray:
         """The outputs of field f; non-finite values are an error naming the component and the variables."""
@@ -205,7 +215,12 @@ class CouplingIteration:
             raise CouplingError(
                 f"component {f.src!r} produced non-finite outputs at t = {t:g} s (step {step}, "
                 f"pass {k}): " + ", ".join(bad[:5]) + (f" (+{len(bad) - 5} more)" if len(bad) > 5 else ""),
-                t, step, k, component=f.src, variable=bad[0].split(" = ")[0])
+                t,
+                step,
+                k,
+                component=f.src,
+                variable=bad[0].split(" = ")[0],
+            )
         return values
 
     def predict(self, h: float) -> dict[str, FloatArray]:

@@ -47,9 +47,16 @@ class StepRecord:
 class CouplingError(RuntimeError):
     """The coupling iterations did not converge (or a component failed) in a macro step."""
 
-    def __init__(self, message: str, time: float, step: int, iterations: int,
-                 residuals: list[dict[str, float]] | None = None, component: str | None = None,
-                 variable: str | None = None) -> None:
+    def __init__(
+        self,
+        message: str,
+        time: float,
+        step: int,
+        iterations: int,
+        residuals: list[dict[str, float]] | None = None,
+        component: str | None = None,
+        variable: str | None = None,
+    ) -> None:
         super().__init__(message)
         self.time = time
         self.step = step

@@ -64,13 +64,22 @@ def _attempt_list(attempts: list[tuple[float, str]], width: int = 160) -> str:
 class TimeControl:
     """The macro steps of a run: fixed grid, step cut or adaptive, over one :class:`CouplingIteration`."""
 
-    def __init__(self, components: Mapping[str, Component], topology: Topology, options: CouplingOptions,
-                 acceleration: Acceleration, memory: MasterMemory, timers: Timers,
-                 iteration: CouplingIteration) -> None:
+    def __init__(
+        self,
+        components: Mapping[str, Component],
+        topology: Topology,
+        options: CouplingOptions,
+        acceleration: Acceleration,
+        memory: MasterMemory,
+        timers: Timers,
+        iteration: CouplingIteration,
+    ) -> None:
         if (options.adaptive or options.step_cut) and topology.fixed_step_components:
-            raise ValueError(f"component {topology.fixed_step_components[0]!r} declares "
-                             "canHandleVariableCommunicationStepSize = false: adaptive steps and step cuts need "
-                             "variable communication steps")
+            raise ValueError(
+                f"component {topology.fixed_step_components[0]!r} declares "
+                "canHandleVariableCommunicationStepSize = false: adaptive steps and step cuts need "
+                "variable communication steps"
+            )
         self.components = components
         self.topology = topology
         self.options = options
@@ -112,9 +121,11 @@ class TimeControl:
             if self._h_first is None:
                 self._h_first = h
             elif abs(h - self._h_first) > 1e-12 * self._h_first:
-                raise ValueError(f"macro step {h!r} s differs from the first one ({self._h_first!r} s), but component "
-                                 f"{fixed[0]!r} declares canHandleVariableCommunicationStepSize = "
-                                 "false (choose a stop time that is a whole number of steps)")
+                raise ValueError(
+                    f"macro step {h!r} s differs from the first one ({self._h_first!r} s), but component "
+                    f"{fixed[0]!r} declares canHandleVariableCommunicationStepSize = "
+                    "false (choose a stop time that is a whole number of steps)"
+                )
         start = _time.perf_counter()
         if not self.options.step_cut:
             record = self.iteration.attempt(t, grid_step(t, t_next))
@@ -174,9 +185,14 @@ class TimeControl:
                 if h / cut_divisor(n_cut) < h_min * (1 - 1e-12):
                     raise CouplingError(
                         f"step cut failed at t = {t:g} s (step {memory.step_index + 1}): no step down to "
-                        f"min_step = {h_min:g} s succeeded; attempts: "
-                        + _attempt_list(attempts), t + hk, memory.step_index + 1, 0, [],
-                        getattr(exc, "component", None), getattr(exc, "variable", None)) from exc
+                        f"min_step = {h_min:g} s succeeded; attempts: " + _attempt_list(attempts),
+                        t + hk,
+                        memory.step_index + 1,
+                        0,
+                        [],
+                        getattr(exc, "component", None),
+                        getattr(exc, "variable", None),
+                    ) from exc
                 continue
             checkpoint.free()
             memory.t = t_sub
@@ -241,8 +257,13 @@ class TimeControl:
                     t = memory.now()
                     raise CouplingError(
                         f"adaptive step failed at t = {t:g} s (step {memory.step_index + 1}): the step would "
-                        f"go below min_step = {h_min:g} s; attempts: "
-                        + _attempt_list(attempts), t + h, memory.step_index + 1, 0, [], *culprit)
+                        f"go below min_step = {h_min:g} s; attempts: " + _attempt_list(attempts),
+                        t + h,
+                        memory.step_index + 1,
+                        0,
+                        [],
+                        *culprit,
+                    )
                 h = h_new
                 continue
             checkpoint.free()
@@ -266,8 +287,13 @@ class TimeControl:
         ``max_g |x_g - x_g^pred| / (error_atol sqrt(n_g) + error_rtol |x_g|)`` of the
         predicted fields: the difference of the extrapolated prediction and the converged values."""
         latest, prediction = self.memory.latest, self.iteration.prediction
-        return max((self._normalized_error(latest[f.name] - prediction[f.name], latest[f.name])
-                    for f in self.topology.iterated), default=0.0)
+        return max(
+            (
+                self._normalized_error(latest[f.name] - prediction[f.name], latest[f.name])
+                for f in self.topology.iterated
+            ),
+            default=0.0,
+        )
 
     def _doubling(self, h: float, checkpoint: Checkpoint) -> tuple[StepRecord, float]:
         """Step doubling: one step h, then (rolled back to ``checkpoint``) two steps h/2; the normalized
@@ -285,15 +311,25 @@ class TimeControl:
         self._accept(h / 2)
         memory.step_index -= 1  # the pair counts as one macro step
         latest = memory.latest
-        err = max((self._normalized_error((y_full[f.name] - latest[f.name]) / (2 ** opts.integrator_order - 1),
-                                          latest[f.name]) for f in self.topology.fields), default=0.0)
+        err = max(
+            (
+                self._normalized_error(
+                    (y_full[f.name] - latest[f.name]) / (2**opts.integrator_order - 1), latest[f.name]
+                )
+                for f in self.topology.fields
+            ),
+            default=0.0,
+        )
         second.h = h
         second.step = step
         second.iterations = full.iterations + first.iterations + second.iterations
         second.residuals = full.residuals + first.residuals + second.residuals
         second.pass_times_s = full.pass_times_s + first.pass_times_s + second.pass_times_s
-        second.segments = [(full.iterations, full.converged), (first.iterations, first.converged),
-                           (second.iterations - full.iterations - first.iterations, second.converged)]
+        second.segments = [
+            (full.iterations, full.converged),
+            (first.iterations, first.converged),
+            (second.iterations - full.iterations - first.iterations, second.converged),
+        ]
         second.substeps = 2
         second.substep_sizes = [h / 2, h / 2]
         return second, err
@@ -311,7 +347,8 @@ class TimeControl:
         """``|difference| / (error_atol sqrt(n) + error_rtol |values|)`` (the adaptive step's error norm)."""
         d = float(np.linalg.norm(difference))
         scale = self.options.error_atol * math.sqrt(values.size) + self.options.error_rtol * float(
-            np.linalg.norm(values))
+            np.linalg.norm(values)
+        )
         return d / scale if scale > 0 else (0.0 if d == 0 else math.inf)
 
     # ----------------------------------------------------------------------------- a run

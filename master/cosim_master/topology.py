@@ -62,14 +62,20 @@ class Topology:
     must join existing variables, and every input have one inbound connection at most (else ValueError).
     """
 
-    def __init__(self, components: Mapping[str, Component], connections: Sequence[Connection],
-                 scheme: str, order: Sequence[str] | None = None) -> None:
+    def __init__(
+        self,
+        components: Mapping[str, Component],
+        connections: Sequence[Connection],
+        scheme: str,
+        order: Sequence[str] | None = None,
+    ) -> None:
         self.components = components
         order = order or tuple(components)
         missing = [n for n in order if n not in components]
         if missing or len(set(order)) != len(components):
-            raise ValueError(f"coupling order {order!r} must name every component exactly once "
-                             f"(components: {', '.join(components)})")
+            raise ValueError(
+                f"coupling order {order!r} must name every component exactly once (components: {', '.join(components)})"
+            )
         self.order: tuple[str, ...] = tuple(order)
         self.fields = self._group(connections)
         # components that declare canHandleVariableCommunicationStepSize = false
@@ -90,25 +96,34 @@ class Topology:
         for c in connections:
             for comp, var, role in ((c.src, c.src_var, "start"), (c.dst, c.dst_var, "end")):
                 if comp not in self.components:
-                    raise ValueError(f"connection {c.src}.{c.src_var} -> {c.dst}.{c.dst_var}: "
-                                     f"no component named {comp!r} ({role} element)")
+                    raise ValueError(
+                        f"connection {c.src}.{c.src_var} -> {c.dst}.{c.dst_var}: "
+                        f"no component named {comp!r} ({role} element)"
+                    )
                 try:
                     self.components[comp].reference(var)
                 except KeyError:
-                    raise ValueError(f"connection {c.src}.{c.src_var} -> {c.dst}.{c.dst_var}: component "
-                                     f"{comp!r} has no variable {var!r}") from None
+                    raise ValueError(
+                        f"connection {c.src}.{c.src_var} -> {c.dst}.{c.dst_var}: component "
+                        f"{comp!r} has no variable {var!r}"
+                    ) from None
             if (c.dst, c.dst_var) in seen_inputs:
                 raise ValueError(f"input {c.dst}.{c.dst_var} has more than one inbound connection")
             seen_inputs.add((c.dst, c.dst_var))
             groups.setdefault((c.src, c.dst), []).append(c)
         fields = []
         for (src, dst), conns in groups.items():
-            fields.append(Field(
-                name=f"{src}->{dst}", src=src, dst=dst,
-                src_refs=np.array([self.components[src].reference(c.src_var) for c in conns], dtype=np.int64),
-                dst_refs=np.array([self.components[dst].reference(c.dst_var) for c in conns], dtype=np.int64),
-                src_vars=[c.src_var for c in conns], dst_vars=[c.dst_var for c in conns],
-            ))
+            fields.append(
+                Field(
+                    name=f"{src}->{dst}",
+                    src=src,
+                    dst=dst,
+                    src_refs=np.array([self.components[src].reference(c.src_var) for c in conns], dtype=np.int64),
+                    dst_refs=np.array([self.components[dst].reference(c.dst_var) for c in conns], dtype=np.int64),
+                    src_vars=[c.src_var for c in conns],
+                    dst_vars=[c.dst_var for c in conns],
+                )
+            )
         return fields
 
     def feeds_back(self, f: Field) -> bool:

@@ -22,8 +22,9 @@ KAPPA, ZETA = 0.0353, 0.005  # HST kappa, thermal-notes §4.2
 @pytest.mark.parametrize("feedback", ["KK", "ISO"])
 @pytest.mark.parametrize("damping", ["rotating", "inertial"])
 @pytest.mark.parametrize("mu, eta", [(0.5, 0.01), (0.9, -0.2), (1.3, 0.05)])
-def test_floquet_multipliers_equal_exp_lambda_T_of_the_inertial_system(feedback: str, damping: str, mu: float,
-                                                                       eta: float) -> None:
+def test_floquet_multipliers_equal_exp_lambda_T_of_the_inertial_system(
+    feedback: str, damping: str, mu: float, eta: float
+) -> None:
     """Monodromy over a whole turn T = 2 pi/mu: multipliers = exp(lambda_i T) to 1e-6 (observed ~1e-12)."""
     m = floquet_multipliers(KAPPA, eta, ZETA, mu, feedback, damping)
     lam = np.linalg.eigvals(inertial_frame_matrix(KAPPA, eta, ZETA, mu, feedback, damping))
@@ -45,12 +46,15 @@ def _boundary(feedback: str, damping: str, sign: float, mu: float = 1.0) -> floa
     return 0.5 * (lo + hi)
 
 
-@pytest.mark.parametrize("feedback, damping, eta_plus, eta_minus", [
-    ("KK", "rotating", 7.06e-4, 0.0),
-    ("ISO", "rotating", 3.53e-4, 0.0),
-    ("KK", "inertial", 0.0593, -0.0621),
-    ("ISO", "inertial", 0.0307, -0.0300),
-])
+@pytest.mark.parametrize(
+    "feedback, damping, eta_plus, eta_minus",
+    [
+        ("KK", "rotating", 7.06e-4, 0.0),
+        ("ISO", "rotating", 3.53e-4, 0.0),
+        ("KK", "inertial", 0.0593, -0.0621),
+        ("ISO", "inertial", 0.0307, -0.0300),
+    ],
+)
 def test_stability_boundaries_at_mu_1(feedback: str, damping: str, eta_plus: float, eta_minus: float) -> None:
     """thermal-notes §4.2 table at mu = 1 (kappa = 0.0353, zeta = 0.005), 1 % (ISO rotating: 1.5 %)."""
     assert _boundary(feedback, damping, +1) == pytest.approx(eta_plus, rel=0.015)

@@ -66,13 +66,36 @@ def test_one_mode_growth_rate_matches_the_coupled_fe_time_history() -> None:
 
 
 def test_stability_command_json(dist: Path) -> None:
-    p = subprocess.run([sys.executable, "-m", "thermoflutter.app.cli", "stability", str(dist / "hst_coupled.ssp"),
-                        "--set", "thermal.beta=80deg", "--set", "structure.zeta=1e-4", "--json"],
-                       capture_output=True, text=True, timeout=300)
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "thermoflutter.app.cli",
+            "stability",
+            str(dist / "hst_coupled.ssp"),
+            "--set",
+            "thermal.beta=80deg",
+            "--set",
+            "structure.zeta=1e-4",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
-    for key in ("omega1_rad_s", "tau_s", "theta_star_K", "B_m", "kappa", "eta", "eta_critical", "stable",
-                "growth_rate_1_s"):
+    for key in (
+        "omega1_rad_s",
+        "tau_s",
+        "theta_star_K",
+        "B_m",
+        "kappa",
+        "eta",
+        "eta_critical",
+        "stable",
+        "growth_rate_1_s",
+    ):
         assert key in d
     assert d["stable"] is False and d["eta"] > d["eta_critical"]
     assert d["growth_rate_1_s"] > 0 and d["full_model_stable"] is False
@@ -140,8 +163,10 @@ def test_time_domain_growth_through_the_fmus_matches_the_full_model_eigenvalue(d
         zeta = f * zc
         predicted = linear_stability(ThermalParams(beta=beta), BeamParams(zeta=zeta)).growth_rate_1_s
         recorder = ArrayRecorder()
-        p = prepare(dist / "hst_coupled.ssp", ["thermal.beta=80deg", f"structure.zeta={zeta!r}",
-                                               f"thermal.T0={round(full0.T_mean_K, 1)}"])
+        p = prepare(
+            dist / "hst_coupled.ssp",
+            ["thermal.beta=80deg", f"structure.zeta={zeta!r}", f"thermal.T0={round(full0.T_mean_K, 1)}"],
+        )
         try:
             res = run(p, RunOptions(stop=stop, step=0.1, progress=False, output_interval=1), [recorder])
         finally:

@@ -32,7 +32,8 @@ def _needed() -> list[str]:
 
 def test_the_wheel_carries_every_file_the_build_reads() -> None:
     patterns = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"][
-        "thermoflutter"]
+        "thermoflutter"
+    ]
     needed = _needed()
     assert len(needed) > 40
     for rel in needed:

@@ -23,8 +23,20 @@ def tf(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
 
 def test_run_json_summary_and_csv_header(dist: Path, tmp_path: Path) -> None:
     out = tmp_path / "r.csv"
-    p = tf("run", str(dist / "hst_coupled.ssp"), "--stop", "2", "--step", "0.1", "--set", "thermal.beta=80deg",
-           "--out", str(out), "--json", "--plot")
+    p = tf(
+        "run",
+        str(dist / "hst_coupled.ssp"),
+        "--stop",
+        "2",
+        "--step",
+        "0.1",
+        "--set",
+        "thermal.beta=80deg",
+        "--out",
+        str(out),
+        "--json",
+        "--plot",
+    )
     assert p.returncode == 0, p.stderr
     s = json.loads(p.stdout)
     for key in ("wall_time_s", "macro_steps", "iterations_total", "tip_deflection_peak_m"):
@@ -66,10 +78,14 @@ def test_validate_exit_code_is_the_number_of_problems(dist: Path, tmp_path: Path
         (["--set", "thermal.beta=nan"], "beta"),
         (["--set", "thermal.no_such_parameter=1"], "no_such_parameter"),
         (["--set", "thermal.beta=80furlongs"], "furlongs"),
-        (["--set", "structure.L=3kg"], "structure.L = '3kg': the unit 'kg' is not of the dimension of structure.L, "
-                                       "which is in m (meter)"),
-        (["--set", "structure.L=80deg"], "the unit 'deg' is not of the dimension of structure.L, which is in "
-                                         "m (meter)"),
+        (
+            ["--set", "structure.L=3kg"],
+            "structure.L = '3kg': the unit 'kg' is not of the dimension of structure.L, which is in m (meter)",
+        ),
+        (
+            ["--set", "structure.L=80deg"],
+            "the unit 'deg' is not of the dimension of structure.L, which is in m (meter)",
+        ),
         (["--set", "thermal.beta=0.3m"], "thermal.beta, which is in rad (radian)"),
         (["--set", "structure.E=70kg"], "structure.E, which is in Pa (pascal)"),
         (["--stop", "-5"], "stop"),
@@ -78,8 +94,9 @@ def test_validate_exit_code_is_the_number_of_problems(dist: Path, tmp_path: Path
         (["--rtol", "1e-13"], "newton_tol"),
     ],
 )
-def test_bad_input_is_rejected_before_work_with_the_culprit_named(dist: Path, tmp_path: Path, args: list[str],
-                                                                   culprit: str) -> None:
+def test_bad_input_is_rejected_before_work_with_the_culprit_named(
+    dist: Path, tmp_path: Path, args: list[str], culprit: str
+) -> None:
     out = tmp_path / "never.csv"
     base = {"--stop": "1", "--step": "0.1"}
     for k in list(base):
@@ -95,9 +112,11 @@ def test_bad_input_is_rejected_before_work_with_the_culprit_named(dist: Path, tm
 def test_a_unit_of_the_right_dimension_is_converted_to_si(dist: Path) -> None:
     """``--set structure.L=590cm`` is L = 5.9 m: the first bending frequency equals that of ``L=5.9`` to the
     bit (the same double reaches the FMU), and differs from the 5.8 m default."""
+
     def first_frequency(*sets: str) -> float:
-        p = tf("modes", str(dist / "hst_coupled.ssp"), *[x for s in sets for x in ("--set", s)], "--count", "1",
-               "--json")
+        p = tf(
+            "modes", str(dist / "hst_coupled.ssp"), *[x for s in sets for x in ("--set", s)], "--count", "1", "--json"
+        )
         assert p.returncode == 0, p.stderr
         return json.loads(p.stdout)["modes"][0]["frequency_hz"]
 
@@ -123,8 +142,9 @@ def _with_edited_ssd(src: Path, dst: Path, old: bytes, new: bytes) -> Path:
 
 
 def test_connection_to_a_missing_variable_is_named(dist: Path, tmp_path: Path) -> None:
-    bad = _with_edited_ssd(dist / "hst_coupled.ssp", tmp_path / "bad.ssp", b'endConnector="slope_V[1]"',
-                           b'endConnector="slope_X[1]"')
+    bad = _with_edited_ssd(
+        dist / "hst_coupled.ssp", tmp_path / "bad.ssp", b'endConnector="slope_V[1]"', b'endConnector="slope_X[1]"'
+    )
     p = tf("run", str(bad), "--stop", "1", "--step", "0.1")
     assert p.returncode == 2 and "slope_X[1]" in p.stderr and "Traceback" not in p.stderr
 
@@ -137,8 +157,12 @@ def test_path_traversal_and_entity_bomb_are_refused(dist: Path, tmp_path: Path) 
     p = tf("run", str(evil), "--stop", "1", "--step", "0.1", cwd=tmp_path)
     assert p.returncode == 2 and "path traversal" in p.stderr
     assert not (tmp_path.parent / "escaped.txt").exists()
-    bomb = _with_edited_ssd(dist / "hst_coupled.ssp", tmp_path / "bomb.ssp", b"?>",
-                            b'?>\n<!DOCTYPE x [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;">]>')
+    bomb = _with_edited_ssd(
+        dist / "hst_coupled.ssp",
+        tmp_path / "bomb.ssp",
+        b"?>",
+        b'?>\n<!DOCTYPE x [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;">]>',
+    )
     p = tf("run", str(bomb), "--stop", "1", "--step", "0.1")
     assert p.returncode == 2 and "DOCTYPE" in p.stderr
 
@@ -148,8 +172,25 @@ def test_failed_run_keeps_results_and_says_where_it_stopped(dist: Path, tmp_path
     first step fails loudly, with the time, the iteration count and the residual history, and the CSV keeps
     the initial row."""
     out = tmp_path / "f.csv"
-    p = tf("run", str(dist / "hst_coupled.ssp"), "--stop", "5", "--step", "0.1", "--max-iterations", "2",
-           "--rtol", "1e-11", "--atol", "0", "--set", "thermal.beta=80deg", "--out", str(out), "--json")
+    p = tf(
+        "run",
+        str(dist / "hst_coupled.ssp"),
+        "--stop",
+        "5",
+        "--step",
+        "0.1",
+        "--max-iterations",
+        "2",
+        "--rtol",
+        "1e-11",
+        "--atol",
+        "0",
+        "--set",
+        "thermal.beta=80deg",
+        "--out",
+        str(out),
+        "--json",
+    )
     assert p.returncode == 1
     s = json.loads(p.stdout)
     assert s["status"] == "failed" and "did not converge" in s["error"] and "2 iterations" in s["error"]
@@ -171,8 +212,19 @@ def test_modes_of_a_spinning_boom_list_whirl_and_stability(dist: Path) -> None:
 def test_spin_sweep_gives_the_dimensionless_frequency_chart(dist: Path, tmp_path: Path) -> None:
     """Ko & Kim Fig. 4 analogue: omega/omega_1 = |1 - mu| and 1 + mu for the axisymmetric tube (0.1 %)."""
     png = tmp_path / "fig4.png"
-    p = tf("modes", str(dist / "hst_coupled.ssp"), "--spin-sweep", "2", "--points", "5", "--count", "2",
-           "--plot", str(png), "--json")
+    p = tf(
+        "modes",
+        str(dist / "hst_coupled.ssp"),
+        "--spin-sweep",
+        "2",
+        "--points",
+        "5",
+        "--count",
+        "2",
+        "--plot",
+        str(png),
+        "--json",
+    )
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
     for mu, (lo, hi) in zip(d["mu"], d["frequency_ratio"], strict=True):
@@ -198,9 +250,25 @@ def test_ctrl_c_stops_after_the_step_and_keeps_every_row(dist: Path, tmp_path: P
     import time
 
     out, steps = tmp_path / "long.csv", tmp_path / "steps.csv"
-    proc = subprocess.Popen([*TF, "run", str(dist / "hst_coupled.ssp"), "--stop", "5000", "--step", "0.1",
-                             "--out", str(out), "--log-steps", str(steps), "--json"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [
+            *TF,
+            "run",
+            str(dist / "hst_coupled.ssp"),
+            "--stop",
+            "5000",
+            "--step",
+            "0.1",
+            "--out",
+            str(out),
+            "--log-steps",
+            str(steps),
+            "--json",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     deadline = time.time() + 120
     while time.time() < deadline and (not out.exists() or out.read_text().count("\n") < 300):
         time.sleep(0.2)
@@ -226,8 +294,11 @@ def test_a_killed_run_leaves_complete_rows(dist: Path, tmp_path: Path) -> None:
     import time
 
     out = tmp_path / "killed.csv"
-    proc = subprocess.Popen([*TF, "run", str(dist / "hst_coupled.ssp"), "--stop", "5000", "--step", "0.1",
-                             "--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [*TF, "run", str(dist / "hst_coupled.ssp"), "--stop", "5000", "--step", "0.1", "--out", str(out)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     deadline = time.time() + 120
     while time.time() < deadline and (not out.exists() or out.read_text().count("\n") < 300):
         time.sleep(0.05)

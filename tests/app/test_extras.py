@@ -14,8 +14,11 @@ from thermoflutter.io.system import InputError
 
 
 def test_a_missing_module_names_the_extra_to_install() -> None:
-    with pytest.raises(InputError, match=r"no_such_module_xyz, which is not installed: pip install "
-                                         r"'thermoflutter\[plot\]'"):
+    with pytest.raises(
+        InputError,
+        match=r"no_such_module_xyz, which is not installed: pip install "
+        r"'thermoflutter\[plot\]'",
+    ):
         require_extra("plot", "no_such_module_xyz")
     require_extra("plot")  # installed in the test environment: no error
 
@@ -28,8 +31,9 @@ def test_without_tqdm_the_progress_bar_shows_nothing_and_iterates(monkeypatch: p
     bar.close()
 
 
-def test_a_plot_without_matplotlib_is_bad_input_before_any_work(monkeypatch: pytest.MonkeyPatch,
-                                                                 capsys: pytest.CaptureFixture[str]) -> None:
+def test_a_plot_without_matplotlib_is_bad_input_before_any_work(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
     import importlib.util
 
     real = importlib.util.find_spec

@@ -15,8 +15,9 @@ EXAMPLES = ROOT / "examples" / "sections"
 
 
 def tf(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "thermoflutter.app.cli", *args], capture_output=True, text=True,
-                          timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "thermoflutter.app.cli", *args], capture_output=True, text=True, timeout=300
+    )
 
 
 def test_chandra_cus_box_against_vabs() -> None:
@@ -67,8 +68,10 @@ def test_bad_section_files_name_the_culprit(tmp_path: Path, case: str) -> None:
     body, culprit = BAD[case]
     width = 0.0 if case == "width" else 0.05
     nu = 4.0 if case == "nu12" else 0.3  # 1 - nu12^2 E2/E1 < 0 for nu12 > sqrt(14)
-    text = (f"[section]\nshape = 'box'\nwidth = {width}\nheight = 0.02\n\n"
-            f"[materials.m]\nE1 = 1.4e11\nE2 = 1e10\nG12 = 5e9\nnu12 = {nu}\nrho = 1600.0\n\n" + body)
+    text = (
+        f"[section]\nshape = 'box'\nwidth = {width}\nheight = 0.02\n\n"
+        f"[materials.m]\nE1 = 1.4e11\nE2 = 1e10\nG12 = 5e9\nnu12 = {nu}\nrho = 1600.0\n\n" + body
+    )
     f = tmp_path / "bad.toml"
     f.write_text(text)
     p = tf("section", str(f))

@@ -27,9 +27,27 @@ def test_simulate_returns_the_cli_run_bit_for_bit(dist: Path, tmp_path: Path, ex
     """The issue's example: 10 s of HST at beta = 80 deg, through the CLI (CSV, then parsed) and in memory:
     every recorded column and the time are equal to the bit, and the summary has the keys of run --json."""
     out = tmp_path / "cli.csv"
-    p = subprocess.run([sys.executable, "-m", "thermoflutter.app.cli", "run", str(dist / "hst_coupled.ssp"),
-                        "--stop", "10", "--step", "0.1", "--set", "thermal.beta=80deg", "--out", str(out), "--json",
-                        *extra], capture_output=True, text=True)
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "thermoflutter.app.cli",
+            "run",
+            str(dist / "hst_coupled.ssp"),
+            "--stop",
+            "10",
+            "--step",
+            "0.1",
+            "--set",
+            "thermal.beta=80deg",
+            "--out",
+            str(out),
+            "--json",
+            *extra,
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert p.returncode == 0, p.stderr
     kw = {}
     if extra:
@@ -52,12 +70,33 @@ def test_simulate_returns_the_cli_run_bit_for_bit(dist: Path, tmp_path: Path, ex
 def test_observers_write_what_the_cli_writes(dist: Path, tmp_path: Path) -> None:
     """A CsvWriter and the logs attached to simulate() write the CLI's files: the CSV byte for byte."""
     cli = tmp_path / "cli"
-    subprocess.run([sys.executable, "-m", "thermoflutter.app.cli", "run", str(dist / "hst_coupled.ssp"), "--stop", "3",
-                    "--step", "0.1", "--out", str(cli / "r.csv"), "--log-steps", str(cli / "s.csv"), "--json"],
-                   check=True, capture_output=True)
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "thermoflutter.app.cli",
+            "run",
+            str(dist / "hst_coupled.ssp"),
+            "--stop",
+            "3",
+            "--step",
+            "0.1",
+            "--out",
+            str(cli / "r.csv"),
+            "--log-steps",
+            str(cli / "s.csv"),
+            "--json",
+        ],
+        check=True,
+        capture_output=True,
+    )
     api = tmp_path / "api"
-    r = simulate(dist / "hst_coupled.ssp", 3, 0.1, observers=[CsvWriter(api / "r.csv"), StepLog(api / "s.csv"),
-                                                             IterationLog(api / "i.csv")])
+    r = simulate(
+        dist / "hst_coupled.ssp",
+        3,
+        0.1,
+        observers=[CsvWriter(api / "r.csv"), StepLog(api / "s.csv"), IterationLog(api / "i.csv")],
+    )
     assert (api / "r.csv").read_bytes() == (cli / "r.csv").read_bytes()
     head, rows = (api / "s.csv").read_text().splitlines()[0], (api / "s.csv").read_text().splitlines()[1:]
     assert head == (cli / "s.csv").read_text().splitlines()[0] and len(rows) == 30
@@ -70,15 +109,22 @@ def test_parameters_take_numbers_and_unit_strings(dist: Path) -> None:
     b = simulate(dist / "hst_coupled.ssp", 1, 0.1, parameters={"thermal.beta": math.radians(80), "structure.L": 5.91})
     assert np.array_equal(a.values, b.values)
     assert parameter_settings({"x.n": 3, "x.f": 0.1, "x.b": True, "Omega": "0.3"}) == [
-        "x.n=3", "x.f=0.1", "x.b=true", "Omega=0.3"]
+        "x.n=3",
+        "x.f=0.1",
+        "x.b=true",
+        "Omega=0.3",
+    ]
 
 
-@pytest.mark.parametrize(("kw", "culprit"), [
-    ({"parameters": {"structure.L": "3kg"}}, "structure.L"),
-    ({"rtool": 1e-8}, "unknown option.*rtool"),
-    ({"rtol": -1.0}, "rtol = -1.0"),
-    ({"step": 0.0}, "step = 0.0"),
-])
+@pytest.mark.parametrize(
+    ("kw", "culprit"),
+    [
+        ({"parameters": {"structure.L": "3kg"}}, "structure.L"),
+        ({"rtool": 1e-8}, "unknown option.*rtool"),
+        ({"rtol": -1.0}, "rtol = -1.0"),
+        ({"step": 0.0}, "step = 0.0"),
+    ],
+)
 def test_bad_input_is_an_input_error_before_work(dist: Path, kw: dict, culprit: str) -> None:
     args = {"stop": 1.0, "step": 0.1, **kw}
     with pytest.raises(InputError, match=culprit):
@@ -107,8 +153,9 @@ def test_the_array_recorder_grows_past_its_capacity() -> None:
 
 
 def test_to_dataframe_and_unknown_names() -> None:
-    r = SimulationResult(np.array([0.0, 0.1]), np.array([[1.0], [2.0]]), ["structure.tip_V"],
-                         {"structure.tip_V": "m"}, {})
+    r = SimulationResult(
+        np.array([0.0, 0.1]), np.array([[1.0], [2.0]]), ["structure.tip_V"], {"structure.tip_V": "m"}, {}
+    )
     with pytest.raises(KeyError, match="no recorded variable 'structure.tip_W'.*record='all'"):
         r["structure.tip_W"]
     pd = pytest.importorskip("pandas")

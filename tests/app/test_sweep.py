@@ -14,9 +14,27 @@ import pytest
 
 def test_criterion_sweep_with_a_failing_point(dist: Path, tmp_path: Path) -> None:
     out, png = tmp_path / "s.csv", tmp_path / "s.png"
-    p = subprocess.run([sys.executable, "-m", "thermoflutter.app.cli", "sweep", str(dist / "hst_coupled.ssp"),
-                        "--grid", "thermal.beta=40deg:80deg:2", "--grid", "structure.zeta=1e-4,1e-3,-1",
-                        "--out", str(out), "--plot", str(png), "--json"], capture_output=True, text=True, timeout=600)
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "thermoflutter.app.cli",
+            "sweep",
+            str(dist / "hst_coupled.ssp"),
+            "--grid",
+            "thermal.beta=40deg:80deg:2",
+            "--grid",
+            "structure.zeta=1e-4,1e-3,-1",
+            "--out",
+            str(out),
+            "--plot",
+            str(png),
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert p.returncode == 0, p.stderr[-2000:]
     s = json.loads(p.stdout)
     assert s["points"] == 6 and s["failed"] == 2
@@ -35,8 +53,17 @@ def test_criterion_sweep_with_a_failing_point(dist: Path, tmp_path: Path) -> Non
 def test_cosim_sweep_point_measures_a_growth_rate(dist: Path, tmp_path: Path) -> None:
     from thermoflutter.app.sweep import run_sweep
 
-    s = run_sweep(str(dist / "hst_coupled.ssp"), ["structure.zeta=0"], ["thermal.beta=80deg"], "cosim",
-                  tmp_path / "c.csv", workers=1, stop=120.0, step=0.1, progress=False)
+    s = run_sweep(
+        str(dist / "hst_coupled.ssp"),
+        ["structure.zeta=0"],
+        ["thermal.beta=80deg"],
+        "cosim",
+        tmp_path / "c.csv",
+        workers=1,
+        stop=120.0,
+        step=0.1,
+        progress=False,
+    )
     assert s["failed"] == 0
     row = next(csv.DictReader(open(tmp_path / "c.csv")))
     assert float(row["growth_rate_measured_1_s"]) == pytest.approx(6.8e-4, rel=0.5)  # transient window: rough
@@ -77,8 +104,16 @@ def test_killing_a_worker_mid_sweep_loses_no_finished_point(dist: Path, tmp_path
             killed.append(addr)
             os.kill(pids[addr], signal.SIGKILL)  # the nanny restarts it; its task is rescheduled
 
-    s = run_sweep(str(dist / "hst_coupled.ssp"), GRID, [], "criterion", tmp_path / "k.csv", workers=2,
-                  progress=False, on_result=kill_one)
+    s = run_sweep(
+        str(dist / "hst_coupled.ssp"),
+        GRID,
+        [],
+        "criterion",
+        tmp_path / "k.csv",
+        workers=2,
+        progress=False,
+        on_result=kill_one,
+    )
     assert killed and s["points"] == 6 and s["failed"] == 0
     rows = _rows(tmp_path / "k.csv")
     assert len(rows) == 6 and all(r["status"] == "ok" for r in rows.values())

@@ -46,17 +46,20 @@ def test_a_value_is_valid_exactly_when_it_is_in_the_declared_range(x: float) -> 
             p.check(x)
 
 
-@pytest.mark.parametrize(("name", "value", "message"), [
-    ("length", -1.0, "length = -1.0 m is out of range: must be > 0"),
-    ("length", 0.0, "length = 0.0 m is out of range: must be > 0"),
-    ("length", math.inf, "length = inf m is out of range: must be finite; must be > 0"),
-    ("length", "3", "length = '3' m is out of range: must be a real number; must be > 0"),
-    ("count", 10, "count = 10 is out of range: must be an integer >= 8, a multiple of 4"),
-    ("count", 8.5, "count = 8.5 is out of range: must be an integer; must be an integer >= 8, a multiple of 4"),
-    ("flag", 2, "flag = 2 is out of range: must be true or false"),
-    ("root", -5.0, "root = -5.0 K is out of range: must be > 0 (or NaN: adiabatic)"),
-    ("extra", 0.0, "extra = 0.0 W/(m.K) is out of range: must be > 0 (or None: k)"),
-])
+@pytest.mark.parametrize(
+    ("name", "value", "message"),
+    [
+        ("length", -1.0, "length = -1.0 m is out of range: must be > 0"),
+        ("length", 0.0, "length = 0.0 m is out of range: must be > 0"),
+        ("length", math.inf, "length = inf m is out of range: must be finite; must be > 0"),
+        ("length", "3", "length = '3' m is out of range: must be a real number; must be > 0"),
+        ("count", 10, "count = 10 is out of range: must be an integer >= 8, a multiple of 4"),
+        ("count", 8.5, "count = 8.5 is out of range: must be an integer; must be an integer >= 8, a multiple of 4"),
+        ("flag", 2, "flag = 2 is out of range: must be true or false"),
+        ("root", -5.0, "root = -5.0 K is out of range: must be > 0 (or NaN: adiabatic)"),
+        ("extra", 0.0, "extra = 0.0 W/(m.K) is out of range: must be > 0 (or None: k)"),
+    ],
+)
 def test_a_bad_value_is_named_with_its_unit_and_the_valid_range(name: str, value: object, message: str) -> None:
     with pytest.raises(ParameterError) as err:
         _Example.schema().get(name).check(value)

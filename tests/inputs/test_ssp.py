@@ -18,8 +18,9 @@ ROOT = source_root()
 def test_committed_ssd_sources_match_the_generator() -> None:
     for name, fmu in (("hst_coupled", "thermal.fmu"), ("hst_uncoupled", "thermal_uncoupled.fmu")):
         text = (ROOT / "ssp" / f"{name}.ssd").read_text()
-        assert text == system_to_ssd(hst_system(fmu, DEFAULT_ELEMENTS + 1, name)), \
+        assert text == system_to_ssd(hst_system(fmu, DEFAULT_ELEMENTS + 1, name)), (
             "ssp/ is stale: run `thermoflutter build --write-sources`"
+        )
 
 
 def test_committed_parameter_sets_are_the_solver_defaults() -> None:

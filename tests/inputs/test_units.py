@@ -10,27 +10,33 @@ import pytest
 from thermoflutter.io.units import base_units, fmi_base_unit, parse_value, pint_unit
 
 
-@pytest.mark.parametrize("text, unit, si", [
-    ("80deg", "rad", math.radians(80.0)),
-    ("0.235mm", "m", 0.235e-3),
-    ("590cm", "m", 5.9),
-    ("70GPa", "Pa", 70e9),
-    ("30rpm", "rad/s", math.pi),
-    ("2%", "1", 0.02),
-    ("5.8", "m", 5.8),  # a plain number is SI
-])
+@pytest.mark.parametrize(
+    "text, unit, si",
+    [
+        ("80deg", "rad", math.radians(80.0)),
+        ("0.235mm", "m", 0.235e-3),
+        ("590cm", "m", 5.9),
+        ("70GPa", "Pa", 70e9),
+        ("30rpm", "rad/s", math.pi),
+        ("2%", "1", 0.02),
+        ("5.8", "m", 5.8),  # a plain number is SI
+    ],
+)
 def test_a_suffix_of_the_parameter_s_dimension_is_converted(text: str, unit: str, si: float) -> None:
     assert parse_value(text, "x", unit) == pytest.approx(si, rel=1e-15)
 
 
-@pytest.mark.parametrize("text, unit", [
-    ("3kg", "m"),
-    ("80deg", "m"),
-    ("1Hz", "rad/s"),  # cycles or radians per second: ambiguous, refused
-    ("5mm", "1"),
-    ("3s", "Pa"),
-    ("2%", "rad"),  # a pure number is no angle
-])
+@pytest.mark.parametrize(
+    "text, unit",
+    [
+        ("3kg", "m"),
+        ("80deg", "m"),
+        ("1Hz", "rad/s"),  # cycles or radians per second: ambiguous, refused
+        ("5mm", "1"),
+        ("3s", "Pa"),
+        ("2%", "rad"),  # a pure number is no angle
+    ],
+)
 def test_a_unit_of_another_dimension_is_an_error_naming_both_units(text: str, unit: str) -> None:
     with pytest.raises(ValueError) as err:
         parse_value(text, "structure.q", unit)
@@ -39,12 +45,15 @@ def test_a_unit_of_another_dimension_is_an_error_naming_both_units(text: str, un
     assert "structure.q" in msg and repr(given) in msg and f"is in {unit}" in msg, msg
 
 
-@pytest.mark.parametrize("text, unit, si", [
-    ("20degC", "K", 293.15),  # an offset unit, converted as a temperature
-    ("2.5 GPa", "Pa", 2.5e9),
-    ("1350 W/m**2", "W/m2", 1350.0),
-    ("16.61 W/(m*K)", "W/(m.K)", 16.61),
-])
+@pytest.mark.parametrize(
+    "text, unit, si",
+    [
+        ("20degC", "K", 293.15),  # an offset unit, converted as a temperature
+        ("2.5 GPa", "Pa", 2.5e9),
+        ("1350 W/m**2", "W/m2", 1350.0),
+        ("16.61 W/(m*K)", "W/(m.K)", 16.61),
+    ],
+)
 def test_compound_and_offset_units_convert(text: str, unit: str, si: float) -> None:
     assert parse_value(text, "x", unit) == pytest.approx(si, rel=1e-14)
 

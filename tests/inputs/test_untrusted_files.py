@@ -104,12 +104,17 @@ def test_zip_bomb_is_refused_before_extraction(work: Path) -> None:
 
 
 # ------------------------------------------------------------------------------------------------- XML
-SSD = (b'<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" '
-       b'name="x" version="1.0"><ssd:System name="x"/></ssd:SystemStructureDescription>')
-LAUGHS = (b'<!DOCTYPE lolz [<!ENTITY lol "lol">'
-          + b"".join(f'<!ENTITY lol{i} "{("&lol" + (str(i - 1) if i > 1 else "") + ";") * 10}">'.encode()
-                     for i in range(1, 10))
-          + b"]>")
+SSD = (
+    b'<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" '
+    b'name="x" version="1.0"><ssd:System name="x"/></ssd:SystemStructureDescription>'
+)
+LAUGHS = (
+    b'<!DOCTYPE lolz [<!ENTITY lol "lol">'
+    + b"".join(
+        f'<!ENTITY lol{i} "{("&lol" + (str(i - 1) if i > 1 else "") + ";") * 10}">'.encode() for i in range(1, 10)
+    )
+    + b"]>"
+)
 XXE = b'<!DOCTYPE x [<!ENTITY xxe SYSTEM "file:///etc/passwd">]>'
 EXTERNAL_DTD = b'<!DOCTYPE x SYSTEM "http://127.0.0.1:9/evil.dtd">'
 PARAMETER_ENTITY = b'<!DOCTYPE x [<!ENTITY % p SYSTEM "file:///etc/passwd"> %p;]>'
@@ -131,8 +136,8 @@ HIDDEN = {
     # ... and a byte search for "<!DOCTYPE" / "<!ENTITY" misses them in UTF-16
     "utf16_bomb": _with_body(LAUGHS, b"&lol9;").replace(b"UTF-8", b"UTF-16").decode().encode("utf-16"),
     "utf16_xxe": _with_body(XXE, b"&xxe;").replace(b"UTF-8", b"UTF-16").decode().encode("utf-16"),
-    "utf16be_no_declaration": b"\xfe\xff" + (XXE + SSD.replace(b'name="x" version', b'name="&xxe;" version'))
-    .decode().encode("utf-16-be"),
+    "utf16be_no_declaration": b"\xfe\xff"
+    + (XXE + SSD.replace(b'name="x" version', b'name="&xxe;" version')).decode().encode("utf-16-be"),
     "doctype_newline": DECL + b"<!DOCTYPE\nx\n[\n<!ENTITY\na\n'aaaa'\n>\n]\n>\n" + SSD,
 }
 
@@ -151,6 +156,7 @@ def test_ssd_with_doctype_or_entities_is_refused_however_it_is_hidden(case: str)
 def test_the_hidden_variants_defeat_a_naive_text_check() -> None:
     """The variants above are not contrived: a check of the first 4 kB for ``<!DOCTYPE`` plus a byte search for
     ``<!ENTITY`` (what ssp.py did before) lets these through."""
+
     def naive_rejects(data: bytes) -> bool:
         return b"<!DOCTYPE" in data[:4096].upper() or b"<!ENTITY" in data.upper()
 
@@ -159,8 +165,10 @@ def test_the_hidden_variants_defeat_a_naive_text_check() -> None:
 
 
 def test_ssv_and_ssp_with_entities_are_refused(dist: Path, work: Path) -> None:
-    ssv = (DECL + XXE + b'\n<ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"'
-           b' version="1.0" name="&xxe;"><ssv:Parameters/></ssv:ParameterSet>')
+    ssv = (
+        DECL + XXE + b'\n<ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"'
+        b' version="1.0" name="&xxe;"><ssv:Parameters/></ssv:ParameterSet>'
+    )
     with pytest.raises(SSPError, match="DOCTYPE"):
         read_ssv(ssv.replace(b"UTF-8", b"UTF-16").decode().encode("utf-16"))
     evil = work / "evil.ssp"
@@ -248,7 +256,7 @@ def _states(dist: Path, tmp: Path) -> dict[str, tuple[bytes, str]]:
     good = comp.serialize_state(s)
     comp.free_state(s)
     comp.terminate()
-    payload = good[HEADER.size:]
+    payload = good[HEADER.size :]
     model_id = np.frombuffer(b"ThermoflutterStructure", np.uint8)
     _RunsCode.marker = str(tmp / "pickle_ran")
     evil_obj = np.empty(1, dtype=object)
@@ -269,8 +277,10 @@ def _states(dist: Path, tmp: Path) -> dict[str, tuple[bytes, str]]:
         "compressed": (_framed(compressed.getvalue()), "compressed"),
         "not_a_zip": (_framed(b"PK\x03\x04" + bytes(100)), "unreadable"),
         # well-formed, right model, but forged contents: caught by the facade and the model, nothing broadcast
-        "input_shape": (_reencoded(good, lambda st: st["inputs"].__setitem__("N_T", np.zeros(1))),
-                        "input N_T has shape (1,)"),
+        "input_shape": (
+            _reencoded(good, lambda st: st["inputs"].__setitem__("N_T", np.zeros(1))),
+            "input N_T has shape (1,)",
+        ),
         "input_missing": (_reencoded(good, lambda st: st["inputs"].pop("M_T_W")), "are not this FMU's"),
         "model_shape": (_reencoded(good, lambda st: st["model"].__setitem__("u", np.zeros(3))), "shape (3,)"),
         "model_missing": (_reencoded(good, lambda st: st["model"].pop("v")), "'v'"),

@@ -57,8 +57,11 @@ FMUS = ("thermal.fmu", "thermal_uncoupled.fmu", "structure.fmu")
 def host_env(**extra: str) -> dict[str, str]:
     """The environment of a user's C host: no LD_PRELOAD, no PYTHONHOME/PYTHONPATH, a PATH without any Python
     environment; one BLAS thread (as the Python reference run)."""
-    env = {k: v for k, v in os.environ.items()
-           if k not in ("PYTHONHOME", "PYTHONPATH", "LD_PRELOAD", "VIRTUAL_ENV") and not k.startswith("THERMOFLUTTER_")}
+    env = {
+        k: v
+        for k, v in os.environ.items()
+        if k not in ("PYTHONHOME", "PYTHONPATH", "LD_PRELOAD", "VIRTUAL_ENV") and not k.startswith("THERMOFLUTTER_")
+    }
     env["PATH"] = "/usr/bin:/bin"
     env.update(SINGLE_THREAD)
     env.update(extra)
@@ -72,8 +75,22 @@ def host(tmp_path_factory: pytest.TempPathFactory) -> Path:
     if cc is None:
         pytest.skip("no C compiler (cc, gcc or $CC) on this machine: cannot build the C FMI host")
     exe = tmp_path_factory.mktemp("c_host") / "fmi2_host"
-    cmd = [cc, "-std=c99", "-O2", "-Wall", "-Wextra", "-pedantic", "-Werror", "-I", str(NATIVE_DIR), "-o",
-           str(exe), str(HOST_DIR / "fmi2_host.c"), "-ldl", "-lm"]
+    cmd = [
+        cc,
+        "-std=c99",
+        "-O2",
+        "-Wall",
+        "-Wextra",
+        "-pedantic",
+        "-Werror",
+        "-I",
+        str(NATIVE_DIR),
+        "-o",
+        str(exe),
+        str(HOST_DIR / "fmi2_host.c"),
+        "-ldl",
+        "-lm",
+    ]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     assert proc.returncode == 0, f"{' '.join(cmd)}\n{proc.stdout}{proc.stderr}"
     return exe
@@ -100,13 +117,21 @@ def recorded(prepared: PreparedSystem) -> list[tuple[str, str]]:
     return out
 
 
-def write_config(prepared: PreparedSystem, work: Path, scheme: str, out_csv: Path, stop: float = STOP_S,
-                 rollback_every: int = ROLLBACK_EVERY) -> Path:
+def write_config(
+    prepared: PreparedSystem,
+    work: Path,
+    scheme: str,
+    out_csv: Path,
+    stop: float = STOP_S,
+    rollback_every: int = ROLLBACK_EVERY,
+) -> Path:
     """Extract the FMUs of the SSP into ``work`` and write the host's config: FMUs in coupling order
     (thermal, structure), the SSP parameters with the --set overrides, the connections and the recorded
     variables, all by value reference from the model descriptions (the C host parses no XML)."""
-    lines = [f"start 0.0\nstop {stop!r}\nstep {STEP_S!r}\nscheme {scheme}",
-             f"rollback_every {rollback_every}\nserialize 1\nquiet 1\noutput {out_csv}"]
+    lines = [
+        f"start 0.0\nstop {stop!r}\nstep {STEP_S!r}\nscheme {scheme}",
+        f"rollback_every {rollback_every}\nserialize 1\nquiet 1\noutput {out_csv}",
+    ]
     order = ("thermal", "structure")
     for comp in order:
         fmu = prepared.ssp.fmu_path(comp)
@@ -145,8 +170,9 @@ def read_csv(path: Path) -> dict[str, np.ndarray]:
 
 
 def run_host(exe: Path, cfg: Path, env: dict[str, str], timeout: float = 300) -> subprocess.CompletedProcess:
-    return subprocess.run([str(exe), str(cfg)], capture_output=True, text=True, env=env, cwd=cfg.parent,
-                          timeout=timeout)
+    return subprocess.run(
+        [str(exe), str(cfg)], capture_output=True, text=True, env=env, cwd=cfg.parent, timeout=timeout
+    )
 
 
 def assert_host_succeeded(proc: subprocess.CompletedProcess) -> None:
@@ -161,15 +187,19 @@ def python_reference(prepared: PreparedSystem, scheme: str, out: Path, stop: flo
     from threadpoolctl import threadpool_limits
 
     with threadpool_limits(limits=1):
-        res = run(prepared, RunOptions(stop=stop, step=STEP_S, coupling=scheme, explicit=True, record="all",
-                                       progress=False), [CsvWriter(out)])
+        res = run(
+            prepared,
+            RunOptions(stop=stop, step=STEP_S, coupling=scheme, explicit=True, record="all", progress=False),
+            [CsvWriter(out)],
+        )
     assert res.ok, res.summary.get("message")
     return read_csv(out)
 
 
 @pytest.mark.parametrize("scheme", ["gauss-seidel", "jacobi"])
-def test_c_host_reproduces_python_explicit_master_bit_for_bit(host: Path, system: PreparedSystem, tmp_path: Path,
-                                                              scheme: str) -> None:
+def test_c_host_reproduces_python_explicit_master_bit_for_bit(
+    host: Path, system: PreparedSystem, tmp_path: Path, scheme: str
+) -> None:
     """30 s of the coupled HST boom at beta = 80 deg, h = 0.1 s (300 macro steps), explicit coupling: every
     recorded column of the C host (tip motion, all 62 slopes, thermal loads) equals the Python master's to the
     bit; 60 state round trips (30 get/set, 30 from a serialized copy) are bit-identical; every FMI call returned
@@ -210,8 +240,9 @@ def test_c_host_runs_exit_cleanly_every_time(host: Path, system: PreparedSystem,
         assert data == first, f"run {i + 1} wrote a different CSV"
 
 
-def test_c_host_with_a_wrong_python_environment_fails_cleanly(host: Path, system: PreparedSystem,
-                                                             tmp_path: Path) -> None:
+def test_c_host_with_a_wrong_python_environment_fails_cleanly(
+    host: Path, system: PreparedSystem, tmp_path: Path
+) -> None:
     """A configured interpreter that does not exist (``THERMOFLUTTER_PYTHON``) is reported by the FMU's loader
     through the host's logger, naming the path and the variables to set; fmi2Instantiate returns NULL and the
     host exits 1 before any step."""
@@ -228,8 +259,9 @@ def test_c_host_stays_interruptible(host: Path, system: PreparedSystem, tmp_path
     """The interpreter's initialization inside the FMU does not take the host's Ctrl-C: SIGINT during a run
     stops the C host at once with the default action (the loader keeps the host's SIGINT disposition)."""
     cfg = write_config(system, tmp_path, "gauss-seidel", tmp_path / "x.csv", stop=3000.0, rollback_every=0)
-    proc = subprocess.Popen([str(host), str(cfg)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env=host_env(), cwd=tmp_path)
+    proc = subprocess.Popen(
+        [str(host), str(cfg)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=host_env(), cwd=tmp_path
+    )
     try:
         time.sleep(4.0)  # well inside the 3000 s run: the FMUs are instantiated and stepping
         assert proc.poll() is None, proc.communicate()
@@ -271,8 +303,13 @@ def test_pythonfmu_deploy_reads_the_embedded_requirements_offline(dist: Path) ->
     with this interpreter; with PIP_NO_INDEX and PIP_DRY_RUN it stays offline and installs nothing: numpy and
     scipy are reported as already satisfied."""
     env = {**os.environ, "PIP_NO_INDEX": "1", "PIP_DRY_RUN": "1", "PIP_DISABLE_PIP_VERSION_CHECK": "1"}
-    proc = subprocess.run([sys.executable, "-m", "pythonfmu", "deploy", "-f", str(dist / "structure.fmu")],
-                          capture_output=True, text=True, env=env, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-m", "pythonfmu", "deploy", "-f", str(dist / "structure.fmu")],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, out
     for pkg in ("numpy", "scipy"):

@@ -70,9 +70,9 @@ def _absolute_tolerances(structure: dict) -> dict[str, float]:
     """Round-off tolerance (absolute, SI) of every section coefficient of a structural parameter set."""
     R = structure["R"]
     power = {k: _length_power(unit) for k, (unit, _d) in coefficient_names().items() if k.startswith("a[")}
-    force_scale = max(abs(structure[k]) / R ** e for k, e in power.items())
-    tol = {k: _C_ROUNDOFF * _EPS * force_scale * R ** e for k, e in power.items()}
-    tol.update({k: _C_ROUNDOFF * _EPS * structure["mass_per_length"] * R ** e for k, e in _INERTIA_R_POWER.items()})
+    force_scale = max(abs(structure[k]) / R**e for k, e in power.items())
+    tol = {k: _C_ROUNDOFF * _EPS * force_scale * R**e for k, e in power.items()}
+    tol.update({k: _C_ROUNDOFF * _EPS * structure["mass_per_length"] * R**e for k, e in _INERTIA_R_POWER.items()})
     return tol
 
 
@@ -123,8 +123,18 @@ def test_the_currency_check_fails_for_a_changed_ply_angle(tmp_path: Path) -> Non
 
 @pytest.fixture(scope="module")
 def fig9(dist: Path) -> dict[str, SimulationResult]:
-    return {lay: _run(dist, f"gr_ep_{lay}_coupled.ssp", None, ["thermal.beta=0", "structure.zeta=0"], stop=200.0,
-                      step=0.1, record="all") for lay in ("30", "45")}
+    return {
+        lay: _run(
+            dist,
+            f"gr_ep_{lay}_coupled.ssp",
+            None,
+            ["thermal.beta=0", "structure.zeta=0"],
+            stop=200.0,
+            step=0.1,
+            record="all",
+        )
+        for lay in ("30", "45")
+    }
 
 
 def test_fig9_45_deflects_less_than_30_quasi_statically_and_dynamically(fig9: dict[str, SimulationResult]) -> None:
@@ -140,8 +150,9 @@ def test_fig9_45_deflects_less_than_30_quasi_statically_and_dynamically(fig9: di
 
 
 @pytest.mark.parametrize("lay", ["30", "45"])
-def test_composite_quasi_static_path_matches_the_section_closed_form(fig9: dict[str, SimulationResult],
-                                                                   lay: str) -> None:
+def test_composite_quasi_static_path_matches_the_section_closed_form(
+    fig9: dict[str, SimulationResult], lay: str
+) -> None:
     """Uniform thermal curvature of the composite tube: kappa = M_T / a22 with M_T = n_T pi R^2 T_c
     (n_T the laminate's reduced axial thermal force, Librescu–Song eq. for M^T; structure-notes §2.6), tip
     deflection kappa L^2 / 2; the time mean over the last 100 s of the undamped co-simulation against the

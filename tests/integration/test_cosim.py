@@ -106,8 +106,14 @@ def test_libcosim_fixed_step_matches_our_explicit_jacobi(dist: Path, tmp_path: P
     with threadpool_limits(limits=1):
         jacobi = _run(dist, "hst_coupled.ssp", sets=[], stop=60.0, step=0.1, coupling="jacobi", explicit=True)
     env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
-    proc = subprocess.run([sys.executable, "-c", LIBCOSIM_SCRIPT, str(dist / "hst_coupled.ssp")],
-                          capture_output=True, text=True, cwd=tmp_path, timeout=300, env=env)
+    proc = subprocess.run(
+        [sys.executable, "-c", LIBCOSIM_SCRIPT, str(dist / "hst_coupled.ssp")],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=300,
+        env=env,
+    )
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
     theirs = {int(x.split()[1]): float(x.split()[2]) for x in proc.stdout.splitlines() if x.startswith("TIP")}
     assert sorted(theirs) == [20, 40, 60], proc.stdout[-2000:] + proc.stderr[-2000:]
@@ -117,11 +123,19 @@ def test_libcosim_fixed_step_matches_our_explicit_jacobi(dist: Path, tmp_path: P
     assert ours == theirs
 
 
-@pytest.mark.parametrize("kw", [{"order": ("structure", "thermal")}, {"coupling": "jacobi"},
-                                {"acceleration": "aitken"}, {"acceleration": "constant", "relaxation": 0.7},
-                                {"acceleration": "iqn-ils"}])
-def test_reversed_order_and_iterative_jacobi_also_reproduce_monolithic(dist: Path, monolithic_200: SimulationResult,
-                                                                       kw: dict) -> None:
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {"order": ("structure", "thermal")},
+        {"coupling": "jacobi"},
+        {"acceleration": "aitken"},
+        {"acceleration": "constant", "relaxation": 0.7},
+        {"acceleration": "iqn-ils"},
+    ],
+)
+def test_reversed_order_and_iterative_jacobi_also_reproduce_monolithic(
+    dist: Path, monolithic_200: SimulationResult, kw: dict
+) -> None:
     _, v1 = _tip(_run(dist, "hst_coupled.ssp", stop=30.0, step=0.1, rtol=1e-10, **kw))
     _, v2 = _tip(monolithic_200)
     assert np.max(np.abs(v1 - v2[: len(v1)])) / np.max(np.abs(v2)) <= 1e-8
@@ -139,11 +153,14 @@ def test_spinning_cosimulation_equals_monolithic(dist: Path, tmp_path: Path) -> 
     assert np.max(np.abs(v1 - v2)) / peak <= 1e-8
 
 
-@pytest.mark.parametrize("sets, culprit", [
-    (["structure.Omega=0.5"], "same in every component"),
-    (["Omega=100"], "too coarse"),
-    (["Omega=nan"], "Omega"),
-])
+@pytest.mark.parametrize(
+    "sets, culprit",
+    [
+        (["structure.Omega=0.5"], "same in every component"),
+        (["Omega=100"], "too coarse"),
+        (["Omega=nan"], "Omega"),
+    ],
+)
 def test_bad_spin_input_is_refused_before_work(dist: Path, tmp_path: Path, sets: list[str], culprit: str) -> None:
     from thermoflutter.io.system import InputError
 

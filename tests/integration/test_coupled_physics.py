@@ -19,8 +19,9 @@ DT = 0.1
 
 
 def _simulate(coupled: bool, beta_deg: float = 80.0) -> tuple[np.ndarray, np.ndarray, MonolithicSolver]:
-    s = MonolithicSolver(ThermalModel(ThermalParams(beta=math.radians(beta_deg), coupled=coupled)),
-                         BeamModel(BeamParams(zeta=0.0)))
+    s = MonolithicSolver(
+        ThermalModel(ThermalParams(beta=math.radians(beta_deg), coupled=coupled)), BeamModel(BeamParams(zeta=0.0))
+    )
     s.initialize(0.0)
     n = int(round(T_END / DT))
     t = np.zeros(n + 1)

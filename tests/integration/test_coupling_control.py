@@ -44,8 +44,9 @@ def test_iqn_ils_costs_two_passes_per_step_on_hst(dist: Path, tmp_path: Path) ->
     2.0 passes per step (plain Gauss–Seidel: ~2.5), and the same solution as plain Gauss–Seidel."""
     log = tmp_path / "steps.csv"
     plain = run_ssp(dist, "hst_coupled.ssp", None, BETA80, stop=30.0, step=0.1, acceleration="none")
-    iqn = run_ssp(dist, "hst_coupled.ssp", None, BETA80, stop=30.0, step=0.1, acceleration="iqn-ils",
-                  observers=[StepLog(log)])
+    iqn = run_ssp(
+        dist, "hst_coupled.ssp", None, BETA80, stop=30.0, step=0.1, acceleration="iqn-ils", observers=[StepLog(log)]
+    )
     assert iqn.summary["iterations_per_step"] <= 2.05 < plain.summary["iterations_per_step"]
     v1, v2 = plain["structure.tip_V"], iqn["structure.tip_V"]
     assert np.max(np.abs(v1 - v2)) <= 1e-8 * np.max(np.abs(v1))
@@ -55,7 +56,8 @@ def test_iqn_ils_costs_two_passes_per_step_on_hst(dist: Path, tmp_path: Path) ->
 
 
 def test_step_cut_recovers_from_thermal_newton_failures_and_equals_the_same_steps_without_failures(
-        dist: Path, tmp_path: Path) -> None:
+    dist: Path, tmp_path: Path
+) -> None:
     """thermal.max_newton = 2 makes the thermal FMU reject 20 s steps (Newton does not converge in two
     iterations; fmi2Discard). Without --step-cut the run stops with the FMU's message; with it every macro step
     is covered by sub-steps h/2, h/5, ... and the result equals a run that takes the same sub-steps with the
@@ -86,8 +88,17 @@ def test_adaptive_doubling_grows_the_step_and_tracks_the_fixed_step_solution(dis
     sets = BETA80 + ["structure.zeta=0.02"]
     fixed = run_ssp(dist, "hst_coupled.ssp", None, sets, stop=150.0, step=0.1)
     log = tmp_path / "ad_steps.csv"
-    s = run_ssp(dist, "hst_coupled.ssp", None, sets, stop=150.0, step=0.1, adaptive=True, error_rtol=1e-2,
-                observers=[StepLog(log)])
+    s = run_ssp(
+        dist,
+        "hst_coupled.ssp",
+        None,
+        sets,
+        stop=150.0,
+        step=0.1,
+        adaptive=True,
+        error_rtol=1e-2,
+        observers=[StepLog(log)],
+    )
     rows = _steps(log)
     hs = np.array([float(r["h [s]"]) for r in rows])
     assert abs(float(rows[-1]["time [s]"]) - 150.0) < 1e-9
@@ -98,8 +109,7 @@ def test_adaptive_doubling_grows_the_step_and_tracks_the_fixed_step_solution(dis
     assert np.max(np.abs(v_a - np.interp(t_a, t_f, v_f))) <= 0.06 * np.max(np.abs(v_f))
 
 
-def test_strong_coupling_case_plain_gauss_seidel_stalls_aitken_and_iqn_ils_converge(dist: Path,
-                                                                                    tmp_path: Path) -> None:
+def test_strong_coupling_case_plain_gauss_seidel_stalls_aitken_and_iqn_ils_converge(dist: Path, tmp_path: Path) -> None:
     """dist/strong_coupling.ssp (k = 0.5 W/(m K), alpha_T = 3e-4 1/K, L = 20 m, beta = 89 deg, zeta = 5 %) at
     50 s macro steps: plain Gauss–Seidel stalls - no convergence within the default 50 passes (it needs ~73:
     the slope feedback is causal along the boom, so it converges superlinearly in the end, like Picard
@@ -107,20 +117,30 @@ def test_strong_coupling_case_plain_gauss_seidel_stalls_aitken_and_iqn_ils_conve
     1e-7 of the peak tip deflection (measured 2.5e-8 to 4.5e-8: the rtol 1e-8 test is on the fixed-point
     residual r, and the error |x - x*| <= |(I - J)^-1| |r| is amplified where the interface map J is
     strong)."""
-    v_ref = run_ssp(dist, "strong_coupling.ssp", None, [], stop=150.0, step=50.0,
-                    coupling="monolithic")["structure.tip_V"]
+    v_ref = run_ssp(dist, "strong_coupling.ssp", None, [], stop=150.0, step=50.0, coupling="monolithic")[
+        "structure.tip_V"
+    ]
     assert np.max(np.abs(v_ref)) > 0.3
     prepared = prepare(dist / "strong_coupling.ssp", [])
     try:
-        stalled = run(prepared, RunOptions(stop=50.0, step=50.0, progress=False,
-                                           settings=CouplingOptions(acceleration="none")))
+        stalled = run(
+            prepared, RunOptions(stop=50.0, step=50.0, progress=False, settings=CouplingOptions(acceleration="none"))
+        )
     finally:
         prepared.close()
     assert not stalled.ok and "did not converge" in stalled.error and "50 iterations" in stalled.error
     passes = {}
     for acc, max_iterations in (("none", 150), ("aitken", 50), ("iqn-ils", 50)):
-        s = run_ssp(dist, "strong_coupling.ssp", None, [], stop=150.0, step=50.0, acceleration=acc,
-                    max_iterations=max_iterations)
+        s = run_ssp(
+            dist,
+            "strong_coupling.ssp",
+            None,
+            [],
+            stop=150.0,
+            step=50.0,
+            acceleration=acc,
+            max_iterations=max_iterations,
+        )
         passes[acc] = s.summary["iterations_per_step"]
         v = s["structure.tip_V"]
         assert np.max(np.abs(v - v_ref)) <= 1e-7 * np.max(np.abs(v_ref)), acc

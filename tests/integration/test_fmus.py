@@ -159,8 +159,9 @@ def test_fmus_survive_repeated_instantiate_free_cycles_in_one_process(dist: Path
     import subprocess
     import sys
 
-    p = subprocess.run([sys.executable, "-c", CYCLES_SCRIPT, str(dist), "25"], capture_output=True, text=True,
-                       timeout=600)
+    p = subprocess.run(
+        [sys.executable, "-c", CYCLES_SCRIPT, str(dist), "25"], capture_output=True, text=True, timeout=600
+    )
     assert p.returncode == 0 and "CYCLES OK" in p.stdout, p.stderr[-3000:]
 
 
@@ -187,8 +188,13 @@ def test_two_meshes_of_the_same_fmu_in_one_process(dist: Path, tmp_path: Path) -
         little.terminate()
 
 
-@pytest.mark.parametrize("fmu, outputs", [("structure.fmu", ["tip_V", "tip_W", "tip_U", "slope_V[31]"]),
-                                          ("thermal.fmu", ["T_max", "T_mean[31]", "M_T_V[1]"])])
+@pytest.mark.parametrize(
+    "fmu, outputs",
+    [
+        ("structure.fmu", ["tip_V", "tip_W", "tip_U", "slope_V[31]"]),
+        ("thermal.fmu", ["T_max", "T_mean[31]", "M_T_V[1]"]),
+    ],
+)
 def test_outputs_read_right_after_a_restore_are_those_of_the_state(dist: Path, fmu: str, outputs: list[str]) -> None:
     """Every output (array and scalar) read straight after fmi2SetFMUstate - without a doStep - is the value
     it had when the state was taken, not the value of the step that was rolled back."""
@@ -219,8 +225,12 @@ def test_calls_after_terminate_are_errors_not_crashes(dist: Path) -> None:
     ref = np.array([comp.reference("tip_V")])
     comp.get(ref)
     comp.terminate()
-    for call in (lambda: comp.get(ref), lambda: comp.do_step(0.0, 0.1), lambda: comp.save_state(),
-                 lambda: comp.set(np.array([comp.reference("N_T[1]")]), np.zeros(1))):
+    for call in (
+        lambda: comp.get(ref),
+        lambda: comp.do_step(0.0, 0.1),
+        lambda: comp.save_state(),
+        lambda: comp.set(np.array([comp.reference("N_T[1]")]), np.zeros(1)),
+    ):
         with pytest.raises(FmuError, match="after the FMU instance was freed"):
             call()
     comp.terminate()  # twice is harmless

@@ -21,8 +21,9 @@ from cosim_master.fmpy_component import FmpyComponent, FmuError, FmuStepRejected
 FMUS = ["thermal", "thermal_uncoupled", "structure"]
 SPECIAL = [math.nan, math.inf, -math.inf, 1e308, -1e308, 1e-308, -1e-308, 5e-324, -1.0, -1e6, 0.0]
 NONFINITE = [math.nan, math.inf, -math.inf]
-FUZZ = settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture],
-                derandomize=True)
+FUZZ = settings(
+    max_examples=80, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture], derandomize=True
+)
 
 values = st.one_of(st.sampled_from(SPECIAL), st.floats(allow_nan=True, allow_infinity=True, width=64))
 
@@ -64,13 +65,14 @@ def stepped(dist: Path) -> dict[str, Stepped]:
 
 
 def _logged_since(comp: FmpyComponent, n: int) -> list[str]:
-    return comp.messages[-(comp._n_logged - n):] if comp._n_logged > n else []
+    return comp.messages[-(comp._n_logged - n) :] if comp._n_logged > n else []
 
 
 @FUZZ
 @given(fmu=st.sampled_from(FMUS), index=st.integers(0, 10_000), value=values)
-def test_fuzzed_input_is_rejected_at_do_step_or_gives_finite_outputs(stepped: dict[str, Stepped], fmu: str,
-                                                                     index: int, value: float) -> None:
+def test_fuzzed_input_is_rejected_at_do_step_or_gives_finite_outputs(
+    stepped: dict[str, Stepped], fmu: str, index: int, value: float
+) -> None:
     s = stepped[fmu]
     comp = s.comp
     s.reset()
@@ -97,11 +99,11 @@ def test_fuzzed_input_is_rejected_at_do_step_or_gives_finite_outputs(stepped: di
 
 @settings(max_examples=24, deadline=None, derandomize=True)
 @given(fmu=st.sampled_from(FMUS), data=st.data(), value=st.one_of(st.sampled_from(SPECIAL), st.floats()))
-def test_fuzzed_parameter_fails_initialization_naming_it_or_initializes(dist: Path, fmu: str, data: st.DataObject,
-                                                                        value: float) -> None:
+def test_fuzzed_parameter_fails_initialization_naming_it_or_initializes(
+    dist: Path, fmu: str, data: st.DataObject, value: float
+) -> None:
     comp = FmpyComponent("fuzz_param", dist / f"{fmu}.fmu")
-    reals = [v.name for v in comp.model_description.modelVariables
-             if v.causality == "parameter" and v.type == "Real"]
+    reals = [v.name for v in comp.model_description.modelVariables if v.causality == "parameter" and v.type == "Real"]
     name = data.draw(st.sampled_from(reals), label="parameter")
     try:
         try:
@@ -123,8 +125,10 @@ def test_fuzzed_parameter_fails_initialization_naming_it_or_initializes(dist: Pa
 
 
 @FUZZ
-@given(fmu=st.sampled_from(FMUS), h=st.one_of(st.sampled_from([0.0, -0.1, -math.inf, math.nan, -5e-324]),
-                                               st.floats(max_value=0.0)))
+@given(
+    fmu=st.sampled_from(FMUS),
+    h=st.one_of(st.sampled_from([0.0, -0.1, -math.inf, math.nan, -5e-324]), st.floats(max_value=0.0)),
+)
 def test_non_positive_or_nan_step_size_is_refused(stepped: dict[str, Stepped], fmu: str, h: float) -> None:
     s = stepped[fmu]
     s.reset()
@@ -135,10 +139,12 @@ def test_non_positive_or_nan_step_size_is_refused(stepped: dict[str, Stepped], f
 
 
 @FUZZ
-@given(fmu=st.sampled_from(FMUS), t=st.one_of(st.sampled_from([math.nan, math.inf, -math.inf, -1.0, 1e308]),
-                                               st.floats()))
-def test_do_step_at_a_time_other_than_the_model_time_is_refused(stepped: dict[str, Stepped], fmu: str,
-                                                                t: float) -> None:
+@given(
+    fmu=st.sampled_from(FMUS), t=st.one_of(st.sampled_from([math.nan, math.inf, -math.inf, -1.0, 1e308]), st.floats())
+)
+def test_do_step_at_a_time_other_than_the_model_time_is_refused(
+    stepped: dict[str, Stepped], fmu: str, t: float
+) -> None:
     s = stepped[fmu]
     s.reset()
     if t == s.t:
@@ -283,8 +289,7 @@ def _fmu_class(module: str, name: str) -> type:
     return getattr(sys.modules[module], name)
 
 
-def test_coupled_run_names_the_fmu_and_variable_of_a_rejected_step(dist: Path, monkeypatch: pytest.MonkeyPatch
-                                                                   ) -> None:
+def test_coupled_run_names_the_fmu_and_variable_of_a_rejected_step(dist: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """The structure's solver goes wrong in the third step (a NaN slope): the structure FMU discards the step,
     and the master's error names the component and the variable."""
     co, comps, prepared = _coupled(dist, ["thermal.beta=80deg"])
@@ -309,8 +314,9 @@ def test_coupled_run_names_the_fmu_and_variable_of_a_rejected_step(dist: Path, m
         _close(comps, prepared)
 
 
-def test_coupled_run_names_the_fmu_and_variable_of_non_finite_outputs(dist: Path, monkeypatch: pytest.MonkeyPatch
-                                                                      ) -> None:
+def test_coupled_run_names_the_fmu_and_variable_of_non_finite_outputs(
+    dist: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     """A (third-party-like) FMU that returns OK with a NaN output: the master refuses to feed it to the other
     FMU and names the producing component and variable (not the component that would have received it)."""
     co, comps, prepared = _coupled(dist, ["thermal.beta=80deg"])

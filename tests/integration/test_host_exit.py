@@ -65,14 +65,18 @@ def _python_env() -> dict[str, str]:
     return {k: v for k, v in os.environ.items() if k not in ("LD_PRELOAD", "PYTHONHOME", "PYTHONPATH")}
 
 
-def _run(args: list[str], cwd: Path, env: dict[str, str] | None = None,
-         timeout: float = 300) -> subprocess.CompletedProcess:
+def _run(
+    args: list[str], cwd: Path, env: dict[str, str] | None = None, timeout: float = 300
+) -> subprocess.CompletedProcess:
     return subprocess.run(args, capture_output=True, text=True, cwd=cwd, env=env or _python_env(), timeout=timeout)
 
 
 def _failures(procs: list[subprocess.CompletedProcess]) -> list[str]:
-    return [f"run {i + 1}: rc={p.returncode} {p.stderr.strip().splitlines()[-1:] if p.stderr.strip() else ''}"
-            for i, p in enumerate(procs) if p.returncode != 0 or "done" not in p.stdout]
+    return [
+        f"run {i + 1}: rc={p.returncode} {p.stderr.strip().splitlines()[-1:] if p.stderr.strip() else ''}"
+        for i, p in enumerate(procs)
+        if p.returncode != 0 or "done" not in p.stdout
+    ]
 
 
 def test_every_fmu_carries_the_loader(dist: Path) -> None:
@@ -97,16 +101,18 @@ def test_loader_exports_only_the_fmi_functions(dist: Path, tmp_path: Path) -> No
         pytest.skip("no nm (binutils) on this machine")
     with zipfile.ZipFile(dist / "structure.fmu") as zf:
         (tmp_path / "loader.so").write_bytes(zf.read("binaries/linux64/ThermoflutterStructure.so"))
-    out = subprocess.run([nm, "-D", "--defined-only", str(tmp_path / "loader.so")], capture_output=True,
-                         text=True, check=True).stdout
+    out = subprocess.run(
+        [nm, "-D", "--defined-only", str(tmp_path / "loader.so")], capture_output=True, text=True, check=True
+    ).stdout
     names = {line.split()[-1] for line in out.splitlines() if line.strip()}
     assert names and all(n.startswith("fmi2") for n in names), sorted(names)
     assert {"fmi2Instantiate", "fmi2DoStep", "fmi2GetFMUstate", "fmi2SerializeFMUstate"} <= names
     assert len(names) == 34  # the common and co-simulation functions of FMI 2.0
 
 
-def test_build_without_a_c_compiler_keeps_the_stock_binary_with_a_warning(monkeypatch: pytest.MonkeyPatch,
-                                                                          tmp_path: Path) -> None:
+def test_build_without_a_c_compiler_keeps_the_stock_binary_with_a_warning(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
     monkeypatch.setattr(native_loader, "c_compiler", lambda: None)
     messages: list[str] = []
     assert build_module.compile_loader_or_warn(ROOT, tmp_path, messages.append) is None
@@ -121,7 +127,8 @@ def test_validate_reports_a_stock_binary(dist: Path, tmp_path: Path) -> None:
     assert info["binary"] == "stock" and "LD_PRELOAD" in info["detail"]
     with zipfile.ZipFile(stock_fmu) as zf, zipfile.ZipFile(dist / "structure.fmu") as orig:
         assert zf.read("binaries/linux64/ThermoflutterStructure.so") == orig.read(
-            f"binaries/linux64/{native_loader.STOCK_NAME}")
+            f"binaries/linux64/{native_loader.STOCK_NAME}"
+        )
         assert not any(n.endswith((native_loader.STOCK_NAME, native_loader.CONFIG_NAME)) for n in zf.namelist())
 
 
@@ -159,8 +166,10 @@ def test_fmu_compliance_checker_passes_without_preload(dist: Path, tmp_path: Pat
     stop time of 100 s."""
     checker = fmucheck()
     if checker is None:
-        pytest.skip("FMI Compliance Checker not found: set FMUCHECK=/path/to/fmuCheck.linux64 "
-                    "(../shared/tools/ has a build for linux64)")
+        pytest.skip(
+            "FMI Compliance Checker not found: set FMUCHECK=/path/to/fmuCheck.linux64 "
+            "(../shared/tools/ has a build for linux64)"
+        )
     env = {**_python_env(), "PATH": "/usr/bin:/bin"}
     env.pop("VIRTUAL_ENV", None)
     for run in range(2):

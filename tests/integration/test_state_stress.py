@@ -27,12 +27,17 @@ def test_state_cycles_keep_memory_bounded(dist: Path) -> None:
     still steps to the reference result after the cycles)."""
     import json
 
-    p = subprocess.run([sys.executable, str(BENCH), "--cycles", str(CYCLES), "--dist", str(dist), "--json",
-                        "--samples", "10"], capture_output=True, text=True, timeout=300)
+    p = subprocess.run(
+        [sys.executable, str(BENCH), "--cycles", str(CYCLES), "--dist", str(dist), "--json", "--samples", "10"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert p.returncode == 0, p.stderr[-3000:]
     reports = json.loads(p.stdout)
-    assert {(r["fmu"], r["loop"]) for r in reports} == {(f, loop) for f in FMUS
-                                                        for loop in ("get/set/free", "serialize/deserialize")}
+    assert {(r["fmu"], r["loop"]) for r in reports} == {
+        (f, loop) for f in FMUS for loop in ("get/set/free", "serialize/deserialize")
+    }
     for r in reports:
         assert r["growth_per_cycle_after_warmup"] < MAX_GROWTH_BYTES_PER_CYCLE, r
         assert r["rss_end"] - r["rss_start"] < 4 * 2**20, r  # < 4 MiB over all cycles, warm-up included

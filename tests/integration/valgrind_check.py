@@ -18,8 +18,9 @@ SUPPRESSIONS = Path(__file__).resolve().parents[1] / "valgrind.supp"
 def valgrind_or_skip() -> str:
     vg = shutil.which("valgrind")
     if vg is None:
-        pytest.skip("valgrind is not installed (apt-get install valgrind): cannot check the process for invalid "
-                    "memory accesses")
+        pytest.skip(
+            "valgrind is not installed (apt-get install valgrind): cannot check the process for invalid memory accesses"
+        )
     return vg
 
 
@@ -29,16 +30,24 @@ def valgrind_or_skip() -> str:
 SINGLE_THREAD = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
-def run_under_valgrind(cmd: list[str], log: Path, env: dict[str, str],
-                       **kwargs) -> subprocess.CompletedProcess:
+def run_under_valgrind(cmd: list[str], log: Path, env: dict[str, str], **kwargs) -> subprocess.CompletedProcess:
     """``cmd`` under memcheck with one BLAS thread, the log in ``log``."""
     vg = valgrind_or_skip()
-    return subprocess.run([vg, "--error-exitcode=0", f"--suppressions={SUPPRESSIONS}", f"--log-file={log}", *cmd],
-                          capture_output=True, text=True, timeout=900, env={**env, **SINGLE_THREAD}, **kwargs)
+    return subprocess.run(
+        [vg, "--error-exitcode=0", f"--suppressions={SUPPRESSIONS}", f"--log-file={log}", *cmd],
+        capture_output=True,
+        text=True,
+        timeout=900,
+        env={**env, **SINGLE_THREAD},
+        **kwargs,
+    )
 
 
 def invalid_accesses(log: Path) -> list[str]:
     """valgrind's ``Invalid read``/``Invalid write`` reports, each with its first 12 lines (the stack)."""
     lines = log.read_text().splitlines()
-    return ["\n".join(lines[i:i + 12]) for i, line in enumerate(lines)
-            if "Invalid read" in line or "Invalid write" in line]
+    return [
+        "\n".join(lines[i : i + 12])
+        for i, line in enumerate(lines)
+        if "Invalid read" in line or "Invalid write" in line
+    ]

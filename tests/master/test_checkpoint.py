@@ -88,8 +88,15 @@ def state(co: CoSimulation) -> tuple[Any, ...]:
         return tuple(sorted((k, tuple(v.tolist())) for k, v in d.items()))
 
     banks, h = co.acceleration.snapshot() or ({}, None)
-    acc = (tuple(sorted((k, tuple(tuple(v.ravel().tolist()) + tuple(w.ravel().tolist()) for v, w in cols))
-                        for k, cols in banks.items())), h)
+    acc = (
+        tuple(
+            sorted(
+                (k, tuple(tuple(v.ravel().tolist()) + tuple(w.ravel().tolist()) for v, w in cols))
+                for k, cols in banks.items()
+            )
+        ),
+        h,
+    )
     return comps, values(mem.latest), values(mem.previous), mem.h_previous, mem.t, mem.step_index, acc
 
 
@@ -120,8 +127,7 @@ def test_free_releases_the_component_states_and_restore_then_refuses_them() -> N
     before = {n: dict(c.states) for n, c in co.components.items()}
     t_state = co.timers.state
     cp = Checkpoint(co.components, co.memory, co.acceleration, co.timers)
-    assert cp.holds_states and all(len(c.states) == len(before[n]) + 1
-                                   for n, c in co.components.items())
+    assert cp.holds_states and all(len(c.states) == len(before[n]) + 1 for n, c in co.components.items())
     co.step(0.1)
     cp.free()
     assert not cp.holds_states

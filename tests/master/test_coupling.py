@@ -162,8 +162,9 @@ def test_nonconvergence_is_an_error_with_time_iterations_and_residual() -> None:
 
 def test_nonconvergence_warn_mode_accepts_with_warning() -> None:
     comps = make(b=30.0, d=30.0)
-    co = CoSimulation(comps, CONNS, CouplingOptions(rtol=1e-10, max_iterations=3, on_nonconvergence="warn",
-                                                    acceleration="none"))
+    co = CoSimulation(
+        comps, CONNS, CouplingOptions(rtol=1e-10, max_iterations=3, on_nonconvergence="warn", acceleration="none")
+    )
     co.setup(0.0, {})
     with pytest.warns(RuntimeWarning, match="did not converge"):
         rec = co.step(0.1)
@@ -184,8 +185,13 @@ def test_rejected_step_propagates_with_component_name() -> None:
 
 @pytest.mark.parametrize(
     "kwargs, culprit",
-    [({"rtol": -1.0}, "rtol"), ({"atol": math.nan}, "atol"), ({"max_iterations": 0}, "max_iterations"),
-     ({"scheme": "newton"}, "scheme"), ({"on_nonconvergence": "ignore"}, "on_nonconvergence")],
+    [
+        ({"rtol": -1.0}, "rtol"),
+        ({"atol": math.nan}, "atol"),
+        ({"max_iterations": 0}, "max_iterations"),
+        ({"scheme": "newton"}, "scheme"),
+        ({"on_nonconvergence": "ignore"}, "on_nonconvergence"),
+    ],
 )
 def test_bad_options_name_the_option(kwargs: dict, culprit: str) -> None:
     with pytest.raises(ValueError, match=culprit):
@@ -200,18 +206,27 @@ def test_connection_to_missing_variable_is_named() -> None:
         CoSimulation(comps, [Connection("C", "z", "B", "u")])
 
 
-@pytest.mark.parametrize("acceleration, relaxation, d", [("constant", 0.2, -30.0), ("aitken", 0.5, -30.0),
-                                                         ("aitken", 0.5, 30.0), ("iqn-ils", 0.5, 30.0),
-                                                         ("iqn-ils", 0.5, -30.0)])
-def test_acceleration_converges_where_plain_gauss_seidel_diverges(acceleration: str, relaxation: float,
-                                                                  d: float) -> None:
+@pytest.mark.parametrize(
+    "acceleration, relaxation, d",
+    [
+        ("constant", 0.2, -30.0),
+        ("aitken", 0.5, -30.0),
+        ("aitken", 0.5, 30.0),
+        ("iqn-ils", 0.5, 30.0),
+        ("iqn-ils", 0.5, -30.0),
+    ],
+)
+def test_acceleration_converges_where_plain_gauss_seidel_diverges(
+    acceleration: str, relaxation: float, d: float
+) -> None:
     """Strong coupling (b = 30, d = +-30, h = 0.1): the GS fixed-point map x -> H(x) has the factor
     rho = (h d/(1+2h)) (h b/(1+h)) = +-6.8, so plain GS diverges. Constant under-relaxation w converges when
     |1 + w (rho - 1)| < 1 (rho = -6.8, w = 0.2: -0.56), Aitken's dynamic relaxation for either sign; both to
     the monolithic solution."""
     comps = make(b=30.0, d=d)
-    co = CoSimulation(comps, CONNS, CouplingOptions(rtol=1e-12, max_iterations=200, acceleration=acceleration,
-                                                    relaxation=relaxation))
+    co = CoSimulation(
+        comps, CONNS, CouplingOptions(rtol=1e-12, max_iterations=200, acceleration=acceleration, relaxation=relaxation)
+    )
     co.setup(0.0, {})
     ref = monolithic(1.0, 30.0, 2.0, d, 1.0, 0.1, 5)
     iters = []
@@ -339,8 +354,9 @@ def test_iqn_ils_converges_on_a_strongly_coupled_vector_system_where_aitken_and_
 
 def test_iqn_ils_without_reuse_and_with_column_limit_still_converges() -> None:
     comps, conns, mats = _vector_pair()
-    co = CoSimulation(comps, conns, CouplingOptions(rtol=1e-11, max_iterations=60, acceleration="iqn-ils",
-                                                    iqn_reuse=0, iqn_columns=4))
+    co = CoSimulation(
+        comps, conns, CouplingOptions(rtol=1e-11, max_iterations=60, acceleration="iqn-ils", iqn_reuse=0, iqn_columns=4)
+    )
     co.setup(0.0, {})
     for _ in range(3):
         rec = co.step(0.1)
@@ -355,8 +371,7 @@ def test_step_cut_on_nonconvergence_covers_the_step_with_smaller_substeps() -> N
     tries h, then h/2, then covers [t, t + h] with five steps h/5: the result is the monolithic solution of
     those five steps; without it the same step is an error."""
     comps = make(b=30.0, d=30.0)
-    co = CoSimulation(comps, CONNS, CouplingOptions(rtol=1e-12, max_iterations=30, step_cut=True,
-                                                    acceleration="none"))
+    co = CoSimulation(comps, CONNS, CouplingOptions(rtol=1e-12, max_iterations=30, step_cut=True, acceleration="none"))
     co.setup(0.0, {})
     rec = co.step(0.1)
     assert co.t == 0.1 and co.step_index == 1  # exactly on the grid after five sub-steps
@@ -404,9 +419,19 @@ def test_adaptive_step_follows_the_transient_and_meets_its_tolerance(estimate: s
     counts = []
     for tol in (1e-3, 2.5e-4):
         comps = make()
-        co = CoSimulation(comps, CONNS, CouplingOptions(rtol=1e-13, atol=1e-15, adaptive=True,
-                                                        error_estimate=estimate, error_rtol=tol,
-                                                        integrator_order=1, max_step=1.0))
+        co = CoSimulation(
+            comps,
+            CONNS,
+            CouplingOptions(
+                rtol=1e-13,
+                atol=1e-15,
+                adaptive=True,
+                error_estimate=estimate,
+                error_rtol=tol,
+                integrator_order=1,
+                max_step=1.0,
+            ),
+        )
         co.setup(0.0, {})
         recs = co.run(0.0, 5.0, 1e-3)
         assert co.t == pytest.approx(5.0, abs=1e-12)
@@ -425,8 +450,9 @@ def test_adaptive_step_follows_the_transient_and_meets_its_tolerance(estimate: s
 
 def test_adaptive_step_rejects_and_retries_after_a_failure() -> None:
     comps = make(b=30.0, d=30.0)  # diverges at h >~ 0.05
-    co = CoSimulation(comps, CONNS, CouplingOptions(rtol=1e-12, max_iterations=30, adaptive=True, error_rtol=1.0,
-                                                    acceleration="none"))
+    co = CoSimulation(
+        comps, CONNS, CouplingOptions(rtol=1e-12, max_iterations=30, adaptive=True, error_rtol=1.0, acceleration="none")
+    )
     co.setup(0.0, {})
     rec = co.adaptive_step(0.1, 1.0)
     assert rec.attempts and "did not converge" in rec.attempts[0][1] and rec.h < 0.05
@@ -447,8 +473,13 @@ def test_non_finite_outputs_name_the_component_and_the_variable() -> None:
 def test_iqn_ils_keeps_its_columns_under_step_doubling() -> None:
     """Step doubling alternates h and h/2: IQN-ILS keeps the past columns of each step size."""
     comps, conns, _ = _vector_pair(gain=2.0)
-    co = CoSimulation(comps, conns, CouplingOptions(rtol=1e-11, max_iterations=60, adaptive=True,
-                                                    error_rtol=10.0, acceleration="iqn-ils", max_step=0.1))
+    co = CoSimulation(
+        comps,
+        conns,
+        CouplingOptions(
+            rtol=1e-11, max_iterations=60, adaptive=True, error_rtol=10.0, acceleration="iqn-ils", max_step=0.1
+        ),
+    )
     co.setup(0.0, {})
     recs = co.run(0.0, 1.0, 0.1)
     assert max(r.qn.columns for r in recs[2:]) >= 2
@@ -473,10 +504,14 @@ def test_explicit_step_doubling_retries_from_the_values_at_t(scheme: str) -> Non
     """Explicit coupling updates the exchanged values in place; step doubling rolls back to the same checkpoint
     twice (after the full step, and after a rejection), so the retry must start from the values at t, not from
     the rejected attempt's: an adaptive step accepted after rejections equals the same step taken at once."""
+
     def first_step(h_try: float) -> tuple[float, tuple[float, float]]:
         comps = make()
-        co = CoSimulation(comps, CONNS, CouplingOptions(scheme=scheme, iterative=False, adaptive=True,
-                                                        error_rtol=1e-4, error_atol=1e-8))
+        co = CoSimulation(
+            comps,
+            CONNS,
+            CouplingOptions(scheme=scheme, iterative=False, adaptive=True, error_rtol=1e-4, error_atol=1e-8),
+        )
         co.setup(0.0, {})
         rec = co.adaptive_step(h_try, 10.0)
         assert bool(rec.attempts) == (h_try == 0.5)

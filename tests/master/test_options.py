@@ -76,8 +76,7 @@ def _valid(**kw: Any) -> bool:
 
 
 @pytest.mark.parametrize("name, left, low, high, right", _ranges())
-def test_documented_intervals_are_the_validated_ones(name: str, left: str, low: float, high: float,
-                                                     right: str) -> None:
+def test_documented_intervals_are_the_validated_ones(name: str, left: str, low: float, high: float, right: str) -> None:
     eps = 1e-9
     assert _valid(**{name: low}) == (left == "[")
     assert _valid(**{name: high}) == (right == "]")
@@ -103,13 +102,27 @@ def test_a_command_line_generated_from_the_fields_gives_the_defaults_and_parses_
         if isinstance(f.default, bool):
             parser.add_argument(meta["flag"], dest=f.name, action="store_true", help=meta["help"])
         else:
-            parser.add_argument(meta["flag"], dest=f.name, default=f.default, choices=meta.get("choices"),
-                                type=meta.get("type") or type(f.default), help=meta["help"])
+            parser.add_argument(
+                meta["flag"],
+                dest=f.name,
+                default=f.default,
+                choices=meta.get("choices"),
+                type=meta.get("type") or type(f.default),
+                help=meta["help"],
+            )
     args = vars(parser.parse_args([]))
     assert CouplingOptions(**args) == CouplingOptions()
-    args = vars(parser.parse_args(["--rtol", "1e-6", "--acceleration", "aitken", "--min-step", "0.01",
-                                   "--step-cut", "--extrapolation", "0"]))
+    args = vars(
+        parser.parse_args(
+            ["--rtol", "1e-6", "--acceleration", "aitken", "--min-step", "0.01", "--step-cut", "--extrapolation", "0"]
+        )
+    )
     opts = CouplingOptions(**args)
     opts.validate()
-    assert (opts.rtol, opts.acceleration, opts.min_step, opts.step_cut, opts.extrapolation) == \
-        (1e-6, "aitken", 0.01, True, 0)
+    assert (opts.rtol, opts.acceleration, opts.min_step, opts.step_cut, opts.extrapolation) == (
+        1e-6,
+        "aitken",
+        0.01,
+        True,
+        0,
+    )

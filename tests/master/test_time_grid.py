@@ -125,8 +125,7 @@ def test_step_count_and_whole_spans() -> None:
 
 
 # ------------------------------------------------------------------------------------------- fixed steps
-@pytest.mark.parametrize("options", [{}, {"scheme": "gauss-seidel"},
-                                     {"iterative": True, "rtol": 1e-12, "atol": 1e-15}])
+@pytest.mark.parametrize("options", [{}, {"scheme": "gauss-seidel"}, {"iterative": True, "rtol": 1e-12, "atol": 1e-15}])
 def test_n_steps_end_at_t0_plus_n_h_and_every_do_step_spans_its_grid_interval(options: dict) -> None:
     co, comps = pair(**options)
     for _ in range(3):
@@ -207,6 +206,7 @@ def test_step_cuts_keep_the_outer_grid_and_give_the_sub_steps_their_nominal_size
     after h/2 fails too), on their own grid from the outer grid point; the accepted steps cover [0, 1] end to
     end, each of its nominal size to the grid's rounding, and each macro step, as the run, ends exactly on
     the outer grid point."""
+
     def reject(t: float, h: float) -> bool:
         return 0.2 - 1e-12 <= t < 0.5 - 1e-12 and h > limit
 
@@ -219,9 +219,9 @@ def test_step_cuts_keep_the_outer_grid_and_give_the_sub_steps_their_nominal_size
         n = round(0.1 / sub)
         assert len(acc) == 7 + 3 * n
         assert_contiguous(acc[:2], 0.0, 0.2, 0.1)
-        assert_contiguous(acc[2 + 3 * n:], 0.5, 1.0, 0.1)
+        assert_contiguous(acc[2 + 3 * n :], 0.5, 1.0, 0.1)
         for k in (2, 3, 4):  # the sub-steps of each cut step are on their own grid from the grid point
-            seg = acc[2 + (k - 2) * n:2 + (k - 1) * n]
+            seg = acc[2 + (k - 2) * n : 2 + (k - 1) * n]
             start = exact("0", "0.1", k)
             assert [t for t, _ in seg] == [exact(repr(start), repr(sub), j) for j in range(n)]
             assert_contiguous(seg, start, exact("0", "0.1", k + 1), sub)
@@ -230,8 +230,16 @@ def test_step_cuts_keep_the_outer_grid_and_give_the_sub_steps_their_nominal_size
 # ------------------------------------------------------------------------------------------- adaptive
 @pytest.mark.parametrize("estimate", ["extrapolation", "doubling"])
 def test_an_adaptive_run_ends_exactly_at_the_stop_time(estimate: str) -> None:
-    co, _ = pair(iterative=True, scheme="gauss-seidel", rtol=1e-12, atol=1e-15, adaptive=True,
-                 error_estimate=estimate, error_rtol=1e-3, max_step=0.7)
+    co, _ = pair(
+        iterative=True,
+        scheme="gauss-seidel",
+        rtol=1e-12,
+        atol=1e-15,
+        adaptive=True,
+        error_estimate=estimate,
+        error_rtol=1e-3,
+        max_step=0.7,
+    )
     recs = co.run(0.0, 5.3, 1e-3)
     assert co.t == 5.3 and recs[-1].time == 5.3
     assert len({r.h for r in recs}) > 3  # the steps did vary

@@ -69,8 +69,7 @@ def test_step_equals_predictor_solve_commit_and_rollback_is_bit_exact():
     model = BeamModel(BeamParams(zeta=0.005, n_el=10))
     ns = model.n_stations
     rng = np.random.default_rng(3)
-    load_seq = [np.concatenate([np.zeros(ns), rng.normal(2.0, 0.1, ns), rng.normal(0.0, 0.1, ns)])
-                for _ in range(20)]
+    load_seq = [np.concatenate([np.zeros(ns), rng.normal(2.0, 0.1, ns), rng.normal(0.0, 0.1, ns)]) for _ in range(20)]
     model.initialize(0.0, load_seq[0])
     for ld in load_seq[:5]:
         model.step(0.1, ld)
@@ -114,8 +113,7 @@ def test_initial_acceleration_satisfies_equilibrium():
     """M a0 = f0 - C v0 - K u0 (thermal step load from rest), also with rotary inertia switched off."""
     for rotary in (True, False):
         model = BeamModel(BeamParams(rotary_inertia=rotary, zeta=0.01, n_el=5))
-        ld = np.concatenate([np.zeros(model.n_stations), np.full(model.n_stations, 2.8),
-                             np.zeros(model.n_stations)])
+        ld = np.concatenate([np.zeros(model.n_stations), np.full(model.n_stations, 2.8), np.zeros(model.n_stations)])
         model.initialize(1.5, ld)
         assert model.t == 1.5 and not model.u.any() and not model.v.any()
         mass = np.any(model.M != 0, axis=1)
@@ -133,14 +131,17 @@ def test_nan_load_raises_solver_error():
         model.step(0.1, bad)
 
 
-@pytest.mark.parametrize(("field", "value", "pattern"), [
-    ("h", -0.001, r"^h = -0\.001 m is out of range: must be > 0$"),
-    ("zeta", 1.5, r"^zeta = 1\.5 is out of range: must be in \[0, 1\)$"),
-    ("n_el", 0, r"^n_el = 0 is out of range: must be an integer >= 1$"),
-    ("E", float("nan"), r"^E = nan Pa is out of range: must be finite"),
-    ("nu", 0.5, r"^nu = 0\.5 is out of range"),
-    ("tip_mass", -1.0, r"^tip_mass = -1\.0 kg is out of range: must be >= 0$"),
-])
+@pytest.mark.parametrize(
+    ("field", "value", "pattern"),
+    [
+        ("h", -0.001, r"^h = -0\.001 m is out of range: must be > 0$"),
+        ("zeta", 1.5, r"^zeta = 1\.5 is out of range: must be in \[0, 1\)$"),
+        ("n_el", 0, r"^n_el = 0 is out of range: must be an integer >= 1$"),
+        ("E", float("nan"), r"^E = nan Pa is out of range: must be finite"),
+        ("nu", 0.5, r"^nu = 0\.5 is out of range"),
+        ("tip_mass", -1.0, r"^tip_mass = -1\.0 kg is out of range: must be >= 0$"),
+    ],
+)
 def test_bad_parameters_are_named(field, value, pattern):
     params = BeamParams(**{field: value})
     with pytest.raises(ParameterError, match=pattern):

@@ -16,8 +16,9 @@ def tip_mass_roots(mass_ratio: float, count: int) -> list[float]:
     """
 
     def fun(lam):
-        return (1.0 / math.cosh(lam) + math.cos(lam)
-                + mass_ratio * lam * (math.cos(lam) * math.tanh(lam) - math.sin(lam)))
+        return (
+            1.0 / math.cosh(lam) + math.cos(lam) + mass_ratio * lam * (math.cos(lam) * math.tanh(lam) - math.sin(lam))
+        )
 
     grid = np.linspace(1e-3, 4.0 * count + 4.0, 20000)
     vals = [fun(x) for x in grid]
@@ -53,7 +54,7 @@ def test_hst_boom_with_tip_mass_bending_pairs():
     modes = model.modes(6)
     exact = eb_frequencies_hz(p, 3)
     for k in range(3):
-        pair = modes[2 * k: 2 * k + 2]
+        pair = modes[2 * k : 2 * k + 2]
         assert {pair[0]["type"], pair[1]["type"]} == {"lateral", "transverse"}
         for mode in pair:
             assert mode["frequency_hz"] == pytest.approx(exact[k], rel=5e-3)

@@ -22,13 +22,14 @@ def test_section_of_the_isotropic_tube():
     sec = circular_tube(E=1.93e11, nu=0.3, rho=7010.0, R=1.092e-2, h=2.35e-4)
     area, inertia = 2 * math.pi * 1.092e-2 * 2.35e-4, math.pi * 1.092e-2**3 * 2.35e-4
     g = 1.93e11 / 2.6
-    legacy = [1.93e11 * area, 0.5 * g * area, 0.5 * g * area, 2 * g * inertia, 1.93e11 * inertia,
-              1.93e11 * inertia]
+    legacy = [1.93e11 * area, 0.5 * g * area, 0.5 * g * area, 2 * g * inertia, 1.93e11 * inertia, 1.93e11 * inertia]
     np.testing.assert_allclose(np.diag(sec.stiffness6), legacy, rtol=1e-14)
     # canonical 7x7 order [extension, bending_V, bending_W, shear_V, shear_W, warping, twist]; F_w = 0
-    np.testing.assert_allclose(np.diag(sec.stiffness),
-                               [1.93e11 * area, 1.93e11 * inertia, 1.93e11 * inertia, 0.5 * g * area,
-                                0.5 * g * area, 0.0, 2 * g * inertia], rtol=1e-14)
+    np.testing.assert_allclose(
+        np.diag(sec.stiffness),
+        [1.93e11 * area, 1.93e11 * inertia, 1.93e11 * inertia, 0.5 * g * area, 0.5 * g * area, 0.0, 2 * g * inertia],
+        rtol=1e-14,
+    )
     assert np.count_nonzero(sec.stiffness - np.diag(np.diag(sec.stiffness))) == 0
     assert sec.warping_rigidity == 0.0 and sec.warping_inertia == 0.0
     # notes thermal §1.4: EI = 185.5 N m^2, m = 0.1130 kg/m
@@ -37,8 +38,9 @@ def test_section_of_the_isotropic_tube():
     assert len(STRAIN_NAMES) == 6 and STRAIN_NAMES[4] == "kappa_V"
     assert STRAIN_NAMES_7 == ("extension", "bending_V", "bending_W", "shear_V", "shear_W", "warping", "twist")
     # a legacy 6x6 (old order) is converted to the same 7x7
-    old = CrossSection(np.diag(legacy), sec.mass_per_length, sec.rotary_inertia_V, sec.rotary_inertia_W,
-                       sec.polar_inertia)
+    old = CrossSection(
+        np.diag(legacy), sec.mass_per_length, sec.rotary_inertia_V, sec.rotary_inertia_W, sec.polar_inertia
+    )
     np.testing.assert_array_equal(old.stiffness, sec.stiffness)
     assert old.info["legacy_6x6"]
 

@@ -23,15 +23,18 @@ def _converged_solve(model: BeamModel, dt: float, rhs: np.ndarray, steps: int = 
     return x
 
 
-@pytest.mark.parametrize(("kw", "kind"), [
-    ({}, "band_cho"),
-    ({"zeta": 0.01}, "inv"),
-    ({"Omega": 0.5}, "band_lu"),
-    ({"Omega": 0.5, "zeta": 0.01}, "inv"),
-    ({"rotary_inertia": False}, "band_cho"),
-    ({"rotary_inertia": False, "zeta": 0.02}, "inv"),
-    ({"Omega": 3.0, "zeta": 0.01, "inertial_damping": True}, "inv"),
-])
+@pytest.mark.parametrize(
+    ("kw", "kind"),
+    [
+        ({}, "band_cho"),
+        ({"zeta": 0.01}, "inv"),
+        ({"Omega": 0.5}, "band_lu"),
+        ({"Omega": 0.5, "zeta": 0.01}, "inv"),
+        ({"rotary_inertia": False}, "band_cho"),
+        ({"rotary_inertia": False, "zeta": 0.02}, "inv"),
+        ({"Omega": 3.0, "zeta": 0.01, "inertial_damping": True}, "inv"),
+    ],
+)
 def test_effective_solve_equals_converged_dense_solve(kw, kind):
     model = BeamModel(BeamParams(n_el=12, **kw))
     ns = model.n_stations

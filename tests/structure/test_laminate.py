@@ -53,8 +53,9 @@ def test_thermal_resultants_isotropic(alu):
     h = 0.8e-3
     lam = Laminate(parse_stacking("[0/90]s", alu, h / 4))
     n_t, m_t = lam.thermal_resultants()
-    np.testing.assert_allclose(n_t, E * ALPHA * h / (1 - NU) * np.array([1, 1, 0]), rtol=1e-13,
-                               atol=1e-13 * E * ALPHA * h)
+    np.testing.assert_allclose(
+        n_t, E * ALPHA * h / (1 - NU) * np.array([1, 1, 0]), rtol=1e-13, atol=1e-13 * E * ALPHA * h
+    )
     assert np.abs(m_t).max() <= 1e-13 * E * ALPHA * h * h
     n_red, m_red = lam.reduced_thermal()
     assert n_red == pytest.approx(E * ALPHA * h, rel=1e-13)
@@ -101,17 +102,20 @@ def test_conductivity_with_angle(gy70):
     assert axial.conductivity() == pytest.approx((1.0, 100.0), rel=1e-14)
 
 
-@pytest.mark.parametrize("text, angles", [
-    ("[45/-45]s", [45, -45, -45, 45]),
-    ("[30/-30]s", [30, -30, -30, 30]),
-    ("[0/45/-45/90]s", [0, 45, -45, 90, 90, -45, 45, 0]),
-    ("[15]6", [15] * 6),
-    ("[0/90]2s", [0, 90, 0, 90, 90, 0, 90, 0]),
-    ("[45/-45]", [45, -45]),
-    ("[±45]s", [45, -45, -45, 45]),
-    (" [ 0 / 90 ] S ", [0, 90, 90, 0]),
-    ("[22.5/-67.5]", [22.5, -67.5]),
-])
+@pytest.mark.parametrize(
+    "text, angles",
+    [
+        ("[45/-45]s", [45, -45, -45, 45]),
+        ("[30/-30]s", [30, -30, -30, 30]),
+        ("[0/45/-45/90]s", [0, 45, -45, 90, 90, -45, 45, 0]),
+        ("[15]6", [15] * 6),
+        ("[0/90]2s", [0, 90, 0, 90, 90, 0, 90, 0]),
+        ("[45/-45]", [45, -45]),
+        ("[±45]s", [45, -45, -45, 45]),
+        (" [ 0 / 90 ] S ", [0, 90, 90, 0]),
+        ("[22.5/-67.5]", [22.5, -67.5]),
+    ],
+)
 def test_parse_stacking(gy70, text, angles):
     plies = parse_stacking(text, gy70, 0.125e-3)
     assert [p.angle for p in plies] == angles

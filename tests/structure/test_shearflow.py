@@ -116,8 +116,12 @@ def test_isotropic_box_closed_forms():
     web = (f.y > w / 2 * (1 - 1e-12)) & (f.z > 0)  # right web, upper half (first wall)
     i_w = H * (w * d**2 / 2 + d**3 / 6)
     np.testing.assert_allclose(f.q[web, 4], H / i_w * (d * w / 4 + (d**2 / 4 - f.z[web] ** 2) / 2), rtol=1e-10)
-    np.testing.assert_allclose(shear_flow_stiffness(sec, n_gauss=3), shear_flow_stiffness(sec, n_gauss=7),
-                               rtol=1e-12, atol=1e-12 * k[0, 0] * w**2)
+    np.testing.assert_allclose(
+        shear_flow_stiffness(sec, n_gauss=3),
+        shear_flow_stiffness(sec, n_gauss=7),
+        rtol=1e-12,
+        atol=1e-12 * k[0, 0] * w**2,
+    )
     sq = shear_flow_stiffness(BoxSection(0.03, 0.03, iso_lam()))
     assert sq[3, 3] == pytest.approx(5 / 12 * G * 4 * 0.03 * H, rel=1e-10)
 
@@ -129,16 +133,21 @@ def test_unit_load_fields_equilibrium_and_compatibility(name):
     equals the single-cell compatibility oint gamma_j ds / (2 A_c) (1e-10)."""
     f = shear_flow_fields(section(name))
     w = f.weights
-    res = np.vstack([w @ f.N_xx, -(w * f.y) @ f.N_xx, -(w * f.z) @ f.N_xx,
-                     (w * f.dy) @ f.q, (w * f.dz) @ f.q, (w * f.r_n) @ f.q])
+    res = np.vstack(
+        [w @ f.N_xx, -(w * f.y) @ f.N_xx, -(w * f.z) @ f.N_xx, (w * f.dy) @ f.q, (w * f.dz) @ f.q, (w * f.r_n) @ f.q]
+    )
     scale = np.sqrt(np.outer(np.abs(np.diag(res)), np.abs(np.diag(res))))
     np.testing.assert_allclose(res / scale, np.eye(6), atol=1e-10)
     basis = np.column_stack([np.ones_like(f.y), f.y, f.z])
     coef, *_ = np.linalg.lstsq(basis, f.eps, rcond=None)
     np.testing.assert_allclose(basis @ coef, f.eps, atol=1e-10 * np.abs(f.eps).max())
     c = shear_flow_compliance(section(name))
-    np.testing.assert_allclose(c[5], (w @ f.gamma) / (2 * f.enclosed_area), rtol=1e-10,
-                               atol=1e-10 * np.sqrt(c[5, 5] * np.abs(np.diag(c)).max()))
+    np.testing.assert_allclose(
+        c[5],
+        (w @ f.gamma) / (2 * f.enclosed_area),
+        rtol=1e-10,
+        atol=1e-10 * np.sqrt(c[5, 5] * np.abs(np.diag(c)).max()),
+    )
 
 
 @pytest.mark.parametrize("text", ["[30]4", "[15]6", "[45/-45]s"])
@@ -191,9 +200,17 @@ def test_chandra_cus_box_against_vabs():
     assert -k[2, 3] / f2 == pytest.approx(-5.201e4, rel=0.10)
     assert k[1, 4] / f2 == pytest.approx(-5.635e4, rel=0.10)
     # the measured values (regression, 1e-3)
-    measured = {(0, 0): 1.43736e6 * f1, (0, 5): 1.07323e5 * f2, (5, 5): 1.6556e4 * f3, (2, 2): 6.7310e4 * f3,
-                (1, 1): 1.7300e5 * f3, (3, 3): 9.2680e4 * f1, (4, 4): 3.8126e4 * f1, (2, 3): 5.4324e4 * f2,
-                (1, 4): -5.6446e4 * f2}
+    measured = {
+        (0, 0): 1.43736e6 * f1,
+        (0, 5): 1.07323e5 * f2,
+        (5, 5): 1.6556e4 * f3,
+        (2, 2): 6.7310e4 * f3,
+        (1, 1): 1.7300e5 * f3,
+        (3, 3): 9.2680e4 * f1,
+        (4, 4): 3.8126e4 * f1,
+        (2, 3): 5.4324e4 * f2,
+        (1, 4): -5.6446e4 * f2,
+    }
     for ij, v in measured.items():
         assert k[ij] == pytest.approx(v, rel=1e-3), ij
     # against Librescu: EA, GJ, extension-twist identical; EI within 2.5 %; the same coupling pattern and signs
@@ -288,8 +305,12 @@ def test_classical_4x4_against_abdbeam(name, abd_results):
 def test_timoshenko_7x7(gy70):
     """7x7 over STRAIN_NAMES_7: the shear-flow 6x6 in the non-warping rows/columns, Librescu's warping row/column
     (a66 and its couplings) verbatim; symmetric, positive definite; include_warping_from=None computes it."""
-    for sec in (section("chandra_cus_box"), section("cas_box"), section("gr_ep_tube_30"),
-                BoxSection(0.05, 0.02, Laminate(parse_stacking("[30]4", gy70, 0.2e-3)), layup="CAS")):
+    for sec in (
+        section("chandra_cus_box"),
+        section("cas_box"),
+        section("gr_ep_tube_30"),
+        BoxSection(0.05, 0.02, Laminate(parse_stacking("[30]4", gy70, 0.2e-3)), layup="CAS"),
+    ):
         sp = section_properties(sec)
         a7 = timoshenko_7x7(sec, include_warping_from=sp)
         assert a7.shape == (7, 7) and STRAIN_NAMES_7[5] == "warping"

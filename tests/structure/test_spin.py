@@ -71,8 +71,7 @@ def test_unequal_bending_stiffness_is_unstable_exactly_between_the_two_frequenci
     assert w_hi / w_lo == pytest.approx(np.sqrt(2.0), rel=1e-3)
 
     def stable(Om: float) -> bool:
-        return all(m["stable"] for m in BeamModel(BeamParams(n_el=N_EL, tip_mass=0.0, Omega=Om), section=sec)
-                   .modes(3))
+        return all(m["stable"] for m in BeamModel(BeamParams(n_el=N_EL, tip_mass=0.0, Omega=Om), section=sec).modes(3))
 
     assert stable(0.995 * w_lo) and stable(1.005 * w_hi)
     assert not stable(1.005 * w_lo) and not stable(0.995 * w_hi) and not stable(0.5 * (w_lo + w_hi))
@@ -83,7 +82,7 @@ def test_undamped_spinning_beam_conserves_the_jacobi_integral(omega1: float) -> 
     conserved; Newmark average acceleration conserves it to round-off."""
     b = BeamModel(BeamParams(n_el=N_EL, Omega=0.6 * omega1))
     loads = np.zeros(3 * b.n_stations)
-    loads[b.n_stations:2 * b.n_stations] = 2.0  # a uniform thermal moment as initial deflection
+    loads[b.n_stations : 2 * b.n_stations] = 2.0  # a uniform thermal moment as initial deflection
     u0 = b.static_solve(loads)
     b.initialize(0.0, np.zeros(3 * b.n_stations), u0=u0)
     e0 = b.energy()

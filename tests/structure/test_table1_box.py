@@ -38,6 +38,7 @@ def timoshenko_cantilever(EI, GA, m, rho_i, L, n=2):
     two roots of ``EI GA p^2 + (EI m w^2 + GA rho_i w^2) p + m w^2 (rho_i w^2 - GA) = 0``; clamped
     ``W = Psi = 0`` at 0, free ``Psi' = W' - Psi = 0`` at L. Valid below ``w_c = sqrt(GA/rho_i)``.
     """
+
     def det(w):
         w2 = w * w
         ps = np.roots([EI * GA, (EI * m + GA * rho_i) * w2, m * w2 * (rho_i * w2 - GA)]).real
@@ -46,11 +47,15 @@ def timoshenko_cantilever(EI, GA, m, rho_i, L, n=2):
             r = math.sqrt(abs(p))
             k = 1.0 + m * w2 / (GA * p)
             if p > 0.0:
-                funcs = [(1.0, 0.0, math.cosh(r * L), r * math.sinh(r * L), p * math.cosh(r * L)),
-                         (0.0, r, math.sinh(r * L), r * math.cosh(r * L), p * math.sinh(r * L))]
+                funcs = [
+                    (1.0, 0.0, math.cosh(r * L), r * math.sinh(r * L), p * math.cosh(r * L)),
+                    (0.0, r, math.sinh(r * L), r * math.cosh(r * L), p * math.sinh(r * L)),
+                ]
             else:
-                funcs = [(1.0, 0.0, math.cos(r * L), -r * math.sin(r * L), p * math.cos(r * L)),
-                         (0.0, r, math.sin(r * L), r * math.cos(r * L), p * math.sin(r * L))]
+                funcs = [
+                    (1.0, 0.0, math.cos(r * L), -r * math.sin(r * L), p * math.cos(r * L)),
+                    (0.0, r, math.sin(r * L), r * math.cos(r * L), p * math.sin(r * L)),
+                ]
             for f0, fp0, _fl, fpl, fppl in funcs:
                 col = np.array([f0, k * fp0, k * fppl, fpl - k * fpl])
                 cols.append(col / np.linalg.norm(col))
@@ -62,8 +67,11 @@ def timoshenko_cantilever(EI, GA, m, rho_i, L, n=2):
     assert hi * hi * rho_i < GA, "scan range reaches the cut-off sqrt(GA/rho_i)"
     grid = np.linspace(0.05 * 1.8751**2 * w_eb, hi, 3000)
     vals = np.array([det(w) for w in grid])
-    roots = [brentq(det, a, b, xtol=1e-12 * b) for a, b, da, db in zip(grid[:-1], grid[1:], vals[:-1], vals[1:],
-                                                                       strict=True) if da * db < 0.0]
+    roots = [
+        brentq(det, a, b, xtol=1e-12 * b)
+        for a, b, da, db in zip(grid[:-1], grid[1:], vals[:-1], vals[1:], strict=True)
+        if da * db < 0.0
+    ]
     assert len(roots) >= n, roots
     return roots[:n]
 
@@ -97,8 +105,9 @@ def test_uncoupled_box_matches_exact_timoshenko(theta, direction):
     coupling = np.abs(a[[ib, js]] / np.outer(d[[ib, js]], d))
     coupling[0, ib] = coupling[1, js] = 0.0
     assert coupling.max() < 1e-12  # bending and shear of this direction couple to nothing at 0/90 deg
-    exact = timoshenko_cantilever(a[ib, ib], a[js, js], props.mass_per_length, getattr(props, inertia),
-                                  t1.BOX["length"])
+    exact = timoshenko_cantilever(
+        a[ib, ib], a[js, js], props.mass_per_length, getattr(props, inertia), t1.BOX["length"]
+    )
     fe = fe_pair(props)
     key = "lat" if direction == "lateral" else "tra"
     got = [fe[f"{key}1"][0], fe[f"{key}2"][0]]
@@ -120,22 +129,26 @@ def test_cus45_bending_shear_coupling_lowers_fundamentals():
     # coupling lowers both fundamentals: ~ -2.8 % lateral, ~ -12.8 % transverse for this box
     assert lat_c < 0.98 * lat_u and tra_c < 0.90 * tra_u
     # the uncoupled beam is the plain Timoshenko beam of the diagonal
-    assert lat_u == pytest.approx(timoshenko_cantilever(a[1, 1], a[3, 3], m, props.rotary_inertia_V, L, 1)[0],
-                                  rel=1e-5)
+    assert lat_u == pytest.approx(timoshenko_cantilever(a[1, 1], a[3, 3], m, props.rotary_inertia_V, L, 1)[0], rel=1e-5)
     # condensed-stiffness Timoshenko beams reproduce the coupled fundamentals
-    lat_cond = timoshenko_cantilever(a[1, 1] - a[1, 4] ** 2 / a[4, 4], a[3, 3] - a[2, 3] ** 2 / a[2, 2], m,
-                                     props.rotary_inertia_V, L, 1)[0]
-    tra_cond = timoshenko_cantilever(a[2, 2] - a[2, 3] ** 2 / a[3, 3], a[4, 4] - a[1, 4] ** 2 / a[1, 1], m,
-                                     props.rotary_inertia_W, L, 1)[0]
+    lat_cond = timoshenko_cantilever(
+        a[1, 1] - a[1, 4] ** 2 / a[4, 4], a[3, 3] - a[2, 3] ** 2 / a[2, 2], m, props.rotary_inertia_V, L, 1
+    )[0]
+    tra_cond = timoshenko_cantilever(
+        a[2, 2] - a[2, 3] ** 2 / a[3, 3], a[4, 4] - a[1, 4] ** 2 / a[1, 1], m, props.rotary_inertia_W, L, 1
+    )[0]
     assert lat_c == pytest.approx(lat_cond, rel=5e-3)
     assert tra_c == pytest.approx(tra_cond, rel=5e-3)
 
 
-@pytest.mark.parametrize("theta, lateral, transverse", [
-    (0, (135.3, 792.2), (49.5, 307.6)),
-    (45, (180.9, 1101.5), (60.2, 373.5)),
-    (90, (659.8, 2315.1), (300.1, 1531.6)),
-])
+@pytest.mark.parametrize(
+    "theta, lateral, transverse",
+    [
+        (0, (135.3, 792.2), (49.5, 307.6)),
+        (45, (180.9, 1101.5), (60.2, 373.5)),
+        (90, (659.8, 2315.1), (300.1, 1531.6)),
+    ],
+)
 def test_structure_notes_derived_values(theta, lateral, transverse):
     """Regression against the structure notes §1.2 table (derived there with a Librescu-type model)."""
     fe = fe_pair(t1.box_properties(theta))

@@ -105,9 +105,12 @@ def test_isotropic_box_closed_forms():
     assert sp.centroid == pytest.approx((0.0, 0.0), abs=1e-15)
     assert offdiag_ratio(sp.a) < 1e-12
     # quadrature is exact for the box integrands: 2 and 7 Gauss points per wall agree to 1e-13
-    np.testing.assert_allclose(section_properties(BoxSection(w, d, iso_lam()), n_gauss=2).a,
-                               section_properties(BoxSection(w, d, iso_lam()), n_gauss=7).a,
-                               rtol=1e-13, atol=1e-13 * sp.EA * w**4)
+    np.testing.assert_allclose(
+        section_properties(BoxSection(w, d, iso_lam()), n_gauss=2).a,
+        section_properties(BoxSection(w, d, iso_lam()), n_gauss=7).a,
+        rtol=1e-13,
+        atol=1e-13 * sp.EA * w**4,
+    )
 
 
 @pytest.mark.parametrize("angle", [0.0, 90.0])
@@ -135,10 +138,16 @@ def test_circle_closed_forms_cus_cas(gy70, text):
     a, pi = cus.a_librescu, math.pi
     scale = np.sqrt(np.outer(np.abs(np.diag(a)), np.abs(np.diag(a))))
     ei = pi * R**3 * L.K11 + 2 * pi * R**2 * L.K14 + pi * R * L.K44
-    ref = {(0, 0): 2 * pi * R * L.K11, (1, 1): ei, (2, 2): ei, (3, 3): pi * R * (L.K22 + L.A44),
-           (1, 4): pi * R * (R * L.K12 + L.K24), (2, 3): -pi * R * (R * L.K12 + L.K24),
-           (0, 6): 2 * pi * R * (R * L.K12 + 2 * L.K13),
-           (6, 6): 2 * pi * R * (R**2 * L.K22 + 4 * R * L.K23 + 4 * L.K53)}
+    ref = {
+        (0, 0): 2 * pi * R * L.K11,
+        (1, 1): ei,
+        (2, 2): ei,
+        (3, 3): pi * R * (L.K22 + L.A44),
+        (1, 4): pi * R * (R * L.K12 + L.K24),
+        (2, 3): -pi * R * (R * L.K12 + L.K24),
+        (0, 6): 2 * pi * R * (R * L.K12 + 2 * L.K13),
+        (6, 6): 2 * pi * R * (R**2 * L.K22 + 4 * R * L.K23 + 4 * L.K53),
+    }
     for (i, j), v in ref.items():
         assert a[i, j] == pytest.approx(v, rel=1e-10), (i, j)
     assert abs(a[1, 4]) > 1e-3 * scale[1, 4] and abs(a[0, 6]) > 1e-3 * scale[0, 6]
@@ -149,13 +158,13 @@ def test_circle_closed_forms_cus_cas(gy70, text):
 
     cas = section_properties(CircularSection(R, L, layup="CAS")).a_librescu
     assert cas[0, 3] == pytest.approx(-4 * R * L.K12, rel=1e-10)
-    assert cas[2, 6] == pytest.approx(4 * R**3 * L.K12 + 4 * R**2 * L.K24 + 8 * R**2 * L.K13 + 8 * R * L.K43,
-                                      rel=1e-10)
+    assert cas[2, 6] == pytest.approx(4 * R**3 * L.K12 + 4 * R**2 * L.K24 + 8 * R**2 * L.K13 + 8 * R * L.K43, rel=1e-10)
     for i, j in ((1, 4), (0, 6), (4, 6), (2, 3)):
         assert abs(cas[i, j]) <= 1e-12 * scale[i, j], (i, j)
     # convergence of the circle quadrature: 32 vs 64 points per half
-    np.testing.assert_allclose(section_properties(CircularSection(R, L), n_gauss=64).a, cus.a,
-                               rtol=1e-12, atol=1e-12 * scale.max())
+    np.testing.assert_allclose(
+        section_properties(CircularSection(R, L), n_gauss=64).a, cus.a, rtol=1e-12, atol=1e-12 * scale.max()
+    )
 
 
 def test_box_cus_cas_coupling_pattern(gy70):
@@ -179,8 +188,18 @@ def test_box_cus_cas_coupling_pattern(gy70):
 
 
 def chandra_box(include_A44=True, layup="CUS"):
-    mat = Material("T300/5208 (Chandra & Chopra)", 20.59 * MSI, 1.42 * MSI, 0.87 * MSI, 0.30,
-                   1.353e-4 * LB / IN**4, E3=1.42 * MSI, G13=0.87 * MSI, G23=0.696 * MSI, nu23=0.34)
+    mat = Material(
+        "T300/5208 (Chandra & Chopra)",
+        20.59 * MSI,
+        1.42 * MSI,
+        0.87 * MSI,
+        0.30,
+        1.353e-4 * LB / IN**4,
+        E3=1.42 * MSI,
+        G13=0.87 * MSI,
+        G23=0.696 * MSI,
+        nu23=0.34,
+    )
     lam = Laminate(parse_stacking("[15]6", mat, 0.005 * IN, angle_from="axis"))
     sec = BoxSection(0.953 * IN, 0.530 * IN, lam, layup=layup, dimensions="outer")
     return section_properties(sec, include_A44=include_A44)
@@ -220,8 +239,9 @@ def test_chandra_chopra_cus_box_against_vabs():
     assert sp.GA_transverse / LB == pytest.approx(1.0267e5, rel=1e-3)
     assert no44.GA_lateral / LB == pytest.approx(1.0178e5, rel=1e-3)
     assert no44.GA_transverse / LB == pytest.approx(5.514e4, rel=1e-3)
-    np.testing.assert_array_equal(np.delete(np.delete(no44.a, [3, 4], 0), [3, 4], 1),
-                                  np.delete(np.delete(sp.a, [3, 4], 0), [3, 4], 1))
+    np.testing.assert_array_equal(
+        np.delete(np.delete(no44.a, [3, 4], 0), [3, 4], 1), np.delete(np.delete(sp.a, [3, 4], 0), [3, 4], 1)
+    )
 
 
 def test_notes_3_2_worked_example(gy70):
@@ -272,8 +292,9 @@ def test_walls_dict_and_outer_dimensions(gy70):
     lam = Laminate(parse_stacking("[30/-30]s", gy70, 0.1e-3))
     a1 = section_properties(BoxSection(0.05, 0.02, lam)).a
     walls = dict.fromkeys(("top", "bottom", "left", "right"), lam)
-    np.testing.assert_allclose(section_properties(BoxSection(0.05, 0.02, walls=walls)).a, a1, rtol=1e-14,
-                               atol=1e-14 * a1[0, 0])
+    np.testing.assert_allclose(
+        section_properties(BoxSection(0.05, 0.02, walls=walls)).a, a1, rtol=1e-14, atol=1e-14 * a1[0, 0]
+    )
     outer = BoxSection(0.05 + lam.thickness, 0.02 + lam.thickness, lam, dimensions="outer")
     assert (outer.width, outer.height) == pytest.approx((0.05, 0.02), rel=1e-14)
     thick = Laminate(parse_stacking("[30/-30]2s", gy70, 0.1e-3))
@@ -284,11 +305,14 @@ def test_walls_dict_and_outer_dimensions(gy70):
     assert sp.a[0, 2] == pytest.approx(0.0, abs=1e-9 * sp.a[0, 0] * 0.02)
 
 
-@pytest.mark.parametrize("kwargs, name", [
-    ({"width": 0.0, "height": 0.02}, "width"),
-    ({"width": 0.05, "height": float("nan")}, "height"),
-    ({"width": -1.0, "height": 0.02}, "width"),
-])
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        ({"width": 0.0, "height": 0.02}, "width"),
+        ({"width": 0.05, "height": float("nan")}, "height"),
+        ({"width": -1.0, "height": 0.02}, "width"),
+    ],
+)
 def test_box_errors(kwargs, name):
     with pytest.raises(SectionError, match=name):
         BoxSection(laminate=iso_lam(), **kwargs)

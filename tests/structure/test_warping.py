@@ -20,8 +20,14 @@ def warping_section(kl: float, length: float, warping_inertia: float = 0.0) -> C
     a = tube.stiffness.copy()
     gj = a[6, 6]
     a[5, 5] = gj * (length / kl) ** 2 if kl > 0 else 0.0
-    return CrossSection(a, tube.mass_per_length, tube.rotary_inertia_V, tube.rotary_inertia_W, tube.polar_inertia,
-                        warping_inertia=warping_inertia)
+    return CrossSection(
+        a,
+        tube.mass_per_length,
+        tube.rotary_inertia_V,
+        tube.rotary_inertia_W,
+        tube.polar_inertia,
+        warping_inertia=warping_inertia,
+    )
 
 
 def tip_twist(model: BeamModel, torque: float = TORQUE) -> float:
@@ -91,16 +97,21 @@ def vlasov_omegas(gj, eg, ip, iw, length, count):
         rows = [
             [e0, 1.0, 1.0, 0.0],  # phi(0)
             [a * e0, -a, 0.0, b],  # phi'(0)
-            [a**2, a**2 * e0, -b**2 * cl, -b**2 * sl],  # phi''(L)
-            [g * a - eg * a**3, -(g * a - eg * a**3) * e0,
-             -g * b * sl - eg * b**3 * sl, g * b * cl + eg * b**3 * cl],  # g phi' - EG phi''' at L
+            [a**2, a**2 * e0, -(b**2) * cl, -(b**2) * sl],  # phi''(L)
+            [
+                g * a - eg * a**3,
+                -(g * a - eg * a**3) * e0,
+                -g * b * sl - eg * b**3 * sl,
+                g * b * cl + eg * b**3 * cl,
+            ],  # g phi' - EG phi''' at L
         ]
         scale = np.array([1.0, max(a, b), max(a, b) ** 2, abs(g) * max(a, b) + eg * max(a, b) ** 3])
         return float(np.linalg.det(np.array(rows) / scale[:, None]))
 
     w_rod = math.pi / (2.0 * length) * math.sqrt(gj / ip)
-    grid = np.linspace(1e-3 * w_rod, (2 * count + 2) * w_rod * (1.0 + eg / gj * (count * math.pi / length) ** 2)
-                       ** 0.5, 40000)
+    grid = np.linspace(
+        1e-3 * w_rod, (2 * count + 2) * w_rod * (1.0 + eg / gj * (count * math.pi / length) ** 2) ** 0.5, 40000
+    )
     vals = [det(w) for w in grid]
     roots = []
     for lo, hi, flo, fhi in zip(grid[:-1], grid[1:], vals[:-1], vals[1:], strict=True):
@@ -162,8 +173,9 @@ def test_mesh_convergence_rate():
     assert orders[0] > 5.5 and 6.5 < orders[1] < 8.5
     # first torsion frequency, n_el = 3, 6, 12: measured errors 2.5e-4, 5.4e-6, 4.5e-8 -> orders 5.5, 6.9
     w_exact = vlasov_omegas(gj, sec.stiffness[5, 5], sec.polar_inertia, 0.0, length, 1)[0]
-    werr = [torsion_block_omegas(BeamModel(BeamParams(tip_mass=0.0, n_el=n), sec), 1)[0] / w_exact - 1.0
-            for n in (3, 6, 12)]
+    werr = [
+        torsion_block_omegas(BeamModel(BeamParams(tip_mass=0.0, n_el=n), sec), 1)[0] / w_exact - 1.0 for n in (3, 6, 12)
+    ]
     assert all(e > 0.0 for e in werr)  # conforming, consistent mass: from above
     worders = [math.log2(werr[i] / werr[i + 1]) for i in range(2)]
     assert worders[0] > 5.0 and worders[1] > 6.3

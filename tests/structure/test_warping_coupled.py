@@ -32,8 +32,7 @@ from beam_fe import BeamModel, BeamParams, CrossSection
 
 LENGTH = 0.762
 DIAG = np.array([6.392e6, 495.0, 190.0, 4.0e5, 1.75e5, 0.25, 48.18])
-MASS = {"mass_per_length": 0.0797, "rotary_inertia_V": 6.2e-6, "rotary_inertia_W": 2.46e-6,
-        "polar_inertia": 8.66e-6}
+MASS = {"mass_per_length": 0.0797, "rotary_inertia_V": 6.2e-6, "rotary_inertia_W": 2.46e-6, "polar_inertia": 8.66e-6}
 WARPING_INERTIA = 2.0e-8  # kg m^3 (synthetic)
 
 
@@ -73,8 +72,10 @@ def ritz_omegas(a, ms, length, tip_mass, n_terms=24, count=10):
     xq, wq = leggauss(3 * n_terms + 12)
     jac = length / 2.0
     t = Polynomial([0.5, 0.5])  # x / L in terms of xi
-    basis = {"c0": [Legendre.basis(k).convert(kind=Polynomial) * t for k in range(n_terms)],
-             "c1": [Legendre.basis(k).convert(kind=Polynomial) * t * t for k in range(n_terms)]}
+    basis = {
+        "c0": [Legendre.basis(k).convert(kind=Polynomial) * t for k in range(n_terms)],
+        "c1": [Legendre.basis(k).convert(kind=Polynomial) * t * t for k in range(n_terms)],
+    }
 
     def evaluate(kind, order):
         return np.array([[p.deriv(order)(x) / jac**order if order else p(x) for x in xq] for p in basis[kind]]).T
@@ -117,15 +118,24 @@ def timoshenko_omegas(ei, kga, m, rho_i, length, count, w_max):
     """Clamped-free Timoshenko beam: z = [V, psi, Q, M], z' = A z; roots of det expm(A L)[Q, M; Q0, M0]."""
 
     def det(w):
-        a = np.array([[0.0, 1.0, 1.0 / kga, 0.0], [0.0, 0.0, 0.0, 1.0 / ei],
-                      [-m * w * w, 0.0, 0.0, 0.0], [0.0, -rho_i * w * w, -1.0, 0.0]])
+        a = np.array(
+            [
+                [0.0, 1.0, 1.0 / kga, 0.0],
+                [0.0, 0.0, 0.0, 1.0 / ei],
+                [-m * w * w, 0.0, 0.0, 0.0],
+                [0.0, -rho_i * w * w, -1.0, 0.0],
+            ]
+        )
         e = expm(a * length)
         return e[2, 2] * e[3, 3] - e[2, 3] * e[3, 2]
 
     grid = np.linspace(1.0, w_max, 6000)
     vals = [det(w) for w in grid]
-    roots = [brentq(det, lo, hi, xtol=1e-12 * hi) for lo, hi, fl, fh in
-             zip(grid[:-1], grid[1:], vals[:-1], vals[1:], strict=True) if fl * fh < 0.0]
+    roots = [
+        brentq(det, lo, hi, xtol=1e-12 * hi)
+        for lo, hi, fl, fh in zip(grid[:-1], grid[1:], vals[:-1], vals[1:], strict=True)
+        if fl * fh < 0.0
+    ]
     return roots[:count]
 
 

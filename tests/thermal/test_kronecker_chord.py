@@ -14,14 +14,16 @@ import thermal_fe.model as thermal_model
 from thermal_fe import ThermalModel, ThermalParams
 
 
-@pytest.mark.parametrize("kw", [{}, {"T_root": 280.0}, {"n_x": 15, "n_phi": 12, "theta": 1.0},
-                                {"n_x": 7, "n_phi": 40, "k_x": 3.0, "k_s": 30.0}])
+@pytest.mark.parametrize(
+    "kw",
+    [{}, {"T_root": 280.0}, {"n_x": 15, "n_phi": 12, "theta": 1.0}, {"n_x": 7, "n_phi": 40, "k_x": 3.0, "k_s": 30.0}],
+)
 def test_kronecker_solver_inverts_the_ring_mean_jacobian(kw):
     m = ThermalModel(ThermalParams(beta=math.radians(80), **kw))
     T = m.T + np.random.default_rng(0).normal(0.0, 2.0, m.n_dof)
     if m.dirichlet:
         T[m._root] = m.params.T_root
-    c = 4.0 * T ** 3
+    c = 4.0 * T**3
     solver = m._kronecker_solver(c, 0.1, m.theta)
     assert solver is not None
     cbar = np.repeat(c.reshape(m.n_stations, m.n_phi).mean(axis=1), m.n_phi)
@@ -42,8 +44,10 @@ def test_chord_matrix_choice():
     assert not isinstance(m._lu, thermal_model._KroneckerSolver)
 
 
-@pytest.mark.parametrize("kw", [{"beta": math.radians(80)}, {"beta": 0.0, "T_root": 290.0},
-                                {"beta": 0.3, "Omega": 0.5, "n_x": 10, "n_phi": 16}])
+@pytest.mark.parametrize(
+    "kw",
+    [{"beta": math.radians(80)}, {"beta": 0.0, "T_root": 290.0}, {"beta": 0.3, "Omega": 0.5, "n_x": 10, "n_phi": 16}],
+)
 def test_kronecker_chord_steps_equal_sparse_lu_steps(kw, monkeypatch):
     def run(limit: float) -> tuple[ThermalModel, list[int]]:
         monkeypatch.setattr(thermal_model, "_KRONECKER_RATE_LIMIT", limit)

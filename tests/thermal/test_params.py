@@ -23,8 +23,11 @@ def test_every_field_is_declared_with_unit_and_description():
     for p in schema:
         assert p.unit and p.description and p.default == getattr(ThermalParams(), p.name) or p.is_unset(p.default)
     # the optional ones and what "not given" means for the solver
-    assert {p.name: p.unset for p in schema if p.optional and p.unset is None} == {"k_x": None, "k_s": None,
-                                                                                   "n_T": None}
+    assert {p.name: p.unset for p in schema if p.optional and p.unset is None} == {
+        "k_x": None,
+        "k_s": None,
+        "n_T": None,
+    }
     assert sorted(p.name for p in schema if p.optional and p.unset is not None) == ["T_ref", "T_root"]
     assert [p.name for p in schema if p.build_time] == ["n_x", "n_phi"]
     assert [p.name for p in schema if not p.fmi] == ["coupled"]

@@ -42,8 +42,7 @@ def test_slope_changes_flux_by_sin_beta():
     dP = np.sum(F1 - F0)
     lin = p.alpha_s * p.S0 * math.sin(beta) * 1e-3 * 2 * p.R * p.L
     assert dP == pytest.approx(lin, rel=2e-3)  # O(V' cot beta / 2) relative second-order term
-    assert dP == pytest.approx(p.alpha_s * p.S0 * (math.cos(beta - 1e-3) - math.cos(beta)) * 2 * p.R * p.L,
-                               rel=1e-10)
+    assert dP == pytest.approx(p.alpha_s * p.S0 * (math.cos(beta - 1e-3) - math.cos(beta)) * 2 * p.R * p.L, rel=1e-10)
 
 
 def _prepared(**kw):

@@ -28,12 +28,16 @@ def _settled(Omega: float, dt: float, n: int) -> tuple[float, float, float]:
     return float(np.mean(amps)), float(np.mean(lags)), float(np.mean(means))
 
 
-@pytest.mark.parametrize("Omega, dt, n, amp, lag", [
-    (0.0421, 0.5, 800, 6.86, 45.0),      # Omega tau = 1 (thermal-notes §6.4)
-    (1.1939, 0.05, 3000, 0.342, 88.0),   # Omega = omega_1 of the HST boom: Omega tau = 28.4
-])
-def test_first_harmonic_falls_and_hot_spot_shifts_with_spin(Omega: float, dt: float, n: int, amp: float,
-                                                            lag: float) -> None:
+@pytest.mark.parametrize(
+    "Omega, dt, n, amp, lag",
+    [
+        (0.0421, 0.5, 800, 6.86, 45.0),  # Omega tau = 1 (thermal-notes §6.4)
+        (1.1939, 0.05, 3000, 0.342, 88.0),  # Omega = omega_1 of the HST boom: Omega tau = 28.4
+    ],
+)
+def test_first_harmonic_falls_and_hot_spot_shifts_with_spin(
+    Omega: float, dt: float, n: int, amp: float, lag: float
+) -> None:
     a, l_deg, mean = _settled(Omega, dt, n)
     assert a == pytest.approx(amp, rel=0.01)
     assert l_deg == pytest.approx(lag, abs=1.0)

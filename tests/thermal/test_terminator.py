@@ -21,11 +21,16 @@ def _g_quad(n, R, shift):
     for j in range(n):
         for e in (j - 1, j):
             a, b = e * d, (e + 1) * d
-            pts = [a] + sorted(k + m * 2 * np.pi for k in kinks for m in (-1, 0, 1)
-                               if a < k + m * 2 * np.pi < b) + [b]
+            pts = [a] + sorted(k + m * 2 * np.pi for k in kinks for m in (-1, 0, 1) if a < k + m * 2 * np.pi < b) + [b]
             for lo, hi in zip(pts[:-1], pts[1:], strict=True):
-                val, _ = quad(lambda p, j=j: _hat(j, n, p) * max(np.cos(p + shift), 0.0) * R, lo, hi,
-                              epsabs=1e-15, epsrel=1e-14, limit=200)
+                val, _ = quad(
+                    lambda p, j=j: _hat(j, n, p) * max(np.cos(p + shift), 0.0) * R,
+                    lo,
+                    hi,
+                    epsabs=1e-15,
+                    epsrel=1e-14,
+                    limit=200,
+                )
                 g[j] += val
     return g
 

@@ -122,9 +122,15 @@ class FacadeBase(Fmi2Slave):
     def _build_constant(self, name: str, value: int, description: str) -> None:
         """A build-time structural size (mesh), visible to importers as a constant."""
         setattr(self, name, int(value))
-        self.register_variable(Integer(name, causality=Fmi2Causality.local, variability=Fmi2Variability.constant,
-                                       description=f"{description} (fixed when the FMU is built: "
-                                                   "thermoflutter build --elements/--circumferential)"))
+        self.register_variable(
+            Integer(
+                name,
+                causality=Fmi2Causality.local,
+                variability=Fmi2Variability.constant,
+                description=f"{description} (fixed when the FMU is built: "
+                "thermoflutter build --elements/--circumferential)",
+            )
+        )
 
     def _array_input(self, name: str, n: int, unit: str, description: str) -> None:
         """An input array ``name[1]`` .. ``name[n]`` (one Real per station)."""
@@ -136,8 +142,9 @@ class FacadeBase(Fmi2Slave):
         self._outputs[name] = np.zeros(n)
         self._array_variables(self._outputs, name, Fmi2Causality.output, unit, description, label)
 
-    def _array_variables(self, store: dict[str, np.ndarray], name: str, causality: Fmi2Causality, unit: str,
-                         description: str, label: str) -> None:
+    def _array_variables(
+        self, store: dict[str, np.ndarray], name: str, causality: Fmi2Causality, unit: str, description: str, label: str
+    ) -> None:
         settable = causality == Fmi2Causality.input
         for i in range(len(store[name])):
             self.register_variable(
@@ -182,22 +189,24 @@ class FacadeBase(Fmi2Slave):
         for store, settable in ((self._inputs, True), (self._outputs, False)):
             for name, arr in list(store.items()):
                 vr0 = by_name[f"{name}[1]"]
-                view = self._real[vr0:vr0 + len(arr)]
+                view = self._real[vr0 : vr0 + len(arr)]
                 view[:] = arr
                 store[name] = view
-                self._get_mask[vr0:vr0 + len(arr)] = True
+                self._get_mask[vr0 : vr0 + len(arr)] = True
                 if settable:
-                    self._set_mask[vr0:vr0 + len(arr)] = True
+                    self._set_mask[vr0 : vr0 + len(arr)] = True
         for name, value in self._scalar_outputs.items():
             vr = by_name[name]
             self._scalar_vr[name] = vr
             self._real[vr] = value
             self._get_mask[vr] = True
             self._lazy_mask[vr] = True
-        self._input_block = self._block([by_name[f"{n}[{i + 1}]"] for n, a in self._inputs.items()
-                                         for i in range(len(a))])
-        self._output_block = self._block([by_name[f"{n}[{i + 1}]"] for n, a in self._outputs.items()
-                                          for i in range(len(a))])
+        self._input_block = self._block(
+            [by_name[f"{n}[{i + 1}]"] for n, a in self._inputs.items() for i in range(len(a))]
+        )
+        self._output_block = self._block(
+            [by_name[f"{n}[{i + 1}]"] for n, a in self._outputs.items() for i in range(len(a))]
+        )
 
     def _block(self, vrs: list[int]) -> tuple[Any, np.ndarray]:
         """(index, value references) of a group of array variables in the flat store: a slice when they are
@@ -316,11 +325,13 @@ class FacadeBase(Fmi2Slave):
                     raise TypeError(f"variable {var.name} (value reference {vr}) is not of type {kind.__name__}")
                 if var.setter is None or var.causality not in (Fmi2Causality.parameter, Fmi2Causality.input):
                     causality = getattr(var.causality, "name", "local")
-                    raise PermissionError(f"variable {var.name} (causality {causality}) cannot be set "
-                                          f"(value {value!r})")
+                    raise PermissionError(
+                        f"variable {var.name} (causality {causality}) cannot be set (value {value!r})"
+                    )
                 if var.causality == Fmi2Causality.parameter and self._mode == "step":
-                    raise PermissionError(f"parameter {var.name} = {value!r} cannot be changed after "
-                                          "initialization (variability fixed)")
+                    raise PermissionError(
+                        f"parameter {var.name} = {value!r} cannot be changed after initialization (variability fixed)"
+                    )
                 var.setter(value)
             except Exception as exc:
                 self._callback_error(f"set{kind.__name__}: {exc}")
@@ -412,8 +423,11 @@ class FacadeBase(Fmi2Slave):
             self._lazy_dirty = True
             bad = self._first_nonfinite(self._output_block)
             if bad:
-                self.log(f"{self.MODEL_ID}: the step from t = {current_time} s by {step_size} s gave the non-finite "
-                         f"output {bad} (restore a state before stepping again)", Fmi2Status.error)
+                self.log(
+                    f"{self.MODEL_ID}: the step from t = {current_time} s by {step_size} s gave the non-finite "
+                    f"output {bad} (restore a state before stepping again)",
+                    Fmi2Status.error,
+                )
                 return False
             return True
         except Exception as exc:  # never let an exception through: it is fatal in pythonfmu
@@ -440,8 +454,7 @@ class FacadeBase(Fmi2Slave):
                 raise ValueError(f"the state's inputs {sorted(inputs)} are not this FMU's {sorted(self._inputs)}")
             for k, v in inputs.items():
                 if np.shape(v) != self._inputs[k].shape:  # no silent broadcasting of a forged state
-                    raise ValueError(f"the state's input {k} has shape {np.shape(v)}, expected "
-                                     f"{self._inputs[k].shape}")
+                    raise ValueError(f"the state's input {k} has shape {np.shape(v)}, expected {self._inputs[k].shape}")
             self.model.set_state(state["model"])
             for k, v in inputs.items():
                 self._inputs[k][:] = v

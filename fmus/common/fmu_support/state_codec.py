@@ -68,8 +68,9 @@ def _npy_header(data: bytes, member: str) -> tuple[tuple[int, ...], bool, np.dty
     major = data[6:7]
     if data[:6] != b"\x93NUMPY" or major not in (b"\x01", b"\x02"):
         raise StateFormatError(f"serialized state member {member!r} is not an .npy array of version 1 or 2")
-    offset = 10 + int.from_bytes(data[8:10], "little") if major == b"\x01" else 12 + int.from_bytes(data[8:12],
-                                                                                                     "little")
+    offset = (
+        10 + int.from_bytes(data[8:10], "little") if major == b"\x01" else 12 + int.from_bytes(data[8:12], "little")
+    )
     header = data[:offset]
     hit = _HEADERS.get(header)
     if hit is None:
@@ -97,13 +98,16 @@ def _read_npz(payload: bytes) -> dict[str, np.ndarray]:
             shape, fortran, dtype, offset = _npy_header(data, info.filename)
             name = info.filename[:-4]
             if dtype.hasobject or dtype.kind not in "fiub" or dtype.fields is not None:
-                raise StateFormatError(f"serialized state entry {name!r} has dtype {dtype}: only numeric arrays "
-                                       "are accepted (no objects, no pickle)")
+                raise StateFormatError(
+                    f"serialized state entry {name!r} has dtype {dtype}: only numeric arrays "
+                    "are accepted (no objects, no pickle)"
+                )
             count = math.prod(shape)
             body = data[offset:]
             if count < 0 or count * dtype.itemsize != len(body):
-                raise StateFormatError(f"serialized state entry {name!r} declares shape {shape} but holds "
-                                       f"{len(body)} bytes")
+                raise StateFormatError(
+                    f"serialized state entry {name!r} declares shape {shape} but holds {len(body)} bytes"
+                )
             arr = np.frombuffer(body, dtype=dtype, count=count)
             arr = arr.reshape(shape[::-1]).T if fortran else arr.reshape(shape)
             flat[name] = arr
@@ -119,8 +123,9 @@ def _npy_bytes(arr: np.ndarray) -> bytes:
     head = _ENCODED_HEADERS.get(key)
     if head is None:
         f = io.BytesIO()
-        np.lib.format.write_array_header_1_0(f, {"descr": np.lib.format.dtype_to_descr(arr.dtype),
-                                                 "fortran_order": False, "shape": arr.shape})
+        np.lib.format.write_array_header_1_0(
+            f, {"descr": np.lib.format.dtype_to_descr(arr.dtype), "fortran_order": False, "shape": arr.shape}
+        )
         head = f.getvalue()
         if len(_ENCODED_HEADERS) > 1024:
             _ENCODED_HEADERS.clear()
@@ -151,7 +156,7 @@ def decode_state(blob: bytes, model_id: str) -> dict[str, Any]:
         raise StateFormatError("serialized state has no thermoflutter header (not written by this FMU)")
     if version != VERSION:
         raise StateFormatError(f"serialized state version {version} is not supported (expected {VERSION})")
-    payload = blob[_HEADER.size:]
+    payload = blob[_HEADER.size :]
     if hashlib.sha256(payload).digest() != digest:
         raise StateFormatError("serialized state checksum mismatch (damaged or altered)")
     try:

@@ -22,8 +22,7 @@ from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar, Final, TypeVar
 
-__all__ = ["DeclaredParameters", "Parameter", "ParameterError", "ParameterSchema", "REQUIRED", "parameter",
-           "schema_of"]
+__all__ = ["DeclaredParameters", "Parameter", "ParameterError", "ParameterSchema", "REQUIRED", "parameter", "schema_of"]
 
 
 class ParameterError(ValueError):
@@ -108,8 +107,10 @@ class Parameter:
             return "true or false"
         lo, hi = self.minimum, self.maximum
         if lo is not None and hi is not None:
-            text = (f"in {'(' if self.min_exclusive else '['}{_format_bound(lo)}, {_format_bound(hi)}"
-                    f"{')' if self.max_exclusive else ']'}")
+            text = (
+                f"in {'(' if self.min_exclusive else '['}{_format_bound(lo)}, {_format_bound(hi)}"
+                f"{')' if self.max_exclusive else ']'}"
+            )
         elif lo is not None:
             text = f"{'>' if self.min_exclusive else '>='} {_format_bound(lo)}"
         elif hi is not None:
@@ -164,9 +165,21 @@ class Parameter:
         return ParameterError(f"{self.name} = {_format_value(value)}{unit} is out of range: {reason}")
 
 
-def parameter(default: Any, unit: str, description: str, *, gt: float | None = None, ge: float | None = None,
-              lt: float | None = None, le: float | None = None, multiple_of: int | None = None,
-              unset: Any = REQUIRED, build_time: bool = False, fmi: bool = True, kind: type | None = None) -> Any:
+def parameter(
+    default: Any,
+    unit: str,
+    description: str,
+    *,
+    gt: float | None = None,
+    ge: float | None = None,
+    lt: float | None = None,
+    le: float | None = None,
+    multiple_of: int | None = None,
+    unset: Any = REQUIRED,
+    build_time: bool = False,
+    fmi: bool = True,
+    kind: type | None = None,
+) -> Any:
     """A dataclass field that declares a parameter (the field's name is the parameter's name).
 
     ``gt``/``ge``/``lt``/``le``: the bounds of the valid range; ``unset``: the "not given" value (NaN or
@@ -175,10 +188,19 @@ def parameter(default: Any, unit: str, description: str, *, gt: float | None = N
     if gt is not None and ge is not None or lt is not None and le is not None:
         raise ValueError("give one lower bound (gt or ge) and one upper bound (lt or le)")
     inferred = kind or (bool if isinstance(default, bool) else int if isinstance(default, int) else float)
-    spec = {"kind": inferred, "unit": unit, "description": description,
-            "minimum": gt if gt is not None else ge, "min_exclusive": gt is not None,
-            "maximum": lt if lt is not None else le, "max_exclusive": lt is not None,
-            "multiple_of": multiple_of, "unset": unset, "build_time": build_time, "fmi": fmi}
+    spec = {
+        "kind": inferred,
+        "unit": unit,
+        "description": description,
+        "minimum": gt if gt is not None else ge,
+        "min_exclusive": gt is not None,
+        "maximum": lt if lt is not None else le,
+        "max_exclusive": lt is not None,
+        "multiple_of": multiple_of,
+        "unset": unset,
+        "build_time": build_time,
+        "fmi": fmi,
+    }
     return dataclasses.field(default=default, metadata={"parameter": spec})
 
 

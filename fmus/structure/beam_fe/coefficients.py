@@ -41,15 +41,22 @@ def coefficient_names() -> dict[str, tuple[str, str]]:
     out: dict[str, tuple[str, str]] = {}
     for i in range(7):
         for j in range(i, 7):
-            out[f"a[{i + 1},{j + 1}]"] = (_unit(i, j), f"section stiffness a_{i + 1}{j + 1} "
-                                          f"({STRAIN_NAMES_7[i]} x {STRAIN_NAMES_7[j]}) of the given section")
+            out[f"a[{i + 1},{j + 1}]"] = (
+                _unit(i, j),
+                f"section stiffness a_{i + 1}{j + 1} ({STRAIN_NAMES_7[i]} x {STRAIN_NAMES_7[j]}) of the given section",
+            )
     out.update(MASS_TERMS)
     return out
 
 
-SECTION_GIVEN = Parameter("section_given", bool, False, "1",
-                          "true: the section is given by a[i,j] and the inertia terms (a composite section "
-                          "computed by thermoflutter); false: isotropic tube from E, nu, rho, R, h")
+SECTION_GIVEN = Parameter(
+    "section_given",
+    bool,
+    False,
+    "1",
+    "true: the section is given by a[i,j] and the inertia terms (a composite section "
+    "computed by thermoflutter); false: isotropic tube from E, nu, rho, R, h",
+)
 
 
 def section_parameters() -> tuple[Parameter, ...]:
@@ -81,18 +88,35 @@ def section_from_parameters(values: dict[str, float]) -> CrossSection:
             raise ValueError(f"{k} = {v!r} {MASS_TERMS[k][0]} is out of range: must be finite and >= 0")
     if mass["mass_per_length"] <= 0.0:
         raise ValueError(f"mass_per_length = {mass['mass_per_length']!r} kg/m is out of range: must be > 0")
-    return CrossSection(a, mass["mass_per_length"], mass["rotary_inertia_V"], mass["rotary_inertia_W"],
-                        mass["polar_inertia"], info={"given": True}, warping_inertia=mass["warping_inertia"])
+    return CrossSection(
+        a,
+        mass["mass_per_length"],
+        mass["rotary_inertia_V"],
+        mass["rotary_inertia_W"],
+        mass["polar_inertia"],
+        info={"given": True},
+        warping_inertia=mass["warping_inertia"],
+    )
 
 
-def parameters_from_section(stiffness: np.ndarray, mass_per_length: float, rotary_inertia_V: float,
-                            rotary_inertia_W: float, polar_inertia: float, warping_inertia: float) -> dict[str, float]:
+def parameters_from_section(
+    stiffness: np.ndarray,
+    mass_per_length: float,
+    rotary_inertia_V: float,
+    rotary_inertia_W: float,
+    polar_inertia: float,
+    warping_inertia: float,
+) -> dict[str, float]:
     """Inverse of :func:`section_from_parameters` (symmetrizes the stiffness)."""
     a = 0.5 * (np.asarray(stiffness, dtype=float) + np.asarray(stiffness, dtype=float).T)
     out = {f"a[{i + 1},{j + 1}]": float(a[i, j]) for i in range(7) for j in range(i, 7)}
-    out.update(mass_per_length=float(mass_per_length), rotary_inertia_V=float(rotary_inertia_V),
-               rotary_inertia_W=float(rotary_inertia_W), polar_inertia=float(polar_inertia),
-               warping_inertia=float(warping_inertia))
+    out.update(
+        mass_per_length=float(mass_per_length),
+        rotary_inertia_V=float(rotary_inertia_V),
+        rotary_inertia_W=float(rotary_inertia_W),
+        polar_inertia=float(polar_inertia),
+        warping_inertia=float(warping_inertia),
+    )
     return out
 
 

@@ -132,9 +132,17 @@ def hermite5(xi: npt.ArrayLike, dtype: npt.DTypeLike = float) -> tuple[RealArray
     unit-d/dxi-slope functions).
     """
     x: RealArray = np.atleast_1d(np.asarray(xi, dtype=dtype))
-    c = np.array([[float(v) for v in row] for row in _H5], dtype=dtype) if dtype is float else np.array(
-        [[np.asarray(v.numerator, dtype=dtype) / np.asarray(v.denominator, dtype=dtype) for v in row]
-         for row in _H5], dtype=dtype)
+    c = (
+        np.array([[float(v) for v in row] for row in _H5], dtype=dtype)
+        if dtype is float
+        else np.array(
+            [
+                [np.asarray(v.numerator, dtype=dtype) / np.asarray(v.denominator, dtype=dtype) for v in row]
+                for row in _H5
+            ],
+            dtype=dtype,
+        )
+    )
     k = np.arange(6)
     powers = x[:, None] ** k[None, :]
     d1 = np.zeros_like(powers)
@@ -191,8 +199,9 @@ def _raw_strain_matrices(xi: RealArray, le: npt.ArrayLike, dtype: npt.DTypeLike)
     return b
 
 
-def strain_matrices(xi: npt.ArrayLike, le: npt.ArrayLike, assumed_shear: bool = True,
-                    dtype: npt.DTypeLike = float) -> RealArray:
+def strain_matrices(
+    xi: npt.ArrayLike, le: npt.ArrayLike, assumed_shear: bool = True, dtype: npt.DTypeLike = float
+) -> RealArray:
     """``B`` for every element and point: (n_el, n_pts, 7, 21).
 
     With ``assumed_shear`` the shear rows are the linear interpolant of their values at the 2-point Gauss
@@ -215,8 +224,13 @@ def _per_element(a: npt.ArrayLike, n_el: int, dtype: npt.DTypeLike = float) -> R
     return np.broadcast_to(arr, (n_el, *arr.shape[-2:])) if arr.ndim == 2 else arr
 
 
-def element_stiffness(stiffness: npt.ArrayLike, le: npt.ArrayLike, n_gauss: int = 5, dtype: npt.DTypeLike = float,
-                      assumed_shear: bool = True) -> RealArray:
+def element_stiffness(
+    stiffness: npt.ArrayLike,
+    le: npt.ArrayLike,
+    n_gauss: int = 5,
+    dtype: npt.DTypeLike = float,
+    assumed_shear: bool = True,
+) -> RealArray:
     """``K_e = sum_g w_g J Bb_g^T A Bb_g`` for all elements, (n_el, 21, 21).
 
     ``stiffness`` is the 7x7 section matrix over ``STRAIN_NAMES_7`` (or (n_el, 7, 7)). The default 5-point

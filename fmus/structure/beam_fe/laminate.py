@@ -111,8 +111,7 @@ class Material:
         """Raise :class:`LaminateError` naming the constant, its value and the violated condition."""
         owner = f"Material {self.name!r}"
         v: dict[str, float] = {}  # the constants as checked floats (also stored back as such)
-        for key in ("E1", "E2", "E3", "G12", "G13", "G23", "nu12", "nu23", "rho", "alpha1", "alpha2",
-                    "k1", "k2", "c"):
+        for key in ("E1", "E2", "E3", "G12", "G13", "G23", "nu12", "nu23", "rho", "alpha1", "alpha2", "k1", "k2", "c"):
             v[key] = _check_finite(owner, key, getattr(self, key))
             setattr(self, key, v[key])
         for key in ("E1", "E2", "E3", "G12", "G13", "G23", "rho"):
@@ -126,25 +125,30 @@ class Material:
             raise LaminateError(
                 f"{owner}: nu12 = {v['nu12']!r} violates the plane-stress positive-definiteness condition "
                 f"1 - nu12^2 E2/E1 > 0 (got {det:.6g}); |nu12| must be < sqrt(E1/E2) = "
-                f"{math.sqrt(v['E1'] / v['E2']):.6g}")
+                f"{math.sqrt(v['E1'] / v['E2']):.6g}"
+            )
         if abs(v["nu23"]) >= 1.0:
             raise LaminateError(f"{owner}: nu23 = {v['nu23']!r} violates |nu23| < 1")
 
     @classmethod
-    def isotropic(cls, name: str, E: float, nu: float, rho: float, alpha: float = 0.0, k: float = 0.0,
-                  c: float = 0.0) -> Material:
+    def isotropic(
+        cls, name: str, E: float, nu: float, rho: float, alpha: float = 0.0, k: float = 0.0, c: float = 0.0
+    ) -> Material:
         """Isotropic material, ``G = E / (2 (1 + nu))`` for every shear modulus."""
         g = E / (2.0 * (1.0 + nu))
-        return cls(name, E, E, g, nu, rho, E3=E, G13=g, G23=g, nu23=nu, alpha1=alpha, alpha2=alpha,
-                   k1=k, k2=k, c=c)
+        return cls(name, E, E, g, nu, rho, E3=E, G13=g, G23=g, nu23=nu, alpha1=alpha, alpha2=alpha, k1=k, k2=k, c=c)
 
     def Q(self) -> FloatArray:
         """Reduced (plane-stress) stiffness in the material axes, ordering (1, 2, 6)."""
         nu21 = self.nu12 * self.E2 / self.E1
         d = 1.0 - self.nu12 * nu21
-        return np.array([[self.E1 / d, self.nu12 * self.E2 / d, 0.0],
-                         [self.nu12 * self.E2 / d, self.E2 / d, 0.0],
-                         [0.0, 0.0, self.G12]])
+        return np.array(
+            [
+                [self.E1 / d, self.nu12 * self.E2 / d, 0.0],
+                [self.nu12 * self.E2 / d, self.E2 / d, 0.0],
+                [0.0, 0.0, self.G12],
+            ]
+        )
 
 
 @dataclass
@@ -208,10 +212,14 @@ class Laminate:
 
     def reduced_stiffness(self) -> FloatArray:
         """4x4 wall matrix ``Kw`` over :data:`REDUCED_STRAIN_NAMES` (module docstring)."""
-        return np.array([[self.K11, self.K12, self.K14, self.K13],
-                         [self.K12, self.K22, self.K24, self.K23],
-                         [self.K14, self.K24, self.K44, self.K43],
-                         [self.K13, self.K23, self.K43, self.K53]])
+        return np.array(
+            [
+                [self.K11, self.K12, self.K14, self.K13],
+                [self.K12, self.K22, self.K24, self.K23],
+                [self.K14, self.K24, self.K44, self.K43],
+                [self.K13, self.K23, self.K43, self.K53],
+            ]
+        )
 
     @property
     def ABD(self) -> FloatArray:
@@ -238,10 +246,14 @@ class Laminate:
         """
         n_t, m_t = self.thermal_resultants()
         a11 = self.A[0, 0]
-        return np.array([n_t[1] - self.A[0, 1] / a11 * n_t[0],
-                         n_t[2] - self.A[0, 2] / a11 * n_t[0],
-                         m_t[1] - self.B[0, 1] / a11 * n_t[0],
-                         m_t[2] - self.B[0, 2] / a11 * n_t[0]])
+        return np.array(
+            [
+                n_t[1] - self.A[0, 1] / a11 * n_t[0],
+                n_t[2] - self.A[0, 2] / a11 * n_t[0],
+                m_t[1] - self.B[0, 1] / a11 * n_t[0],
+                m_t[2] - self.B[0, 2] / a11 * n_t[0],
+            ]
+        )
 
     def reduced_thermal(self) -> tuple[float, float]:
         """``(n_T, m_T)``: reduced axial thermal force (N/(m K)) and moment (N/K) per unit temperature rise.
@@ -295,8 +307,7 @@ def _alpha_bar(alpha1: float, alpha2: float, angle_deg: float) -> FloatArray:
     """Thermal expansion ``(alpha_s, alpha_x, gamma_sx)`` of a ply at ``angle_deg`` from s (engineering shear)."""
     th = math.radians(angle_deg)
     c, s = math.cos(th), math.sin(th)
-    return np.array([alpha1 * c * c + alpha2 * s * s, alpha1 * s * s + alpha2 * c * c,
-                     2.0 * (alpha1 - alpha2) * s * c])
+    return np.array([alpha1 * c * c + alpha2 * s * s, alpha1 * s * s + alpha2 * c * c, 2.0 * (alpha1 - alpha2) * s * c])
 
 
 _STACK_RE = re.compile(r"^\[(?P<body>[^\[\]]+)\]\s*(?P<rep>\d+)?\s*(?P<sym>[sS])?\s*(?P<tot>[tT])?$")
@@ -314,8 +325,10 @@ def parse_stacking(text: str, material: Material, ply_thickness: float, angle_fr
     """
     if angle_from not in ("s", "axis"):
         raise LaminateError(f"angle_from = {angle_from!r}: expected 's' or 'axis'")
-    expected = ("expected a stacking sequence like '[45/-45]s', '[0/45/-45/90]s', '[15]6' or '[0/90]2s': "
-                "angles in degrees separated by '/' inside brackets, then an optional repeat count and 's'")
+    expected = (
+        "expected a stacking sequence like '[45/-45]s', '[0/45/-45/90]s', '[15]6' or '[0/90]2s': "
+        "angles in degrees separated by '/' inside brackets, then an optional repeat count and 's'"
+    )
     if not isinstance(text, str):
         raise LaminateError(f"stacking sequence {text!r} is not a string; {expected}")
     m = _STACK_RE.match(text.strip().replace(" ", ""))

@@ -239,8 +239,9 @@ def group_energy_shares(M: FloatArray, phi: FloatArray, dof_field: IntArray) -> 
     return normalized
 
 
-def separate_degenerate(M: FloatArray, omega: FloatArray, phi: FloatArray, dof_field: IntArray,
-                        rtol: float = 1e-6) -> FloatArray:
+def separate_degenerate(
+    M: FloatArray, omega: FloatArray, phi: FloatArray, dof_field: IntArray, rtol: float = 1e-6
+) -> FloatArray:
     """Rotate eigenvectors inside clusters of equal ``omega^2`` to diagonalize the lateral-group mass.
 
     Returns a new ``Phi`` (still mass-orthonormal); in each cluster the most lateral vector comes first and
@@ -282,10 +283,12 @@ def modes(model: HasModeShapes, count: int) -> list[ClassifiedMode]:
     data = model.mode_shapes(count)
     out: list[ClassifiedMode] = []
     for i in range(len(data["types"])):
-        out.append({
-            "frequency_hz": float(data["frequency_hz"][i]),
-            "omega_rad_s": float(data["omega_rad_s"][i]),
-            "type": data["types"][i],
-            "energy_share": {t: float(data["energy_share"][i, g]) for g, t in enumerate(MODE_TYPES)},
-        })
+        out.append(
+            {
+                "frequency_hz": float(data["frequency_hz"][i]),
+                "omega_rad_s": float(data["omega_rad_s"][i]),
+                "type": data["types"][i],
+                "energy_share": {t: float(data["energy_share"][i, g]) for g, t in enumerate(MODE_TYPES)},
+            }
+        )
     return out

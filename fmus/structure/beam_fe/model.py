@@ -75,10 +75,12 @@ _BAND_FACTOR = 4
 #: A factorization for repeated solves, ``(kind, data)`` (:func:`_factor`, :func:`_fsolve`): "inv" (dense
 #: explicit inverse), "band_cho" (LAPACK dpbtrf factor, upper band storage), "band_lu" (LAPACK dgbtrf,
 #: ``data = (lu, ipiv, kl, ku)``), "lu" / "cho" (dense, scipy.linalg lu_factor / cho_factor).
-Factorization: TypeAlias = (tuple[Literal["inv", "band_cho"], FloatArray]
-                            | tuple[Literal["band_lu"], tuple[FloatArray, IntArray, int, int]]
-                            | tuple[Literal["lu"], tuple[FloatArray, IntArray]]
-                            | tuple[Literal["cho"], tuple[FloatArray, bool]])
+Factorization: TypeAlias = (
+    tuple[Literal["inv", "band_cho"], FloatArray]
+    | tuple[Literal["band_lu"], tuple[FloatArray, IntArray, int, int]]
+    | tuple[Literal["lu"], tuple[FloatArray, IntArray]]
+    | tuple[Literal["cho"], tuple[FloatArray, bool]]
+)
 
 
 def _fsolve(fac: Factorization, rhs: FloatArray) -> FloatArray:
@@ -172,8 +174,9 @@ class BeamModel:
     K_Omega: FloatArray
     J: FloatArray
 
-    def __init__(self, params: BeamParams, section: CrossSection | None = None, *,
-                 warping_restrained: bool | None = None) -> None:
+    def __init__(
+        self, params: BeamParams, section: CrossSection | None = None, *, warping_restrained: bool | None = None
+    ) -> None:
         params.validate()
         self.params = params
         self.section = params.section() if section is None else section
@@ -286,8 +289,7 @@ class BeamModel:
         """``f = G @ loads`` with ``loads = concat(N_T, M_T_V, M_T_W)`` at the stations (N, N m)."""
         values = np.asarray(loads, dtype=float).ravel()
         if values.size != 3 * self.n_stations:
-            raise ValueError(f"loads must have length 3 * n_stations = {3 * self.n_stations}, "
-                             f"got {values.size}")
+            raise ValueError(f"loads must have length 3 * n_stations = {3 * self.n_stations}, got {values.size}")
         f: FloatArray = self.G @ values  # dense: bit-equal to ``model.G @ loads`` of callers that assemble rhs
         return f
 
@@ -388,8 +390,9 @@ class BeamModel:
         a[m] = _fsolve(fac, rhs[m])
         return a
 
-    def initialize(self, t0: float, loads0: npt.ArrayLike, u0: npt.ArrayLike | None = None,
-                   v0: npt.ArrayLike | None = None) -> None:
+    def initialize(
+        self, t0: float, loads0: npt.ArrayLike, u0: npt.ArrayLike | None = None, v0: npt.ArrayLike | None = None
+    ) -> None:
         """Set ``t = t0``, ``u = v = 0`` (or optional ``u0``, ``v0``); ``a`` from ``M a0 = f0 - C v0 - K u0``.
 
         ``loads0`` = concat(N_T, M_T_V, M_T_W) at the stations (length 3 n_stations).
@@ -427,8 +430,7 @@ class BeamModel:
             try:
                 fac = _factor(keff, symmetric=not self._nonsymmetric)
             except (np.linalg.LinAlgError, ValueError) as exc:
-                raise BeamSolverError(
-                    f"effective matrix for dt = {dt!r} s is not positive definite: {exc}") from exc
+                raise BeamSolverError(f"effective matrix for dt = {dt!r} s is not positive definite: {exc}") from exc
             rows, cols, kv, mv = self._km_nonzeros()
             ext = kv + (np.longdouble(4) / np.longdouble(dt) ** 2) * mv
             # scipy.sparse keeps np.longdouble data: the refinement residual is one compiled CSR matvec
@@ -439,8 +441,9 @@ class BeamModel:
             self._keff_cache[dt] = entry
         return entry
 
-    def _add_spin(self, params: BeamParams, le: FloatArray, edofs: IntArray, nd: int, tip_node: int,
-                  free: tuple[IntArray, ...]) -> None:
+    def _add_spin(
+        self, params: BeamParams, le: FloatArray, edofs: IntArray, nd: int, tip_node: int, free: tuple[IntArray, ...]
+    ) -> None:
         """Gyroscopic and spin-stiffness matrices (beam_fe.spin): K = K_E + Omega^2 K_1 (+ Omega C_D J),
         C = C_D + Omega G_1."""
         sec = self.section
@@ -467,8 +470,12 @@ class BeamModel:
         """Common sparsity pattern of K and M (row-sorted) with their values in extended precision."""
         if self._km_nz is None:
             rows, cols = np.nonzero((self.K != 0.0) | (self.M != 0.0))
-            self._km_nz = (rows, cols, self.K[rows, cols].astype(np.longdouble),
-                           self.M[rows, cols].astype(np.longdouble))
+            self._km_nz = (
+                rows,
+                cols,
+                self.K[rows, cols].astype(np.longdouble),
+                self.M[rows, cols].astype(np.longdouble),
+            )
         return self._km_nz
 
     def effective_solve(self, dt: float, rhs: npt.ArrayLike) -> FloatArray:
@@ -530,7 +537,8 @@ class BeamModel:
                 res = float(np.linalg.norm(keff @ u1 - rhs))
             raise BeamSolverError(
                 f"Newmark step from t = {self.t!r} s to t = {self.t + dt!r} s failed: non-finite solution "
-                f"(residual norm {res!r}, load norm {float(np.linalg.norm(rhs))!r})")
+                f"(residual norm {res!r}, load norm {float(np.linalg.norm(rhs))!r})"
+            )
         self._advance(u1, dt)
 
     # ------------------------------------------------------------------ state
@@ -603,26 +611,34 @@ class BeamModel:
         frame; not spinning: no whirl, stable, growth rate -zeta omega of the modal damping)."""
         if self.Omega != 0.0:
             return spinning_modes(self, count)
-        return [Mode(**m, whirl="none", stable=True, growth_rate_1_s=-self.zeta * m["omega_rad_s"])
-                for m in _modes(self, count)]
+        return [
+            Mode(**m, whirl="none", stable=True, growth_rate_1_s=-self.zeta * m["omega_rad_s"])
+            for m in _modes(self, count)
+        ]
 
 
 # the parameters each matrix of the isotropic tube is computed from
-_MATRIX_INPUTS = {"stiffness": ("E", "nu", "R", "h", "L", "shear_correction"),
-                  "mass": ("rho", "R", "h", "L", "tip_mass")}
+_MATRIX_INPUTS = {
+    "stiffness": ("E", "nu", "R", "h", "L", "shear_correction"),
+    "mass": ("rho", "R", "h", "L", "tip_mass"),
+}
 
 
-def _overflow_error(what: str, params: BeamParams, section: CrossSection,
-                    inputs: tuple[str, ...] = ("E", "nu", "rho", "R", "h", "L", "tip_mass", "shear_correction")
-                    ) -> ParameterError:
+def _overflow_error(
+    what: str,
+    params: BeamParams,
+    section: CrossSection,
+    inputs: tuple[str, ...] = ("E", "nu", "rho", "R", "h", "L", "tip_mass", "shear_correction"),
+) -> ParameterError:
     """The error for a floating-point overflow in ``what``: each parameter is valid on its own (e.g. rho =
     1e308 kg/m3), their products are not; the message names the parameters the matrices are made of."""
     if section.info.get("given"):
         names = "the given section's a[i,j] and inertia terms, L and tip_mass"
     else:
         names = ", ".join(f"{p} = {getattr(params, p)!r}" for p in inputs)
-    return ParameterError(f"the {what} overflows (non-finite values): the parameters it is made of ({names}) are "
-                          "too large together")
+    return ParameterError(
+        f"the {what} overflows (non-finite values): the parameters it is made of ({names}) are too large together"
+    )
 
 
 def _check_finite_matrices(K: FloatArray, M: FloatArray, params: BeamParams, section: CrossSection) -> None:
@@ -632,8 +648,9 @@ def _check_finite_matrices(K: FloatArray, M: FloatArray, params: BeamParams, sec
             raise _overflow_error(f"{name} matrix", params, section, _MATRIX_INPUTS[name])
 
 
-def spin_sweep(params: BeamParams, section: CrossSection | None, spin_rates: npt.ArrayLike, count: int,
-               n_basis: int = 40) -> FloatArray:
+def spin_sweep(
+    params: BeamParams, section: CrossSection | None, spin_rates: npt.ArrayLike, count: int, n_basis: int = 40
+) -> FloatArray:
     """Rotating-frame frequencies (rad/s, shape (len(spin_rates), count)) for a sweep of spin rates, by a
     Galerkin projection of eq. (13) on the lowest ``n_basis`` non-rotating modes (M-orthonormal) of the boom
     ``params`` / ``section`` (``params.Omega`` is ignored; damping on the body-frame velocity):
@@ -642,5 +659,6 @@ def spin_sweep(params: BeamParams, section: CrossSection | None, spin_rates: npt
     Fig. 4); :meth:`BeamModel.modes` solves the full problem for one spin rate."""
     ref = BeamModel(dataclasses.replace(params, Omega=1.0, inertial_damping=False), section=section)
     omega, phi = ref.eigensolution(n_basis)
-    return projected_spin_frequencies(omega, phi.T @ ref.C_D @ phi, phi.T @ ref.G_spin @ phi,
-                                      phi.T @ ref.K_spin @ phi, spin_rates, count)
+    return projected_spin_frequencies(
+        omega, phi.T @ ref.C_D @ phi, phi.T @ ref.G_spin @ phi, phi.T @ ref.K_spin @ phi, spin_rates, count
+    )

@@ -30,19 +30,30 @@ class BeamParams(DeclaredParameters):
     L: float = parameter(5.91, "m", "boom length (clamped root to free tip)", gt=0.0)
     tip_mass: float = parameter(1.734, "kg", "point mass at the free tip (translations only)", ge=0.0)
     zeta: float = parameter(0.0, "1", "modal damping ratio applied to every mode", ge=0.0, lt=1.0)
-    shear_correction: float = parameter(0.5, "1", "transverse shear correction factor k (0.5 for a thin circular "
-                                        "tube)", gt=0.0)
+    shear_correction: float = parameter(
+        0.5, "1", "transverse shear correction factor k (0.5 for a thin circular tube)", gt=0.0
+    )
     rotary_inertia: bool = parameter(True, "1", "include the rotary inertia rho*I of the section rotations")
-    Omega: float = parameter(0.0, "rad/s", "spin rate about the boom axis X (sign = sense; equations in the "
-                             "rotating frame)")
-    inertial_damping: bool = parameter(False, "1", "modal damping acting on the inertial velocity (default: on "
-                                       "the body-frame velocity, material damping)")
+    Omega: float = parameter(
+        0.0, "rad/s", "spin rate about the boom axis X (sign = sense; equations in the rotating frame)"
+    )
+    inertial_damping: bool = parameter(
+        False,
+        "1",
+        "modal damping acting on the inertial velocity (default: on the body-frame velocity, material damping)",
+    )
     n_el: int = parameter(30, "1", "number of 3-node beam elements", ge=1, build_time=True)
 
     def section(self) -> CrossSection:
         """Cross-section of the isotropic tube (rotary inertias zeroed when ``rotary_inertia`` is False)."""
-        sec = circular_tube(float(self.E), float(self.nu), float(self.rho), float(self.R), float(self.h),
-                            shear_correction=float(self.shear_correction))
+        sec = circular_tube(
+            float(self.E),
+            float(self.nu),
+            float(self.rho),
+            float(self.R),
+            float(self.h),
+            shear_correction=float(self.shear_correction),
+        )
         if not self.rotary_inertia:
             sec = dataclasses.replace(sec, rotary_inertia_V=0.0, rotary_inertia_W=0.0)
         return sec

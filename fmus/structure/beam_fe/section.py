@@ -45,8 +45,7 @@ BoolArray: TypeAlias = npt.NDArray[np.bool_]
 
 #: Canonical generalized strains, the row/column order of :attr:`CrossSection.stiffness` (7x7):
 #: ``[u', psi_V', psi_W', V' - psi_V, W' - psi_W, -phi'', phi']``.
-STRAIN_NAMES_7: tuple[str, ...] = ("extension", "bending_V", "bending_W", "shear_V", "shear_W", "warping",
-                                   "twist")
+STRAIN_NAMES_7: tuple[str, ...] = ("extension", "bending_V", "bending_W", "shear_V", "shear_W", "warping", "twist")
 
 #: Legacy 6-strain order ``[u', V' - psi_V, W' - psi_W, phi', psi_V', psi_W']`` (accepted on input).
 STRAIN_NAMES: tuple[str, ...] = ("u'", "gamma_V", "gamma_W", "phi'", "kappa_V", "kappa_W")
@@ -113,8 +112,10 @@ class CrossSection:
             a = legacy_to_7(a)
             self.info = {**self.info, "legacy_6x6": True}
         if a.shape != (7, 7):
-            raise ValueError(f"CrossSection.stiffness must be 7x7 over {STRAIN_NAMES_7} (or a legacy 6x6 over "
-                             f"{STRAIN_NAMES}), got shape {a.shape}")
+            raise ValueError(
+                f"CrossSection.stiffness must be 7x7 over {STRAIN_NAMES_7} (or a legacy 6x6 over "
+                f"{STRAIN_NAMES}), got shape {a.shape}"
+            )
         if not np.all(np.isfinite(a)):
             raise ValueError("CrossSection.stiffness contains non-finite entries")
         if not np.allclose(a, a.T, rtol=1e-12, atol=0.0):
@@ -125,16 +126,15 @@ class CrossSection:
         d = np.where(d > 0.0, d, 1.0)
         scaled = a / np.outer(d, d)
         if np.min(np.linalg.eigvalsh(scaled[np.ix_(keep, keep)])) <= 1e-12:
-            raise ValueError("CrossSection.stiffness must be positive definite on the strains other than "
-                             "'warping'")
+            raise ValueError("CrossSection.stiffness must be positive definite on the strains other than 'warping'")
         if a[5, 5] < 0.0 or (a[5, 5] == 0.0 and np.any(a[5] != 0.0)):
-            raise ValueError("CrossSection.stiffness: a66 (warping rigidity) must be >= 0, and a66 = 0 needs a "
-                             "zero warping row")
+            raise ValueError(
+                "CrossSection.stiffness: a66 (warping rigidity) must be >= 0, and a66 = 0 needs a zero warping row"
+            )
         if a[5, 5] > 0.0 and np.min(np.linalg.eigvalsh(scaled)) <= -1e-12:
             raise ValueError("CrossSection.stiffness must be positive semi-definite")
         self.stiffness = a
-        for name in ("mass_per_length", "rotary_inertia_V", "rotary_inertia_W", "polar_inertia",
-                     "warping_inertia"):
+        for name in ("mass_per_length", "rotary_inertia_V", "rotary_inertia_W", "polar_inertia", "warping_inertia"):
             value = float(getattr(self, name))
             if not math.isfinite(value) or value < 0.0:
                 raise ValueError(f"CrossSection.{name} = {value!r} is out of range: must be finite and >= 0")
@@ -144,8 +144,7 @@ class CrossSection:
         if self.mass_couplings is not None:
             c = np.array(self.mass_couplings, dtype=float)
             if c.shape != (7, 7) or not np.all(np.isfinite(c)) or not np.allclose(c, c.T, rtol=1e-12, atol=0.0):
-                raise ValueError(f"CrossSection.mass_couplings must be a finite symmetric 7x7 over "
-                                 f"{INERTIA_FIELDS}")
+                raise ValueError(f"CrossSection.mass_couplings must be a finite symmetric 7x7 over {INERTIA_FIELDS}")
             if np.any(np.diag(c) != 0.0):
                 raise ValueError("CrossSection.mass_couplings must have a zero diagonal")
             self.mass_couplings = 0.5 * (c + c.T)
@@ -174,15 +173,15 @@ class CrossSection:
         (Librescu & Song's b1, b4+b14, b5+b15, I_p, b10+b18; structure notes §2.5).
         """
         m = self.mass_per_length
-        ms: FloatArray = np.diag([m, m, m, self.rotary_inertia_V, self.rotary_inertia_W, self.polar_inertia,
-                                  self.warping_inertia])
+        ms: FloatArray = np.diag(
+            [m, m, m, self.rotary_inertia_V, self.rotary_inertia_W, self.polar_inertia, self.warping_inertia]
+        )
         if self.mass_couplings is not None:
             ms = ms + self.mass_couplings
         return ms
 
 
-def circular_tube(E: float, nu: float, rho: float, R: float, h: float,
-                  shear_correction: float = 0.5) -> CrossSection:
+def circular_tube(E: float, nu: float, rho: float, R: float, h: float, shear_correction: float = 0.5) -> CrossSection:
     """Isotropic thin-walled circular tube (mid-radius ``R``, wall ``h``).
 
     Thin-wall formulas: ``A = 2 pi R h``, ``I = pi R^3 h`` (both axes), ``J = 2 pi R^3 h``,
@@ -196,21 +195,34 @@ def circular_tube(E: float, nu: float, rho: float, R: float, h: float,
     inertia = math.pi * R**3 * h
     polar = 2.0 * math.pi * R**3 * h
     shear_modulus = E / (2.0 * (1.0 + nu))
-    stiffness = np.diag([
-        E * area,
-        E * inertia,
-        E * inertia,
-        shear_correction * shear_modulus * area,
-        shear_correction * shear_modulus * area,
-        0.0,
-        shear_modulus * polar,
-    ])
+    stiffness = np.diag(
+        [
+            E * area,
+            E * inertia,
+            E * inertia,
+            shear_correction * shear_modulus * area,
+            shear_correction * shear_modulus * area,
+            0.0,
+            shear_modulus * polar,
+        ]
+    )
     return CrossSection(
         stiffness=stiffness,
         mass_per_length=rho * area,
         rotary_inertia_V=rho * inertia,
         rotary_inertia_W=rho * inertia,
         polar_inertia=rho * polar,
-        info={"kind": "circular_tube", "E": E, "nu": nu, "G": shear_modulus, "rho": rho, "R": R, "h": h,
-              "A": area, "I": inertia, "J": polar, "shear_correction": shear_correction},
+        info={
+            "kind": "circular_tube",
+            "E": E,
+            "nu": nu,
+            "G": shear_modulus,
+            "rho": rho,
+            "R": R,
+            "h": h,
+            "A": area,
+            "I": inertia,
+            "J": polar,
+            "shear_correction": shear_correction,
+        },
     )

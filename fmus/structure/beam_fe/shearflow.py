@@ -94,9 +94,18 @@ from .thinwall import (
     section_properties,
 )
 
-__all__ = ["STRAIN_NAMES_6", "FORCE_NAMES_6", "WALL_BENDING_MODES", "ShearFlowError", "ShearFlowFields",
-           "shear_flow_fields", "shear_flow_compliance", "shear_flow_stiffness", "classical_from_6x6",
-           "timoshenko_7x7"]
+__all__ = [
+    "STRAIN_NAMES_6",
+    "FORCE_NAMES_6",
+    "WALL_BENDING_MODES",
+    "ShearFlowError",
+    "ShearFlowFields",
+    "shear_flow_fields",
+    "shear_flow_compliance",
+    "shear_flow_stiffness",
+    "classical_from_6x6",
+    "timoshenko_7x7",
+]
 
 #: Row/column order of the 6x6 matrices of this module (STRAIN_NAMES_7 without "warping").
 STRAIN_NAMES_6: tuple[str, ...] = ("extension", "bending_V", "bending_W", "shear_V", "shear_W", "twist")
@@ -146,7 +155,8 @@ def _wall_compliance(lam: Laminate, where: str) -> FloatArray:
         raise ShearFlowError(
             f"{where}: laminate {lam!r} has membrane-bending coupling max|B_ij| = {bmax:.6g} N "
             f"(> {_B_TOL:g} max|A_ij| h = {_B_TOL * amax * lam.thickness:.6g}); the shear-flow method of "
-            "beam_fe.shearflow supports symmetric walls (B = 0) only")
+            "beam_fe.shearflow supports symmetric walls (B = 0) only"
+        )
     return cast(FloatArray, np.linalg.inv(lam.A)[1:, 1:])  # inv of a float64 matrix is float64
 
 
@@ -178,8 +188,9 @@ def shear_flow_fields(section: CircularSection | BoxSection, n_gauss: int | None
     xi, wi = np.polynomial.legendre.leggauss(n_gauss)
     tg, wg = 0.5 * (xi + 1.0), 0.5 * wi
     nseg = len(segs)
-    cw = np.array([_wall_compliance(seg.laminate, f"wall {k} of {type(section).__name__}")
-                   for k, seg in enumerate(segs)])  # (nseg, 2, 2)
+    cw = np.array(
+        [_wall_compliance(seg.laminate, f"wall {k} of {type(section).__name__}") for k, seg in enumerate(segs)]
+    )  # (nseg, 2, 2)
     k11 = np.array([seg.laminate.K11 for seg in segs])
     lengths = np.array([seg.length for seg in segs])
 
@@ -238,10 +249,21 @@ def shear_flow_fields(section: CircularSection | BoxSection, n_gauss: int | None
     s_start = np.concatenate([[0.0], np.cumsum(lengths)[:-1]])
     n = nseg * n_gauss
     return ShearFlowFields(
-        s=(s_start[:, None] + tg[None, :] * lengths[:, None]).ravel(), y=y.ravel(), z=z.ravel(),
-        dy=dy.ravel(), dz=dz.ravel(), weights=w.ravel(), r_n=r_n.ravel(), N_xx=n_xx.reshape(n, 6),
-        q=q.reshape(n, 6), eps=eps.reshape(n, 6), gamma=gam.reshape(n, 6), compliance=comp,
-        centroid=(yc, zc), enclosed_area=0.5 * two_ac)
+        s=(s_start[:, None] + tg[None, :] * lengths[:, None]).ravel(),
+        y=y.ravel(),
+        z=z.ravel(),
+        dy=dy.ravel(),
+        dz=dz.ravel(),
+        weights=w.ravel(),
+        r_n=r_n.ravel(),
+        N_xx=n_xx.reshape(n, 6),
+        q=q.reshape(n, 6),
+        eps=eps.reshape(n, 6),
+        gamma=gam.reshape(n, 6),
+        compliance=comp,
+        centroid=(yc, zc),
+        enclosed_area=0.5 * two_ac,
+    )
 
 
 def shear_flow_compliance(section: CircularSection | BoxSection, n_gauss: int | None = None) -> FloatArray:
@@ -249,8 +271,9 @@ def shear_flow_compliance(section: CircularSection | BoxSection, n_gauss: int | 
     return shear_flow_fields(section, n_gauss).compliance
 
 
-def _wall_bending_stiffness(section: CircularSection | BoxSection, fields: ShearFlowFields,
-                            n_gauss: int, mode: str) -> FloatArray:
+def _wall_bending_stiffness(
+    section: CircularSection | BoxSection, fields: ShearFlowFields, n_gauss: int, mode: str
+) -> FloatArray:
     """Wall plate stiffness ``oint P_b^T Kb P_b ds`` (B = 0), our signs, 6x6; ``Kb`` over [kappa_xx, kappa_sx]:
     ``[[K44, K43], [K43, K53]]`` (mode "librescu", kappa_ss = 0) or ``inv((D^-1)[x, sx])`` (mode "free", M_ss = 0)."""
     segs = section.segments()
@@ -267,8 +290,9 @@ def _wall_bending_stiffness(section: CircularSection | BoxSection, fields: Shear
     return 0.5 * (kbend + kbend.T)
 
 
-def shear_flow_stiffness(section: CircularSection | BoxSection, n_gauss: int | None = None,
-                         wall_bending: str = "librescu") -> FloatArray:
+def shear_flow_stiffness(
+    section: CircularSection | BoxSection, n_gauss: int | None = None, wall_bending: str = "librescu"
+) -> FloatArray:
     """6x6 Timoshenko section stiffness over :data:`STRAIN_NAMES_6` by the shear-flow (flexibility) method.
 
     ``[N, M_V, M_W, Q_V, Q_W, T] = K @ [u', kappa_V, kappa_W, gamma_V, gamma_W, phi']`` in the conventions of
@@ -297,8 +321,12 @@ def classical_from_6x6(k6: npt.ArrayLike) -> FloatArray:
     return condensed
 
 
-def timoshenko_7x7(section: CircularSection | BoxSection, include_warping_from: SectionProperties | None = None,
-                   n_gauss: int | None = None, wall_bending: str = "librescu") -> FloatArray:
+def timoshenko_7x7(
+    section: CircularSection | BoxSection,
+    include_warping_from: SectionProperties | None = None,
+    n_gauss: int | None = None,
+    wall_bending: str = "librescu",
+) -> FloatArray:
     """7x7 section stiffness over ``STRAIN_NAMES_7`` for :mod:`beam_fe` elements.
 
     The 6x6 of :func:`shear_flow_stiffness` fills the extension, bending, shear and twist rows/columns; the
@@ -312,8 +340,10 @@ def timoshenko_7x7(section: CircularSection | BoxSection, include_warping_from: 
         include_warping_from = section_properties(section, n_gauss=n_gauss)
     a_l = np.asarray(include_warping_from.a, dtype=float)
     if a_l.shape != (7, 7) or tuple(include_warping_from.strain_names) != STRAIN_NAMES_7:
-        raise ShearFlowError(f"include_warping_from must be a SectionProperties with a 7x7 `a` over "
-                             f"{STRAIN_NAMES_7}, got shape {a_l.shape}")
+        raise ShearFlowError(
+            f"include_warping_from must be a SectionProperties with a 7x7 `a` over "
+            f"{STRAIN_NAMES_7}, got shape {a_l.shape}"
+        )
     k6 = shear_flow_stiffness(section, n_gauss=n_gauss, wall_bending=wall_bending)
     a7 = np.zeros((7, 7))
     a7[np.ix_(_IDX7, _IDX7)] = k6
@@ -325,6 +355,8 @@ def timoshenko_7x7(section: CircularSection | BoxSection, include_warping_from: 
     scaled = a7[np.ix_(keep, keep)] / np.outer(d[keep], d[keep])
     lam_min = float(np.linalg.eigvalsh(scaled).min())
     if not math.isfinite(lam_min) or lam_min <= 0.0:
-        raise ShearFlowError(f"the 7x7 stiffness with Librescu's warping row is not positive definite "
-                             f"(smallest eigenvalue of the diagonally scaled matrix {lam_min:.3g})")
+        raise ShearFlowError(
+            f"the 7x7 stiffness with Librescu's warping row is not positive definite "
+            f"(smallest eigenvalue of the diagonally scaled matrix {lam_min:.3g})"
+        )
     return a7

@@ -37,8 +37,9 @@ Components = TypeVar("Components", float, FloatArray)
 _V, _W, _PSI_V, _PSI_W = 1, 2, 3, 4
 
 
-def element_spin_matrices(mass_per_length: float, rotary_V: float, rotary_W: float,
-                          le: npt.ArrayLike, n_gauss: int = 6) -> tuple[FloatArray, FloatArray]:
+def element_spin_matrices(
+    mass_per_length: float, rotary_V: float, rotary_W: float, le: npt.ArrayLike, n_gauss: int = 6
+) -> tuple[FloatArray, FloatArray]:
     """Per-element (G_1, K_1), each (n_el, 21, 21), by exact Gauss quadrature of the interpolations."""
     xi, w = gauss(n_gauss)
     nm = interpolation_matrices(xi, np.asarray(le, dtype=float))  # (n_el, n_pts, 7, 21)
@@ -46,9 +47,11 @@ def element_spin_matrices(mass_per_length: float, rotary_V: float, rotary_W: flo
     nv, nw = nm[:, :, _V, :], nm[:, :, _W, :]
     npv, npw = nm[:, :, _PSI_V, :], nm[:, :, _PSI_W, :]
     g1 = 2.0 * mass_per_length * (np.einsum("eg,egi,egj->eij", jw, nw, nv) - np.einsum("eg,egi,egj->eij", jw, nv, nw))
-    k1 = (-mass_per_length * (np.einsum("eg,egi,egj->eij", jw, nv, nv) + np.einsum("eg,egi,egj->eij", jw, nw, nw))
-          + rotary_V * np.einsum("eg,egi,egj->eij", jw, npv, npv)
-          + rotary_W * np.einsum("eg,egi,egj->eij", jw, npw, npw))
+    k1 = (
+        -mass_per_length * (np.einsum("eg,egi,egj->eij", jw, nv, nv) + np.einsum("eg,egi,egj->eij", jw, nw, nw))
+        + rotary_V * np.einsum("eg,egi,egj->eij", jw, npv, npv)
+        + rotary_W * np.einsum("eg,egi,egj->eij", jw, npw, npw)
+    )
     assert g1.shape[-1] == N_EDOF
     return g1, k1
 

@@ -89,20 +89,28 @@ def spinning_modes(model: GyroscopicSystem, count: int) -> list[Mode]:
             body_rate = -math.copysign(omega_r, orbit)  # signed orbit rate in the body frame, + = from Y to Z
             inertial = body_rate + model.Omega
             whirl = "forward" if inertial * math.copysign(1.0, model.Omega) > 0 else "backward"
-        out.append({
-            "frequency_hz": omega_r / (2 * math.pi),
-            "omega_rad_s": omega_r,
-            "growth_rate_1_s": float(s[k].real),
-            "stable": bool(s[k].real <= max(tol, 1e-12)),
-            "type": mtype,
-            "whirl": whirl,
-            "energy_share": share,
-        })
+        out.append(
+            {
+                "frequency_hz": omega_r / (2 * math.pi),
+                "omega_rad_s": omega_r,
+                "growth_rate_1_s": float(s[k].real),
+                "stable": bool(s[k].real <= max(tol, 1e-12)),
+                "type": mtype,
+                "whirl": whirl,
+                "energy_share": share,
+            }
+        )
     return out
 
 
-def projected_spin_frequencies(omega: FloatArray, damping: FloatArray, gyroscopic: FloatArray,
-                               spin_stiffness: FloatArray, spin_rates: npt.ArrayLike, count: int) -> FloatArray:
+def projected_spin_frequencies(
+    omega: FloatArray,
+    damping: FloatArray,
+    gyroscopic: FloatArray,
+    spin_stiffness: FloatArray,
+    spin_rates: npt.ArrayLike,
+    count: int,
+) -> FloatArray:
     """Rotating-frame frequencies (rad/s, shape (len(spin_rates), count)) of eq. (13) projected on ``m``
     M-orthonormal non-rotating modes with the natural frequencies ``omega`` (m,) and the projected
     ``damping`` = Phi^T C_D Phi, ``gyroscopic`` = Phi^T G_1 Phi and ``spin_stiffness`` = Phi^T K_1 Phi (m, m):
@@ -111,8 +119,12 @@ def projected_spin_frequencies(omega: FloatArray, damping: FloatArray, gyroscopi
     rates = np.atleast_1d(np.asarray(spin_rates, dtype=float))
     out = np.zeros((rates.size, count))
     for i, om in enumerate(rates):
-        A = np.block([[np.zeros((m, m)), np.eye(m)],
-                      [-(np.diag(omega**2) + om**2 * spin_stiffness), -(damping + om * gyroscopic)]])
+        A = np.block(
+            [
+                [np.zeros((m, m)), np.eye(m)],
+                [-(np.diag(omega**2) + om**2 * spin_stiffness), -(damping + om * gyroscopic)],
+            ]
+        )
         s = np.linalg.eigvals(A)
         w = np.sort(np.abs(s[s.imag >= -1e-12 * np.max(np.abs(s))].imag))
         out[i, :] = w[:count]

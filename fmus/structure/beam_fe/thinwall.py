@@ -59,13 +59,20 @@ import numpy.typing as npt
 from .laminate import Laminate, LaminateError
 from .section import STRAIN_NAMES_7, FloatArray, IntArray  # STRAIN_NAMES_7: the one declaration of the strains
 
-__all__ = ["STRAIN_NAMES_7", "LIBRESCU_STRAIN_NAMES", "SectionError", "WallSegment", "CircularSection",
-           "BoxSection", "SectionProperties", "section_properties"]
+__all__ = [
+    "STRAIN_NAMES_7",
+    "LIBRESCU_STRAIN_NAMES",
+    "SectionError",
+    "WallSegment",
+    "CircularSection",
+    "BoxSection",
+    "SectionProperties",
+    "section_properties",
+]
 
 #: Our 7 generalized strains, the row/column order of :attr:`SectionProperties.a`.
 #: Librescu's 7 generalized strains, the order of :attr:`SectionProperties.a_librescu`.
-LIBRESCU_STRAIN_NAMES: tuple[str, ...] = ("w0'", "theta_y'", "theta_x'", "u0'+theta_y", "v0'+theta_x", "-phi''",
-                                          "phi'")
+LIBRESCU_STRAIN_NAMES: tuple[str, ...] = ("w0'", "theta_y'", "theta_x'", "u0'+theta_y", "v0'+theta_x", "-phi''", "phi'")
 _DG = np.array([1.0, -1.0, -1.0, 1.0, 1.0, 1.0, 1.0])
 _BOX_WALLS = ("top", "bottom", "left", "right")
 
@@ -128,8 +135,10 @@ class CircularSection:
 
     def segments(self) -> list[WallSegment]:
         lower = self.laminate if self.layup == "CUS" else self.laminate.mirrored()
-        return [WallSegment("arc", self.laminate, radius=self.R, t0=0.0, t1=math.pi),
-                WallSegment("arc", lower, radius=self.R, t0=math.pi, t1=2.0 * math.pi)]
+        return [
+            WallSegment("arc", self.laminate, radius=self.R, t0=0.0, t1=math.pi),
+            WallSegment("arc", lower, radius=self.R, t0=math.pi, t1=2.0 * math.pi),
+        ]
 
     default_gauss = 32
 
@@ -153,16 +162,24 @@ class BoxSection:
 
     default_gauss = 4
 
-    def __init__(self, width: float, height: float, laminate: Laminate | None = None,
-                 walls: dict[str, Laminate] | None = None, layup: str = "CUS", dimensions: str = "midline") -> None:
+    def __init__(
+        self,
+        width: float,
+        height: float,
+        laminate: Laminate | None = None,
+        walls: dict[str, Laminate] | None = None,
+        layup: str = "CUS",
+        dimensions: str = "midline",
+    ) -> None:
         width = _positive("width", width)
         height = _positive("height", height)
         if walls is not None:
             missing = [k for k in _BOX_WALLS if k not in walls]
             extra = [k for k in walls if k not in _BOX_WALLS]
             if missing or extra:
-                raise SectionError(f"walls must have exactly the keys {_BOX_WALLS}; missing {missing}, "
-                                   f"unexpected {extra}")
+                raise SectionError(
+                    f"walls must have exactly the keys {_BOX_WALLS}; missing {missing}, unexpected {extra}"
+                )
             self.walls = {k: walls[k] for k in _BOX_WALLS}
             self.layup = "walls"
         else:
@@ -178,8 +195,10 @@ class BoxSection:
             width -= 0.5 * (self.walls["left"].thickness + self.walls["right"].thickness)
             height -= 0.5 * (self.walls["top"].thickness + self.walls["bottom"].thickness)
             if width <= 0.0 or height <= 0.0:
-                raise SectionError(f"outer dimensions leave a mid-line width = {width!r}, height = {height!r}: "
-                                   "walls thicker than the section")
+                raise SectionError(
+                    f"outer dimensions leave a mid-line width = {width!r}, height = {height!r}: "
+                    "walls thicker than the section"
+                )
         elif dimensions != "midline":
             raise SectionError(f"dimensions = {dimensions!r}: expected 'midline' or 'outer'")
         self.width = width  # mid-line
@@ -192,12 +211,14 @@ class BoxSection:
         lower_l, lower_r, bottom = wl["left"], wl["right"], wl["bottom"]
         if self.layup == "CAS":
             lower_l, lower_r, bottom = lower_l.mirrored(), lower_r.mirrored(), bottom.mirrored()
-        return [WallSegment("line", upper_r, (w2, 0.0), (w2, h2)),
-                WallSegment("line", wl["top"], (w2, h2), (-w2, h2)),
-                WallSegment("line", upper_l, (-w2, h2), (-w2, 0.0)),
-                WallSegment("line", lower_l, (-w2, 0.0), (-w2, -h2)),
-                WallSegment("line", bottom, (-w2, -h2), (w2, -h2)),
-                WallSegment("line", lower_r, (w2, -h2), (w2, 0.0))]
+        return [
+            WallSegment("line", upper_r, (w2, 0.0), (w2, h2)),
+            WallSegment("line", wl["top"], (w2, h2), (-w2, h2)),
+            WallSegment("line", upper_l, (-w2, h2), (-w2, 0.0)),
+            WallSegment("line", lower_l, (-w2, 0.0), (-w2, -h2)),
+            WallSegment("line", bottom, (-w2, -h2), (w2, -h2)),
+            WallSegment("line", lower_r, (w2, -h2), (w2, 0.0)),
+        ]
 
 
 @dataclass
@@ -289,8 +310,9 @@ class SectionProperties:
         return condensed
 
 
-def _contour_points(segments: list[WallSegment], n_gauss: int) -> tuple[
-        FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, IntArray, FloatArray, FloatArray]:
+def _contour_points(
+    segments: list[WallSegment], n_gauss: int
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, IntArray, FloatArray, FloatArray]:
     """Gauss points of every segment: positions, tangents, weights, segment index, local arc length."""
     xi, wi = np.polynomial.legendre.leggauss(n_gauss)
     t = 0.5 * (xi + 1.0)  # (n_gauss,) in (0, 1)
@@ -323,8 +345,9 @@ def _contour_points(segments: list[WallSegment], n_gauss: int) -> tuple[
     return (x.ravel(), y.ravel(), dx.ravel(), dy.ravel(), w.ravel(), seg_id.ravel(), s_local.ravel(), lengths)
 
 
-def section_properties(section: CircularSection | BoxSection, n_gauss: int | None = None,
-                       include_A44: bool = True) -> SectionProperties:
+def section_properties(
+    section: CircularSection | BoxSection, n_gauss: int | None = None, include_A44: bool = True
+) -> SectionProperties:
     """Librescu-Song stiffness ``a`` (7x7), inertia and thermal-load coefficients of a closed section.
 
     ``a_L = oint (P^T Kw P + A44 g^T g) ds`` (notes §2.4, Ko & Kim eqs. (4)-(6)); mass terms of notes §2.5:
@@ -382,15 +405,23 @@ def section_properties(section: CircularSection | BoxSection, n_gauss: int | Non
 
     m0, m2 = m0_seg[seg_id], m2_seg[seg_id]
     b = {
-        "b1": np.sum(w * m0), "b2": np.sum(w * m0 * y), "b3": np.sum(w * m0 * x),
-        "b4": np.sum(w * m0 * y**2), "b5": np.sum(w * m0 * x**2), "b6": np.sum(w * m0 * x * y),
-        "b13": np.sum(w * m2 * dx * dy), "b14": np.sum(w * m2 * dx**2), "b15": np.sum(w * m2 * dy**2),
-        "b10": np.sum(w * m0 * fw**2), "b18": np.sum(w * m2 * a_sec**2),
+        "b1": np.sum(w * m0),
+        "b2": np.sum(w * m0 * y),
+        "b3": np.sum(w * m0 * x),
+        "b4": np.sum(w * m0 * y**2),
+        "b5": np.sum(w * m0 * x**2),
+        "b6": np.sum(w * m0 * x * y),
+        "b13": np.sum(w * m2 * dx * dy),
+        "b14": np.sum(w * m2 * dx**2),
+        "b15": np.sum(w * m2 * dy**2),
+        "b10": np.sum(w * m0 * fw**2),
+        "b18": np.sum(w * m2 * a_sec**2),
     }
     b = {k: float(v) for k, v in b.items()}
     s_start = np.concatenate([[0.0], np.cumsum(lengths)[:-1]])
     return SectionProperties(
-        a=a_ours, a_librescu=a_l,
+        a=a_ours,
+        a_librescu=a_l,
         mass_per_length=b["b1"],
         rotary_inertia_V=b["b5"] + b["b15"],
         rotary_inertia_W=b["b4"] + b["b14"],
@@ -399,7 +430,15 @@ def section_properties(section: CircularSection | BoxSection, n_gauss: int | Non
         centroid=(float(xc), float(yc)),
         enclosed_area=0.5 * two_ac,
         perimeter=float(np.sum(lengths)),
-        s=s_start[seg_id] + s_local, y=x, z=y, weights=w, psi=psi, F_w=fw, secondary_warping=a_sec,
-        thermal=tw[[0, 1, 2, 5]], thermal_weights=tw,
-        include_A44=bool(include_A44), mass_terms=b,
+        s=s_start[seg_id] + s_local,
+        y=x,
+        z=y,
+        weights=w,
+        psi=psi,
+        F_w=fw,
+        secondary_warping=a_sec,
+        thermal=tw[[0, 1, 2, 5]],
+        thermal_weights=tw,
+        include_A44=bool(include_A44),
+        mass_terms=b,
     )

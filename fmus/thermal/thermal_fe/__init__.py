@@ -4,5 +4,12 @@ from . import geometry
 from .model import ThermalModel, ThermalSolverError, ThermalState, chord_serves
 from .params import ParameterError, ThermalParams
 
-__all__ = ["ThermalParams", "ThermalModel", "ThermalSolverError", "ThermalState", "ParameterError", "chord_serves",
-           "geometry"]
+__all__ = [
+    "ThermalParams",
+    "ThermalModel",
+    "ThermalSolverError",
+    "ThermalState",
+    "ParameterError",
+    "chord_serves",
+    "geometry",
+]

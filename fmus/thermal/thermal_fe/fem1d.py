@@ -32,10 +32,8 @@ def axial_matrices(n_x: int, L: float) -> tuple[sp.csr_matrix, sp.csr_matrix]:
     e = np.arange(n_x)
     rows = np.concatenate([e, e, e + 1, e + 1])
     cols = np.concatenate([e, e + 1, e, e + 1])
-    m = np.concatenate([np.full(n_x, le / 3), np.full(n_x, le / 6), np.full(n_x, le / 6),
-                        np.full(n_x, le / 3)])
-    k = np.concatenate([np.full(n_x, 1 / le), np.full(n_x, -1 / le), np.full(n_x, -1 / le),
-                        np.full(n_x, 1 / le)])
+    m = np.concatenate([np.full(n_x, le / 3), np.full(n_x, le / 6), np.full(n_x, le / 6), np.full(n_x, le / 3)])
+    k = np.concatenate([np.full(n_x, 1 / le), np.full(n_x, -1 / le), np.full(n_x, -1 / le), np.full(n_x, 1 / le)])
     n = n_x + 1
     Mx = sp.coo_matrix((m, (rows, cols)), shape=(n, n)).tocsr()
     Kx = sp.coo_matrix((k, (rows, cols)), shape=(n, n)).tocsr()
@@ -53,10 +51,10 @@ def periodic_matrices(n_phi: int, R: float) -> tuple[sp.csr_matrix, sp.csr_matri
     e1 = (e + 1) % n_phi
     rows = np.concatenate([e, e, e1, e1])
     cols = np.concatenate([e, e1, e, e1])
-    m = np.concatenate([np.full(n_phi, le / 3), np.full(n_phi, le / 6), np.full(n_phi, le / 6),
-                        np.full(n_phi, le / 3)])
-    k = np.concatenate([np.full(n_phi, 1 / le), np.full(n_phi, -1 / le), np.full(n_phi, -1 / le),
-                        np.full(n_phi, 1 / le)])
+    m = np.concatenate([np.full(n_phi, le / 3), np.full(n_phi, le / 6), np.full(n_phi, le / 6), np.full(n_phi, le / 3)])
+    k = np.concatenate(
+        [np.full(n_phi, 1 / le), np.full(n_phi, -1 / le), np.full(n_phi, -1 / le), np.full(n_phi, 1 / le)]
+    )
     Mp = sp.coo_matrix((m, (rows, cols)), shape=(n_phi, n_phi)).tocsr()
     Kp = sp.coo_matrix((k, (rows, cols)), shape=(n_phi, n_phi)).tocsr()
     return Mp, Kp
@@ -91,8 +89,10 @@ def lit_load_vector(n_phi: int, R: float, shift: float) -> FloatArray:
     ga = np.where(lit, ga, 0.0)
     gb = np.where(lit, gb, 0.0)
     # bincount with float weights returns float64; numpy's stubs declare an intp result for every call
-    return cast(FloatArray, np.bincount(e, weights=ga, minlength=n_phi)
-                + np.bincount((e + 1) % n_phi, weights=gb, minlength=n_phi))
+    return cast(
+        FloatArray,
+        np.bincount(e, weights=ga, minlength=n_phi) + np.bincount((e + 1) % n_phi, weights=gb, minlength=n_phi),
+    )
 
 
 def first_harmonic_weights(n_phi: int) -> tuple[FloatArray, FloatArray, FloatArray]:

@@ -68,8 +68,7 @@ def flux_factor(beta: float, slope_V: npt.ArrayLike, coupled: bool = True) -> np
     return np.full(slope_V.shape, np.cos(beta))
 
 
-def flux_factor_slope_derivative(beta: float, slope_V: npt.ArrayLike,
-                                 coupled: bool = True) -> npt.NDArray[np.float64]:
+def flux_factor_slope_derivative(beta: float, slope_V: npt.ArrayLike, coupled: bool = True) -> npt.NDArray[np.float64]:
     """d c_beta / d V' = sin(beta - V') (coupled) or 0 (uncoupled)."""
     slope_V = np.asarray(slope_V, dtype=float)
     if coupled:

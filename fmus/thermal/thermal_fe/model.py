@@ -137,13 +137,13 @@ class _KroneckerSolver:
 class ThermalSolverError(RuntimeError):
     """Failure of the nonlinear thermal step (NaN/inf or no convergence).  Never a silently wrong value."""
 
-    def __init__(self, message: str, time: float = math.nan, iteration: int = -1,
-                 residual: float = math.nan) -> None:
+    def __init__(self, message: str, time: float = math.nan, iteration: int = -1, residual: float = math.nan) -> None:
         self.time = float(time)
         self.iteration = int(iteration)
         self.residual = float(residual)
-        super().__init__(f"{message} (time = {self.time!r} s, iteration = {self.iteration}, "
-                         f"residual = {self.residual:.6e})")
+        super().__init__(
+            f"{message} (time = {self.time!r} s, iteration = {self.iteration}, residual = {self.residual:.6e})"
+        )
 
 
 def _same_bits(a: npt.ArrayLike, b: npt.ArrayLike) -> bool:
@@ -175,12 +175,13 @@ class ThermalModel:
         self._Mx_dense: FloatArray = Mx.toarray()
         self.M: sp.csr_matrix = sp.kron(Mx, Mp, format="csr")  # area mass matrix, int N_i N_j dA
         self.C: sp.csr_matrix = (p.rho * p.c * p.h) * self.M
-        self.K: sp.csr_matrix = (p.k_axial * p.h * sp.kron(Kx, Mp, format="csr")
-                                 + p.k_circ * p.h * sp.kron(Mx, Kp, format="csr")).tocsr()
+        self.K: sp.csr_matrix = (
+            p.k_axial * p.h * sp.kron(Kx, Mp, format="csr") + p.k_circ * p.h * sp.kron(Mx, Kp, format="csr")
+        ).tocsr()
         self._sigeps = p.sigma * p.epsilon
         self._m1: FloatArray = np.asarray(self.M.sum(axis=0)).ravel()  # 1^T M
         self._c1: FloatArray = np.asarray(self.C.sum(axis=0)).ravel()  # 1^T C
-        self._f_med: FloatArray = self._sigeps * p.T_med ** 4 * np.asarray(self.M.sum(axis=1)).ravel()
+        self._f_med: FloatArray = self._sigeps * p.T_med**4 * np.asarray(self.M.sum(axis=1)).ravel()
         self._f_med_sum = float(np.sum(self._f_med))
         self._q_sun = p.alpha_s * p.S0
 
@@ -200,11 +201,14 @@ class ThermalModel:
         # n_T: axial thermal force of the wall per unit contour length and kelvin (isotropic E alpha_T h; a
         # composite laminate's reduced thermal resultant, computed by beam_fe.laminate and passed as a parameter)
         ea = p.E * p.alpha_T * p.h if p.n_T is None else p.n_T
-        self._Lmat: sp.csr_matrix = sp.vstack([
-            ea * p.R * sp.kron(eye, sp.csr_matrix(w0[None, :])),
-            ea * p.R ** 2 * sp.kron(eye, sp.csr_matrix(wc[None, :])),
-            ea * p.R ** 2 * sp.kron(eye, sp.csr_matrix(ws[None, :])),
-        ], format="csr")
+        self._Lmat: sp.csr_matrix = sp.vstack(
+            [
+                ea * p.R * sp.kron(eye, sp.csr_matrix(w0[None, :])),
+                ea * p.R**2 * sp.kron(eye, sp.csr_matrix(wc[None, :])),
+                ea * p.R**2 * sp.kron(eye, sp.csr_matrix(ws[None, :])),
+            ],
+            format="csr",
+        )
         self._Loffset: FloatArray = -(self._Lmat @ np.full(self.n_dof, p.T_reference))
 
         # ring-mean chord matrix (module docstring): ring basis, eigenvalues of Mp and Kp, dense axial factors
@@ -212,8 +216,10 @@ class ThermalModel:
         mp_d, kp_d = Q.T @ (Mp @ Q), Q.T @ (Kp @ Q)
         self._ring_Q = Q
         self._ring_lam = (np.diag(mp_d).copy(), np.diag(kp_d).copy())
-        off = max(np.max(np.abs(mp_d - np.diag(self._ring_lam[0]))) / np.max(np.abs(mp_d)),
-                  np.max(np.abs(kp_d - np.diag(self._ring_lam[1]))) / np.max(np.abs(kp_d)))
+        off = max(
+            np.max(np.abs(mp_d - np.diag(self._ring_lam[0]))) / np.max(np.abs(mp_d)),
+            np.max(np.abs(kp_d - np.diag(self._ring_lam[1]))) / np.max(np.abs(kp_d)),
+        )
         self._kronecker_ok = bool(off < 1e-12)
         self._Kx_dense: FloatArray = Kx.toarray()
         self._Dx = np.ones(self.n_stations)
@@ -256,7 +262,10 @@ class ThermalModel:
                 raise ThermalSolverError(
                     f"time step dt = {dt:g} s is too coarse for the spin rate Omega = {self.params.Omega:g} rad/s "
                     f"(period {2 * math.pi / om:g} s): at most {dt_max:g} s "
-                    f"({self.MIN_STEPS_PER_REVOLUTION} steps per revolution)", time=self.t + dt, iteration=0)
+                    f"({self.MIN_STEPS_PER_REVOLUTION} steps per revolution)",
+                    time=self.t + dt,
+                    iteration=0,
+                )
 
     @staticmethod
     def _check_dt(dt: float) -> float:
@@ -307,7 +316,7 @@ class ThermalModel:
     def radiation_load(self, T: npt.ArrayLike) -> FloatArray:
         """F_rad = sigma eps (Mx kron Mp) (T^4 - T_med^4)  (group approximation)."""
         T = np.asarray(T, dtype=float)
-        F: FloatArray = self._sigeps * (self.M @ (T ** 4)) - self._f_med
+        F: FloatArray = self._sigeps * (self.M @ (T**4)) - self._f_med
         return F
 
     def _ops(self, dt: float, theta: float) -> _StepOps:
@@ -323,8 +332,9 @@ class ThermalModel:
             A1 = (D @ (self.C / dt + theta * self.K) + self._Droot).tocsr()
             Mr = (D @ ((theta * self._sigeps) * self.M)).tocsr()
             A = sp.hstack([A1, Mr], format="csr")
-            B = (D @ sp.hstack([self.C / dt - (1.0 - theta) * self.K,
-                                (-(1.0 - theta) * self._sigeps) * self.M])).tocsr()
+            B = (
+                D @ sp.hstack([self.C / dt - (1.0 - theta) * self.K, (-(1.0 - theta) * self._sigeps) * self.M])
+            ).tocsr()
             ops = (A, B, A1, Mr, (A - B).tocsr())
             self._ops_cache[key] = ops
         return ops
@@ -341,7 +351,7 @@ class ThermalModel:
             B = self._ops(dt, theta)[1]
             T0 = self.T
             Fs0 = self._solar(self.slope_V_prev, self.t)
-            b0 = B @ np.concatenate([T0, T0 ** 4]) + self._free * (self._f_med + (1.0 - theta) * Fs0)
+            b0 = B @ np.concatenate([T0, T0**4]) + self._free * (self._f_med + (1.0 - theta) * Fs0)
             self._b0 = b0
             self._b0_key = key
         Fs1 = self._solar(slope_V1, self.t + dt)
@@ -360,7 +370,7 @@ class ThermalModel:
         r0 = self._r0
         if r0 is None or self._r0_key != key:  # (r0 is None only before the first call: key None)
             T0 = self.T
-            x0 = np.concatenate([T0, T0 ** 4])
+            x0 = np.concatenate([T0, T0**4])
             c0: FloatArray = self._ops(dt, theta)[4] @ x0
             c0 -= self._free_f_med
             c0 -= self._free_solar(self.slope_V_prev, self.t, 1.0 - theta)
@@ -375,8 +385,9 @@ class ThermalModel:
     def _free_solar(self, sV: FloatArray, t: float, weight: float) -> FloatArray:
         """``weight D F_sol(V', t)`` (D: free-row selector) as one outer product
         (Dx Mx c_nodes) (x) (weight alpha_s S0 g(t)); equal to ``weight * D @ solar_load(sV, t)`` up to rounding."""
-        return np.multiply.outer(self._Dx * (self._Mx_dense @ self._c_nodes(sV)),
-                                 (weight * self._q_sun) * self._g(t)).ravel()
+        return np.multiply.outer(
+            self._Dx * (self._Mx_dense @ self._c_nodes(sV)), (weight * self._q_sun) * self._g(t)
+        ).ravel()
 
     def _kronecker_solver(self, c: FloatArray, dt: float, theta: float) -> _KroneckerSolver | None:
         """Solver of the ring-mean chord matrix J_K for the radiation tangent coefficients ``c`` (= 4 T_lin^3),
@@ -394,8 +405,7 @@ class ThermalModel:
             return None
         Dx = self._Dx[:, None]
         Mx = self._Mx_dense
-        P = Dx * (cap * Mx + (theta * p.k_axial * p.h) * self._Kx_dense
-                  + (theta * self._sigeps) * (Mx * cbar[None, :]))
+        P = Dx * (cap * Mx + (theta * p.k_axial * p.h) * self._Kx_dense + (theta * self._sigeps) * (Mx * cbar[None, :]))
         Qx = Dx * ((theta * p.k_circ * p.h) * Mx)
         lam_m, lam_k = self._ring_lam
         Tk = lam_m[:, None, None] * P + lam_k[:, None, None] * Qx + np.diag(1.0 - self._Dx)[None, :, :]
@@ -414,8 +424,7 @@ class ThermalModel:
         if solver is None:
             _, _, A1, Mr, _ = self._ops(dt, theta)
             J = (A1 + Mr @ sp.diags(c)).tocsc()
-            solver = spla.splu(J, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
-                               options={"SymmetricMode": True})
+            solver = spla.splu(J, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1, options={"SymmetricMode": True})
         self._lu = solver
         self.T_lin = np.array(T_lin, dtype=float)
         self._fact_dt = float(dt)
@@ -454,6 +463,7 @@ class ThermalModel:
     def set_state(self, state: Mapping[str, object]) -> None:
         """Restore a state from get_state(); refactorize iff T_lin/dt/theta differ bit-wise from the current
         factorization (so the solution path is a deterministic function of the state)."""
+
         def arr(name: str) -> FloatArray:
             a = np.array(state[name], dtype=float)
             n = self.n_stations if name.startswith("slope") else self.n_dof
@@ -472,8 +482,12 @@ class ThermalModel:
             self._fact_theta = math.nan
             self.T_lin = T_lin
             return
-        same = (self._lu is not None and _same_bits(T_lin, self.T_lin) and _same_bits(fdt, self._fact_dt)
-                and _same_bits(fth, self._fact_theta))
+        same = (
+            self._lu is not None
+            and _same_bits(T_lin, self.T_lin)
+            and _same_bits(fdt, self._fact_dt)
+            and _same_bits(fth, self._fact_theta)
+        )
         if not same:
             self._factorize(T_lin, fdt, fth)
         self.T_lin = T_lin
@@ -512,8 +526,7 @@ class ThermalModel:
                 r += r0
             dT = lu.solve(r)
             nrm = float(np.abs(dT).max())
-            if since > 0 and (nrm > _CONTRACTION_LIMIT * prev or since >= _ITER_PER_FACTOR
-                              or not math.isfinite(nrm)):
+            if since > 0 and (nrm > _CONTRACTION_LIMIT * prev or since >= _ITER_PER_FACTOR or not math.isfinite(nrm)):
                 # chord contraction too slow (or diverging): refactorize at the current iterate and take the
                 # full Newton increment from it instead
                 lu = self._factorize(Tk, dt, theta)
@@ -521,8 +534,9 @@ class ThermalModel:
                 dT = lu.solve(r)
                 nrm = float(np.abs(dT).max())
             if not math.isfinite(nrm):  # a non-finite residual gives a non-finite increment as well
-                raise ThermalSolverError("thermal step produced NaN/inf", time=t1, iteration=k,
-                                         residual=float(np.max(np.abs(r))))
+                raise ThermalSolverError(
+                    "thermal step produced NaN/inf", time=t1, iteration=k, residual=float(np.max(np.abs(r)))
+                )
             Tk -= dT
             since += 1
             # stop when the increment, or the error estimate of the contracting chord iteration
@@ -535,9 +549,13 @@ class ThermalModel:
                 self.slope_W_prev = sW
                 return k
             prev = nrm
-        raise ThermalSolverError(f"thermal Newton did not converge to max|dT| <= {tol:g} K in "
-                                 f"{int(p.max_newton)} iterations (last max|dT| = {nrm:.3e} K)",
-                                 time=t1, iteration=int(p.max_newton), residual=float(np.max(np.abs(r))))
+        raise ThermalSolverError(
+            f"thermal Newton did not converge to max|dT| <= {tol:g} K in "
+            f"{int(p.max_newton)} iterations (last max|dT| = {nrm:.3e} K)",
+            time=t1,
+            iteration=int(p.max_newton),
+            residual=float(np.max(np.abs(r))),
+        )
 
     # ------------------------------------------------------------------ monolithic interface
     def residual(self, T1: npt.ArrayLike, slope_V1: npt.ArrayLike, dt: float) -> FloatArray:
@@ -547,7 +565,7 @@ class ThermalModel:
         T1 = np.asarray(T1, dtype=float)
         A = self._ops(dt, self.theta)[0]
         b = self._rhs(dt, self.theta, self._slope(slope_V1, "slope_V1"))
-        R: FloatArray = A @ np.concatenate([T1, T1 ** 4]) - b
+        R: FloatArray = A @ np.concatenate([T1, T1**4]) - b
         return R
 
     def jacobian_T(self, T1: npt.ArrayLike, dt: float) -> sp.csr_matrix:
@@ -556,7 +574,7 @@ class ThermalModel:
         dt = self._check_dt(dt)
         T1 = np.asarray(T1, dtype=float)
         _, _, A1, Mr, _ = self._ops(dt, self.theta)
-        return (A1 + Mr @ sp.diags(4.0 * T1 ** 3)).tocsr()
+        return (A1 + Mr @ sp.diags(4.0 * T1**3)).tocsr()
 
     def jacobian_slope(self, slope_V1: npt.ArrayLike, dt: float) -> sp.csr_matrix:
         """dR/dV'_1 = -theta alpha_s S0 (Mx diag(sin(beta - V'_1))) kron g(t + dt)  (n_dof x n_stations);
@@ -577,8 +595,7 @@ class ThermalModel:
         if T1.shape != (self.n_dof,):
             raise ValueError(f"T1 must have shape ({self.n_dof},), got {T1.shape}")
         if not np.all(np.isfinite(T1)):
-            raise ThermalSolverError("commit of a non-finite temperature field", time=self.t + dt,
-                                     iteration=0)
+            raise ThermalSolverError("commit of a non-finite temperature field", time=self.t + dt, iteration=0)
         sV = self._slope(slope_V1, "slope_V1")
         sW = self._slope(slope_W1, "slope_W1")
         self.t = self.t + dt
@@ -610,15 +627,19 @@ class ThermalModel:
             "T_s": T_s,
             "T_pert": np.hypot(T_c, T_s),
             "N_T": loads[:n].copy(),
-            "M_T_V": loads[n:2 * n].copy(),
-            "M_T_W": loads[2 * n:].copy(),
+            "M_T_V": loads[n : 2 * n].copy(),
+            "M_T_W": loads[2 * n :].copy(),
             "T_ring": Tm[self.n_stations // 2].copy(),
         }
 
     def scalar_outputs(self) -> dict[str, float]:
         """Scalar diagnostics: T_max, T_min (K), absorbed_power, emitted_power (W)."""
-        return {"T_max": float(self.T.max()), "T_min": float(self.T.min()),
-                "absorbed_power": self._absorbed(), "emitted_power": self._emitted()}
+        return {
+            "T_max": float(self.T.max()),
+            "T_min": float(self.T.min()),
+            "absorbed_power": self._absorbed(),
+            "emitted_power": self._emitted(),
+        }
 
     def energy(self) -> dict[str, float]:
         """stored = 1^T C T (J), absorbed = 1^T F_sol(V'_prev, t) (W), emitted = 1^T F_rad(T) (W)."""
@@ -628,4 +649,4 @@ class ThermalModel:
         return float(np.sum(self.solar_load(self.slope_V_prev, self.t)))
 
     def _emitted(self) -> float:
-        return float(self._sigeps * (self._m1 @ self.T ** 4) - self._f_med_sum)
+        return float(self._sigeps * (self._m1 @ self.T**4) - self._f_med_sum)

@@ -29,30 +29,44 @@ class ThermalParams(DeclaredParameters):
     rho: float = parameter(7010.0, "kg/m3", "density of the wall", gt=0.0)
     h: float = parameter(2.35e-4, "m", "wall thickness", gt=0.0)
     k: float = parameter(16.61, "W/(m.K)", "thermal conductivity of the wall", gt=0.0)
-    k_x: float | None = parameter(None, "W/(m.K)", "axial conductivity; not given: k", gt=0.0, unset=None,
-                                  kind=float)
-    k_s: float | None = parameter(None, "W/(m.K)", "circumferential conductivity; not given: k", gt=0.0,
-                                  unset=None, kind=float)
+    k_x: float | None = parameter(None, "W/(m.K)", "axial conductivity; not given: k", gt=0.0, unset=None, kind=float)
+    k_s: float | None = parameter(
+        None, "W/(m.K)", "circumferential conductivity; not given: k", gt=0.0, unset=None, kind=float
+    )
     R: float = parameter(1.092e-2, "m", "radius of the middle surface", gt=0.0)
     L: float = parameter(5.91, "m", "boom length", gt=0.0)
-    beta: float = parameter(0.0, "rad", "angle between the sun rays and the plane normal to the boom axis",
-                            ge=-math.pi / 2, le=math.pi / 2)
+    beta: float = parameter(
+        0.0, "rad", "angle between the sun rays and the plane normal to the boom axis", ge=-math.pi / 2, le=math.pi / 2
+    )
     Omega: float = parameter(0.0, "rad/s", "spin rate about the boom axis")
     T0: float = parameter(290.0, "K", "initial temperature (eq. (2))", gt=0.0)
     T_med: float = parameter(0.0, "K", "temperature of the radiation environment", ge=0.0)
-    T_root: float = parameter(math.nan, "K", "root temperature (Dirichlet at x = 0); not given: adiabatic root",
-                              gt=0.0, unset=math.nan)
-    T_ref: float = parameter(math.nan, "K", "stress-free reference temperature of the thermal loads; not given: T0",
-                             gt=0.0, unset=math.nan)
+    T_root: float = parameter(
+        math.nan, "K", "root temperature (Dirichlet at x = 0); not given: adiabatic root", gt=0.0, unset=math.nan
+    )
+    T_ref: float = parameter(
+        math.nan, "K", "stress-free reference temperature of the thermal loads; not given: T0", gt=0.0, unset=math.nan
+    )
     E: float = parameter(1.93e11, "Pa", "Young's modulus (thermal loads)", gt=0.0)
     alpha_T: float = parameter(1.692e-5, "1/K", "coefficient of thermal expansion")
-    n_T: float | None = parameter(None, "N/(m.K)", "axial thermal force of the wall laminate per unit contour "
-                                  "length and kelvin, reduced with N_ss = 0 (composite walls); not given: "
-                                  "E alpha_T h (isotropic)", unset=None, kind=float)
-    coupled: bool = parameter(True, "1", "true: flux factor cos(beta - V'); false: cos(beta) (the FMU's "
-                              "variant: thermal.fmu or thermal_uncoupled.fmu)", fmi=False)
-    theta: float = parameter(0.5, "1", "theta of the time integrator (0.5 Crank-Nicolson, 1 backward Euler)",
-                             ge=0.5, le=1.0)
+    n_T: float | None = parameter(
+        None,
+        "N/(m.K)",
+        "axial thermal force of the wall laminate per unit contour "
+        "length and kelvin, reduced with N_ss = 0 (composite walls); not given: "
+        "E alpha_T h (isotropic)",
+        unset=None,
+        kind=float,
+    )
+    coupled: bool = parameter(
+        True,
+        "1",
+        "true: flux factor cos(beta - V'); false: cos(beta) (the FMU's variant: thermal.fmu or thermal_uncoupled.fmu)",
+        fmi=False,
+    )
+    theta: float = parameter(
+        0.5, "1", "theta of the time integrator (0.5 Crank-Nicolson, 1 backward Euler)", ge=0.5, le=1.0
+    )
     n_x: int = parameter(30, "1", "number of axial elements (n_x + 1 stations)", ge=1, build_time=True)
     n_phi: int = parameter(24, "1", "number of circumferential elements", ge=8, multiple_of=4, build_time=True)
     newton_tol: float = parameter(1e-11, "K", "Newton convergence tolerance on max |dT|", gt=0.0)

@@ -33,8 +33,12 @@ class LinearStability:
     eigenvalues: np.ndarray
 
     def as_dict(self) -> dict:
-        return {"growth_rate_1_s": self.growth_rate_1_s, "frequency_rad_s": self.frequency_rad_s,
-                "T_mean_K": self.T_mean_K, "steady_tip_V_m": self.tip_V_m}
+        return {
+            "growth_rate_1_s": self.growth_rate_1_s,
+            "frequency_rad_s": self.frequency_rad_s,
+            "T_mean_K": self.T_mean_K,
+            "steady_tip_V_m": self.tip_V_m,
+        }
 
 
 def coupled_steady_state(thermal, beam, tol: float = 1e-9, max_iterations: int = 40):
@@ -91,15 +95,14 @@ def linear_stability(thermal_params, beam_params, section=None, n_modes: int = 4
     nT = T.size
     A = np.zeros((nT + 2 * m, nT + 2 * m))
     A[:nT, :nT] = a11
-    A[:nT, nT:nT + m] = a12
-    A[nT:nT + m, nT + m:] = np.eye(m)
-    A[nT + m:, :nT] = a31
-    A[nT + m:, nT:nT + m] = -np.diag(omega**2)
-    A[nT + m:, nT + m:] = -cm
+    A[:nT, nT : nT + m] = a12
+    A[nT : nT + m, nT + m :] = np.eye(m)
+    A[nT + m :, :nT] = a31
+    A[nT + m :, nT : nT + m] = -np.diag(omega**2)
+    A[nT + m :, nT + m :] = -cm
     lam = np.linalg.eigvals(A)
     omega1 = float(omega[0])
     near = lam[np.abs(np.abs(lam.imag) - omega1) < 0.05 * omega1]
     k = int(np.argmax(near.real))
     tip = float(beam.tip["tip_V"] @ u)
-    return LinearStability(complex(near[k]), float(near[k].real), float(abs(near[k].imag)), float(np.mean(T)), tip,
-                           lam)
+    return LinearStability(complex(near[k]), float(near[k].real), float(abs(near[k].imag)), float(np.mean(T)), tip, lam)

@@ -45,11 +45,19 @@ class MonolithicError(RuntimeError):
 class MonolithicSolver:
     """Coupled thermal + structural time stepping with Newton–Raphson per Newmark step."""
 
-    def __init__(self, thermal: ThermalModel, beam: BeamModel, tol_T: float = 1e-11, tol_u: float = 1e-12,
-                 max_iterations: int = 50) -> None:
+    def __init__(
+        self,
+        thermal: ThermalModel,
+        beam: BeamModel,
+        tol_T: float = 1e-11,
+        tol_u: float = 1e-12,
+        max_iterations: int = 50,
+    ) -> None:
         if thermal.n_stations != beam.n_stations:
-            raise ValueError(f"thermal model has {thermal.n_stations} stations but the beam has "
-                             f"{beam.n_stations}; both must use the same number of axial elements")
+            raise ValueError(
+                f"thermal model has {thermal.n_stations} stations but the beam has "
+                f"{beam.n_stations}; both must use the same number of axial elements"
+            )
         self.thermal = thermal
         self.beam = beam
         self.tol_T = tol_T
@@ -128,10 +136,11 @@ class MonolithicSolver:
             r_U = Keff @ u1 - b - self.G @ self.loads(T1)
             rhs = np.concatenate([r_T, r_U])
             if not np.all(np.isfinite(rhs)):
-                raise MonolithicError(f"monolithic Newton: non-finite residual at t = {t1:g} s, iteration {k}",
-                                      t1, k, math.nan)
+                raise MonolithicError(
+                    f"monolithic Newton: non-finite residual at t = {t1:g} s, iteration {k}", t1, k, math.nan
+                )
             dz = self._lu.solve(rhs)
-            dT, du = dz[: self.nT], dz[self.nT:]
+            dT, du = dz[: self.nT], dz[self.nT :]
             T1 -= dT
             u1 -= du
             nT = float(np.max(np.abs(dT)))
@@ -139,8 +148,11 @@ class MonolithicSolver:
             # at long steps K_eff ~ K is ill-conditioned and the double-precision structural residual has a
             # rounding floor ~ eps cond(K) |u|: once the update stops contracting there (nT within 1e3 tol_T,
             # du within 1e-8 |u|), the iterate is converged to rounding; u1 is recomputed below anyway
-            stalled = (k > 3 and nT / prev > 0.5 and nT <= 1e3 * self.tol_T
-                       and nu <= 1e-8 * float(np.max(np.abs(u1)))) if math.isfinite(prev) else False
+            stalled = (
+                (k > 3 and nT / prev > 0.5 and nT <= 1e3 * self.tol_T and nu <= 1e-8 * float(np.max(np.abs(u1))))
+                if math.isfinite(prev)
+                else False
+            )
             if (nT <= self.tol_T and nu <= self.tol_u) or stalled:
                 self.last_iterations = k
                 # the structural block is linear: take u1 from the beam's own (refined) Newmark solve with
@@ -158,15 +170,24 @@ class MonolithicSolver:
                 prev = math.inf
         raise MonolithicError(
             f"monolithic Newton did not converge at t = {t1:g} s after {self.max_iterations} iterations "
-            f"(last |dT| = {nT:.3e} K, |du| = {nu:.3e} m)", t1, self.max_iterations, nT)
+            f"(last |dT| = {nT:.3e} K, |du| = {nu:.3e} m)",
+            t1,
+            self.max_iterations,
+            nT,
+        )
 
     # ------------------------------------------------------------------------------------ outputs
     def outputs(self) -> dict[str, dict]:
         """Outputs by component, with the FMUs' variable names (thermal: T_mean, ..., T_max; structure:
         slope_V, ..., tip_V)."""
-        return {"thermal": {**self.thermal.outputs(), **self.thermal.scalar_outputs(),
-                            "newton_iterations": float(self.last_iterations)},
-                "structure": self.beam.outputs()}
+        return {
+            "thermal": {
+                **self.thermal.outputs(),
+                **self.thermal.scalar_outputs(),
+                "newton_iterations": float(self.last_iterations),
+            },
+            "structure": self.beam.outputs(),
+        }
 
     def sample(self, variables: list[tuple[str, str]]) -> np.ndarray:
         """Values of (component, variable) pairs such as ("thermal", "T_mean[3]"), ("structure", "tip_V")."""

@@ -48,8 +48,10 @@ def measured_growth_rate(t: np.ndarray, v: np.ndarray) -> tuple[float, float]:
     span = float(t[-1] - t[0])
     period = dominant_period(t, v)
     if not (np.isfinite(period) and 6 * period <= span):
-        raise ValueError(f"the record of {span:g} s holds fewer than 6 periods of its oscillation "
-                         f"({period:g} s): too short to measure a growth rate")
+        raise ValueError(
+            f"the record of {span:g} s holds fewer than 6 periods of its oscillation "
+            f"({period:g} s): too short to measure a growth rate"
+        )
     stop = float(t[-1])
     t1 = min(t[0] + 0.4 * span, stop - 3 * period)
     a1 = oscillation_amplitude(t, v, t1 - 2 * period, t1, period)

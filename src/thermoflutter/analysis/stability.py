@@ -105,10 +105,21 @@ def one_mode_stability(thermal_params, beam_params, section=None, T_mean: float 
     eta_c = eta_critical(kappa, zeta)
     roots = cubic_roots(kappa, eta, zeta)
     return OneModeStability(
-        omega1_rad_s=omega1, tau_s=tau, theta_star_K=theta_star, T_mean_K=T_mean, B_m=B, kappa=kappa, eta=eta,
-        eta_critical=eta_c, margin=eta_c - eta, stable=bool(-1.0 < eta < eta_c), zeta=zeta,
-        zeta_critical=critical_damping(kappa, eta), flutter_frequency_rad_s=omega1 * math.sqrt(1 + 2 * zeta * kappa),
-        growth_rate_one_mode_1_s=float(np.max(roots.real)) * omega1)
+        omega1_rad_s=omega1,
+        tau_s=tau,
+        theta_star_K=theta_star,
+        T_mean_K=T_mean,
+        B_m=B,
+        kappa=kappa,
+        eta=eta,
+        eta_critical=eta_c,
+        margin=eta_c - eta,
+        stable=bool(-1.0 < eta < eta_c),
+        zeta=zeta,
+        zeta_critical=critical_damping(kappa, eta),
+        flutter_frequency_rad_s=omega1 * math.sqrt(1 + 2 * zeta * kappa),
+        growth_rate_one_mode_1_s=float(np.max(roots.real)) * omega1,
+    )
 
 
 def steady_mean_temperature(thermal_params) -> float:
@@ -147,8 +158,9 @@ def _feedback_rotating(t: float, mu: float, feedback: str) -> np.ndarray:
     return np.outer(n, n)
 
 
-def rotating_frame_matrix(t: float, kappa: float, eta: float, zeta: float, mu: float, feedback: str = "KK",
-                          damping: str = "rotating") -> np.ndarray:
+def rotating_frame_matrix(
+    t: float, kappa: float, eta: float, zeta: float, mu: float, feedback: str = "KK", damping: str = "rotating"
+) -> np.ndarray:
     """A(t) of x' = A(t) x, x = (q1, q2, q1', q2', p1, p2), time in units of 1/omega_1: Ko & Kim eq. (16)
     in the rotating frame (thermal-notes §4.1),
 
@@ -162,8 +174,9 @@ def rotating_frame_matrix(t: float, kappa: float, eta: float, zeta: float, mu: f
     return np.block([[Z2, I2, Z2], [-K, -C, -I2], [kappa * eta * F, Z2, -kappa * I2]])
 
 
-def inertial_frame_matrix(kappa: float, eta: float, zeta: float, mu: float, feedback: str = "KK",
-                          damping: str = "rotating") -> np.ndarray:
+def inertial_frame_matrix(
+    kappa: float, eta: float, zeta: float, mu: float, feedback: str = "KK", damping: str = "rotating"
+) -> np.ndarray:
     """The same system in the inertial frame (Q = R(mu t) q, P = R(mu t) p), constant coefficients:
     Q'' + 2 zeta (Q' [- mu J Q]) + Q = -P,  kappa^-1 (P' - mu J P) + P = eta E Q, E = e_Y e_Y^T (KK) or I (ISO);
     [- mu J Q] with damping in the rotating frame (material damping)."""
@@ -173,8 +186,16 @@ def inertial_frame_matrix(kappa: float, eta: float, zeta: float, mu: float, feed
     return np.block([[Z2, I2, Z2], [-K, -2 * zeta * I2, -I2], [kappa * eta * E, Z2, -kappa * I2 + mu * _J]])
 
 
-def floquet_multipliers(kappa: float, eta: float, zeta: float, mu: float, feedback: str = "KK",
-                        damping: str = "rotating", period: float | None = None, rtol: float = 1e-12) -> np.ndarray:
+def floquet_multipliers(
+    kappa: float,
+    eta: float,
+    zeta: float,
+    mu: float,
+    feedback: str = "KK",
+    damping: str = "rotating",
+    period: float | None = None,
+    rtol: float = 1e-12,
+) -> np.ndarray:
     """Floquet multipliers: eigenvalues of the monodromy matrix of the rotating-frame periodic system over
     ``period`` (default 2 pi / mu, a whole turn, over which the frame returns to itself), by integrating the
     fundamental matrix (DOP853)."""
@@ -192,7 +213,8 @@ def floquet_multipliers(kappa: float, eta: float, zeta: float, mu: float, feedba
     return np.linalg.eigvals(sol.y[:, -1].reshape(6, 6))
 
 
-def spinning_growth_rate(kappa: float, eta: float, zeta: float, mu: float, feedback: str = "KK",
-                         damping: str = "rotating") -> float:
+def spinning_growth_rate(
+    kappa: float, eta: float, zeta: float, mu: float, feedback: str = "KK", damping: str = "rotating"
+) -> float:
     """Largest real part (units of omega_1) of the inertial-frame LTI system: > 0 unstable."""
     return float(np.max(np.linalg.eigvals(inertial_frame_matrix(kappa, eta, zeta, mu, feedback, damping)).real))

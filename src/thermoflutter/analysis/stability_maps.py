@@ -22,8 +22,12 @@ from thermoflutter.analysis.stability import eta_critical, one_mode_stability, s
 ZETAS_NONSPINNING = (1e-2, 1e-3, 1e-4)
 ZETAS_SPINNING = (2e-3, 1e-3, 5e-4)
 BETA = math.radians(80.0)
-LAYUPS = {"[30/-30]s": "gr_ep_tube_30.toml", "[45/-45]s": "gr_ep_tube_45.toml", "[60/-60]s": "gr_ep_tube_60.toml",
-          "[0/45/-45/90]s": "gr_ep_tube_qi.toml"}
+LAYUPS = {
+    "[30/-30]s": "gr_ep_tube_30.toml",
+    "[45/-45]s": "gr_ep_tube_45.toml",
+    "[60/-60]s": "gr_ep_tube_60.toml",
+    "[0/45/-45/90]s": "gr_ep_tube_qi.toml",
+}
 
 
 def boundary_curves(zetas=ZETAS_NONSPINNING, kappa=None) -> dict:
@@ -77,14 +81,21 @@ def figure_data(figure: int) -> dict:
     if figure == 11:
         return {**boundary_curves(), "points": [_hst_point(L) for L in (2.0, 4.0, 5.91, 8.0, 12.0)]}
     if figure == 13:
-        return {**boundary_curves(), "points": [_composite_point(sections / LAYUPS["[45/-45]s"], L)
-                                                for L in (2.0, 4.0, 5.91, 8.0)]}
+        return {
+            **boundary_curves(),
+            "points": [_composite_point(sections / LAYUPS["[45/-45]s"], L) for L in (2.0, 4.0, 5.91, 8.0)],
+        }
     if figure == 14:
-        return {**boundary_curves(), "points": [_composite_point(sections / f, label=name)
-                                                for name, f in LAYUPS.items()]}
+        return {
+            **boundary_curves(),
+            "points": [_composite_point(sections / f, label=name) for name, f in LAYUPS.items()],
+        }
     if figure in (15, 16):
-        kappas = {"HST kappa = 0.0353": 0.0353} if figure == 15 else {"[60/-60]s kappa = 0.0532": 0.0532,
-                                                                       "[45/-45]s kappa = 0.0964": 0.0964}
+        kappas = (
+            {"HST kappa = 0.0353": 0.0353}
+            if figure == 15
+            else {"[60/-60]s kappa = 0.0532": 0.0532, "[45/-45]s kappa = 0.0964": 0.0964}
+        )
         zetas = ZETAS_SPINNING if figure == 15 else (1e-3,)
         mu = np.linspace(0.05, 1.5, 59)
         curves = {}
@@ -92,7 +103,8 @@ def figure_data(figure: int) -> dict:
             for z in zetas:
                 curves[f"{name}, zeta = {z:g}"] = {
                     "eta_plus": [spinning_boundary(kappa, z, m, +1) for m in mu],
-                    "eta_minus": [spinning_boundary(kappa, z, m, -1) for m in mu]}
+                    "eta_minus": [spinning_boundary(kappa, z, m, -1) for m in mu],
+                }
         return {"mu": mu.tolist(), "curves": curves, "model": "KK feedback, damping in the rotating frame"}
     raise ValueError(f"figure = {figure!r}: one of 10, 11, 13, 14, 15, 16")
 
@@ -132,7 +144,7 @@ def plot_figure(figure: int, data: dict, out: Path) -> Path:
     else:
         mu = np.array(data["mu"])
         for name, c in data["curves"].items():
-            line, = ax.plot(mu, c["eta_plus"], lw=1.2, label=name)
+            (line,) = ax.plot(mu, c["eta_plus"], lw=1.2, label=name)
             ax.plot(mu, c["eta_minus"], lw=1.2, color=line.get_color(), ls="--")
         ax.set_yscale("symlog", linthresh=1e-4)
         ax.set_xlabel("mu = Omega / omega_1")

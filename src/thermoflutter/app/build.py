@@ -52,8 +52,10 @@ def source_root() -> Path:
     for cand in (here.parents[3], here.parents[1] / "_project"):
         if (cand / "fmus" / "thermal" / "thermal_fmu.py").is_file():
             return cand
-    raise BuildError(f"cannot find the FMU sources (fmus/thermal/thermal_fmu.py) in {here.parents[3]} or "
-                     f"{here.parents[1] / '_project'}: reinstall thermoflutter")
+    raise BuildError(
+        f"cannot find the FMU sources (fmus/thermal/thermal_fmu.py) in {here.parents[3]} or "
+        f"{here.parents[1] / '_project'}: reinstall thermoflutter"
+    )
 
 
 @dataclass(frozen=True)
@@ -67,13 +69,27 @@ class FmuRecipe:
 
 _COMMON = ("fmus/common/fmu_support", "fmus/common/parameter_schema")  # shipped in every FMU
 RECIPES = {
-    "thermal": FmuRecipe("thermal.fmu", "fmus/thermal/thermal_fmu.py", ("fmus/thermal/thermal_facade.py",),
-                         ("fmus/thermal/thermal_fe", *_COMMON), "thermal_build.json"),
-    "thermal_uncoupled": FmuRecipe("thermal_uncoupled.fmu", "fmus/thermal/thermal_uncoupled_fmu.py",
-                                   ("fmus/thermal/thermal_facade.py",), ("fmus/thermal/thermal_fe", *_COMMON),
-                                   "thermal_build.json"),
-    "structure": FmuRecipe("structure.fmu", "fmus/structure/structure_fmu.py", (),
-                           ("fmus/structure/beam_fe", *_COMMON), "structure_build.json"),
+    "thermal": FmuRecipe(
+        "thermal.fmu",
+        "fmus/thermal/thermal_fmu.py",
+        ("fmus/thermal/thermal_facade.py",),
+        ("fmus/thermal/thermal_fe", *_COMMON),
+        "thermal_build.json",
+    ),
+    "thermal_uncoupled": FmuRecipe(
+        "thermal_uncoupled.fmu",
+        "fmus/thermal/thermal_uncoupled_fmu.py",
+        ("fmus/thermal/thermal_facade.py",),
+        ("fmus/thermal/thermal_fe", *_COMMON),
+        "thermal_build.json",
+    ),
+    "structure": FmuRecipe(
+        "structure.fmu",
+        "fmus/structure/structure_fmu.py",
+        (),
+        ("fmus/structure/beam_fe", *_COMMON),
+        "structure_build.json",
+    ),
 }
 
 _BUILD_ONE = r"""
@@ -125,15 +141,23 @@ def fmu_requirements(root: Path) -> str:
     from importlib.metadata import version
 
     built_with = ", ".join(f"{n} {version(n)}" for n in FMU_REQUIREMENTS)
-    lines = ["# Python packages this FMU imports in the host's interpreter; install them with",
-             "#   pythonfmu deploy -f <this FMU>",
-             f"# built and tested with Python {sys.version.split()[0]}, {built_with}",
-             *(by_name[n] for n in FMU_REQUIREMENTS)]
+    lines = [
+        "# Python packages this FMU imports in the host's interpreter; install them with",
+        "#   pythonfmu deploy -f <this FMU>",
+        f"# built and tested with Python {sys.version.split()[0]}, {built_with}",
+        *(by_name[n] for n in FMU_REQUIREMENTS),
+    ]
     return "\n".join(lines) + "\n"
 
 
-def build_fmu(kind: str, dist: Path, config: dict, root: Path | None = None, loader: Path | None = None,
-              python_env: native_loader.PythonEnvironment | None = None) -> Path:
+def build_fmu(
+    kind: str,
+    dist: Path,
+    config: dict,
+    root: Path | None = None,
+    loader: Path | None = None,
+    python_env: native_loader.PythonEnvironment | None = None,
+) -> Path:
     """Build one FMU (``thermal``, ``thermal_uncoupled`` or ``structure``) into ``dist``; with ``loader`` (a
     compiled :mod:`~thermoflutter.app.native_loader`), install it in front of the stock library."""
     root = root or source_root()
@@ -158,8 +182,12 @@ def build_fmu(kind: str, dist: Path, config: dict, root: Path | None = None, loa
         requirements = staging / "requirements.txt"
         requirements.write_text(fmu_requirements(root))
         project.append(str(requirements))
-        proc = subprocess.run([sys.executable, "-c", _BUILD_ONE, str(staging), str(script), str(out), *project],
-                              capture_output=True, text=True, cwd=tmp)
+        proc = subprocess.run(
+            [sys.executable, "-c", _BUILD_ONE, str(staging), str(script), str(out), *project],
+            capture_output=True,
+            text=True,
+            cwd=tmp,
+        )
         if proc.returncode != 0 or not out.exists():
             raise BuildError(f"pythonfmu failed to build {recipe.file_name}:\n{proc.stdout}\n{proc.stderr}")
     postprocess_model_description(out, fmu_parameter_schema(kind))
@@ -173,9 +201,11 @@ def compile_loader_or_warn(root: Path, folder: Path, log=print) -> Path | None:
     compiler that fails on our source is an error, not a fallback."""
     compiler = native_loader.c_compiler()
     if compiler is None:
-        log("warning: no C compiler ($CC, cc or gcc): the FMUs carry pythonfmu's stock binary, which needs "
+        log(
+            "warning: no C compiler ($CC, cc or gcc): the FMUs carry pythonfmu's stock binary, which needs "
             "LD_PRELOAD of libpython in hosts without Python and can abort at exit (docs/hosts.md); install a C "
-            "compiler and rebuild")
+            "compiler and rebuild"
+        )
         return None
     try:
         return native_loader.compile_loader(root, folder / "fmu_loader.so", compiler)
@@ -277,10 +307,12 @@ def validate_fmus(paths: list[Path]) -> dict[str, list[str]]:
 def hst_system(thermal_fmu: str, n_stations: int, name: str, parameter_set: str = "hst") -> SystemSpec:
     """The boom system: ``thermal`` and ``structure`` with slope -> thermal, loads -> structure, parameters
     from ``resources/<parameter_set>_thermal.ssv`` and ``..._structure.ssv``."""
-    th = ComponentSpec("thermal", f"resources/{thermal_fmu}",
-                       parameter_sources=[f"resources/{parameter_set}_thermal.ssv"])
-    st = ComponentSpec("structure", "resources/structure.fmu",
-                       parameter_sources=[f"resources/{parameter_set}_structure.ssv"])
+    th = ComponentSpec(
+        "thermal", f"resources/{thermal_fmu}", parameter_sources=[f"resources/{parameter_set}_thermal.ssv"]
+    )
+    st = ComponentSpec(
+        "structure", "resources/structure.fmu", parameter_sources=[f"resources/{parameter_set}_structure.ssv"]
+    )
     conns: list[Connection] = []
     for i in range(1, n_stations + 1):
         for var in ("slope_V", "slope_W"):
@@ -297,20 +329,36 @@ def hst_system(thermal_fmu: str, n_stations: int, name: str, parameter_set: str 
     for i in range(1, n_stations + 1):
         for var in ("T_mean", "T_pert"):
             th.connectors.append(Connector(f"{var}[{i}]", "output", "K"))
-    return SystemSpec(name=name, components={"thermal": th, "structure": st}, connections=conns,
-                      start_time=0.0, stop_time=1000.0, step_size=0.1,
-                      coupling={"scheme": "gauss-seidel", "iterative": "true", "rtol": "1e-8",
-                                "atol": "1e-14", "maxIterations": "50", "order": "thermal,structure"})
+    return SystemSpec(
+        name=name,
+        components={"thermal": th, "structure": st},
+        connections=conns,
+        start_time=0.0,
+        stop_time=1000.0,
+        step_size=0.1,
+        coupling={
+            "scheme": "gauss-seidel",
+            "iterative": "true",
+            "rtol": "1e-8",
+            "atol": "1e-14",
+            "maxIterations": "50",
+            "order": "thermal,structure",
+        },
+    )
 
 
 # composite booms of the paper (Fig. 9): parameter set name -> TOML cross section
-COMPOSITE_SYSTEMS = {"gr_ep_30": "examples/sections/gr_ep_tube_30.toml",
-                     "gr_ep_45": "examples/sections/gr_ep_tube_45.toml"}
+COMPOSITE_SYSTEMS = {
+    "gr_ep_30": "examples/sections/gr_ep_tube_30.toml",
+    "gr_ep_45": "examples/sections/gr_ep_tube_45.toml",
+}
 
 
 # spinning booms: parameter set -> (base parameter set, spin rate Omega in rad/s, written into both FMUs' sets)
-SPINNING_SYSTEMS = {"hst_spinning": ("hst", 0.59694),        # Omega = omega_1 / 2 of the HST boom
-                    "gr_ep_45_spinning": ("gr_ep_45", 0.19)}  # Omega ~ omega_1 / 2 of the [45/-45]s boom
+SPINNING_SYSTEMS = {
+    "hst_spinning": ("hst", 0.59694),  # Omega = omega_1 / 2 of the HST boom
+    "gr_ep_45_spinning": ("gr_ep_45", 0.19),
+}  # Omega ~ omega_1 / 2 of the [45/-45]s boom
 
 
 # stress case of the coupling algorithms (docs/coupling.md): a physically stronger boom than HST - low conductivity
@@ -318,16 +366,22 @@ SPINNING_SYSTEMS = {"hst_spinning": ("hst", 0.59694),        # Omega = omega_1 /
 # incidence (beta = 89 deg), 5 % damping. At 50 s macro steps plain Gauss-Seidel stalls (~73 passes per step:
 # no convergence within the default 50), Aitken needs ~23 and IQN-ILS ~7 (docs/coupling.md).
 # Parameter set -> (base, thermal overrides, structure overrides).
-VARIANT_SYSTEMS = {"strong_coupling": ("hst", {"beta": math.radians(89.0), "k": 0.5, "alpha_T": 3e-4, "L": 20.0},
-                                       {"L": 20.0, "zeta": 0.05})}
+VARIANT_SYSTEMS = {
+    "strong_coupling": (
+        "hst",
+        {"beta": math.radians(89.0), "k": 0.5, "alpha_T": 3e-4, "L": 20.0},
+        {"L": 20.0, "zeta": 0.05},
+    )
+}
 
 
 def ssv_sources(root: Path, parameter_set: str = "hst") -> dict[str, Path]:
     return {f"{parameter_set}_{c}.ssv": root / "ssp" / f"{parameter_set}_{c}.ssv" for c in ("thermal", "structure")}
 
 
-def build_all(dist: Path, n_el: int = DEFAULT_ELEMENTS, n_phi: int = DEFAULT_CIRCUMFERENTIAL,
-              log=print) -> dict[str, Path]:
+def build_all(
+    dist: Path, n_el: int = DEFAULT_ELEMENTS, n_phi: int = DEFAULT_CIRCUMFERENTIAL, log=print
+) -> dict[str, Path]:
     """Build the three FMUs, validate them, and pack ``hst_coupled.ssp`` and ``hst_uncoupled.ssp``."""
     if n_el < 1:
         raise BuildError(f"elements = {n_el} is out of range: must be an integer >= 1")
@@ -338,12 +392,13 @@ def build_all(dist: Path, n_el: int = DEFAULT_ELEMENTS, n_phi: int = DEFAULT_CIR
     thermal_cfg = {"n_x": n_el, "n_phi": n_phi}
     python_env = native_loader.build_python_environment()
     if not python_env.libpython:
-        log("warning: this Python has no shared libpython (built without --enable-shared): the FMUs run in "
-            "Python hosts only")
+        log(
+            "warning: this Python has no shared libpython (built without --enable-shared): the FMUs run in "
+            "Python hosts only"
+        )
     with tempfile.TemporaryDirectory(prefix="tf_loader_") as tmp:
         loader = compile_loader_or_warn(root, Path(tmp), log)
-        for kind, cfg in (("thermal", thermal_cfg), ("thermal_uncoupled", thermal_cfg),
-                          ("structure", {"n_el": n_el})):
+        for kind, cfg in (("thermal", thermal_cfg), ("thermal_uncoupled", thermal_cfg), ("structure", {"n_el": n_el})):
             built[kind] = build_fmu(kind, dist, cfg, root, loader, python_env)
             log(f"built {built[kind]} ({'thermoflutter loader' if loader else 'stock pythonfmu binary'})")
     problems = validate_fmus(list(built.values()))
@@ -361,8 +416,11 @@ def build_all(dist: Path, n_el: int = DEFAULT_ELEMENTS, n_phi: int = DEFAULT_CIR
     for pset in [*COMPOSITE_SYSTEMS, *SPINNING_SYSTEMS, *VARIANT_SYSTEMS]:
         ssp_name = f"{pset}_coupled" if pset in COMPOSITE_SYSTEMS else pset
         ssd = system_to_ssd(hst_system(built["thermal"].name, n_el + 1, ssp_name, parameter_set=pset))
-        resources = {built["thermal"].name: built["thermal"], "structure.fmu": built["structure"],
-                     **ssv_sources(root, pset)}
+        resources = {
+            built["thermal"].name: built["thermal"],
+            "structure.fmu": built["structure"],
+            **ssv_sources(root, pset),
+        }
         built[ssp_name] = pack_ssp(dist / f"{ssp_name}.ssp", ssd, resources)
         log(f"packed {built[ssp_name]}")
     return built

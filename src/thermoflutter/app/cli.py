@@ -56,8 +56,12 @@ def cmd_build(args: argparse.Namespace) -> int:
             print(f"wrote {p}")
         return 0
     try:
-        built = build_all(Path(args.dist), n_el=args.elements, n_phi=args.circumferential,
-                          log=(lambda m: None) if args.json else print)
+        built = build_all(
+            Path(args.dist),
+            n_el=args.elements,
+            n_phi=args.circumferential,
+            log=(lambda m: None) if args.json else print,
+        )
     except BuildError as exc:
         _err(str(exc))
         return 1
@@ -71,7 +75,8 @@ def cmd_validate(args: argparse.Namespace) -> int:
     from fmpy.validation import validate_fmu
 
     paths = [Path(p) for p in args.paths] or sorted(Path(args.dist).glob("*.fmu")) + sorted(
-        Path(args.dist).glob("*.ssp"))
+        Path(args.dist).glob("*.ssp")
+    )
     if not paths:
         _err(f"nothing to validate: no .fmu or .ssp in {args.dist} (run `thermoflutter build` first)")
         return 1
@@ -158,10 +163,19 @@ def cmd_run(args: argparse.Namespace) -> int:
     from thermoflutter.app.runner import RunOptions, run
     from thermoflutter.io.system import InputError, prepare
 
-    opts = RunOptions(stop=args.stop, step=args.step, start=args.start, coupling=args.coupling,
-                      explicit=args.explicit, order=tuple(args.order.split(",")), record=args.record,
-                      output_interval=args.output_interval, progress=False if args.json else None,
-                      integrator_order=args.integrator_order, settings=coupling_settings(args))
+    opts = RunOptions(
+        stop=args.stop,
+        step=args.step,
+        start=args.start,
+        coupling=args.coupling,
+        explicit=args.explicit,
+        order=tuple(args.order.split(",")),
+        record=args.record,
+        output_interval=args.output_interval,
+        progress=False if args.json else None,
+        integrator_order=args.integrator_order,
+        settings=coupling_settings(args),
+    )
     try:
         opts.validate()
         prepared = prepare(args.ssp, args.set)
@@ -190,14 +204,19 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.json:
         _print_json(s)
     else:
-        print(f"{s['status']}: {s['coupling']} coupling, {s['macro_steps']} macro steps to t = "
-              f"{s['reached_time_s']:g} s in {s['wall_time_s']:.2f} s wall ({s['time_per_step_ms']:.2f} ms/step); "
-              f"{s['iterations_total']} iterations ({s['iterations_per_step']:.2f}/step, max "
-              f"{s['iterations_max']}); peak |tip_V| = {s['tip_deflection_peak_m']:.6g} m"
-              + (f"; results in {out}" if out else ""))
+        print(
+            f"{s['status']}: {s['coupling']} coupling, {s['macro_steps']} macro steps to t = "
+            f"{s['reached_time_s']:g} s in {s['wall_time_s']:.2f} s wall ({s['time_per_step_ms']:.2f} ms/step); "
+            f"{s['iterations_total']} iterations ({s['iterations_per_step']:.2f}/step, max "
+            f"{s['iterations_max']}); peak |tip_V| = {s['tip_deflection_peak_m']:.6g} m"
+            + (f"; results in {out}" if out else "")
+        )
         if s.get("nonconverged_steps"):
-            print(f"thermoflutter: warning: {s['nonconverged_steps']} macro step(s) accepted without coupling "
-                  "convergence (--accept-nonconverged)", file=sys.stderr)
+            print(
+                f"thermoflutter: warning: {s['nonconverged_steps']} macro step(s) accepted without coupling "
+                "convergence (--accept-nonconverged)",
+                file=sys.stderr,
+            )
         if s.get("timing"):
             print(format_timing(s["timing"]))
     if not result.ok:
@@ -231,8 +250,13 @@ def _coupling_flags() -> list[tuple[str, dict[str, Any]]]:
             kw["type"] = meta.get("type") or (type(default) if default is not None else float)
             if "choices" in meta:
                 kw["choices"] = list(meta["choices"])
-            shown = "" if default is None else f" (default {default:g})" if isinstance(default, float) \
+            shown = (
+                ""
+                if default is None
+                else f" (default {default:g})"
+                if isinstance(default, float)
                 else f" (default {default})"
+            )
             kw["help"] = meta["help"] + shown
         flags.append((flag, kw))
     return flags
@@ -290,9 +314,18 @@ def cmd_modes(args: argparse.Namespace) -> int:
         modes = model.modes(args.count)
     finally:
         prepared.close()
-    rows = [{"index": i + 1, "frequency_hz": float(m["frequency_hz"]), "omega_rad_s": float(m["omega_rad_s"]),
-             "type": m["type"], "whirl": m.get("whirl", "none"), "stable": bool(m.get("stable", True)),
-             "growth_rate_1_s": float(m.get("growth_rate_1_s", 0.0))} for i, m in enumerate(modes)]
+    rows = [
+        {
+            "index": i + 1,
+            "frequency_hz": float(m["frequency_hz"]),
+            "omega_rad_s": float(m["omega_rad_s"]),
+            "type": m["type"],
+            "whirl": m.get("whirl", "none"),
+            "stable": bool(m.get("stable", True)),
+            "growth_rate_1_s": float(m.get("growth_rate_1_s", 0.0)),
+        }
+        for i, m in enumerate(modes)
+    ]
     if args.plot:
         from thermoflutter.app.plotting import plot_modes
 
@@ -302,11 +335,15 @@ def cmd_modes(args: argparse.Namespace) -> int:
     else:
         if model.Omega != 0.0:
             print(f"spin rate Omega = {model.Omega:g} rad/s: frequencies in the rotating frame")
-        print(f"{'mode':>4}  {'frequency [Hz]':>15}  {'omega [rad/s]':>14}  {'growth [1/s]':>13}  "
-              f"{'type':<11} {'whirl':<9} stable")
+        print(
+            f"{'mode':>4}  {'frequency [Hz]':>15}  {'omega [rad/s]':>14}  {'growth [1/s]':>13}  "
+            f"{'type':<11} {'whirl':<9} stable"
+        )
         for r in rows:
-            print(f"{r['index']:>4}  {r['frequency_hz']:>15.6g}  {r['omega_rad_s']:>14.6g}  "
-                  f"{r['growth_rate_1_s'] + 0.0:>13.4g}  {r['type']:<11} {r['whirl']:<9} {r['stable']}")  # no -0
+            print(
+                f"{r['index']:>4}  {r['frequency_hz']:>15.6g}  {r['omega_rad_s']:>14.6g}  "
+                f"{r['growth_rate_1_s'] + 0.0:>13.4g}  {r['type']:<11} {r['whirl']:<9} {r['stable']}"
+            )  # no -0
     return 0
 
 
@@ -329,8 +366,7 @@ def _spin_sweep(args: argparse.Namespace, params, section) -> int:
 
         plot_spin_sweep(mu, ratio, Path(args.plot))
     if args.json:
-        _print_json({"omega1_rad_s": omega1, "mu": mu.tolist(), "frequency_ratio": ratio.tolist(),
-                     "frame": "rotating"})
+        _print_json({"omega1_rad_s": omega1, "mu": mu.tolist(), "frequency_ratio": ratio.tolist(), "frame": "rotating"})
     else:
         print(f"rotating-frame frequencies / omega_1 (omega_1 = {omega1:.6g} rad/s) against mu = Omega / omega_1")
         print(f"{'mu':>6}  " + "  ".join(f"{'mode ' + str(k + 1):>9}" for k in range(args.count)))
@@ -353,8 +389,9 @@ def cmd_stability(args: argparse.Namespace) -> int:
         if prepared.parameters.get("structure", {}).get("Omega", 0.0):
             _err("the one-mode criterion of eq. (15) is for the non-spinning boom (structure.Omega = 0)")
             return 2
-        r = one_mode_stability(prepared.thermal_params(), prepared.beam_params(), prepared.beam_section(),
-                               T_mean=args.T_mean)
+        r = one_mode_stability(
+            prepared.thermal_params(), prepared.beam_params(), prepared.beam_section(), T_mean=args.T_mean
+        )
         full = None
         if not args.one_mode_only:
             from thermoflutter.analysis.linear_stability import linear_stability
@@ -364,14 +401,27 @@ def cmd_stability(args: argparse.Namespace) -> int:
         prepared.close()
     d = r.as_dict()
     if full is not None:
-        d.update(growth_rate_1_s=full.growth_rate_1_s, full_model_frequency_rad_s=full.frequency_rad_s,
-                 full_model_T_mean_K=full.T_mean_K, full_model_stable=bool(full.growth_rate_1_s <= 0.0))
+        d.update(
+            growth_rate_1_s=full.growth_rate_1_s,
+            full_model_frequency_rad_s=full.frequency_rad_s,
+            full_model_T_mean_K=full.T_mean_K,
+            full_model_stable=bool(full.growth_rate_1_s <= 0.0),
+        )
     if args.json:
         _print_json(d)
     else:
-        units = {"omega1_rad_s": "rad/s", "tau_s": "s", "theta_star_K": "K", "T_mean_K": "K", "B_m": "m",
-                 "flutter_frequency_rad_s": "rad/s", "growth_rate_one_mode_1_s": "1/s", "growth_rate_1_s": "1/s",
-                 "full_model_frequency_rad_s": "rad/s", "full_model_T_mean_K": "K"}
+        units = {
+            "omega1_rad_s": "rad/s",
+            "tau_s": "s",
+            "theta_star_K": "K",
+            "T_mean_K": "K",
+            "B_m": "m",
+            "flutter_frequency_rad_s": "rad/s",
+            "growth_rate_one_mode_1_s": "1/s",
+            "growth_rate_1_s": "1/s",
+            "full_model_frequency_rad_s": "rad/s",
+            "full_model_T_mean_K": "K",
+        }
         print("one-mode thermal-flutter criterion (Ko & Kim eq. (15))")
         for k, v in d.items():
             print(f"  {k:<26} {v!s:>14} {units.get(k, '')}")
@@ -402,9 +452,18 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from thermoflutter.io.system import InputError
 
     try:
-        summary = run_sweep(args.ssp, args.grid, args.set, args.mode, Path(args.out), scheduler=args.scheduler,
-                            workers=args.workers, stop=args.stop, step=args.step,
-                            progress=False if args.json else None)
+        summary = run_sweep(
+            args.ssp,
+            args.grid,
+            args.set,
+            args.mode,
+            Path(args.out),
+            scheduler=args.scheduler,
+            workers=args.workers,
+            stop=args.stop,
+            step=args.step,
+            progress=False if args.json else None,
+        )
     except InputError as exc:
         _err(str(exc))
         return 2
@@ -416,8 +475,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     if args.json:
         _print_json(summary)
     else:
-        print(f"{summary['points']} points, {summary['failed']} failed, {summary['wall_time_s']:.1f} s; "
-              f"results in {summary['results_csv']}")
+        print(
+            f"{summary['points']} points, {summary['failed']} failed, {summary['wall_time_s']:.1f} s; "
+            f"results in {summary['results_csv']}"
+        )
         for f in summary["failures"]:
             print(f"  failed: {f}")
     return 0
@@ -437,8 +498,20 @@ def cmd_section(args: argparse.Namespace) -> int:
         return 0
     u = summary["units"]
     print(f"cross section {args.file}")
-    for key in ("EA", "GA_lateral", "GA_transverse", "EI_lateral", "EI_transverse", "GJ", "extension_twist",
-                "mass_per_length", "rotary_inertia_V", "rotary_inertia_W", "polar_inertia", "warping_inertia"):
+    for key in (
+        "EA",
+        "GA_lateral",
+        "GA_transverse",
+        "EI_lateral",
+        "EI_transverse",
+        "GJ",
+        "extension_twist",
+        "mass_per_length",
+        "rotary_inertia_V",
+        "rotary_inertia_W",
+        "polar_inertia",
+        "warping_inertia",
+    ):
         print(f"  {key:<18} {summary[key]:>14.6g} {u[key]}")
     names = summary["dofs"]
     print("  stiffness matrix a (rows/columns: " + ", ".join(names) + ")")
@@ -449,8 +522,12 @@ def cmd_section(args: argparse.Namespace) -> int:
 
 # ------------------------------------------------------------------------------------------------ main
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="thermoflutter", description=__doc__.split("\n")[0],
-                                epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(
+        prog="thermoflutter",
+        description=__doc__.split("\n")[0],
+        epilog=EXAMPLES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     version = f"thermoflutter {__version__} (Python {sys.version.split()[0]})"
     p.add_argument("--version", action="version", version=version)
     sub = p.add_subparsers(dest="command", required=True)
@@ -458,10 +535,14 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser("build", help="build the FMUs and SSP archives into dist/")
     b.add_argument("--dist", default="dist", help="output folder (default: dist)")
     b.add_argument("--elements", type=int, default=30, help="axial elements of both FE models (default 30)")
-    b.add_argument("--circumferential", type=int, default=24,
-                   help="circumferential elements of the thermal model (default 24)")
-    b.add_argument("--write-sources", action="store_true",
-                   help="only rewrite the committed ssp/ sources (parameter sets, default-mesh SSDs)")
+    b.add_argument(
+        "--circumferential", type=int, default=24, help="circumferential elements of the thermal model (default 24)"
+    )
+    b.add_argument(
+        "--write-sources",
+        action="store_true",
+        help="only rewrite the committed ssp/ sources (parameter sets, default-mesh SSDs)",
+    )
     b.add_argument("--json", action="store_true")
     b.set_defaults(func=cmd_build)
 
@@ -479,14 +560,26 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--coupling", default="gauss-seidel", choices=["gauss-seidel", "jacobi", "monolithic"])
     r.add_argument("--explicit", action="store_true", help="one pass per macro step, no iteration or rollback")
     add_coupling_flags(r)
-    r.add_argument("--integrator-order", type=int, default=None,
-                   help="adaptive doubling: order of the FMUs' integrators (default: 2 for Crank-Nicolson, "
-                        "1 when thermal.theta != 0.5)")
-    r.add_argument("--accept-nonconverged", action="store_true",
-                   help="accept a step that did not converge, with a warning (default: error)")
+    r.add_argument(
+        "--integrator-order",
+        type=int,
+        default=None,
+        help="adaptive doubling: order of the FMUs' integrators (default: 2 for Crank-Nicolson, "
+        "1 when thermal.theta != 0.5)",
+    )
+    r.add_argument(
+        "--accept-nonconverged",
+        action="store_true",
+        help="accept a step that did not converge, with a warning (default: error)",
+    )
     r.add_argument("--order", default="thermal,structure", help="Gauss-Seidel order (default thermal,structure)")
-    r.add_argument("--set", action="append", default=[], metavar="COMPONENT.PARAMETER=VALUE",
-                   help="override a parameter, units allowed: --set thermal.beta=80deg")
+    r.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="COMPONENT.PARAMETER=VALUE",
+        help="override a parameter, units allowed: --set thermal.beta=80deg",
+    )
     r.add_argument("--out", help="results CSV (time and one column per variable, with units)")
     r.add_argument("--record", default="default", choices=["default", "all"], help="which outputs go to the CSV")
     r.add_argument("--output-interval", type=int, default=1, help="write every N-th macro step (default 1)")
@@ -499,10 +592,18 @@ def build_parser() -> argparse.ArgumentParser:
     st = sub.add_parser("stability", help="one-mode thermal-flutter criterion (eq. (15)) from the FE models")
     st.add_argument("ssp")
     st.add_argument("--set", action="append", default=[], metavar="COMPONENT.PARAMETER=VALUE")
-    st.add_argument("--T-mean", dest="T_mean", type=float, default=None,
-                    help="mean wall temperature of the linearization [K] (default: steady state at beta)")
-    st.add_argument("--one-mode-only", action="store_true",
-                    help="skip the full-model linear stability (eigenvalues of the linearized coupled FE model)")
+    st.add_argument(
+        "--T-mean",
+        dest="T_mean",
+        type=float,
+        default=None,
+        help="mean wall temperature of the linearization [K] (default: steady state at beta)",
+    )
+    st.add_argument(
+        "--one-mode-only",
+        action="store_true",
+        help="skip the full-model linear stability (eigenvalues of the linearized coupled FE model)",
+    )
     st.add_argument("--json", action="store_true")
     st.set_defaults(func=cmd_stability)
 
@@ -514,15 +615,21 @@ def build_parser() -> argparse.ArgumentParser:
 
     sw = sub.add_parser("sweep", help="parameter grids on Dask (criterion or co-simulation per point)")
     sw.add_argument("ssp")
-    sw.add_argument("--grid", action="append", default=[], metavar="COMPONENT.PARAMETER=a,b,c|start:stop:n",
-                    help="a grid axis, e.g. --grid thermal.beta=10deg:80deg:8 --grid structure.zeta=1e-4,1e-3")
+    sw.add_argument(
+        "--grid",
+        action="append",
+        default=[],
+        metavar="COMPONENT.PARAMETER=a,b,c|start:stop:n",
+        help="a grid axis, e.g. --grid thermal.beta=10deg:80deg:8 --grid structure.zeta=1e-4,1e-3",
+    )
     sw.add_argument("--set", action="append", default=[], metavar="COMPONENT.PARAMETER=VALUE")
     sw.add_argument("--mode", default="criterion", choices=["criterion", "cosim"])
     sw.add_argument("--stop", type=float, default=300.0, help="cosim: stop time [s]")
     sw.add_argument("--step", type=float, default=0.1, help="cosim: macro step [s]")
     sw.add_argument("--scheduler", help="address of a Dask scheduler (default: a local cluster)")
-    sw.add_argument("--workers", type=int, default=2,
-                    help="local cluster worker processes (default 2; 0 = serial in this process)")
+    sw.add_argument(
+        "--workers", type=int, default=2, help="local cluster worker processes (default 2; 0 = serial in this process)"
+    )
     sw.add_argument("--out", required=True, help="results CSV")
     sw.add_argument("--plot", help="PNG stability map of the sweep")
     sw.add_argument("--json", action="store_true")
@@ -538,8 +645,12 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--set", action="append", default=[], metavar="COMPONENT.PARAMETER=VALUE")
     m.add_argument("--count", type=int, default=6)
     m.add_argument("--section", help="use this TOML cross section (examples/sections/) instead of the SSP's")
-    m.add_argument("--spin-sweep", type=float, metavar="MU_MAX",
-                   help="frequencies versus spin rate, mu = Omega/omega_1 from 0 to MU_MAX (Ko & Kim Fig. 4)")
+    m.add_argument(
+        "--spin-sweep",
+        type=float,
+        metavar="MU_MAX",
+        help="frequencies versus spin rate, mu = Omega/omega_1 from 0 to MU_MAX (Ko & Kim Fig. 4)",
+    )
     m.add_argument("--points", type=int, default=21, help="spin rates of --spin-sweep (default 21)")
     m.add_argument("--plot", help="write a PNG of the frequencies")
     m.add_argument("--json", action="store_true")

@@ -16,9 +16,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("uncoupled")
     p.add_argument("--out", required=True)
     p.add_argument("--labels", default="coupled,uncoupled", help="legend labels of the two runs")
-    p.add_argument("--period", type=float, default=None,
-                   help="first bending period [s], the moving-mean window (default: each run's dominant period, "
-                        "from its spectrum)")
+    p.add_argument(
+        "--period",
+        type=float,
+        default=None,
+        help="first bending period [s], the moving-mean window (default: each run's dominant period, "
+        "from its spectrum)",
+    )
     p.add_argument("--title", default="HST boom, beta = 80 deg, zeta = 0: coupled vs uncoupled (cf. Ko & Kim Fig. 7)")
     args = p.parse_args(argv)
     labels = args.labels.split(",")
@@ -34,8 +38,10 @@ def main(argv: list[str] | None = None) -> int:
         if t[-1] > 150:
             a1 = oscillation_amplitude(t, v, 120, 150, periods[label])
             a2 = oscillation_amplitude(t, v, t[-1] - 40, t[-1], periods[label])
-            print(f"{label}: oscillation amplitude about the quasi-static path {a1 * 100:.4f} cm (120-150 s), "
-                  f"{a2 * 100:.4f} cm (the last 40 s); period {periods[label]:.3f} s")
+            print(
+                f"{label}: oscillation amplitude about the quasi-static path {a1 * 100:.4f} cm (120-150 s), "
+                f"{a2 * 100:.4f} cm (the last 40 s); period {periods[label]:.3f} s"
+            )
     print(f"figure: {args.out}")
     return 0
 

@@ -20,8 +20,9 @@ def require_extra(extra: str, *modules: str) -> None:
     missing."""
     missing = [m for m in (modules or EXTRAS[extra]) if importlib.util.find_spec(m) is None]
     if missing:
-        raise InputError(f"this needs {', '.join(missing)}, which is not installed: "
-                         f"pip install 'thermoflutter[{extra}]' (or [all])")
+        raise InputError(
+            f"this needs {', '.join(missing)}, which is not installed: pip install 'thermoflutter[{extra}]' (or [all])"
+        )
 
 
 class _NoBar:
@@ -40,8 +41,9 @@ class _NoBar:
         """Nothing to close."""
 
 
-def progress_bar(iterable: Any = None, *, total: int | None = None, unit: str = "it", enabled: bool | None = None,
-                 min_total: int = 0) -> Any:
+def progress_bar(
+    iterable: Any = None, *, total: int | None = None, unit: str = "it", enabled: bool | None = None, min_total: int = 0
+) -> Any:
     """A tqdm bar on stderr when tqdm is installed and the bar is wanted: ``enabled`` True/False, or None for
     "in a terminal, and for at least ``min_total`` items"; otherwise one that shows nothing."""
     try:

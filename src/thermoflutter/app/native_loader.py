@@ -31,8 +31,17 @@ CONFIG_NAME = "python-environment.cfg"
 PLATFORM_DIR = "binaries/linux64"
 ENV_LIBPYTHON = "THERMOFLUTTER_LIBPYTHON"
 ENV_PYTHON = "THERMOFLUTTER_PYTHON"
-CFLAGS = ("-std=gnu11", "-O2", "-Wall", "-Wextra", "-Werror", "-fPIC", "-shared", "-fvisibility=hidden",
-          "-Wl,-z,nodelete")
+CFLAGS = (
+    "-std=gnu11",
+    "-O2",
+    "-Wall",
+    "-Wextra",
+    "-Werror",
+    "-fPIC",
+    "-shared",
+    "-fvisibility=hidden",
+    "-Wl,-z,nodelete",
+)
 LIBS = ("-ldl", "-lpthread")
 
 
@@ -76,10 +85,12 @@ class PythonEnvironment:
     python: str
 
     def config_text(self) -> str:
-        return (f"# The Python environment this FMU was built in (thermoflutter build), used by hosts without Python.\n"
-                f"# Override with {ENV_LIBPYTHON}=<libpython3.x.so> and {ENV_PYTHON}=<env>/bin/python;\n"
-                "# the environment needs numpy and scipy (resources/requirements.txt).\n"
-                f"libpython = {self.libpython}\npython = {self.python}\n")
+        return (
+            f"# The Python environment this FMU was built in (thermoflutter build), used by hosts without Python.\n"
+            f"# Override with {ENV_LIBPYTHON}=<libpython3.x.so> and {ENV_PYTHON}=<env>/bin/python;\n"
+            "# the environment needs numpy and scipy (resources/requirements.txt).\n"
+            f"libpython = {self.libpython}\npython = {self.python}\n"
+        )
 
 
 def build_python_environment() -> PythonEnvironment:
@@ -154,12 +165,17 @@ def inspect_binary(fmu: Path) -> tuple[dict[str, str], list[str]]:
         if model_id is None or entry not in names:
             return {"binary": "none", "detail": f"no {entry}"}, []
         if LOADER_ID not in zf.read(entry):
-            return {"binary": "stock",
-                    "detail": "pythonfmu's stock library: needs LD_PRELOAD of libpython in hosts without Python "
-                              "and can abort at exit (docs/hosts.md); rebuild with a C compiler"}, []
+            return {
+                "binary": "stock",
+                "detail": "pythonfmu's stock library: needs LD_PRELOAD of libpython in hosts without Python "
+                "and can abort at exit (docs/hosts.md); rebuild with a C compiler",
+            }, []
         out = {"binary": "loader", "detail": f"thermoflutter loader in front of {STOCK_NAME}"}
-        problems = [f"the loader's {PLATFORM_DIR}/{name} is missing" for name in (STOCK_NAME, CONFIG_NAME)
-                    if f"{PLATFORM_DIR}/{name}" not in names]
+        problems = [
+            f"the loader's {PLATFORM_DIR}/{name} is missing"
+            for name in (STOCK_NAME, CONFIG_NAME)
+            if f"{PLATFORM_DIR}/{name}" not in names
+        ]
         stock = f"{PLATFORM_DIR}/{STOCK_NAME}"
         if stock in names:
             out["stock_sha256"] = hashlib.sha256(zf.read(stock)).hexdigest()

@@ -142,16 +142,36 @@ class IterationLog(_CsvLog):
         rec = record
         if self._w is None:
             self._fields = list(rec.residuals[0]) if rec.residuals else []
-            self._open(["step", "time [s]", "h [s]", "attempt", "iteration", "converged", "pass wall time [s]",
-                        *[f"residual {k} [1]" for k in self._fields]])
+            self._open(
+                [
+                    "step",
+                    "time [s]",
+                    "h [s]",
+                    "attempt",
+                    "iteration",
+                    "converged",
+                    "pass wall time [s]",
+                    *[f"residual {k} [1]" for k in self._fields],
+                ]
+            )
         times = rec.pass_times_s or [math.nan] * len(rec.residuals)
         segments = rec.segments or [(len(rec.residuals), rec.converged)]
         passes = iter(zip(rec.residuals, times, strict=False))
         for attempt, (n, converged) in enumerate(segments, start=1):
             for i in range(1, n + 1):
                 res, pt = next(passes, ({}, math.nan))
-                self._w.writerow([rec.step + 1, repr(rec.time), repr(rec.h), attempt, i, int(converged and i == n),
-                                  f"{pt:.6e}", *[repr(res.get(k, math.nan)) for k in self._fields]])
+                self._w.writerow(
+                    [
+                        rec.step + 1,
+                        repr(rec.time),
+                        repr(rec.h),
+                        attempt,
+                        i,
+                        int(converged and i == n),
+                        f"{pt:.6e}",
+                        *[repr(res.get(k, math.nan)) for k in self._fields],
+                    ]
+                )
 
 
 class StepLog(_CsvLog):
@@ -167,12 +187,40 @@ class StepLog(_CsvLog):
         rec = record
         if self._w is None:
             self._components = list(do_step_times)
-            self._open(["step", "time [s]", "h [s]", "iterations", "converged", "substeps", "rejected attempts",
-                        "error estimate [1]", "qn columns", "qn deleted columns", "final residual [1]",
-                        "wall time [s]", *[f"{c} doStep time [s]" for c in self._components], "substep sizes [s]"])
+            self._open(
+                [
+                    "step",
+                    "time [s]",
+                    "h [s]",
+                    "iterations",
+                    "converged",
+                    "substeps",
+                    "rejected attempts",
+                    "error estimate [1]",
+                    "qn columns",
+                    "qn deleted columns",
+                    "final residual [1]",
+                    "wall time [s]",
+                    *[f"{c} doStep time [s]" for c in self._components],
+                    "substep sizes [s]",
+                ]
+            )
         final = max(rec.residuals[-1].values(), default=0.0) if rec.residuals else math.nan
-        self._w.writerow([rec.step + 1, repr(rec.time), repr(rec.h), rec.iterations, int(rec.converged),
-                          rec.substeps, len(rec.attempts), repr(rec.error), rec.qn.columns, rec.qn.deleted_columns,
-                          repr(final), f"{rec.wall_time_s:.6e}",
-                          *[f"{do_step_times.get(c, 0.0):.6e}" for c in self._components],
-                          " ".join(repr(x) for x in rec.substep_sizes) if rec.substeps > 1 else ""])
+        self._w.writerow(
+            [
+                rec.step + 1,
+                repr(rec.time),
+                repr(rec.h),
+                rec.iterations,
+                int(rec.converged),
+                rec.substeps,
+                len(rec.attempts),
+                repr(rec.error),
+                rec.qn.columns,
+                rec.qn.deleted_columns,
+                repr(final),
+                f"{rec.wall_time_s:.6e}",
+                *[f"{do_step_times.get(c, 0.0):.6e}" for c in self._components],
+                " ".join(repr(x) for x in rec.substep_sizes) if rec.substeps > 1 else "",
+            ]
+        )

@@ -79,15 +79,15 @@ def plot_run(csv_path: Path, stem: Path) -> list[Path]:
         fig.suptitle("Wall temperatures (cf. Ko & Kim Fig. 5b)")
         figs.append(save_figure(fig, Path(f"{stem}_temperature.png")))
     t_end = float(data[-1, 0])
-    ring = plot_ring(csv_path, Path(f"{stem}_ring.png"), tuple(x for x in (10.0, 60.0, 600.0) if x <= t_end)
-                     or (t_end,))
+    ring = plot_ring(
+        csv_path, Path(f"{stem}_ring.png"), tuple(x for x in (10.0, 60.0, 600.0) if x <= t_end) or (t_end,)
+    )
     if ring is not None:
         figs.append(ring)
     return figs
 
 
-def plot_comparison(runs: dict[str, Path], out: Path, title: str,
-                    periods: dict[str, float] | None = None) -> Path:
+def plot_comparison(runs: dict[str, Path], out: Path, title: str, periods: dict[str, float] | None = None) -> Path:
     """Tip deflection of several runs; with ``periods`` (s, each run's first bending period) a second panel
     with the oscillation about the quasi-static path, where thermal flutter shows as a growing envelope."""
     plt = pyplot()
@@ -107,8 +107,9 @@ def plot_comparison(runs: dict[str, Path], out: Path, title: str,
     axes[0].set_title(title)
     if periods is not None:
         axes[1].set_ylabel("V - moving mean [cm]")
-        axes[1].set_title("oscillation about the quasi-static path (moving mean over one period of each run)",
-                          fontsize=10)
+        axes[1].set_title(
+            "oscillation about the quasi-static path (moving mean over one period of each run)", fontsize=10
+        )
     axes[-1].set_xlabel("time [s]")
     for ax in axes:
         ax.grid(alpha=0.3)
@@ -143,8 +144,13 @@ def plot_ring(csv_path: Path, out: Path, times: tuple[float, ...] = (60.0,)) -> 
     fig, ax = plt.subplots(figsize=(7, 4))
     for tq in times:
         k = int(np.argmin(np.abs(data[:, 0] - tq)))
-        ax.plot(np.append(phi, 360.0), np.append(data[k, cols], data[k, cols[0]]), marker="o", ms=3,
-                label=f"t = {data[k, 0]:g} s")
+        ax.plot(
+            np.append(phi, 360.0),
+            np.append(data[k, cols], data[k, cols[0]]),
+            marker="o",
+            ms=3,
+            label=f"t = {data[k, 0]:g} s",
+        )
     ax.set_xlabel("circumferential angle phi from the +Y (sun) side [deg]")
     ax.set_ylabel("wall temperature [K]")
     ax.set_title("Temperature around the mid-span section (cf. Ko & Kim Fig. 5c)")

@@ -54,13 +54,17 @@ class RunOptions:
         if not math.isfinite(self.start):
             raise InputError(f"start = {self.start!r} s must be finite")
         if not (math.isfinite(self.stop) and self.stop > self.start):
-            raise InputError(f"stop = {self.stop!r} s is out of range: the stop time must be greater than the "
-                             f"start time {self.start!r} s")
+            raise InputError(
+                f"stop = {self.stop!r} s is out of range: the stop time must be greater than the "
+                f"start time {self.start!r} s"
+            )
         if self.coupling not in COUPLINGS:
             raise InputError(f"coupling = {self.coupling!r} is not one of {', '.join(COUPLINGS)}")
         if self.coupling == "monolithic" and (self.settings.adaptive or self.settings.step_cut):
-            raise InputError("adaptive steps and step cuts are options of the co-simulation master; the monolithic "
-                             "reference runs fixed steps (drop --adaptive/--step-cut or use --coupling gauss-seidel)")
+            raise InputError(
+                "adaptive steps and step cuts are options of the co-simulation master; the monolithic "
+                "reference runs fixed steps (drop --adaptive/--step-cut or use --coupling gauss-seidel)"
+            )
         if self.output_interval < 1:
             raise InputError(f"output interval = {self.output_interval} is out of range: must be >= 1 step")
         try:
@@ -72,8 +76,13 @@ class RunOptions:
         """The master's options of this run: ``settings`` with the scheme, iteration, order and integrator
         order of the run."""
         scheme = self.coupling if self.coupling != "monolithic" else "gauss-seidel"
-        return replace(self.settings, scheme=scheme, iterative=not self.explicit, order=self.order,
-                       integrator_order=self.integrator_order or self.settings.integrator_order)
+        return replace(
+            self.settings,
+            scheme=scheme,
+            iterative=not self.explicit,
+            order=self.order,
+            integrator_order=self.integrator_order or self.settings.integrator_order,
+        )
 
 
 @dataclass
@@ -90,8 +99,7 @@ class RunResult:
 def recorded_variables(prepared: PreparedSystem, mode: str) -> list[tuple[str, str]]:
     """(component, variable) pairs written to the CSV."""
     out: list[tuple[str, str]] = []
-    names = {c: [n for n, v in prepared.variables[c].items() if v.causality == "output"]
-             for c in prepared.variables}
+    names = {c: [n for n, v in prepared.variables[c].items() if v.causality == "output"] for c in prepared.variables}
     if mode == "all":
         return [(c, n) for c in names for n in names[c]]
     n_st = int(prepared.build_config.get("thermal", {}).get("n_x", 0)) + 1
@@ -124,7 +132,8 @@ def check_inner_tolerance(prepared: PreparedSystem, opts: RunOptions) -> None:
                 raise InputError(
                     f"rtol = {rtol:g} is too tight for the thermal inner tolerance: {comp}.newton_tol = "
                     f"{p.newton_tol:g} K is {inner:.2g} relative to T0 = {p.T0:g} K, and the coupling tolerance "
-                    f"must be >= 100x that ({100 * inner:.2g}); lower {comp}.newton_tol or raise --rtol")
+                    f"must be >= 100x that ({100 * inner:.2g}); lower {comp}.newton_tol or raise --rtol"
+                )
 
 
 def check_common_spin(prepared: PreparedSystem, step: float) -> float:
@@ -134,20 +143,27 @@ def check_common_spin(prepared: PreparedSystem, step: float) -> float:
     dt_allowed = math.inf
     from thermal_fe import ThermalModel
 
-    values = {comp: float(prepared.parameters.get(comp, {}).get("Omega", v["Omega"].start or 0.0))
-              for comp, v in prepared.variables.items() if "Omega" in v and v["Omega"].causality == "parameter"}
+    values = {
+        comp: float(prepared.parameters.get(comp, {}).get("Omega", v["Omega"].start or 0.0))
+        for comp, v in prepared.variables.items()
+        if "Omega" in v and v["Omega"].causality == "parameter"
+    }
     for comp, model in prepared.model_names.items():
         if model.startswith("ThermoflutterThermal") and values.get(comp):
             dt_max = 2 * math.pi / abs(values[comp]) / ThermalModel.MIN_STEPS_PER_REVOLUTION
             dt_allowed = min(dt_allowed, dt_max)
             if step > dt_max * (1 + 1e-12):
-                raise InputError(f"step = {step:g} s is too coarse for the spin rate {comp}.Omega = {values[comp]:g} "
-                                 f"rad/s: at most {dt_max:g} s ({ThermalModel.MIN_STEPS_PER_REVOLUTION} steps per "
-                                 "revolution of the heated side)")
+                raise InputError(
+                    f"step = {step:g} s is too coarse for the spin rate {comp}.Omega = {values[comp]:g} "
+                    f"rad/s: at most {dt_max:g} s ({ThermalModel.MIN_STEPS_PER_REVOLUTION} steps per "
+                    "revolution of the heated side)"
+                )
     if len(set(values.values())) > 1:
-        raise InputError("the spin rate must be the same in every component: "
-                         + ", ".join(f"{c}.Omega = {v:g} rad/s" for c, v in values.items())
-                         + " (set both, e.g. --set thermal.Omega=0.3 --set structure.Omega=0.3)")
+        raise InputError(
+            "the spin rate must be the same in every component: "
+            + ", ".join(f"{c}.Omega = {v:g} rad/s" for c, v in values.items())
+            + " (set both, e.g. --set thermal.Omega=0.3 --set structure.Omega=0.3)"
+        )
     return dt_allowed
 
 
@@ -172,8 +188,9 @@ def run(prepared: PreparedSystem, opts: RunOptions, observers: Sequence[RunObser
     opts.validate()
     check_inner_tolerance(prepared, opts)
     settings = opts.settings
-    dt_allowed = check_common_spin(prepared, opts.step if settings.max_step is None
-                                   else max(opts.step, settings.max_step))
+    dt_allowed = check_common_spin(
+        prepared, opts.step if settings.max_step is None else max(opts.step, settings.max_step)
+    )
     # the defaults this run derives go into a copy: the caller's options stay as given (and reusable)
     if settings.adaptive and settings.max_step is None and math.isfinite(dt_allowed):
         # the adaptive step may not outgrow the spin resolution
@@ -187,11 +204,19 @@ def run(prepared: PreparedSystem, opts: RunOptions, observers: Sequence[RunObser
     n_steps, whole_span = TimeGrid(opts.start, opts.step).steps(opts.stop)
     tip_col = next((i for i, (c, v) in enumerate(rec_vars) if (c, v) == ("structure", "tip_V")), None)
     tipw_col = next((i for i, (c, v) in enumerate(rec_vars) if (c, v) == ("structure", "tip_W")), None)
-    stats: dict[str, Any] = {"iterations_total": 0, "iterations_max": 0, "peak": 0.0, "peak_W": 0.0,
-                             "t": opts.start, "steps": 0, "nonconverged": 0, "rejected": 0, "timing": {}}
+    stats: dict[str, Any] = {
+        "iterations_total": 0,
+        "iterations_max": 0,
+        "peak": 0.0,
+        "peak_W": 0.0,
+        "t": opts.start,
+        "steps": 0,
+        "nonconverged": 0,
+        "rejected": 0,
+        "timing": {},
+    }
     # a bar on long runs in a terminal (tqdm, the [progress] extra)
-    bar = progress_bar(total=None if settings.adaptive else n_steps, unit="step", enabled=opts.progress,
-                       min_total=200)
+    bar = progress_bar(total=None if settings.adaptive else n_steps, unit="step", enabled=opts.progress, min_total=200)
     t_wall = time.perf_counter()
     error = ""
     interrupt = {"requested": False}
@@ -268,9 +293,10 @@ def run(prepared: PreparedSystem, opts: RunOptions, observers: Sequence[RunObser
     }
     if error:
         summary["error"] = error
-        summary["message"] = (f"run stopped at t = {stats['t']:g} s after {steps} of {n_steps} macro steps: {error}; "
-                              f"the {stats['rows']} rows computed so far are in "
-                              + (str(csv_out.path) if csv_out else "the result"))
+        summary["message"] = (
+            f"run stopped at t = {stats['t']:g} s after {steps} of {n_steps} macro steps: {error}; "
+            f"the {stats['rows']} rows computed so far are in " + (str(csv_out.path) if csv_out else "the result")
+        )
     return RunResult(summary, not error, error, columns)
 
 
@@ -319,13 +345,25 @@ def timing_table(timers, wall: float, steps: int, setup: float) -> dict[str, Any
     rows["master bookkeeping"] = max(0.0, timers.total - sum(rows.values()))
     rows["sampling the outputs, CSV"] = max(0.0, wall - timers.total - setup)
     rows["setup (load, instantiate, initialize)"] = setup
-    return {name: {"s": t, "ms_per_step": 1e3 * t / steps if steps else math.nan,
-                   "share": t / wall if wall > 0 else math.nan} for name, t in rows.items()} | {
-        "_passes": timers.passes}
+    return {
+        name: {
+            "s": t,
+            "ms_per_step": 1e3 * t / steps if steps else math.nan,
+            "share": t / wall if wall > 0 else math.nan,
+        }
+        for name, t in rows.items()
+    } | {"_passes": timers.passes}
 
 
-def _run_cosim(prepared: PreparedSystem, opts: RunOptions, whole_span: bool, rec_vars: list[tuple[str, str]],
-               record: Callable[..., None], observers: Sequence[RunObserver], stats: dict[str, Any]) -> None:
+def _run_cosim(
+    prepared: PreparedSystem,
+    opts: RunOptions,
+    whole_span: bool,
+    rec_vars: list[tuple[str, str]],
+    record: Callable[..., None],
+    observers: Sequence[RunObserver],
+    stats: dict[str, Any],
+) -> None:
     """``whole_span``: stop - start is a whole number of steps (``TimeGrid.steps``)."""
     comps: dict[str, FmpyComponent] = {}
     t_start = time.perf_counter()
@@ -337,13 +375,14 @@ def _run_cosim(prepared: PreparedSystem, opts: RunOptions, whole_span: bool, rec
         order = tuple(n for n in opts.order if n in comps) + tuple(n for n in comps if n not in opts.order)
         co = CoSimulation(comps, prepared.system.connections, replace(opts.coupling_options(), order=order))
         if co.fixed_step_components and not opts.settings.adaptive and not whole_span:
-            raise InputError(f"stop - start = {opts.stop - opts.start:g} s is not a whole number of steps of "
-                             f"{opts.step:g} s, and {co.fixed_step_components[0]!r} cannot take a shorter last "
-                             "step (canHandleVariableCommunicationStepSize = false)")
+            raise InputError(
+                f"stop - start = {opts.stop - opts.start:g} s is not a whole number of steps of "
+                f"{opts.step:g} s, and {co.fixed_step_components[0]!r} cannot take a shorter last "
+                "step (canHandleVariableCommunicationStepSize = false)"
+            )
         co.setup(opts.start, prepared.parameters)
         t_setup = time.perf_counter() - t_start
-        refs = {c: np.array([comps[c].reference(v) for cc, v in rec_vars if cc == c], dtype=np.int64)
-                for c in comps}
+        refs = {c: np.array([comps[c].reference(v) for cc, v in rec_vars if cc == c], dtype=np.int64) for c in comps}
         slots = {c: [i for i, (cc, _v) in enumerate(rec_vars) if cc == c] for c in comps}
         values = np.zeros(len(rec_vars))
 
@@ -394,9 +433,11 @@ def _run_monolithic(prepared: PreparedSystem, opts: RunOptions, n_steps: int, re
     from thermal_fe import ThermalModel
     from thermoflutter.analysis.monolithic import MonolithicSolver
 
-    solver = MonolithicSolver(ThermalModel(prepared.thermal_params()),
-                              BeamModel(prepared.beam_params(), section=prepared.beam_section()))
+    solver = MonolithicSolver(
+        ThermalModel(prepared.thermal_params()), BeamModel(prepared.beam_params(), section=prepared.beam_section())
+    )
     solver.initialize(opts.start)
+
     def sample() -> np.ndarray:
         return solver.sample(rec_vars)
 

@@ -58,8 +58,10 @@ class SimulationResult:
         try:
             return self.values[:, self._index[name]]
         except KeyError:
-            raise KeyError(f"no recorded variable {name!r}; recorded: {', '.join(self.variables)} "
-                           "(record='all' records every output)") from None
+            raise KeyError(
+                f"no recorded variable {name!r}; recorded: {', '.join(self.variables)} "
+                "(record='all' records every output)"
+            ) from None
 
     def __contains__(self, name: object) -> bool:
         return name in self._index
@@ -100,9 +102,17 @@ _RUN_FIELDS = {f.name for f in dataclasses.fields(RunOptions)} - {"stop", "step"
 _COUPLING_FIELDS = {f.name for f in dataclasses.fields(CouplingOptions)} - {"scheme", "iterative", "order"}
 
 
-def simulate(ssp: str | Path, stop: float, step: float, *, start: float = 0.0,
-             parameters: Mapping[str, Any] | None = None, observers: Sequence[RunObserver] = (),
-             raise_on_failure: bool = True, **options: Any) -> SimulationResult:
+def simulate(
+    ssp: str | Path,
+    stop: float,
+    step: float,
+    *,
+    start: float = 0.0,
+    parameters: Mapping[str, Any] | None = None,
+    observers: Sequence[RunObserver] = (),
+    raise_on_failure: bool = True,
+    **options: Any,
+) -> SimulationResult:
     """Run an SSP system from ``start`` to ``stop`` with macro steps ``step`` [s] and return its outputs.
 
     ``parameters``: ``{"component.parameter": value}`` with the same keys and unit strings as ``--set``
@@ -117,8 +127,10 @@ def simulate(ssp: str | Path, stop: float, step: float, *, start: float = 0.0,
     """
     unknown = sorted(set(options) - _RUN_FIELDS - _COUPLING_FIELDS)
     if unknown:
-        raise InputError(f"simulate() got unknown option(s) {', '.join(unknown)}; options: "
-                         f"{', '.join(sorted(_RUN_FIELDS | _COUPLING_FIELDS))}")
+        raise InputError(
+            f"simulate() got unknown option(s) {', '.join(unknown)}; options: "
+            f"{', '.join(sorted(_RUN_FIELDS | _COUPLING_FIELDS))}"
+        )
     run_kw = {k: v for k, v in options.items() if k in _RUN_FIELDS}
     settings = CouplingOptions(**{k: v for k, v in options.items() if k in _COUPLING_FIELDS})
     run_kw.setdefault("progress", False)
@@ -133,9 +145,15 @@ def simulate(ssp: str | Path, stop: float, step: float, *, start: float = 0.0,
     finally:
         prepared.close()
     names = [f"{c}.{v}" for c, v in recorder.variables]
-    result = SimulationResult(recorder.time.copy(), recorder.values.copy(), names,
-                              dict(zip(names, recorder.units, strict=True)), outcome.summary, outcome.ok,
-                              outcome.error)
+    result = SimulationResult(
+        recorder.time.copy(),
+        recorder.values.copy(),
+        names,
+        dict(zip(names, recorder.units, strict=True)),
+        outcome.summary,
+        outcome.ok,
+        outcome.error,
+    )
     if not outcome.ok and raise_on_failure:
         raise SimulationError(outcome.summary.get("message", outcome.error), result)
     return result

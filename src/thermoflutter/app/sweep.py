@@ -60,8 +60,9 @@ def grid_points(grids: list[str]) -> list[dict[str, str]]:
     return [dict(zip([k for k, _ in axes], combo, strict=True)) for combo in itertools.product(*[v for _, v in axes])]
 
 
-def evaluate_point(ssp: str, base_sets: list[str], point: dict[str, str], mode: str, stop: float,
-                   step: float) -> dict[str, Any]:
+def evaluate_point(
+    ssp: str, base_sets: list[str], point: dict[str, str], mode: str, stop: float, step: float
+) -> dict[str, Any]:
     """One grid point; never raises: failures come back as ``status = failed`` with the message."""
     from thermoflutter.io.system import prepare
 
@@ -77,9 +78,14 @@ def evaluate_point(ssp: str, base_sets: list[str], point: dict[str, str], mode: 
 
                 one = one_mode_stability(prepared.thermal_params(), prepared.beam_params(), prepared.beam_section())
                 full = linear_stability(prepared.thermal_params(), prepared.beam_params(), prepared.beam_section())
-                row.update(kappa=one.kappa, eta=one.eta, eta_critical=one.eta_critical, stable=one.stable,
-                           growth_rate_one_mode_1_s=one.growth_rate_one_mode_1_s,
-                           growth_rate_1_s=full.growth_rate_1_s)
+                row.update(
+                    kappa=one.kappa,
+                    eta=one.eta,
+                    eta_critical=one.eta_critical,
+                    stable=one.stable,
+                    growth_rate_one_mode_1_s=one.growth_rate_one_mode_1_s,
+                    growth_rate_1_s=full.growth_rate_1_s,
+                )
             else:
                 row.update(_cosim_growth(prepared, stop, step))
         finally:
@@ -102,13 +108,26 @@ def _cosim_growth(prepared, stop: float, step: float) -> dict[str, Any]:
         raise RuntimeError(res.summary.get("message", res.error))
     t, v = recorder.time, recorder.values[:, recorder.variables.index(("structure", "tip_V"))]
     growth, _period = measured_growth_rate(t, v)  # the run's own period (a sweep may change L or the section)
-    return {"growth_rate_measured_1_s": growth, "tip_deflection_peak_m": res.summary["tip_deflection_peak_m"],
-            "iterations_per_step": res.summary["iterations_per_step"]}
+    return {
+        "growth_rate_measured_1_s": growth,
+        "tip_deflection_peak_m": res.summary["tip_deflection_peak_m"],
+        "iterations_per_step": res.summary["iterations_per_step"],
+    }
 
 
-def run_sweep(ssp: str, grids: list[str], base_sets: list[str], mode: str, out: Path, scheduler: str | None = None,
-              workers: int = 2, stop: float = 300.0, step: float = 0.1, progress: bool | None = None,
-              on_result=None) -> dict[str, Any]:
+def run_sweep(
+    ssp: str,
+    grids: list[str],
+    base_sets: list[str],
+    mode: str,
+    out: Path,
+    scheduler: str | None = None,
+    workers: int = 2,
+    stop: float = 300.0,
+    step: float = 0.1,
+    progress: bool | None = None,
+    on_result=None,
+) -> dict[str, Any]:
     """Evaluate the grid on Dask (``workers = 0``: serially in this process); returns a summary. The CSV is
     written and flushed as points complete, so a sweep that dies keeps its finished points. ``on_result(row,
     client)`` is called after each point (tests use it to kill a worker mid-sweep)."""
@@ -179,8 +198,13 @@ def _serial(ssp, base_sets, points, mode, stop, step, progress, out, fields) -> 
 
 def _summary(points: list[dict], results: list[dict], t0: float, out: Path) -> dict[str, Any]:
     failed = [r for r in results if r["status"] != "ok"]
-    return {"points": len(points), "failed": len(failed), "wall_time_s": time.perf_counter() - t0,
-            "results_csv": str(out), "failures": [{k: r[k] for k in (*points[0], "status")} for r in failed]}
+    return {
+        "points": len(points),
+        "failed": len(failed),
+        "wall_time_s": time.perf_counter() - t0,
+        "results_csv": str(out),
+        "failures": [{k: r[k] for k in (*points[0], "status")} for r in failed],
+    }
 
 
 def plot_sweep(csv_path: Path, out: Path, x: str, y: str | None, value: str) -> Path:

@@ -20,19 +20,24 @@ from typing import Any
 from thermoflutter.io.sections import SectionFileError, load_section
 
 
-def composite_parameter_sets(toml: str | Path, thermal_base: dict[str, Any],
-                             structure_base: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+def composite_parameter_sets(
+    toml: str | Path, thermal_base: dict[str, Any], structure_base: dict[str, Any]
+) -> tuple[dict[str, Any], dict[str, Any]]:
     """(thermal parameters, structural parameters) of a circular composite boom described by ``toml``."""
     from beam_fe.coefficients import parameters_from_section
     from beam_fe.thinwall import CircularSection
 
     section, _options = load_section(toml)
     if not isinstance(section, CircularSection):
-        raise SectionFileError(f"{toml}: the thermal FE model is a circular tube; a {type(section).__name__} "
-                               "can be analysed (thermoflutter section/modes) but not heated")
+        raise SectionFileError(
+            f"{toml}: the thermal FE model is a circular tube; a {type(section).__name__} "
+            "can be analysed (thermoflutter section/modes) but not heated"
+        )
     if section.layup != "CUS":
-        raise SectionFileError(f"{toml}: a CAS tube has different walls above and below; the thermal model "
-                               "needs one wall laminate (use a CUS layup)")
+        raise SectionFileError(
+            f"{toml}: a CAS tube has different walls above and below; the thermal model "
+            "needs one wall laminate (use a CUS layup)"
+        )
     lam = section.laminate
     from thermoflutter.io.sections import section_stiffness
 
@@ -45,9 +50,19 @@ def composite_parameter_sets(toml: str | Path, thermal_base: dict[str, Any],
     thermal.update(R=section.R, h=h, rho=lam.m0 / h, c=c_rho / lam.m0, k=k_s, k_x=k_x, k_s=k_s, n_T=n_T)
     structure = dict(structure_base)
     structure.update(R=section.R, h=h, section_given=True)
-    structure.update(parameters_from_section(a, props.mass_per_length, props.rotary_inertia_V,
-                                             props.rotary_inertia_W, props.polar_inertia, props.warping_inertia))
+    structure.update(
+        parameters_from_section(
+            a,
+            props.mass_per_length,
+            props.rotary_inertia_V,
+            props.rotary_inertia_W,
+            props.polar_inertia,
+            props.warping_inertia,
+        )
+    )
     if abs(m_T) > 1e-9 * abs(n_T) * h:
-        raise SectionFileError(f"{toml}: the laminate has a thermal moment resultant m_T = {m_T:g} N/K "
-                               "(unsymmetric stack); the thermal interface carries only n_T")
+        raise SectionFileError(
+            f"{toml}: the laminate has a thermal moment resultant m_T = {m_T:g} N/K "
+            "(unsymmetric stack); the thermal interface carries only n_T"
+        )
     return thermal, structure

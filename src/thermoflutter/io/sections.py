@@ -191,10 +191,21 @@ def section_summary(path: str | Path) -> dict[str, Any]:
         "rotary_inertia_W": float(props.rotary_inertia_W),
         "polar_inertia": float(props.polar_inertia),
         "warping_inertia": float(props.warping_inertia),
-        "units": {"EA": "N", "GJ": "N.m2", "EI_lateral": "N.m2", "EI_transverse": "N.m2", "extension_twist": "N.m",
-                  "GA_lateral": "N", "GA_transverse": "N", "mass_per_length": "kg/m", "rotary_inertia_V": "kg.m",
-                  "rotary_inertia_W": "kg.m", "polar_inertia": "kg.m", "warping_inertia": "kg.m3",
-                  "a": "SI, conjugate to the generalized strains in dofs (1/m, 1, 1/m^2)"},
+        "units": {
+            "EA": "N",
+            "GJ": "N.m2",
+            "EI_lateral": "N.m2",
+            "EI_transverse": "N.m2",
+            "extension_twist": "N.m",
+            "GA_lateral": "N",
+            "GA_transverse": "N",
+            "mass_per_length": "kg/m",
+            "rotary_inertia_V": "kg.m",
+            "rotary_inertia_W": "kg.m",
+            "polar_inertia": "kg.m",
+            "warping_inertia": "kg.m3",
+            "a": "SI, conjugate to the generalized strains in dofs (1/m, 1, 1/m^2)",
+        },
     }
 
 
@@ -203,5 +214,12 @@ def cross_section_from_file(path: str | Path):
     from beam_fe import CrossSection
 
     p, a, _options = section_stiffness(path)
-    return CrossSection(a, p.mass_per_length, p.rotary_inertia_V, p.rotary_inertia_W, p.polar_inertia,
-                        info={"file": str(path)}, warping_inertia=p.warping_inertia)
+    return CrossSection(
+        a,
+        p.mass_per_length,
+        p.rotary_inertia_V,
+        p.rotary_inertia_W,
+        p.polar_inertia,
+        info={"file": str(path)},
+        warping_inertia=p.warping_inertia,
+    )

@@ -77,8 +77,14 @@ def system_to_ssd(system: SystemSpec) -> str:
     elements = ET.SubElement(sys_el, "ssd:Elements")
     units: set[str] = set()
     for comp in system.components.values():
-        c = ET.SubElement(elements, "ssd:Component", name=comp.name, type="application/x-fmu-sharedlibrary",
-                          source=comp.source, implementation="CoSimulation")
+        c = ET.SubElement(
+            elements,
+            "ssd:Component",
+            name=comp.name,
+            type="application/x-fmu-sharedlibrary",
+            source=comp.source,
+            implementation="CoSimulation",
+        )
         cons = ET.SubElement(c, "ssd:Connectors")
         for con in comp.connectors:
             ce = ET.SubElement(cons, "ssd:Connector", name=con.name, kind=con.kind)
@@ -93,18 +99,24 @@ def system_to_ssd(system: SystemSpec) -> str:
                 ET.SubElement(pbs, "ssd:ParameterBinding", source=src)
     conns = ET.SubElement(sys_el, "ssd:Connections")
     for cn in system.connections:
-        ET.SubElement(conns, "ssd:Connection", startElement=cn.src, startConnector=cn.src_var,
-                      endElement=cn.dst, endConnector=cn.dst_var)
+        ET.SubElement(
+            conns,
+            "ssd:Connection",
+            startElement=cn.src,
+            startConnector=cn.src_var,
+            endElement=cn.dst,
+            endConnector=cn.dst_var,
+        )
     if units:
         u_el = ET.SubElement(root, "ssd:Units")
         for u in sorted(units):
             ue = ET.SubElement(u_el, "ssc:Unit", name=u)
             ET.SubElement(ue, "ssc:BaseUnit", fmi_base_unit(u))
-    de = ET.SubElement(root, "ssd:DefaultExperiment", startTime=_fmt(system.start_time),
-                       stopTime=_fmt(system.stop_time))
+    de = ET.SubElement(
+        root, "ssd:DefaultExperiment", startTime=_fmt(system.start_time), stopTime=_fmt(system.stop_time)
+    )
     ann = ET.SubElement(ET.SubElement(de, "ssd:Annotations"), "ssc:Annotation", type="com.opensimulationplatform")
-    ET.SubElement(ET.SubElement(ann, "osp:Algorithm"), "osp:FixedStepAlgorithm",
-                  baseStepSize=_fmt(system.step_size))
+    ET.SubElement(ET.SubElement(ann, "osp:Algorithm"), "osp:FixedStepAlgorithm", baseStepSize=_fmt(system.step_size))
     if system.coupling:
         anns = ET.SubElement(sys_el, "ssd:Annotations")
         a = ET.SubElement(anns, "ssc:Annotation", type=COUPLING_ANNOTATION)
@@ -116,8 +128,9 @@ def system_to_ssd(system: SystemSpec) -> str:
 def params_to_ssv(name: str, params: dict[str, Any], units: dict[str, str] | None = None) -> str:
     """Serialize a parameter set (name -> float/int/bool) to SSV text."""
     units = units or {}
-    root = ET.Element("ssv:ParameterSet", {"xmlns:ssv": NS["ssv"], "xmlns:ssc": NS["ssc"],
-                                           "version": "1.0", "name": name})
+    root = ET.Element(
+        "ssv:ParameterSet", {"xmlns:ssv": NS["ssv"], "xmlns:ssc": NS["ssc"], "version": "1.0", "name": name}
+    )
     ps = ET.SubElement(root, "ssv:Parameters")
     used: set[str] = set()
     for pname, value in params.items():
@@ -199,15 +212,19 @@ def read_ssd(data: bytes, what: str = "SystemStructure.ssd") -> SystemSpec:
         spec = ComponentSpec(name=c.get("name", ""), source=c.get("source", ""))
         for con in c.findall("ssd:Connectors/ssd:Connector", NS):
             real = con.find("ssc:Real", NS)
-            spec.connectors.append(Connector(con.get("name", ""), con.get("kind", ""),
-                                             real.get("unit") if real is not None else None))
+            spec.connectors.append(
+                Connector(con.get("name", ""), con.get("kind", ""), real.get("unit") if real is not None else None)
+            )
         for pb in c.findall("ssd:ParameterBindings/ssd:ParameterBinding", NS):
             if pb.get("source"):
                 spec.parameter_sources.append(pb.get("source"))
         comps[spec.name] = spec
-    conns = [Connection(e.get("startElement", ""), e.get("startConnector", ""), e.get("endElement", ""),
-                        e.get("endConnector", ""))
-             for e in sys_el.findall("ssd:Connections/ssd:Connection", NS)]
+    conns = [
+        Connection(
+            e.get("startElement", ""), e.get("startConnector", ""), e.get("endElement", ""), e.get("endConnector", "")
+        )
+        for e in sys_el.findall("ssd:Connections/ssd:Connection", NS)
+    ]
     system = SystemSpec(name=root.get("name", ""), components=comps, connections=conns)
     de = root.find("ssd:DefaultExperiment", NS)
     if de is not None:

@@ -24,7 +24,6 @@ THERMAL_MODELS = {"ThermoflutterThermal": True, "ThermoflutterThermalUncoupled":
 STRUCTURE_MODELS = {"ThermoflutterStructure"}
 
 
-
 class InputError(ValueError):
     """Bad user input (file, option or parameter); the message names the culprit."""
 
@@ -50,8 +49,7 @@ class PreparedSystem:
         """The thermal solver's parameters of a component (the SSP's FMI values, "not given" restored)."""
         values = solver_values(ThermalParams.schema(), self.parameters[component])
         cfg = self.build_config[component]
-        values.update(n_x=int(cfg["n_x"]), n_phi=int(cfg["n_phi"]),
-                      coupled=THERMAL_MODELS[self.model_names[component]])
+        values.update(n_x=int(cfg["n_x"]), n_phi=int(cfg["n_phi"]), coupled=THERMAL_MODELS[self.model_names[component]])
         return ThermalParams(**values)
 
     def beam_params(self, component: str = "structure") -> BeamParams:
@@ -94,8 +92,10 @@ def prepare(ssp_path: str | Path, sets: list[str] | None = None) -> PreparedSyst
     for name in opened.system.components:
         fmu = opened.fmu_path(name)
         if not fmu.exists():
-            raise InputError(f"{ssp_path}: component {name!r} refers to {opened.system.components[name].source!r}, "
-                             "which is not in the archive")
+            raise InputError(
+                f"{ssp_path}: component {name!r} refers to {opened.system.components[name].source!r}, "
+                "which is not in the archive"
+            )
         md = read_model_description(str(fmu))
         model_names[name] = md.modelName
         build_config[name] = _fmu_build_config(fmu)
@@ -104,8 +104,10 @@ def prepare(ssp_path: str | Path, sets: list[str] | None = None) -> PreparedSyst
     for comp, p in params.items():
         for pname in p:
             if pname not in variables[comp] or variables[comp][pname].causality != "parameter":
-                raise InputError(f"{ssp_path}: the parameter set of {comp!r} names {pname!r}, "
-                                 f"which is not a parameter of {model_names[comp]}")
+                raise InputError(
+                    f"{ssp_path}: the parameter set of {comp!r} names {pname!r}, "
+                    f"which is not a parameter of {model_names[comp]}"
+                )
     for item in sets or []:
         key = item.split("=", 1)[0].strip()
         if "=" in item and "." not in key:
@@ -123,11 +125,15 @@ def prepare(ssp_path: str | Path, sets: list[str] | None = None) -> PreparedSyst
     for c in opened.system.connections:
         for comp, var in ((c.src, c.src_var), (c.dst, c.dst_var)):
             if comp not in variables:
-                raise InputError(f"{ssp_path}: connection {c.src}.{c.src_var} -> {c.dst}.{c.dst_var} names "
-                                 f"component {comp!r}, which does not exist")
+                raise InputError(
+                    f"{ssp_path}: connection {c.src}.{c.src_var} -> {c.dst}.{c.dst_var} names "
+                    f"component {comp!r}, which does not exist"
+                )
             if var not in variables[comp]:
-                raise InputError(f"{ssp_path}: connection {c.src}.{c.src_var} -> {c.dst}.{c.dst_var}: "
-                                 f"component {comp!r} has no variable {var!r}")
+                raise InputError(
+                    f"{ssp_path}: connection {c.src}.{c.src_var} -> {c.dst}.{c.dst_var}: "
+                    f"component {comp!r} has no variable {var!r}"
+                )
     prepared = PreparedSystem(opened, params, model_names, build_config, variables)
     validate(prepared)
     return prepared
@@ -135,8 +141,10 @@ def prepare(ssp_path: str | Path, sets: list[str] | None = None) -> PreparedSyst
 
 def _parse_set(item: str, variables: dict[str, dict[str, Any]]) -> tuple[str, str, Any]:
     if "=" not in item or "." not in item.split("=", 1)[0]:
-        raise InputError(f"--set {item!r}: expected component.parameter=value (e.g. thermal.beta=80deg) or "
-                         "parameter=value for every component that has it (e.g. Omega=0.3)")
+        raise InputError(
+            f"--set {item!r}: expected component.parameter=value (e.g. thermal.beta=80deg) or "
+            "parameter=value for every component that has it (e.g. Omega=0.3)"
+        )
     key, raw = item.split("=", 1)
     comp, pname = key.strip().split(".", 1)
     if comp not in variables:
@@ -144,8 +152,9 @@ def _parse_set(item: str, variables: dict[str, dict[str, Any]]) -> tuple[str, st
     var = variables[comp].get(pname)
     if var is None or var.causality != "parameter":
         names = sorted(n for n, v in variables[comp].items() if v.causality == "parameter")
-        raise InputError(f"--set {item!r}: component {comp!r} has no parameter {pname!r} "
-                         f"(parameters: {', '.join(names)})")
+        raise InputError(
+            f"--set {item!r}: component {comp!r} has no parameter {pname!r} (parameters: {', '.join(names)})"
+        )
     try:
         value = parse_value(raw, f"{comp}.{pname}", getattr(var, "unit", None) or "1")
     except ValueError as exc:

@@ -13,11 +13,18 @@ from typing import Any
 __all__ = ["base_units", "describe_unit", "fmi_base_unit", "parse_value", "pint_unit", "split_unit"]
 
 # pint's base units -> FMI 2.0 BaseUnit attribute names
-_FMI_BASE = {"kilogram": "kg", "meter": "m", "second": "s", "ampere": "A", "kelvin": "K", "mole": "mol",
-             "candela": "cd", "radian": "rad"}
+_FMI_BASE = {
+    "kilogram": "kg",
+    "meter": "m",
+    "second": "s",
+    "ampere": "A",
+    "kelvin": "K",
+    "mole": "mol",
+    "candela": "cd",
+    "radian": "rad",
+}
 
-_NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[-+]?nan|[-+]?inf)\s*(.*?)\s*$",
-                     re.IGNORECASE)
+_NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[-+]?nan|[-+]?inf)\s*(.*?)\s*$", re.IGNORECASE)
 
 
 @functools.lru_cache(maxsize=1)
@@ -116,8 +123,10 @@ def parse_value(text: str, name: str = "value", unit: str | None = None) -> floa
     except Exception as exc:
         raise ValueError(f"{name}: the declared unit {target!r} is not understood ({exc})") from None
     if _angle_dimension(quantity) != _angle_dimension(wanted) or quantity.dimensionality != wanted.dimensionality:
-        raise ValueError(f"{name} = {text!r}: the unit {given!r} is not of the dimension of {name}, which is in "
-                         f"{describe_unit(target)}; give a plain number in {target} or a unit of that dimension")
+        raise ValueError(
+            f"{name} = {text!r}: the unit {given!r} is not of the dimension of {name}, which is in "
+            f"{describe_unit(target)}; give a plain number in {target} or a unit of that dimension"
+        )
     return float(quantity.to(wanted.units).magnitude)
 
 
