@@ -162,8 +162,9 @@ def fmucheck() -> Path | None:
 @pytest.mark.parametrize("name", FMUS)
 def test_fmu_compliance_checker_passes_without_preload(dist: Path, tmp_path: Path, name: str) -> None:
     """fmuCheck with its defaults (the FMU's DefaultExperiment), no LD_PRELOAD and PATH=/usr/bin:/bin, twice
-    per FMU: exit code 0, ``0 Warning(s)`` and ``0 Error(s)``, and a result up to the DefaultExperiment's
-    stop time of 100 s."""
+    per FMU (the second time to a stop time of 10 s, ``-s 10``: a second load and exit, in a tenth of the
+    time): exit code 0, ``0 Warning(s)`` and ``0 Error(s)``, and a result up to the stop time (the
+    DefaultExperiment's 100 s the first time)."""
     checker = fmucheck()
     if checker is None:
         pytest.skip(
@@ -174,12 +175,13 @@ def test_fmu_compliance_checker_passes_without_preload(dist: Path, tmp_path: Pat
     env.pop("VIRTUAL_ENV", None)
     for run in range(2):
         out = tmp_path / f"{name}_{run}.csv"
-        proc = _run([str(checker), "-o", str(out), str(dist / f"{name}.fmu")], tmp_path, env=env)
+        stop = ["-s", "10"] if run else []
+        proc = _run([str(checker), *stop, "-o", str(out), str(dist / f"{name}.fmu")], tmp_path, env=env)
         text = proc.stdout + proc.stderr
         assert proc.returncode == 0, f"run {run + 1}: rc={proc.returncode}\n{text[-3000:]}"
         assert "0 Warning(s)" in text and "0 Error(s)" in text, text[-3000:]
         last = out.read_text().strip().splitlines()[-1]
-        assert float(last.split(",")[0]) == pytest.approx(100.0)
+        assert float(last.split(",")[0]) == pytest.approx(10.0 if run else 100.0)
 
 
 # ------------------------------------------------------------------------------ valgrind
