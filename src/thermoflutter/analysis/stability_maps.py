@@ -47,27 +47,18 @@ def _hst_point(L: float | None = None) -> dict:
 
 
 def _composite_point(toml: Path, L: float | None = None, label: str = "") -> dict:
-    from beam_fe import BeamParams
-    from beam_fe.coefficients import coefficient_names, section_from_parameters
-    from fmu_support.fmi_parameters import solver_values
-    from thermal_fe import ThermalParams
     from thermoflutter.app.build import source_root
     from thermoflutter.io.composite import composite_parameter_sets
     from thermoflutter.io.ssp import read_ssv
+    from thermoflutter.io.system import beam_params_from, beam_section_from, thermal_params_from
 
     root = source_root()
     base_t = read_ssv((root / "ssp" / "hst_thermal.ssv").read_bytes())
     base_s = read_ssv((root / "ssp" / "hst_structure.ssv").read_bytes())
     th, st = composite_parameter_sets(toml, base_t, base_s)
-    schema = ThermalParams.schema()
-    th = solver_values(schema, {k: v for k, v in th.items() if k in schema})
-    th.update(beta=BETA)
-    section = section_from_parameters({k: st[k] for k in coefficient_names()})
-    bp = BeamParams(**{k: v for k, v in st.items() if k in {f.name for f in dataclasses.fields(BeamParams)}})
-    if L is not None:
-        th["L"] = L
-        bp = dataclasses.replace(bp, L=L)
-    r = one_mode_stability(ThermalParams(**th), bp, section)
+    length = {} if L is None else {"L": L}
+    bp = beam_params_from(st, **length)
+    r = one_mode_stability(thermal_params_from(th, beta=BETA, **length), bp, beam_section_from(st))
     return {"label": label or f"L = {bp.L:g} m", "L_m": bp.L, "kappa": r.kappa, "eta": r.eta}
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 import zipfile
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -13,7 +14,7 @@ from typing import Any
 from fmpy import read_model_description
 
 from beam_fe import BeamParams, CrossSection
-from beam_fe.coefficients import coefficient_names, section_from_parameters
+from beam_fe.coefficients import default_parameters, section_from_parameters
 from fmu_support.fmi_parameters import solver_values
 from parameter_schema import ParameterError
 from thermal_fe import ThermalParams
@@ -46,28 +47,49 @@ class PreparedSystem:
         return unit or "1"
 
     def thermal_params(self, component: str = "thermal") -> ThermalParams:
-        """The thermal solver's parameters of a component (the SSP's FMI values, "not given" restored)."""
-        values = solver_values(ThermalParams.schema(), self.parameters[component])
+        """The thermal solver's parameters of a component (the SSP's FMI values, "not given" restored), with
+        the FMU's build-time mesh and variant."""
         cfg = self.build_config[component]
-        values.update(n_x=int(cfg["n_x"]), n_phi=int(cfg["n_phi"]), coupled=THERMAL_MODELS[self.model_names[component]])
-        return ThermalParams(**values)
+        return thermal_params_from(
+            self.parameters[component],
+            n_x=int(cfg["n_x"]),
+            n_phi=int(cfg["n_phi"]),
+            coupled=THERMAL_MODELS[self.model_names[component]],
+        )
 
     def beam_params(self, component: str = "structure") -> BeamParams:
         """The beam solver's parameters of a component (without the section coefficients)."""
-        schema = BeamParams.schema()
-        values = solver_values(schema, {k: v for k, v in self.parameters[component].items() if k in schema})
-        return BeamParams(**values, n_el=int(self.build_config[component]["n_el"]))
+        return beam_params_from(self.parameters[component], n_el=int(self.build_config[component]["n_el"]))
 
     def beam_section(self, component: str = "structure") -> CrossSection | None:
         """The CrossSection given by the section coefficients (``section_given``), or None (isotropic tube)."""
-        p = self.parameters[component]
-        if not p.get("section_given", False):
-            return None
-        defaults = {k: 0.0 for k in coefficient_names()}
-        return section_from_parameters({**defaults, **{k: v for k, v in p.items() if k in defaults}})
+        return beam_section_from(self.parameters[component])
 
     def close(self) -> None:
         self.ssp.close()
+
+
+def thermal_params_from(values: Mapping[str, Any], **fixed: Any) -> ThermalParams:
+    """:class:`ThermalParams` from a thermal FMU's FMI or SSP parameter values (names the solver does not
+    declare are left out, 0 of an optional parameter is "not given"); ``fixed`` values override them."""
+    schema = ThermalParams.schema()
+    return ThermalParams(**{**solver_values(schema, {k: v for k, v in values.items() if k in schema}), **fixed})
+
+
+def beam_params_from(values: Mapping[str, Any], **fixed: Any) -> BeamParams:
+    """:class:`BeamParams` from a structural FMU's FMI or SSP parameter values (the section coefficients and
+    other undeclared names left out); ``fixed`` values override them."""
+    schema = BeamParams.schema()
+    return BeamParams(**{**solver_values(schema, {k: v for k, v in values.items() if k in schema}), **fixed})
+
+
+def beam_section_from(values: Mapping[str, Any]) -> CrossSection | None:
+    """The CrossSection given by a structural FMU's section coefficients when ``section_given`` is true (the
+    coefficients not in ``values`` at their FMI start value), else None (the isotropic tube)."""
+    if not values.get("section_given", False):
+        return None
+    defaults = default_parameters()
+    return section_from_parameters({**defaults, **{k: v for k, v in values.items() if k in defaults}})
 
 
 def _fmu_build_config(fmu: Path) -> dict[str, Any]:

@@ -104,10 +104,7 @@ def parse_value(text: str, name: str = "value", unit: str | None = None) -> floa
     low = text.strip().lower()
     if low in ("true", "false"):
         return low == "true"
-    m = _NUMBER.match(text)
-    if not m:
-        raise ValueError(f"{name} = {text!r} is not a number (a unit such as 80deg, 0.2mm or 300rpm is allowed)")
-    number, given = float(m.group(1)), m.group(2)
+    number, given = split_unit(text, name)
     if not given:
         return number
     ureg = registry()
