@@ -61,9 +61,7 @@ class CoSimulation:
         self.iteration = CouplingIteration(
             self.components, self.topology, opts, self.acceleration, self.memory, self.timers
         )
-        self.time_control = TimeControl(
-            self.components, self.topology, opts, self.acceleration, self.memory, self.timers, self.iteration
-        )
+        self.time_control = TimeControl(self.iteration)
 
     @property
     def order(self) -> tuple[str, ...]:

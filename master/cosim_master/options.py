@@ -262,6 +262,7 @@ class CouplingOptions:
             "goes as h^(order + 1)), an integer >= 1",
             "flag": "--integrator-order",
             "unit": "1",
+            "cli": False,
         },
     )
 
@@ -337,6 +338,7 @@ def option_fields() -> tuple[dataclasses.Field[Any], ...]:
     * ``cli``: False for an option that a command line sets its own way rather than with a flag generated
       from the field: ``scheme`` (``--coupling``, which also offers the monolithic reference), ``iterative``
       (``--explicit``, its negation), ``order`` (``--order``, a comma-separated list), ``on_nonconvergence``
-      (``--accept-nonconverged``, the switch to "warn").
+      (``--accept-nonconverged``, the switch to "warn"), ``integrator_order`` (``--integrator-order``, whose
+      default is "from the components": thermoflutter's run takes it from the FMUs).
     """
     return dataclasses.fields(CouplingOptions)

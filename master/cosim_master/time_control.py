@@ -29,18 +29,16 @@ from __future__ import annotations
 
 import math
 import time as _time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 
 import numpy as np
 
-from .acceleration import Acceleration
-from .checkpoint import Checkpoint, MasterMemory
-from .component import Component, StepRejected
+from .checkpoint import Checkpoint
+from .component import StepRejected
 from .iteration import CouplingIteration
-from .options import CouplingOptions
-from .records import CouplingError, StepRecord, Timers
+from .records import CouplingError, StepRecord
 from .timegrid import TimeGrid, grid_step
-from .topology import FloatArray, Topology
+from .topology import FloatArray
 
 
 def cut_divisor(n: int) -> int:
@@ -64,29 +62,22 @@ def _attempt_list(attempts: list[tuple[float, str]], width: int = 160) -> str:
 class TimeControl:
     """The macro steps of a run: fixed grid, step cut or adaptive, over one :class:`CouplingIteration`."""
 
-    def __init__(
-        self,
-        components: Mapping[str, Component],
-        topology: Topology,
-        options: CouplingOptions,
-        acceleration: Acceleration,
-        memory: MasterMemory,
-        timers: Timers,
-        iteration: CouplingIteration,
-    ) -> None:
-        if (options.adaptive or options.step_cut) and topology.fixed_step_components:
+    def __init__(self, iteration: CouplingIteration) -> None:
+        """Over the iteration's components, topology, options, acceleration, memory and timers (the same
+        objects: the two work on one state)."""
+        self.iteration = iteration
+        self.components = iteration.components
+        self.topology = iteration.topology
+        self.options = iteration.options
+        self.acceleration = iteration.acceleration
+        self.memory = iteration.memory
+        self.timers = iteration.timers
+        if (self.options.adaptive or self.options.step_cut) and self.topology.fixed_step_components:
             raise ValueError(
-                f"component {topology.fixed_step_components[0]!r} declares "
+                f"component {self.topology.fixed_step_components[0]!r} declares "
                 "canHandleVariableCommunicationStepSize = false: adaptive steps and step cuts need "
                 "variable communication steps"
             )
-        self.components = components
-        self.topology = topology
-        self.options = options
-        self.acceleration = acceleration
-        self.memory = memory
-        self.timers = timers
-        self.iteration = iteration
         # the uniform grid of the current run of equal steps and the index of t on it
         self._grid: TimeGrid | None = None
         self._grid_k = 0

@@ -13,7 +13,8 @@ import pytest
 from cosim_master import CouplingOptions
 from cosim_master.options import option_fields
 
-SET_OTHERWISE = {"scheme", "iterative", "order", "on_nonconvergence"}  # cli=False: the command line's own flags
+# cli=False: the command line's own flags
+SET_OTHERWISE = {"scheme", "iterative", "order", "on_nonconvergence", "integrator_order"}
 
 
 def test_option_fields_are_the_dataclass_fields_in_order() -> None:

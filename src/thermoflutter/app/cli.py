@@ -225,11 +225,6 @@ def cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
-# the CouplingOptions fields that run sets from its own flags (--coupling, --explicit, --order,
-# --accept-nonconverged, --integrator-order); every other field is a flag generated from its declaration
-_SET_BY_RUN = ("scheme", "iterative", "order", "on_nonconvergence", "integrator_order")
-
-
 def _coupling_flags() -> list[tuple[str, dict[str, Any]]]:
     """(flag, argparse keywords) of every CouplingOptions field with a flag, from the field's declaration
     (its default and its ``help``, ``flag`` and ``choices`` metadata)."""
@@ -238,7 +233,7 @@ def _coupling_flags() -> list[tuple[str, dict[str, Any]]]:
     flags = []
     for f in option_fields():
         meta = f.metadata
-        if f.name in _SET_BY_RUN or meta.get("cli") is False:
+        if meta.get("cli") is False:  # run's own flags: --coupling, --explicit, --order, --accept-nonconverged, ...
             continue
         flag = meta.get("flag", "--" + f.name.replace("_", "-"))
         default = f.default

@@ -25,6 +25,8 @@ from thermoflutter.app.observers import CsvWriter, RunObserver, RunStart
 from thermoflutter.io.system import InputError, PreparedSystem
 
 COUPLINGS = ("gauss-seidel", "jacobi", "monolithic")
+# the CouplingOptions fields that RunOptions sets from its own fields (coupling_options): a caller gives them there
+SET_BY_RUN = ("scheme", "iterative", "order", "integrator_order")
 
 
 @dataclass
@@ -214,6 +216,8 @@ def run(prepared: PreparedSystem, opts: RunOptions, observers: Sequence[RunObser
         "nonconverged": 0,
         "rejected": 0,
         "timing": {},
+        "marks": {},  # wall clock at the quarter marks
+        "rows": 0,  # rows handed to the observers
     }
     # a bar on long runs in a terminal (tqdm, the [progress] extra)
     bar = progress_bar(total=None if settings.adaptive else n_steps, unit="step", enabled=opts.progress, min_total=200)
@@ -222,8 +226,6 @@ def run(prepared: PreparedSystem, opts: RunOptions, observers: Sequence[RunObser
     interrupt = {"requested": False}
     quarter = max(1, n_steps // 4)
     marks = {1, 1 + quarter, n_steps - quarter, n_steps} if not settings.adaptive and n_steps >= 8 else set()
-    stats["marks"] = {}
-    stats["rows"] = 0
     started: list[RunObserver] = []
 
     def record(t: float, values: np.ndarray, step_index: int, iterations: int, last: bool = False) -> None:

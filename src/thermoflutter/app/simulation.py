@@ -23,7 +23,7 @@ import numpy as np
 
 from cosim_master import CouplingOptions
 from thermoflutter.app.observers import ArrayRecorder, RunObserver
-from thermoflutter.app.runner import RunOptions, run
+from thermoflutter.app.runner import SET_BY_RUN, RunOptions, run
 from thermoflutter.io.system import InputError, prepare
 
 __all__ = ["SimulationError", "SimulationResult", "simulate"]
@@ -99,7 +99,7 @@ def parameter_settings(parameters: Mapping[str, Any] | None) -> list[str]:
 
 
 _RUN_FIELDS = {f.name for f in dataclasses.fields(RunOptions)} - {"stop", "step", "start", "settings"}
-_COUPLING_FIELDS = {f.name for f in dataclasses.fields(CouplingOptions)} - {"scheme", "iterative", "order"}
+_COUPLING_FIELDS = {f.name for f in dataclasses.fields(CouplingOptions)} - set(SET_BY_RUN)
 
 
 def simulate(
