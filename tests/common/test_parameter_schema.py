@@ -12,7 +12,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from fmu_support.fmi_parameters import FMI_UNSET, fmi_description, fmi_value, fmi_values, solver_values
+from fmu_support.fmi_parameters import FMI_UNSET, fmi_description, fmi_value, solver_values
 from parameter_schema import DeclaredParameters, Parameter, ParameterError, parameter, schema_of
 
 
@@ -79,10 +79,11 @@ def test_not_given_is_valid_and_is_zero_in_fmi_once() -> None:
     schema = _Example.schema()
     assert fmi_value(schema.get("root"), math.nan) == FMI_UNSET == fmi_value(schema.get("extra"), None)
     assert fmi_value(schema.get("root"), 300.0) == 300.0
-    fmi = fmi_values(schema, {"root": math.nan, "extra": None, "length": 3.0, "other": 1})
-    assert fmi == {"root": 0.0, "extra": 0.0, "length": 3.0, "other": 1}
-    back = solver_values(schema, fmi)
-    assert math.isnan(back["root"]) and back["extra"] is None and back["length"] == 3.0
+    solver = {"root": math.nan, "extra": None, "length": 3.0}
+    fmi = {k: fmi_value(schema.get(k), v) for k, v in solver.items()}
+    assert fmi == {"root": 0.0, "extra": 0.0, "length": 3.0}
+    back = solver_values(schema, {**fmi, "other": 1})  # undeclared names pass through
+    assert math.isnan(back["root"]) and back["extra"] is None and back["length"] == 3.0 and back["other"] == 1
     # a required parameter's 0 stays 0 (and is then refused by the range, not taken as "not given")
     assert solver_values(schema, {"length": 0.0}) == {"length": 0.0}
     # applied twice it changes nothing more

@@ -15,7 +15,7 @@ from typing import Any
 
 from parameter_schema import Parameter, ParameterSchema
 
-__all__ = ["FMI_UNSET", "fmi_description", "fmi_value", "fmi_values", "solver_values"]
+__all__ = ["FMI_UNSET", "fmi_description", "fmi_value", "solver_values"]
 
 FMI_UNSET = 0.0  # the FMI value of an optional parameter that is not given
 
@@ -25,11 +25,6 @@ def fmi_value(p: Parameter, value: Any) -> Any:
     if p.is_unset(value):
         return FMI_UNSET
     return p.kind(value)
-
-
-def fmi_values(schema: ParameterSchema, values: Mapping[str, Any]) -> dict[str, Any]:
-    """:func:`fmi_value` of every declared value in ``values`` (undeclared names are kept as they are)."""
-    return {k: fmi_value(schema.get(k), v) if k in schema else v for k, v in values.items()}
 
 
 def solver_values(schema: ParameterSchema, values: Mapping[str, Any]) -> dict[str, Any]:
