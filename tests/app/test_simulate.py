@@ -105,8 +105,15 @@ def test_observers_write_what_the_cli_writes(dist: Path, tmp_path: Path) -> None
 
 
 def test_parameters_take_numbers_and_unit_strings(dist: Path) -> None:
+    """A unit string and the number it converts to give the same run, bit for bit. The numbers are pint's
+    conversions (their rounding is pint's, within a few ulp of the exact values: tests/inputs/test_units.py),
+    so the comparison does not depend on how a pint version rounds 591 cm."""
+    from thermoflutter.io.units import parse_value
+
+    beta, length = parse_value("80deg", "thermal.beta", "rad"), parse_value("591cm", "structure.L", "m")
+    assert beta == pytest.approx(math.radians(80), rel=1e-15) and length == pytest.approx(5.91, rel=1e-15)
     a = simulate(dist / "hst_coupled.ssp", 1, 0.1, parameters={"thermal.beta": "80deg", "structure.L": "591cm"})
-    b = simulate(dist / "hst_coupled.ssp", 1, 0.1, parameters={"thermal.beta": math.radians(80), "structure.L": 5.91})
+    b = simulate(dist / "hst_coupled.ssp", 1, 0.1, parameters={"thermal.beta": beta, "structure.L": length})
     assert np.array_equal(a.values, b.values)
     assert parameter_settings({"x.n": 3, "x.f": 0.1, "x.b": True, "Omega": "0.3"}) == [
         "x.n=3",
