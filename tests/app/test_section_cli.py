@@ -21,7 +21,7 @@ def tf(*args: str) -> subprocess.CompletedProcess:
 
 
 def test_chandra_cus_box_against_vabs() -> None:
-    """Chandra & Chopra CUS [15]6 box; VABS stiffnesses (structure-notes §1.4) in SI: EA 6.392e6 N,
+    """Chandra & Chopra CUS [15]6 box; VABS stiffnesses (docs/theory.md §S5) in SI: EA 6.392e6 N,
     extension-twist 1.2135e4 N m (0.5 %), GJ 48.18, flap 190.0, lag 495.0 N m^2 (5 %)."""
     p = tf("section", str(EXAMPLES / "chandra_cus_box.toml"), "--json")
     assert p.returncode == 0, p.stderr
@@ -38,15 +38,17 @@ def test_chandra_cus_box_against_vabs() -> None:
     assert a[0][3] == 0.0 and a[2][6] == 0.0  # CAS couplings absent
 
 
-@pytest.mark.parametrize("name", ["gr_ep_tube_30.toml", "gr_ep_tube_45.toml", "cas_box.toml"])
+@pytest.mark.parametrize("name", ["gr_ep_tube_60.toml", "gr_ep_tube_45.toml", "cas_box.toml"])
 def test_examples_compute_and_print(name: str) -> None:
     p = tf("section", str(EXAMPLES / name))
     assert p.returncode == 0, p.stderr
     assert "EA" in p.stdout and "stiffness matrix a" in p.stdout
 
 
-def test_symmetric_balanced_tube_is_uncoupled_and_45_is_softer_in_bending_than_30() -> None:
-    d30 = json.loads(tf("section", str(EXAMPLES / "gr_ep_tube_30.toml"), "--json").stdout)
+def test_symmetric_balanced_tube_is_uncoupled_and_45_is_softer_in_bending_than_60() -> None:
+    """[60/-60]s in the paper's convention (angles from the contour s) has its fibres 30 deg from the axis:
+    stiffer in bending and softer in torsion than [45/-45]s."""
+    d30 = json.loads(tf("section", str(EXAMPLES / "gr_ep_tube_60.toml"), "--json").stdout)
     d45 = json.loads(tf("section", str(EXAMPLES / "gr_ep_tube_45.toml"), "--json").stdout)
     for d in (d30, d45):
         assert abs(d["extension_twist"]) < 1e-9 * (d["EA"] * d["GJ"]) ** 0.5

@@ -1,7 +1,7 @@
 """Composite booms end to end: one TOML section drives both FMUs through SSP parameter sets;
-the paper's Fig. 9 ([30/-30]s vs [45/-45]s graphite-epoxy, beta = 0, zeta = 0) through the coupled
-co-simulation, the composite quasi-static deflection against the section's closed form, and
-co-simulation = monolithic for a composite case."""
+the paper's Fig. 9 ([30/-30]s vs [45/-45]s graphite-epoxy in the paper's convention, ply angles from the
+contour s; beta = 0, zeta = 0) through the coupled co-simulation, the composite quasi-static deflection against
+the section's closed form, and co-simulation = monolithic for a composite case."""
 
 from __future__ import annotations
 
@@ -138,8 +138,9 @@ def fig9(dist: Path) -> dict[str, SimulationResult]:
 
 
 def test_fig9_45_deflects_less_than_30_quasi_statically_and_dynamically(fig9: dict[str, SimulationResult]) -> None:
-    """Ko & Kim Fig. 9: the [45/-45]s boom deflects less than the [30/-30]s boom, in the quasi-static path
-    (mean over the last 100 s) and in the dynamic oscillation about it."""
+    """Ko & Kim Fig. 9: the [45/-45]s boom deflects less than the [30/-30]s boom (fibres 60 deg from the axis), in
+    the quasi-static path (mean over the last 100 s) and in the dynamic oscillation about it; both bend away from
+    the sun (V < 0: their effective axial CTEs are positive, docs/paper.md)."""
     stats = {}
     for lay, path in fig9.items():
         t, v = _cols(path, "time", "structure.tip_V")
@@ -147,6 +148,9 @@ def test_fig9_45_deflects_less_than_30_quasi_statically_and_dynamically(fig9: di
         stats[lay] = (abs(v[late].mean()), 0.5 * np.ptp(v[late]))
     assert stats["45"][0] < stats["30"][0] and stats["45"][1] < stats["30"][1]
     assert stats["45"][0] < 0.5 * stats["30"][0]
+    for path in fig9.values():
+        t, v = _cols(path, "time", "structure.tip_V")
+        assert v[t >= 100.0].mean() < 0.0
 
 
 @pytest.mark.parametrize("lay", ["30", "45"])
@@ -154,7 +158,7 @@ def test_composite_quasi_static_path_matches_the_section_closed_form(
     fig9: dict[str, SimulationResult], lay: str
 ) -> None:
     """Uniform thermal curvature of the composite tube: kappa = M_T / a22 with M_T = n_T pi R^2 T_c
-    (n_T the laminate's reduced axial thermal force, Librescu–Song eq. for M^T; structure-notes §2.6), tip
+    (n_T the laminate's reduced axial thermal force, Librescu–Song eq. for M^T; docs/theory.md), tip
     deflection kappa L^2 / 2; the time mean over the last 100 s of the undamped co-simulation against the
     closed form with the mean first-harmonic temperature: within 3 %."""
     base_t = read_ssv((ROOT / "ssp" / "hst_thermal.ssv").read_bytes())

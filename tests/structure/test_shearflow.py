@@ -1,6 +1,6 @@
 """Shear-flow (flexibility) Timoshenko stiffness of closed thin-walled sections (beam_fe.shearflow).
 
-References: structure notes §1.4 (VABS CUS box), §2.4 (Librescu a_ij); Megson / Kollar & Springer shear-flow method;
+References: docs/theory.md §S5 (VABS CUS box), §S2 (Librescu a_ij); Megson / Kollar & Springer shear-flow method;
 abdbeam 0.2.1 (Kollar & Springer closed-section CLT) as an independent oracle for the shear-condensed 4x4.
 """
 
@@ -165,7 +165,7 @@ def test_tubes_against_librescu(gy70, text):
     assert k[3, 3] < a[3, 3] and k[4, 4] < a[4, 4]
 
 
-@pytest.mark.parametrize("name", ["gr_ep_tube_45", "gr_ep_tube_30"])
+@pytest.mark.parametrize("name", ["gr_ep_tube_45", "gr_ep_tube_60"])
 def test_example_tubes_against_librescu(name):
     """The Ko & Kim boom tubes: EA, EI_V, EI_W, GJ (and the vanishing extension-twist) equal Librescu's within
     1e-6 (measured 1e-15)."""
@@ -177,7 +177,7 @@ def test_example_tubes_against_librescu(name):
 
 
 def test_chandra_cus_box_against_vabs():
-    """Chandra & Chopra CUS [15]6 box (notes §1.4), VABS Timoshenko stiffness (lb, in). Measured (ours / VABS):
+    """Chandra & Chopra CUS [15]6 box (docs/theory.md §S5), VABS Timoshenko stiffness (lb, in). Measured (ours / VABS):
     S11 EA 1.43736e6 / 1.437e6 (+0.03 %), S14 extension-twist 1.07323e5 / 1.074e5 (-0.07 %),
     S44 GJ 1.6556e4 / 1.679e4 (-1.4 %), S55 flap EI 6.7310e4 / 6.621e4 (+1.7 %; Librescu +4.0 %),
     S66 lag EI 1.7300e5 / 1.725e5 (+0.3 %), S22 GA_V 9.2680e4 / 9.026e4 (+2.7 %; Librescu +41 %),
@@ -262,7 +262,7 @@ def _ours_4x4(k6):
     return in_abdbeam_order(classical_from_6x6(k6))
 
 
-ABD_CASES = ["chandra_cus_box", "chandra_cas_box", "cas_box", "gr_ep_tube_45", "gr_ep_tube_30"]
+ABD_CASES = ["chandra_cus_box", "chandra_cas_box", "cas_box", "gr_ep_tube_45", "gr_ep_tube_60"]
 
 
 @pytest.fixture(scope="module")
@@ -308,7 +308,7 @@ def test_timoshenko_7x7(gy70):
     for sec in (
         section("chandra_cus_box"),
         section("cas_box"),
-        section("gr_ep_tube_30"),
+        section("gr_ep_tube_60"),
         BoxSection(0.05, 0.02, Laminate(parse_stacking("[30]4", gy70, 0.2e-3)), layup="CAS"),
     ):
         sp = section_properties(sec)

@@ -348,9 +348,13 @@ def hst_system(thermal_fmu: str, n_stations: int, name: str, parameter_set: str 
 
 
 # composite booms of the paper (Fig. 9): parameter set name -> TOML cross section
+# graphite-epoxy booms of Ko & Kim, named by their stacking in the paper's convention (ply angles from the contour s
+# toward the beam axis; docs/conventions.md): Fig. 9 ([30/-30]s, [45/-45]s), Fig. 16 ([60/-60]s, [45/-45]s), Fig. 14
 COMPOSITE_SYSTEMS = {
     "gr_ep_30": "examples/sections/gr_ep_tube_30.toml",
     "gr_ep_45": "examples/sections/gr_ep_tube_45.toml",
+    "gr_ep_60": "examples/sections/gr_ep_tube_60.toml",
+    "gr_ep_0_45_m45_90": "examples/sections/gr_ep_tube_0_45_m45_90.toml",
 }
 
 
@@ -433,23 +437,26 @@ def write_ssp_sources(root: Path) -> list[Path]:
     out = [root / "ssp" / "hst_thermal.ssv", root / "ssp" / "hst_structure.ssv"]
     from beam_fe.coefficients import structure_schema
     from thermal_fe import ThermalParams
-    from thermoflutter.io.composite import composite_parameter_sets
+    from thermoflutter.io.composite import composite_parameter_sets, layup_description
 
     tunits = {p.name: p.unit for p in ThermalParams.schema()}
     sets: dict[str, tuple[dict, dict]] = {"hst": (thermal, structure)}
+    described = {"hst": "HST solar-array boom (Ko & Kim Table 2)"}
     sunits = {p.name: p.unit for p in structure_schema()}
     for pset, toml in COMPOSITE_SYSTEMS.items():
         th, st = composite_parameter_sets(root / toml, thermal, structure)
         sets[pset] = (th, st)
+        described[pset] = f"graphite-epoxy tube {layup_description(root / toml)}; section file {toml}"
         for comp, params, units in (("thermal", th, tunits), ("structure", st, sunits)):
             p = root / "ssp" / f"{pset}_{comp}.ssv"
-            p.write_text(params_to_ssv(f"{pset}_{comp}", params, units))
+            p.write_text(params_to_ssv(f"{pset}_{comp}", params, units, described[pset]))
             out.append(p)
     for pset, (base, omega) in SPINNING_SYSTEMS.items():
         th, st = sets[base]
+        what = f"{described[base]}, spinning at Omega = {omega:g} rad/s"
         for comp, params, units in (("thermal", th, tunits), ("structure", st, sunits)):
             p = root / "ssp" / f"{pset}_{comp}.ssv"
-            p.write_text(params_to_ssv(f"{pset}_{comp}", {**params, "Omega": omega}, units))
+            p.write_text(params_to_ssv(f"{pset}_{comp}", {**params, "Omega": omega}, units, what))
             out.append(p)
     for pset, (base, th_over, st_over) in VARIANT_SYSTEMS.items():
         th, st = sets[base]

@@ -20,6 +20,19 @@ from typing import Any
 from thermoflutter.io.sections import SectionFileError, load_section
 
 
+def layup_description(toml: str | Path) -> str:
+    """The stacking of a section file with its ply-angle convention spelled out, for the parameter sets' and the
+    outputs' descriptions, e.g. ``[60/-60]s, ply angles from the contour s toward the beam axis (Librescu-Song,
+    90 deg = axial fibres)``."""
+    import tomllib
+
+    lam = tomllib.loads(Path(toml).read_text()).get("laminate", {})
+    stacking = lam.get("stacking", "?")
+    if lam.get("angle_from", "s") == "axis":
+        return f"{stacking}, ply angles from the beam axis (0 deg = axial fibres)"
+    return f"{stacking}, ply angles from the contour s toward the beam axis (Librescu-Song, 90 deg = axial fibres)"
+
+
 def composite_parameter_sets(
     toml: str | Path, thermal_base: dict[str, Any], structure_base: dict[str, Any]
 ) -> tuple[dict[str, Any], dict[str, Any]]:

@@ -1,7 +1,7 @@
 """SSP 1.0 system structure files: writing and (safely) reading SSD, SSV and ``.ssp`` archives.
 
 Prefixes are the literal ``ssd:``, ``ssc:``, ``ssv:``, ``osp:`` with every namespace declared on the root
-element: libcosim's parser matches literal prefixes (``fmi-notes.md`` §3.10). Reading rejects XML with a
+element: libcosim's parser matches literal prefixes (docs/theory.md §F3). Reading rejects XML with a
 DOCTYPE (entity bombs, external entities; detected by the parser itself, in any encoding) and archive members
 that would land outside the extraction folder (zip-slip) or are links.
 """
@@ -125,12 +125,14 @@ def system_to_ssd(system: SystemSpec) -> str:
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
 
 
-def params_to_ssv(name: str, params: dict[str, Any], units: dict[str, str] | None = None) -> str:
-    """Serialize a parameter set (name -> float/int/bool) to SSV text."""
+def params_to_ssv(name: str, params: dict[str, Any], units: dict[str, str] | None = None, description: str = "") -> str:
+    """Serialize a parameter set (name -> float/int/bool) to SSV text; ``description`` (the SSP ``description``
+    attribute of the set) says what the set is, e.g. a composite boom's stacking and its ply-angle convention."""
     units = units or {}
-    root = ET.Element(
-        "ssv:ParameterSet", {"xmlns:ssv": NS["ssv"], "xmlns:ssc": NS["ssc"], "version": "1.0", "name": name}
-    )
+    attrs = {"xmlns:ssv": NS["ssv"], "xmlns:ssc": NS["ssc"], "version": "1.0", "name": name}
+    if description:
+        attrs["description"] = description
+    root = ET.Element("ssv:ParameterSet", attrs)
     ps = ET.SubElement(root, "ssv:Parameters")
     used: set[str] = set()
     for pname, value in params.items():
