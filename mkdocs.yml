@@ -14,7 +14,8 @@ nav:
   - Coupling algorithms: coupling.md
   - Thermal-flutter growth rates: stability.md
   - Composite cross sections: sections.md
-  - Ko & Kim Table 1: table1.md
+  - Ko & Kim reproduced, figure by figure: paper.md
+  - Theory and derivations: theory.md
   - Verification cases: verification.md
   - Parameters: parameters.md
   - Running the FMUs in any FMI host: hosts.md
@@ -29,6 +30,7 @@ markdown_extensions:
       permalink: true
   - tables
   - admonition
+  - attr_list  # explicit heading anchors ({#t1}) of docs/theory.md
 
 plugins:
   - search

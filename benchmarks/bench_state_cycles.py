@@ -12,7 +12,7 @@ instance (stepped a few times so that the state is not trivial):
 
 With ``--reuse-handle N`` a third loop passes the *same* non-NULL handle to ``fmi2GetFMUstate`` N times, as
 FMI 2.0 allows and OMSimulator does: pythonfmu 0.7 overwrites the handle without releasing the state it held
-(``fmi-notes.md`` §3.4), so this loop shows the leak of one state per call, which no FMU code can prevent
+(docs/theory.md §F1), so this loop shows the leak of one state per call, which no FMU code can prevent
 (the FMU never sees the old handle). fmpy always passes a fresh handle, so the two loops above do not leak.
 
 The resident set size (``VmRSS`` of ``/proc/self/status``) is sampled at ``--samples`` points; the report gives

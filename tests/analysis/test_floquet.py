@@ -1,6 +1,6 @@
 """Spinning two-mode model (Ko & Kim eq. (16)): Floquet analysis of the rotating-frame
 periodic system against the equivalent constant-coefficient inertial-frame system, and the paper's
-statement that the beam is unconditionally unstable at mu = Omega/omega_1 = 1 (thermal-notes §4)."""
+statement that the beam is unconditionally unstable at mu = Omega/omega_1 = 1 (docs/theory.md §T8)."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from thermoflutter.analysis.stability import (
     spinning_growth_rate,
 )
 
-KAPPA, ZETA = 0.0353, 0.005  # HST kappa, thermal-notes §4.2
+KAPPA, ZETA = 0.0353, 0.005  # HST kappa, docs/theory.md §T5, §T8
 
 
 @pytest.mark.parametrize("feedback", ["KK", "ISO"])
@@ -56,7 +56,7 @@ def _boundary(feedback: str, damping: str, sign: float, mu: float = 1.0) -> floa
     ],
 )
 def test_stability_boundaries_at_mu_1(feedback: str, damping: str, eta_plus: float, eta_minus: float) -> None:
-    """thermal-notes §4.2 table at mu = 1 (kappa = 0.0353, zeta = 0.005), 1 % (ISO rotating: 1.5 %)."""
+    """docs/theory.md §T8 table at mu = 1 (kappa = 0.0353, zeta = 0.005), 1 % (ISO rotating: 1.5 %)."""
     assert _boundary(feedback, damping, +1) == pytest.approx(eta_plus, rel=0.015)
     assert _boundary(feedback, damping, -1) == pytest.approx(eta_minus, rel=0.01, abs=1e-6)
 
@@ -70,7 +70,7 @@ def test_mu_1_is_unconditionally_unstable_with_rotating_damping_or_none() -> Non
     for eta in (-1e-3, -1e-5, 1e-3, 0.01):
         assert spinning_growth_rate(KAPPA, eta, ZETA, 1.0, "KK", "rotating") > 0
     assert _boundary("KK", "rotating", +1) < nonspinning / 300
-    for eta in (-1e-4, 1e-4, -1e-2, 1e-2):  # ISO: Re lambda ~ eta^2/(4 kappa) at zeta = 0 (thermal-notes §4.3)
+    for eta in (-1e-4, 1e-4, -1e-2, 1e-2):  # ISO: Re lambda ~ eta^2/(4 kappa) at zeta = 0 (docs/theory.md §T8)
         assert spinning_growth_rate(KAPPA, eta, 0.0, 1.0, "ISO", "rotating") > 0
     for eta in (-1e-2, 1e-2):  # KK (flux magnitude only): for tiny negative eta the growth is only marginal
         assert spinning_growth_rate(KAPPA, eta, 0.0, 1.0, "KK", "rotating") > 0

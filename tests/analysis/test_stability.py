@@ -39,7 +39,7 @@ def test_least_stable_kappa_is_one() -> None:
 
 
 def test_hst_time_ratio_and_eta_against_the_one_mode_analytic_values() -> None:
-    """thermal-notes §1.4, §3.1: omega_1 tau = 28.36 (linearized at Tbar = 413.2 K), eta = 0.0328 sin(beta)."""
+    """docs/theory.md §T5, §T6: omega_1 tau = 28.36 (linearized at Tbar = 413.2 K), eta = 0.0328 sin(beta)."""
     beta = math.radians(80)
     r = one_mode_stability(ThermalParams(beta=beta), BeamParams(), T_mean=413.2)
     assert 1 / r.kappa == pytest.approx(28.36, rel=0.01)
@@ -54,7 +54,7 @@ def test_paper_fig6_case_is_unstable_and_1e3_damping_is_enough() -> None:
     beta = math.radians(80)
     assert not one_mode_stability(ThermalParams(beta=beta), BeamParams(zeta=1e-4)).stable  # Ko & Kim Fig. 6
     r = one_mode_stability(ThermalParams(beta=beta), BeamParams(zeta=1e-3))
-    assert r.stable and 4e-4 < r.zeta_critical < 7e-4  # thermal-notes §3.4: ~0.057 %
+    assert r.stable and 4e-4 < r.zeta_critical < 7e-4  # docs/theory.md §T6: ~0.057 %
 
 
 def test_one_mode_growth_rate_matches_the_coupled_fe_time_history() -> None:

@@ -39,13 +39,13 @@ def runs() -> dict[bool, tuple[np.ndarray, np.ndarray, MonolithicSolver]]:
 
 
 def _one_mode(T_bar: float, beta: float) -> dict[str, float]:
-    """thermal-notes §1.2, §3.1: tau, Theta_0, kappa = 1/(omega_1 tau), eta = alpha_T Theta_0 (B/R) sin(beta)."""
+    """docs/theory.md §T2, §T6: tau, Theta_0, kappa = 1/(omega_1 tau), eta = alpha_T Theta_0 (B/R) sin(beta)."""
     p = ThermalParams()
     cond = p.k * p.h / p.R**2 + 4 * p.sigma * p.epsilon * T_bar**3
     tau = p.rho * p.c * p.h / cond
     theta0 = p.alpha_s * p.S0 / (2 * cond)
     omega1 = 2 * math.pi * 0.190011  # exact tip-mass Euler-Bernoulli root (structure tests)
-    B = 2.186  # modal length psi'(L)^2 / (2 int psi''^2) of the exact tip-mass mode, thermal-notes §3.1
+    B = 2.186  # modal length psi'(L)^2 / (2 int psi''^2) of the exact tip-mass mode, docs/theory.md §T6
     kappa = 1 / (omega1 * tau)
     eta = p.alpha_T * theta0 * B / p.R * math.sin(beta)
     return {"tau": tau, "theta0": theta0, "kappa": kappa, "eta": eta, "omega1": omega1}
@@ -53,7 +53,7 @@ def _one_mode(T_bar: float, beta: float) -> dict[str, float]:
 
 def test_uncoupled_response_settles_to_a_constant_oscillation(runs) -> None:
     """Ko & Kim Fig. 7, uncoupled: after ~120 s a constant amplitude about the quasi-static path, of size
-    delta_qs / sqrt(1 + (omega_1 tau)^2) (Boley-type result, thermal-notes §2.3) within 10 %."""
+    delta_qs / sqrt(1 + (omega_1 tau)^2) (Boley-type result, docs/theory.md §T4) within 10 %."""
     t, v, _ = runs[False]
     a1 = oscillation_amplitude(t, v, 120, 170, 1 / 0.19)
     a2 = oscillation_amplitude(t, v, 290, 340, 1 / 0.19)
@@ -61,14 +61,14 @@ def test_uncoupled_response_settles_to_a_constant_oscillation(runs) -> None:
     m = _one_mode(290.0, math.radians(80))  # the transient starts from 290 K
     p = ThermalParams()
     theta_star = m["theta0"] * math.cos(math.radians(80))  # steady perturbation temperature at beta
-    delta_qs = p.alpha_T * theta_star * p.L**2 / (2 * p.R)  # quasi-static tip deflection, §2.2
+    delta_qs = p.alpha_T * theta_star * p.L**2 / (2 * p.R)  # quasi-static tip deflection, docs/theory.md §T4
     expected = delta_qs / math.sqrt(1 + (m["omega1"] * m["tau"]) ** 2)
     assert a1 == pytest.approx(expected, rel=0.10)
 
 
 def test_coupled_response_grows_at_the_one_mode_thermal_flutter_rate(runs) -> None:
     """Ko & Kim Fig. 7, coupled (beta = 80 deg, zeta = 0): the oscillation grows. One-mode model
-    (thermal-notes §3.2): near lambda = i the cubic gives Re(lambda) = kappa eta / (2 (1 + kappa^2)) omega_1;
+    (docs/theory.md §T6): near lambda = i the cubic gives Re(lambda) = kappa eta / (2 (1 + kappa^2)) omega_1;
     the measured growth rate agrees within 15 % (measured: within ~1 %)."""
     t, v, _ = runs[True]
     a1 = oscillation_amplitude(t, v, 120, 170, 1 / 0.19)
@@ -94,7 +94,7 @@ def test_coupled_and_uncoupled_share_the_quasi_static_path(runs) -> None:
 
 def test_quasi_static_tip_deflection_under_the_steady_beta0_temperature() -> None:
     """beta = 0 steady temperature (thermal FE, no axial gradient) -> thermal loads -> beam static solve:
-    tip deflection alpha_T Theta_pert L^2 / (2 R) (thermal-notes §2.2, ~0.262 m) within 1 %."""
+    tip deflection alpha_T Theta_pert L^2 / (2 R) (docs/theory.md §T4, ~0.262 m) within 1 %."""
     th = ThermalModel(ThermalParams(beta=0.0, newton_tol=1e-8))
     n = th.n_stations
     th.initialize(0.0, np.zeros(n), np.zeros(n))

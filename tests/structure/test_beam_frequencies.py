@@ -10,7 +10,7 @@ from beam_fe import BeamModel, BeamParams, CrossSection
 
 
 def tip_mass_roots(mass_ratio: float, count: int) -> list[float]:
-    """Roots of 1 + cos l cosh l + mu l (cos l sinh l - sin l cosh l) = 0 (notes thermal §1.4).
+    """Roots of 1 + cos l cosh l + mu l (cos l sinh l - sin l cosh l) = 0 (docs/theory.md §T5).
 
     Divided by cosh l to keep the function O(1) for large l.
     """
@@ -40,7 +40,7 @@ def eb_frequencies_hz(p: BeamParams, count: int) -> np.ndarray:
 
 
 def test_reference_roots_match_notes():
-    # notes thermal §1.4: lambda_1 = 1.01450 for M_tip/(m L) = 2.596; f = 0.1900, 2.910, 9.294 Hz
+    # docs/theory.md §T5: lambda_1 = 1.01450 for M_tip/(m L) = 2.596; f = 0.1900, 2.910, 9.294 Hz
     p = BeamParams()
     np.testing.assert_allclose(eb_frequencies_hz(p, 3), [0.1900, 2.910, 9.294], rtol=5e-4)
     # classical clamped-free roots (Blevins): 1.8751, 4.6941, 7.8548

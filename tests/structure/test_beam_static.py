@@ -9,7 +9,7 @@ from beam_fe import STRAIN_NAMES, STRAIN_NAMES_7, BeamModel, BeamParams, CrossSe
 from beam_fe.element import element_stiffness
 
 ALPHA_T = 1.692e-5  # 1/K, Ko & Kim Table 2
-THETA = 9.69  # K, steady perturbation temperature (notes thermal §1.3)
+THETA = 9.69  # K, steady perturbation temperature (docs/theory.md §T2)
 
 
 def loads(model, n_t=0.0, m_v=0.0, m_w=0.0):
@@ -32,7 +32,7 @@ def test_section_of_the_isotropic_tube():
     )
     assert np.count_nonzero(sec.stiffness - np.diag(np.diag(sec.stiffness))) == 0
     assert sec.warping_rigidity == 0.0 and sec.warping_inertia == 0.0
-    # notes thermal §1.4: EI = 185.5 N m^2, m = 0.1130 kg/m
+    # docs/theory.md §T5: EI = 185.5 N m^2, m = 0.1130 kg/m
     assert sec.stiffness[1, 1] == pytest.approx(185.5, rel=1e-3)
     assert sec.mass_per_length == pytest.approx(0.1130, rel=1e-3)
     assert len(STRAIN_NAMES) == 6 and STRAIN_NAMES[4] == "kappa_V"
@@ -46,7 +46,7 @@ def test_section_of_the_isotropic_tube():
 
 
 def test_uniform_thermal_moment_tip_deflection_is_exact():
-    """M_T_V = pi E alpha R^2 h Theta: tip_V = -alpha Theta L^2 / (2R) (~ -0.262 m) to 1e-10 (notes §2.2)."""
+    """M_T_V = pi E alpha R^2 h Theta: tip_V = -alpha Theta L^2 / (2R) (~ -0.262 m) to 1e-10 (docs/theory.md §T4)."""
     p = BeamParams()
     model = BeamModel(p)
     m_t = math.pi * p.E * ALPHA_T * p.R**2 * p.h * THETA

@@ -1,6 +1,6 @@
 """Classical lamination theory of the wall (beam_fe.laminate): ABD, reduced K_ij, thermal, parsing, validation.
 
-References: Jones, *Mechanics of Composite Materials* (CLT); Librescu & Song 2006 / structure notes §2.4 (K_ij, A44).
+References: Jones, *Mechanics of Composite Materials* (CLT); Librescu & Song 2006 / docs/theory.md §S2 (K_ij, A44).
 """
 
 import math
@@ -21,13 +21,13 @@ def alu():
 
 @pytest.fixture
 def gy70():
-    # notes §3.2 (Ko & Kim boom material); G23 = E2 / (2 (1 + 0.23)) by default
+    # docs/theory.md §S4 (Ko & Kim boom material); G23 = E2 / (2 (1 + 0.23)) by default
     return Material("GY70/339", 294e9, 6.4e9, 4.9e9, 0.23, 1590.0, alpha1=-0.9e-6, alpha2=30e-6, k1=100.0, k2=1.0)
 
 
 def test_isotropic_single_ply_abd_and_reduced_stiffness(alu):
     """A = E h/(1-nu^2) [[1,nu,0],[nu,1,0],[0,0,(1-nu)/2]], D = A h^2/12, B = 0 (rel. 1e-13);
-    reduced (N_ss = 0): K11 = E h, K22 = A44 = G h, K44 = E h^3/(12(1-nu^2)), K53 = G h^3/12 (notes §2.4)."""
+    reduced (N_ss = 0): K11 = E h, K22 = A44 = G h, K44 = E h^3/(12(1-nu^2)), K53 = G h^3/12 (docs/theory.md §S2)."""
     h = 1.3e-3
     lam = Laminate([Ply(alu, h, 37.0)])  # angle irrelevant for an isotropic ply
     ref = E * h / (1 - NU**2) * np.array([[1, NU, 0], [NU, 1, 0], [0, 0, (1 - NU) / 2]])
@@ -78,7 +78,7 @@ def test_symmetric_balanced_and_antisymmetric_stacks(gy70):
 
 
 def test_qbar_rotation_and_notes_table(gy70):
-    """Qbar(90 deg) swaps 1 and 2; notes §3.2 table (angles from the axis): [0/45/-45/90]s K11/h = 104.23,
+    """Qbar(90 deg) swaps 1 and 2; docs/theory.md §S4 table (angles from the axis): [0/45/-45/90]s K11/h = 104.23,
     K22/h = 39.675, A44/h = 3.751, 12 K44/h^3 = 203.10, 12 K53/h^3 = 33.155 GPa (rel. 5e-4, table rounding);
     [30/-30]s K11/h = 60.51, K22/h = 57.062 GPa."""
     q = gy70.Q()

@@ -1,5 +1,5 @@
 """Spinning beam, structural part: gyroscopic and spin-stiffness matrices, the rotating-frame
-eigen-analysis and energy conservation (structure-notes §4.2-4.4, thermal-notes §4)."""
+eigen-analysis and energy conservation (docs/theory.md §S6, §T8)."""
 
 from __future__ import annotations
 
@@ -30,7 +30,7 @@ def test_gyroscopic_matrix_is_skew_and_spin_stiffness_symmetric(omega1: float) -
 @pytest.mark.parametrize("ratio", [0.25, 0.5, 1.5, 2.0])
 def test_axisymmetric_tube_splits_into_omega_minus_and_plus_spin(omega1: float, ratio: float) -> None:
     """Rotating frame, axisymmetric section: |omega_1 - Omega| (forward whirl) and omega_1 + Omega (backward
-    whirl) within 0.1 % (structure-notes §4.3)."""
+    whirl) within 0.1 % (docs/theory.md §S6)."""
     Om = ratio * omega1
     modes = BeamModel(BeamParams(n_el=N_EL, Omega=Om)).modes(4)
     low, high = modes[0], modes[1]
@@ -64,7 +64,7 @@ def _unequal_section():
 
 def test_unequal_bending_stiffness_is_unstable_exactly_between_the_two_frequencies() -> None:
     """(m s^2 - m Omega^2 + k_W)(m s^2 - m Omega^2 + k_V) + 4 m^2 Omega^2 s^2 = 0 has a real positive root
-    for omega_W < Omega < omega_V (structure-notes §4.3): band edges within 0.5 %."""
+    for omega_W < Omega < omega_V (docs/theory.md §S6): band edges within 0.5 %."""
     sec = _unequal_section()
     base = BeamModel(BeamParams(n_el=N_EL, tip_mass=0.0), section=sec).modes(2)
     w_lo, w_hi = sorted(m["omega_rad_s"] for m in base)
@@ -97,7 +97,7 @@ def test_undamped_spinning_beam_conserves_the_jacobi_integral(omega1: float) -> 
 def test_damping_frame_decides_supercritical_whirl_stability(omega1: float) -> None:
     """Above the critical speed (Omega = 1.5 omega_1) material (rotating-frame) damping destabilizes the
     forward whirl (the classical internal-damping whirl instability), damping on the inertial velocity
-    (inertial_damping = True) does not (structure-notes §4.3, thermal-notes §4.2)."""
+    (inertial_damping = True) does not (docs/theory.md §S6, §T8)."""
     common = dict(n_el=N_EL, zeta=0.01, Omega=1.5 * omega1)
     rot = BeamModel(BeamParams(**common)).modes(4)
     ine = BeamModel(BeamParams(**common, inertial_damping=True)).modes(4)

@@ -1,6 +1,6 @@
-"""Librescu-Song closed thin-walled sections (beam_fe.thinwall): closed forms, couplings, VABS, notes §3.2.
+"""Librescu-Song closed thin-walled sections (beam_fe.thinwall): closed forms, couplings, VABS, docs/theory.md §S4.
 
-References: structure notes §1.4 (VABS CUS box), §2.4-§2.6 (a_ij, b_i, thermal loads), §3.1-§3.2 (circle);
+References: docs/theory.md §S5 (VABS CUS box, box closed forms), §S2-§S3 (a_ij, b_i, thermal loads), §S4 (circle);
 Librescu & Song 2006; Ko & Kim eqs. (3)-(6).
 """
 
@@ -40,7 +40,7 @@ def offdiag_ratio(a):
 
 
 def test_isotropic_circle_closed_forms():
-    """Thin-walled tube, Librescu form (notes §3.1), rel. 1e-10: EA = 2 pi R E h; EI = pi R^3 E h + pi R K44
+    """Thin-walled tube, Librescu form (docs/theory.md §S4), rel. 1e-10: EA = 2 pi R E h; EI = pi R^3 E h + pi R K44
     with K44 = E h^3/(12(1-nu^2)); GJ = 2 pi R (R^2 G h + 4 G h^3/12) (Bredt + wall twist 4 oint K53);
     GA = pi R (K22 + A44) = 2 pi R G h (pi R G h without A44); b1 = 2 pi R rho h; rotary = pi R^3 m0 + pi R m2;
     polar = twice that; F_w = a = 0 (1e-14 R^2)."""
@@ -69,8 +69,8 @@ def test_isotropic_circle_closed_forms():
 
 
 def test_isotropic_box_closed_forms():
-    """Box, mid-line width w (Y) x height d (Z), rel. 1e-10 (Librescu form, notes §2.4; K44 = E h^3/(12(1-nu^2))):
-    EA = E h beta, beta = 2(w + d);
+    """Box, mid-line width w (Y) x height d (Z), rel. 1e-10 (Librescu form, docs/theory.md §S5;
+    K44 = E h^3/(12(1-nu^2))): EA = E h beta, beta = 2(w + d);
     EI_lateral = E h (w^2 d/2 + w^3/6) + 2 d K44; EI_transverse = E h (d^2 w/2 + d^3/6) + 2 w K44;
     GJ = 4 A_c^2 G h / beta + G h^3 beta / 3 (Bredt + Librescu's wall-twist term 4 oint K53);
     GA_lateral = G h (2 w + 2 d) with A44 (2 w G h without), GA_transverse likewise with w <-> d;
@@ -125,12 +125,12 @@ def test_no_coupling_at_0_and_90_deg(gy70, angle, layup):
 
 @pytest.mark.parametrize("text", ["[30]4", "[30/30/-20/70]"])
 def test_circle_closed_forms_cus_cas(gy70, text):
-    """notes §3.1 closed forms (Librescu signs) against contour integration, rel. 1e-10.
-    CUS: a11 = 2 pi R K11, a22 = a33 = pi R^3 K11 + 2 pi R^2 K14 + pi R K44 (the notes drop the K14 term,
+    """docs/theory.md §S4 closed forms (Librescu signs) against contour integration, rel. 1e-10.
+    CUS: a11 = 2 pi R K11, a22 = a33 = pi R^3 K11 + 2 pi R^2 K14 + pi R K44 (a B = 0 form drops the K14 term,
     but oint x y' ds = pi R^2 != 0; it matters only for B != 0), a44 = pi R (K22 + A44),
     a25 = -a34 = pi R (R K12 + K24), a17 = 2 pi R (R K12 + 2 K13), a77 = 2 pi R (R^2 K22 + 4 R K23 + 4 K53).
     CAS (upper half +theta, lower -theta): a14 = -4 R K12, a37 = 4 R^3 K12 + 4 R^2 K24 + 8 R^2 K13 + 8 R K43
-    (the notes' 4 R^3 K12 + 8 R K43 is the B = 0 case), a25 = a17 = a57 = 0.
+    (4 R^3 K12 + 8 R K43 is the B = 0 case), a25 = a17 = a57 = 0.
     "[30/30/-20/70]" is unsymmetric and unbalanced (K13, K24, K23 != 0)."""
     R = 0.01
     L = Laminate(parse_stacking(text, gy70, 0.2e-3))
@@ -168,7 +168,7 @@ def test_circle_closed_forms_cus_cas(gy70, text):
 
 
 def test_box_cus_cas_coupling_pattern(gy70):
-    """Box with a single-angle [30]4 wall (B = 0), notes §2.4/§2.6 (Librescu signs), rel. 1e-10:
+    """Box with a single-angle [30]4 wall (B = 0), docs/theory.md §S5 (Librescu signs), rel. 1e-10:
     CUS: a17 = 2 K12 A_c, a25 = -a34 = K12 A_c; CAS (top and upper web halves +theta, bottom and lower web halves
     -theta): a14 = -2 K12 w, a37 = oint sign (K12 y psi - 2 K43 x') = K12 psi (w d + d^2/2) + 4 K43 w
     (flanges K12 psi w d + 4 K43 w, the four web halves K12 psi d^2/2); CUS couplings absent (1e-12)."""
@@ -207,7 +207,7 @@ def chandra_box(include_A44=True, layup="CUS"):
 
 def test_chandra_chopra_cus_box_against_vabs():
     """Chandra & Chopra CUS [15]6 box (angles from the axis), outer 0.953 x 0.530 in, wall 0.030 in; VABS
-    (notes §1.4): EA 1.437e6 lb, extension-twist 1.074e5 lb in, GJ 1.679e4 lb in^2, flap EI 6.621e4, lag EI
+    (docs/theory.md §S5): EA 1.437e6 lb, extension-twist 1.074e5 lb in, GJ 1.679e4 lb in^2, flap EI 6.621e4, lag EI
     1.725e5 lb in^2. Tolerances: EA and extension-twist 0.5 %, GJ and EI 5 %. Measured: EA 1.43736e6 (+0.03 %),
     a17 1.07323e5 (-0.07 %), GJ 1.6556e4 (-1.4 %), lag EI_lateral 1.7380e5 (+0.75 %), flap EI_transverse
     6.8868e4 (+4.0 %).
@@ -245,9 +245,9 @@ def test_chandra_chopra_cus_box_against_vabs():
 
 
 def test_notes_3_2_worked_example(gy70):
-    """notes §3.2: R = 0.01 m, h = 0.8 mm, [0/45/-45/90]s from the axis, rho = 1590: a11 = 5.2393e6 N,
-    a22 = a33 = 262.24 N m^2, a44 = a55 = 1.0914e6 N, a77 = 199.78 N m^2, b1 = 0.079922 kg/m,
-    b4 = b5 = 3.9961e-6, b14 = b15 = 2.13e-9 kg m (rel. 1e-4, the notes' rounding; b14 1e-2). Measured
+    """docs/theory.md §S4 worked example: R = 0.01 m, h = 0.8 mm, [0/45/-45/90]s from the axis, rho = 1590:
+    a11 = 5.2393e6 N, a22 = a33 = 262.24 N m^2, a44 = a55 = 1.0914e6 N, a77 = 199.78 N m^2, b1 = 0.079922 kg/m,
+    b4 = b5 = 3.9961e-6, b14 = b15 = 2.13e-9 kg m (rel. 1e-4, the rounding there; b14 1e-2). Measured
     5.23926e6, 262.235, 1.09141e6, 199.783, 0.0799221, 3.99611e-6, 2.1313e-9: all agree."""
     lam = Laminate(parse_stacking("[0/45/-45/90]s", gy70, 0.1e-3, angle_from="axis"))
     sp = section_properties(CircularSection(0.01, lam))

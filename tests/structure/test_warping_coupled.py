@@ -7,7 +7,7 @@ the root, warping restrained), written here without any beam_fe element code. At
 compared with the exact uncoupled solutions: St-Venant rod (extension), Timoshenko transfer matrix
 (bending + shear + rotary inertia, both planes) and the Vlasov characteristic equation (torsion).
 
-CUS section: Chandra-Stemple-Chopra box (notes §1.4), VABS values converted to SI
+CUS section: Chandra-Stemple-Chopra box (docs/theory.md §S5), VABS values converted to SI
 (lb -> 4.44822 N, in -> 0.0254 m): a11 = 6.392e6 N, a17 = 1.2135e4 N m, a77 = 48.18 N m^2,
 a22 = 495 N m^2 (lateral), a33 = 190 N m^2 (transverse), a44 = 4.0e5 N, a55 = 1.75e5 N, and bending-shear
 a34 = 5.876e3 N m (S25 = 5.201e4 lb in, transverse bending with shear_V) and a25 = 6.367e3 N m

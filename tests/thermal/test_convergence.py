@@ -11,7 +11,7 @@ def test_mesh_convergence_T_pert_order_2():
     # n_phi = 128, 256
     vals = {n: run_steady(n_phi=n).outputs()["T_pert"][0] for n in (8, 16, 32, 128, 256)}
     ref = (4 * vals[256] - vals[128]) / 3
-    assert abs(ref - 9.69) < 0.1  # notes §6.4 value, reduced by the T^4 nonlinearity
+    assert abs(ref - 9.69) < 0.1  # docs/theory.md §T2 value, reduced by the T^4 nonlinearity
     e = np.array([abs(vals[n] - ref) for n in (8, 16, 32)])
     orders = np.log2(e[:-1] / e[1:])
     assert np.all((orders > 1.8) & (orders < 2.2)), orders

@@ -1,4 +1,4 @@
-"""Discrete energy balance of the theta-scheme and the thermal-load operator (notes §2.1, §6.3)."""
+"""Discrete energy balance of the theta-scheme and the thermal-load operator (docs/theory.md §T4)."""
 
 import math
 
@@ -41,7 +41,7 @@ def test_load_operator_matches_outputs():
     n = m.n_stations
     assert np.allclose(loads, np.concatenate([o["N_T"], o["M_T_V"], o["M_T_W"]]), rtol=1e-13, atol=0)
     p = m.params
-    # isotropic tube, notes §2.1: M_T_V = pi E alpha_T R^2 h T_c, M_T_W = pi E alpha_T R^2 h T_s,
+    # isotropic tube, docs/theory.md §T4: M_T_V = pi E alpha_T R^2 h T_c, M_T_W = pi E alpha_T R^2 h T_s,
     # N_T = 2 pi E alpha_T R h (T_mean - T_ref); exact identities of the discrete operator (rel 1e-11)
     f = math.pi * p.E * p.alpha_T * p.R**2 * p.h
     assert np.allclose(o["M_T_V"], f * o["T_c"], rtol=1e-11, atol=1e-11 * f)
@@ -55,7 +55,7 @@ def test_load_operator_matches_outputs():
 @pytest.mark.parametrize("n_phi", [8, 24, 96])
 def test_harmonics_of_a_pure_cosine_field(n_phi):
     # T = T_ref + A cos(phi) + B sin(phi) at the nodes; piecewise-linear interpolant => exact discrete factor
-    # T_c / A = 2 (1 - cos d) / d^2 = 1 - d^2/12 + O(d^4), d = 2 pi / n_phi (notes §2.1 in the limit)
+    # T_c / A = 2 (1 - cos d) / d^2 = 1 - d^2/12 + O(d^4), d = 2 pi / n_phi (docs/theory.md §T4 in the limit)
     p = ThermalParams(n_x=2, n_phi=n_phi, T_ref=350.0)
     m = ThermalModel(p)
     A, B = 7.0, -3.0
@@ -69,7 +69,7 @@ def test_harmonics_of_a_pure_cosine_field(n_phi):
     assert np.allclose(o["N_T"], 0.0, atol=1e-9)
     f = math.pi * p.E * p.alpha_T * p.R**2 * p.h
     assert np.allclose(o["M_T_V"], f * A * fac, rtol=1e-11)
-    # isotropic closed form M_T_V = pi E alpha_T R^2 h T_c (thermal-notes §2.1), exact here
+    # isotropic closed form M_T_V = pi E alpha_T R^2 h T_c (docs/theory.md §T4), exact here
     assert o["M_T_V"][0] == pytest.approx(f * A, rel=1e-12)
     _, wc, ws = first_harmonic_weights(n_phi)
     assert abs(wc.sum()) < 1e-14 and abs(ws.sum()) < 1e-14

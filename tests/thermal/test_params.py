@@ -11,7 +11,7 @@ from thermal_fe import ParameterError, ThermalModel, ThermalParams
 def test_defaults_are_hst_and_valid():
     p = ThermalParams()
     p.validate()
-    # Ko & Kim Table 2 / thermal-notes §1.3: rho c h = 826.97 J/m2K, k h / R^2 = 32.73 W/m2K (to 0.01 %)
+    # Ko & Kim Table 2 / docs/theory.md §T2: rho c h = 826.97 J/m2K, k h / R^2 = 32.73 W/m2K (to 0.01 %)
     assert p.rho * p.c * p.h == pytest.approx(826.97, rel=1e-4)
     assert p.k * p.h / p.R**2 == pytest.approx(32.73, rel=1e-3)
     assert p.k_axial == p.k and p.k_circ == p.k and p.T_reference == p.T0

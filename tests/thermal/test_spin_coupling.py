@@ -9,7 +9,7 @@ from thermal_fe import ThermalModel, ThermalParams, geometry
 
 
 def test_spinning_amplitude_and_phase_lag():
-    # notes §6.4: Omega tau = 1 (Omega = 0.0421 rad/s): |T_1| = 6.86 K, hot spot shifted 45 deg.
+    # docs/theory.md §T7: Omega tau = 1 (Omega = 0.0421 rad/s): |T_1| = 6.86 K, hot spot shifted 45 deg.
     # Flux max(cos(phi + Omega t), 0): sub-solar generator at phi_ss = -Omega t (geometry.subsolar_angle); the
     # hot spot lags it, i.e. sits at phi_ss + 45 deg (carried forward in the spin direction +phi).  2 % /
     # 2 deg.
@@ -32,7 +32,7 @@ def test_spinning_amplitude_and_phase_lag():
 
 def test_slope_changes_flux_by_sin_beta():
     # dF_sol/dV' = alpha_s S0 sin(beta - V') (Mx kron g): at beta = 80 deg a slope V' = 1e-3 changes the
-    # absorbed power by alpha_s S0 sin(beta) V' * (projected area 2 R L), to O(V'^2) (notes §1.5)
+    # absorbed power by alpha_s S0 sin(beta) V' * (projected area 2 R L), to O(V'^2) (docs/theory.md §T3)
     beta = math.radians(80.0)
     p = ThermalParams(n_x=4, beta=beta)
     m = ThermalModel(p)

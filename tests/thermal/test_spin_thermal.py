@@ -1,5 +1,5 @@
 """The heated side moving with the spin (thermal part): HST data, no axial conduction effect
-(one axial element, adiabatic ends). Linearized analysis (thermal-notes §4.1, Johnston & Thornton 1996): the
+(one axial element, adiabatic ends). Linearized analysis (docs/theory.md §T7, Johnston & Thornton 1996): the
 mean temperature does not depend on Omega, the first harmonic falls as Theta*/sqrt(1 + (Omega tau)^2) and
 the hot spot shifts by arctan(Omega tau) in the spin direction."""
 
@@ -31,7 +31,7 @@ def _settled(Omega: float, dt: float, n: int) -> tuple[float, float, float]:
 @pytest.mark.parametrize(
     "Omega, dt, n, amp, lag",
     [
-        (0.0421, 0.5, 800, 6.86, 45.0),  # Omega tau = 1 (thermal-notes §6.4)
+        (0.0421, 0.5, 800, 6.86, 45.0),  # Omega tau = 1 (docs/theory.md §T7)
         (1.1939, 0.05, 3000, 0.342, 88.0),  # Omega = omega_1 of the HST boom: Omega tau = 28.4
     ],
 )
@@ -48,7 +48,7 @@ def test_first_harmonic_falls_and_hot_spot_shifts_with_spin(
 def test_mean_temperature_does_not_depend_on_the_spin_rate() -> None:
     means = [_settled(Om, dt, n)[2] for Om, dt, n in ((0.0, 0.5, 800), (0.0421, 0.5, 800), (1.1939, 0.05, 3000))]
     # exactly independent in the linearized analysis; the T^4 term couples the harmonic back into the mean
-    # (3 sigma eps Tbar^2 T_m^2, notes §1.2): below 0.1 K
+    # (3 sigma eps Tbar^2 T_m^2, docs/theory.md §T2): below 0.1 K
     assert max(means) - min(means) < 0.1
 
 

@@ -1,4 +1,4 @@
-"""Steady state and transients against the two-term analytic solution (thermal-notes §1.2, §1.3, §6.4)."""
+"""Steady state and transients against the two-term analytic solution (docs/theory.md §T2)."""
 
 import math
 
@@ -11,7 +11,7 @@ from thermal_fe import ThermalModel, ThermalParams
 
 
 def test_steady_state_beta0_hst():
-    # notes §1.3/§6.4: mean 413.2 K (linearized), minus ~0.17 K from 3 sigma eps T^2 T_m^2 -> 413.0 +- 0.5 K;
+    # docs/theory.md §T2: mean 413.2 K (linearized), minus ~0.17 K from 3 sigma eps T^2 T_m^2 -> 413.0 +- 0.5 K;
     # first-harmonic amplitude 9.695 K (9.69 +- 0.1 K).  Default n_phi = 24.
     m = run_steady(n_x=2)
     o = m.outputs()
@@ -19,7 +19,7 @@ def test_steady_state_beta0_hst():
     assert np.allclose(o["T_pert"], 9.69, atol=0.1)
     assert np.allclose(o["T_s"], 0.0, atol=1e-9)  # symmetric about the sub-solar line phi = 0 at Omega = 0
     assert np.all(o["T_c"] > 0)  # hot side faces +Y
-    # nonlinear shift of the mean: 413.2 - 413.02 ~ 0.17 K (notes §1.2), within 0.05 K
+    # nonlinear shift of the mean: 413.2 - 413.02 ~ 0.17 K (docs/theory.md §T2), within 0.05 K
     Tstar = (0.5 * 1350.0 / (math.pi * 5.67e-8 * 0.13)) ** 0.25
     assert Tstar - o["T_mean"][0] == pytest.approx(0.17, abs=0.05)
 
@@ -40,7 +40,7 @@ def test_steady_state_by_crank_nicolson_integration():
 
 
 def _closed_form_mean(t, T0=290.0):
-    """notes §1.2: t = rho c h / (4 sigma eps a^3) [ln((a+T)/(a-T)) + 2 arctan(T/a)]_{T0}^{T}."""
+    """docs/theory.md §T2: t = rho c h / (4 sigma eps a^3) [ln((a+T)/(a-T)) + 2 arctan(T/a)]_{T0}^{T}."""
     rch, se = 7010.0 * 502.0 * 2.35e-4, 5.67e-8 * 0.13
     a = (0.5 * 1350.0 / (math.pi * se)) ** 0.25
 
@@ -51,7 +51,7 @@ def _closed_form_mean(t, T0=290.0):
 
 
 def test_mean_temperature_rise_closed_form():
-    # notes §1.3: 301.5 K (60 s), 340.7 K (300 s), 374.1 K (600 s) from 290 K; FE mean within 1 K
+    # docs/theory.md §T2: 301.5 K (60 s), 340.7 K (300 s), 374.1 K (600 s) from 290 K; FE mean within 1 K
     m = ThermalModel(ThermalParams(n_x=1))
     z = np.zeros(m.n_stations)
     got = {}
@@ -66,7 +66,7 @@ def test_mean_temperature_rise_closed_form():
 
 
 def test_sudden_heating_perturbation_lag():
-    # notes §6.4: T_m ~ 10.09 (1 - exp(-t/24.7)) from 290 K (first-order lag, linearized at 290 K);
+    # docs/theory.md §T2: T_m ~ 10.09 (1 - exp(-t/24.7)) from 290 K (first-order lag, linearized at 290 K);
     # 'roughly': 0.25 K tolerance (the mean rises meanwhile and the FE harmonic is 0.6 % low at n_phi = 24)
     m = ThermalModel(ThermalParams(n_x=1))
     z = np.zeros(m.n_stations)
@@ -78,7 +78,7 @@ def test_sudden_heating_perturbation_lag():
 
 
 def test_steady_state_default_mesh_by_integration():
-    # default mesh n_x = 30, n_phi = 24, CN dt = 10 s to 6000 s; same references as above (notes §1.3, §6.4);
+    # default mesh n_x = 30, n_phi = 24, CN dt = 10 s to 6000 s; same references as above (docs/theory.md §T2);
     # adiabatic ends and uniform heating => the field is uniform in x to roundoff
     m = ThermalModel(ThermalParams())
     z = np.zeros(m.n_stations)

@@ -48,13 +48,13 @@ def test_g_exact_vs_quadrature(n, shift):
 
 @pytest.mark.parametrize("shift", [0.0, 0.3, 2.9, -1.1])
 def test_g_total_is_projected_width(shift):
-    # sum_j N_j = 1 => sum g = int max(cos, 0) R dphi = 2 R exactly (lit-half mean 1/pi, notes §1.1)
+    # sum_j N_j = 1 => sum g = int max(cos, 0) R dphi = 2 R exactly (lit-half mean 1/pi, docs/theory.md §T1)
     R = 0.5
     assert np.sum(lit_load_vector(24, R, shift)) == pytest.approx(2 * R, rel=1e-14)
 
 
 def test_first_harmonic_of_lit_half_factor():
-    # notes §1.1: max(cos phi, 0) = 1/pi + 1/2 cos phi + 2/(3 pi) cos 2 phi + ...
+    # docs/theory.md §T1: max(cos phi, 0) = 1/pi + 1/2 cos phi + 2/(3 pi) cos 2 phi + ...
     # sum_j g_j cos(phi_j) / (pi R) = (1/pi) int I_h[cos] max(cos, 0) dphi -> 1/2 with O(d^2) error
     errs = []
     for n in (8, 16, 32, 64):

@@ -1,6 +1,6 @@
 """A thin pythonfmu facade base: parameters, array inputs/outputs, full-state rollback.
 
-Design rules (see ``fmi-notes.md`` §3):
+Design rules (see docs/theory.md §F1):
 
 * every solver array lives in the numerics model; ``_get_fmu_state`` returns *copies* of the model state
   and of the inputs, ``_set_fmu_state`` copies them back (one state may be restored many times);

@@ -9,7 +9,7 @@ Element DOFs: 3 nodes (left, mid, right) x 7 fields ``[u, V, W, psi_V, psi_W, ph
   ``theta_w,a = phi'(x_a)`` of all three nodes: ``phi(xi) = sum_a H_a(xi) phi_a + J Ht_a(xi) theta_w,a``
   (``H_a`` = 1 at node a with zero slope at every node; ``Ht_a`` = unit d/dxi slope at node a). ``theta_w`` is
   the nodal twist rate, i.e. the amplitude of the primary warping displacement ``-phi' F_w(s)`` (Vlasov /
-  Librescu-Song: warping is tied to phi', structure notes §2.2). ``phi'`` is continuous between elements,
+  Librescu-Song: warping is tied to phi', docs/theory.md §S1). ``phi'`` is continuous between elements,
   the warping strain ``-phi''`` is square-integrable, so the Vlasov energy ``a66 phi''^2`` is conforming: no
   constraint, no penalty and hence no locking whatever ``a66 / (a77 l_e^2)``. Restrained warping at a clamp
   is the essential condition ``theta_w = 0``; the free-end condition bimoment ``B_w = 0`` is natural.
@@ -18,7 +18,7 @@ Generalized strains ``eps = B q`` (``section.STRAIN_NAMES_7``)::
 
     eps = [u', psi_V', psi_W', V' - psi_V, W' - psi_W, -phi'', phi'].
 
-Element matrices from the discretized Hamilton principle (Ko & Kim eq. (11), energy of eq. (6) / notes §2.4)::
+Element matrices from the discretized Hamilton principle (Ko & Kim eq. (11), energy of eq. (6) / docs/theory.md §S2)::
 
     K_e = int Bb^T A Bb dx      (5-point Gauss: exact for the degree-8 integrand phi'^2)
     M_e = int Nm^T M_s Nm dx    (6-point Gauss: exact for phi^2, degree 10)

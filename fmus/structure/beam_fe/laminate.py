@@ -16,7 +16,7 @@ Conventions
 * **Stacking order**: plies are listed **outermost first**. Ply k occupies ``z[k+1] <= n <= z[k]`` with
   ``z[0] = +h/2`` (outer surface) and ``z[-1] = -h/2`` (inner surface); n is measured from the mid-surface
   along the outward normal.
-* **Reduced stiffnesses** (Librescu & Song 2006, sec. 2.x; structure notes §2.4): the hoop resultant
+* **Reduced stiffnesses** (Librescu & Song 2006, sec. 2.x; docs/theory.md §S2): the hoop resultant
   ``N_ss = 0`` is imposed and the hoop strain ``eps_ss`` is eliminated, the hoop curvature ``kappa_ss`` is
   dropped (set to zero). With ``[eps0, gamma0, kappa_xx, kappa_sx]`` the mid-surface axial strain, mid-surface
   shear strain, axial bending curvature and (engineering) twist curvature of the wall::
@@ -187,7 +187,7 @@ class Laminate:
         th = np.radians([p.angle for p in plies])
         g13 = np.array([p.material.G13 for p in plies])
         g23 = np.array([p.material.G23 for p in plies])
-        #: transverse shear stiffness A44 = sum h_k (G13 sin^2 + G23 cos^2) (theta from s; notes §2.4).
+        #: transverse shear stiffness A44 = sum h_k (G13 sin^2 + G23 cos^2) (theta from s; docs/theory.md §S2).
         self.A44: float = float(np.sum((zt - zb) * (g13 * np.sin(th) ** 2 + g23 * np.cos(th) ** 2)))
         rho = np.array([p.material.rho for p in plies])
         self.m0: float = float(np.sum(rho * (zt - zb)))
@@ -195,7 +195,7 @@ class Laminate:
         self.m2: float = float(np.sum(rho * (zt**3 - zb**3) / 3.0))
         self._reduce()
 
-    # ------------------------------------------------------------------ reduced stiffnesses (notes §2.4)
+    # ------------------------------------------------------------------ reduced stiffnesses (docs/theory.md §S2)
     def _reduce(self) -> None:
         A, B, D = self.A, self.B, self.D
         a11 = A[0, 0]
@@ -258,7 +258,7 @@ class Laminate:
     def reduced_thermal(self) -> tuple[float, float]:
         """``(n_T, m_T)``: reduced axial thermal force (N/(m K)) and moment (N/K) per unit temperature rise.
 
-        These enter the beam thermal loads ``T^T = oint n_T dT ds`` etc. (notes §2.6; Ko & Kim eq. (5)).
+        These enter the beam thermal loads ``T^T = oint n_T dT ds`` etc. (docs/theory.md §S3; Ko & Kim eq. (5)).
         Isotropic: ``n_T = E alpha h`` exactly.
         """
         r = self.reduced_thermal_all()

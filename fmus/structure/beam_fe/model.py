@@ -11,9 +11,9 @@ Mesh: ``n_el`` 3-node elements, node ``2e`` / ``2e+1`` / ``2e+2`` for element ``
 element end nodes ``x_i = i L / n_el`` (``n_el + 1`` of them); mid-nodes are internal DOFs. Each node carries
 the 7 fields ``DOF_NAMES = [u, V, W, psi_V, psi_W, phi, theta_w]`` (``theta_w = phi'``, the warping amplitude;
 see ``element.py``). Node 0 is clamped: u, V, W, psi_V, psi_W, phi = 0 and, if the warping is restrained
-(default: the section has warping rigidity a66 > 0), also theta_w = phi' = 0 (Librescu-Song clamp, notes
-§2.6). Without warping rigidity (circular tube) a clamp cannot carry a bimoment and the root theta_w stays a
-free DOF. At the free tip the bimoment B_w = -a66 phi'' (+ couplings) vanishes naturally. A point mass
+(default: the section has warping rigidity a66 > 0), also theta_w = phi' = 0 (Librescu-Song clamp,
+docs/theory.md §S3). Without warping rigidity (circular tube) a clamp cannot carry a bimoment and the root
+theta_w stays a free DOF. At the free tip the bimoment B_w = -a66 phi'' (+ couplings) vanishes naturally. A point mass
 ``tip_mass`` acts on u, V and W of the tip node (no tip rotary inertia).
 Free-DOF vectors have length ``n_free = 14 n_el`` (restrained warping) or ``14 n_el + 1`` (root theta_w
 free, then it is entry 0), otherwise ordered node by node ``[u, V, W, psi_V, psi_W, phi, theta_w]``.

@@ -17,7 +17,7 @@ class BeamParams(DeclaredParameters):
     """Clamped-free tube boom with a tip point mass.
 
     Defaults: HST boom (Thornton & Kim 1993 data as used by Ko & Kim, Table 2): steel tube R = 10.92 mm,
-    h = 0.235 mm, L = 5.91 m, tip mass 1.734 kg. First bending frequency 0.190 Hz (notes thermal §1.4).
+    h = 0.235 mm, L = 5.91 m, tip mass 1.734 kg. First bending frequency 0.190 Hz (docs/theory.md §T5).
     Each field is declared once with its unit, valid range and description
     (:func:`parameter_schema.parameter`); :meth:`validate` checks them in this order.
     """

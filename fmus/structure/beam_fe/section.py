@@ -2,7 +2,7 @@
 
 The beam element (``element.py``) is driven entirely by a symmetric 7x7 *section stiffness matrix* over the
 canonical generalized strains :data:`STRAIN_NAMES_7` (Librescu & Song, *Thin-Walled Composite Beams*, Springer
-2006, ch. 2-4; structure notes §2.4; Ko & Kim eqs. (3)-(6)) and by per-length inertia coefficients, so a
+2006, ch. 2-4; docs/theory.md §S2; Ko & Kim eqs. (3)-(6)) and by per-length inertia coefficients, so a
 composite (CUS / CAS, any coupling) section only has to supply a different :class:`CrossSection`.
 
 Nodal DOFs ``[u, V, W, psi_V, psi_W, phi, theta_w]`` (rotations "slope-like", ``theta_w = phi'`` the nodal
@@ -16,7 +16,7 @@ with conjugate generalized stresses ``sigma = A eps - sigma_T`` = [N, M_V, M_W, 
 
     sigma_T = [N_T, -M_T_V, -M_T_W, 0, 0, B_w^T, 0],
     N_T = int E alpha (T - T_ref) dA,   M_T_V = int E alpha (T - T_ref) y dA,   M_T_W = ... z dA,
-    B_w^T = int E alpha (T - T_ref) F_w dA   (thermal bimoment; notes §2.6, zero for a circular tube).
+    B_w^T = int E alpha (T - T_ref) F_w dA   (thermal bimoment; docs/theory.md §S3, zero for a circular tube).
 
 Strain energy ``U = 1/2 int (eps^T A eps - 2 eps^T sigma_T) dx``. For a free beam sigma = 0 gives
 ``kappa_V = -M_T_V / EI``: the boom bends away from the hot +Y side. Isotropic tube:
@@ -170,7 +170,7 @@ class CrossSection:
 
         Kinetic energy per length ``T = 1/2 fdot^T M_s fdot`` with
         ``M_s = diag(m, m, m, rho I_V, rho I_W, I_p, I_w) + mass_couplings``
-        (Librescu & Song's b1, b4+b14, b5+b15, I_p, b10+b18; structure notes §2.5).
+        (Librescu & Song's b1, b4+b14, b5+b15, I_p, b10+b18; docs/theory.md §S2).
         """
         m = self.mass_per_length
         ms: FloatArray = np.diag(
@@ -188,7 +188,7 @@ def circular_tube(E: float, nu: float, rho: float, R: float, h: float, shear_cor
     ``G = E / (2 (1 + nu))``. Stiffness over :data:`STRAIN_NAMES_7`
     ``diag(EA, E I, E I, k G A, k G A, 0, G J)`` (F_w = 0: no warping rigidity or inertia); the shear
     correction ``k = 0.5`` is the classical thin circular tube value (Cowper 1966: k = 2(1+nu)/(4+3nu) -> ~0.53;
-    Timoshenko's 0.5). Librescu-Song's wall theory with transverse shear A44 gives k = 1 instead (notes §2.4).
+    Timoshenko's 0.5). Librescu-Song's wall theory with transverse shear A44 gives k = 1 instead (docs/theory.md §S2).
     Inertia: ``m = rho A``, ``rho I`` on each rotation and ``rho J`` on twist.
     """
     area = 2.0 * math.pi * R * h

@@ -3,7 +3,7 @@
 Librescu-Song's transverse-shear stiffnesses (:func:`beam_fe.thinwall.section_properties`, rows ``shear_V``,
 ``shear_W``) come from a wall shear strain that follows the rigid section (``gamma0 = Y' gamma_V + Z' gamma_W +
 psi phi'``); for boxes they are 40-160 % too stiff against VABS, and through the bending-shear couplings they also
-stiffen the shear-condensed bending terms (structure notes §1.4, §2.4). This module computes the 6x6 section
+stiffen the shear-condensed bending terms (docs/theory.md §S5, §S2). This module computes the 6x6 section
 stiffness instead with the classical thin-walled *flexibility (shear-flow) method* (Megson's shear-flow analysis of
 a closed single-cell section, generalized to laminated walls as in Kollar & Springer, *Mechanics of Composite
 Structures*, ch. "thin-walled beams"; the same wall law as the abdbeam package):

@@ -1,5 +1,5 @@
 """Spin of the beam about its own axis X at the rate Omega, in the rotating (body) frame (Ko & Kim eqs.
-(7)-(10), (13); structure-notes §4.2, §4.4(b)).
+(7)-(10), (13); docs/theory.md §S6).
 
 Kinetic energy of the section centroid seen from the frame spinning at Omega about X (eq. (10) with the spin
 matrix of eq. (9)): T = 1/2 m [(V' - Omega W)^2 + (W' + Omega V)^2 + u'^2] (dots are time derivatives), and
@@ -13,12 +13,12 @@ for the exact small rotations of the rigid section the rotary inertia adds a cen
                                                         symmetric (spin softening, rotary stiffening)
 
 plus the tip mass terms. The axial and torsional motions get no spin terms: the linearized displacement
-field would give a spurious torsional softening -Omega^2 I_p (structure-notes §4.2, pitfall 1).
+field would give a spurious torsional softening -Omega^2 I_p (docs/theory.md §S6, "Pitfall").
 
 Damping: the modal damping C acts on the body-frame velocity (material damping, the default) or, with
 ``inertial_damping``, on the inertial velocity U' + Omega J U, which adds the skew stiffness Omega C J
 (J rotates the (V, W) and (psi_V, psi_W) pairs by +90 deg about X). Which frame the damping acts in decides
-the stability at Omega = omega (thermal-notes §4.3).
+the stability at Omega = omega (docs/theory.md §T8).
 """
 
 from __future__ import annotations

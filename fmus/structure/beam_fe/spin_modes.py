@@ -7,7 +7,7 @@ For each mode: ``frequency_hz`` = |Im s| / (2 pi) (rotating frame), ``growth_rat
 sense of the tip orbit in the *inertial* frame relative to the spin ('forward': the orbit turns with the spin;
 'backward'; 'none' for modes without bending). In the rotating frame an axisymmetric beam's bending frequency
 omega_n splits into |omega_n - Omega| (the forward whirl, zero at the critical speed Omega = omega_n) and
-omega_n + Omega (the backward whirl) (structure-notes §4.3).
+omega_n + Omega (the backward whirl) (docs/theory.md §S6).
 
 The functions work on arrays and on the public attributes of a spinning system (:class:`GyroscopicSystem`,
 which :class:`~.model.BeamModel` satisfies); this module does not import the model.

@@ -3,7 +3,7 @@
 Implements the one-cell closed-section theory of Librescu & Song, *Thin-Walled Composite Beams: Theory and
 Application* (Springer 2006, ch. 2-4), the model behind Ko & Kim (AIAA J. ~2003) eqs. (3) (displacement field),
 (4) (strains), (5) (wall constitutive law with K_ij and A44) and (6) (strain energy), for a circular tube and a
-rectangular box. Derivation and formulas: structure notes §2.1-§2.5 and §3.1. Only numpy.
+rectangular box. Derivation and formulas: docs/theory.md §S1-§S4. Only numpy.
 
 Conventions
 -----------
@@ -22,7 +22,7 @@ Conventions
   ``e_L = [w0', theta_y', theta_x', u0' + theta_y, v0' + theta_x, -phi'', phi'] = Dg e`` with
   ``Dg = diag(1, -1, -1, 1, 1, 1, 1)`` (``theta_y = -psi_V``, ``theta_x = -psi_W``), hence
   ``a = Dg a_L Dg`` and the generalized forces ``[T_x, M_V, M_W, Q_V, Q_W, B_w, M_x] = a e - f_T``.
-* **Wall strains** (notes §2.3): ``[eps0, gamma0, kappa_xx, kappa_sx] = P(s) e_L`` and ``gamma_nx = g(s) e_L``::
+* **Wall strains** (docs/theory.md §S1): ``[eps0, gamma0, kappa_xx, kappa_sx] = P(s) e_L`` and ``gamma_nx = g(s) e_L``::
 
       eps0     = w0' + x theta_y' + y theta_x' - F_w phi''
       gamma0   = x'(u0' + theta_y) + y'(v0' + theta_x) + psi phi'
@@ -31,15 +31,15 @@ Conventions
       gamma_nx = y'(u0' + theta_y) - x'(v0' + theta_x)
 
   (x, y, x', y' in Librescu's letters, i.e. our Y, Z and their s-derivatives). Then
-  ``a_L = oint (P^T Kw P + A44 g^T g) ds`` (notes §2.4; Kw from :meth:`Laminate.reduced_stiffness`), which
-  reproduces every a_ij of the notes (a11 = oint K11, a17 = oint (K12 psi + 2 K13), a77 = oint (K22 psi^2 +
+  ``a_L = oint (P^T Kw P + A44 g^T g) ds`` (docs/theory.md §S2; Kw from :meth:`Laminate.reduced_stiffness`), which
+  reproduces every a_ij of docs/theory.md §S2 (a11 = oint K11, a17 = oint (K12 psi + 2 K13), a77 = oint (K22 psi^2 +
   4 K23 psi + 4 K53), ...). ``include_A44=False`` drops the wall transverse-shear term (Librescu keeps it; it
-  makes the shear stiffness of a box web count for shear normal to it, notes §1.4).
+  makes the shear stiffness of a box web count for shear normal to it, docs/theory.md §S5).
 * **Warping.** Torsion function ``psi = 2 A_c / (K22 oint ds/K22)``; primary warping
   ``F_w(s) = int_0^s (r_n - psi) ds`` minus its K11-weighted mean; secondary warping ``a(s) = -(x x' + y y')``;
   ``r_n = x y' - y x'`` about the K11-weighted centroid. The shear centre is assumed at the centroid (exact for
   doubly symmetric sections).
-* **Thermal loads** (notes §2.6): ``f_T = oint P^T [n_T, n_sT, m_T, m_sT] dT ds`` (reduced thermal resultants of
+* **Thermal loads** (docs/theory.md §S3): ``f_T = oint P^T [n_T, n_sT, m_T, m_sT] dT ds`` (reduced thermal resultants of
   :meth:`Laminate.reduced_thermal_all`), i.e. ``T^T = oint n_T dT``, ``M_y^T = oint (n_T x + m_T y') dT``,
   ``M_x^T = oint (n_T y - m_T x') dT``, ``B_w^T = oint (n_T F_w + m_T a) dT`` in Librescu's frame; in ours
   ``M_V^T = -M_y^T``, ``M_W^T = -M_x^T`` (consistent with :mod:`beam_fe.section`: ``M_V^T = -int E alpha dT Y dA``).
@@ -123,7 +123,7 @@ class CircularSection:
 
     ``layup="CUS"``: the laminate in the local (s, x) frame everywhere (circumferentially uniform stiffness).
     ``layup="CAS"``: upper half (Z > 0) the laminate, lower half (Z < 0) the laminate with all angles negated,
-    Librescu's ``theta(y) = -theta(-y)`` (notes §3.1).
+    Librescu's ``theta(y) = -theta(-y)`` (docs/theory.md §S4).
     """
 
     def __init__(self, R: float, laminate: Laminate, layup: str = "CUS") -> None:
@@ -153,7 +153,7 @@ class BoxSection:
     * ``"CAS"``: Librescu's ``theta(y) = -theta(-y)`` applied literally, as for the circle: the **top wall and
       the upper halves (Z > 0) of the left and right walls get +theta; the bottom wall and the lower halves
       (Z < 0) of the side walls get -theta** (all angles of the laminate negated). This gives the flap
-      bending-twist (a37) and extension-lateral shear (a14) couplings of notes §2.6 and nothing else.
+      bending-twist (a37) and extension-lateral shear (a14) couplings of docs/theory.md §S3 and nothing else.
 
     or ``walls = {"top": L1, "bottom": L2, "left": L3, "right": L4}`` (``layup`` ignored), each laminate in the
     local wall frame. ``dimensions="midline"`` (default) takes width/height on the wall mid-line;
@@ -350,7 +350,7 @@ def section_properties(
 ) -> SectionProperties:
     """Librescu-Song stiffness ``a`` (7x7), inertia and thermal-load coefficients of a closed section.
 
-    ``a_L = oint (P^T Kw P + A44 g^T g) ds`` (notes §2.4, Ko & Kim eqs. (4)-(6)); mass terms of notes §2.5:
+    ``a_L = oint (P^T Kw P + A44 g^T g) ds`` (docs/theory.md §S2, Ko & Kim eqs. (4)-(6)); mass terms (same section):
     ``b1 = oint m0``, rotary ``b5 + b15`` (psi_V), ``b4 + b14`` (psi_W), polar ``b4 + b5 + b14 + b15``,
     warping ``b10 + b18``. ``n_gauss`` is per wall (box, default 4) or per half circle (default 32).
     """
@@ -376,7 +376,7 @@ def section_properties(
     xc, yc = np.sum(w * k11 * x0) / k11_int, np.sum(w * k11 * y0) / k11_int
     x, y = x0 - xc, y0 - yc
 
-    # torsion function and warping (notes §2.1); r_n is constant on each segment (line, or arc about the centre)
+    # torsion function and warping (docs/theory.md §S1); r_n is constant on each segment (line, or arc about the centre)
     rn = x * dy - y * dx
     rn_seg = np.bincount(seg_id, weights=w * rn, minlength=len(segs)) / lengths
     two_ac = float(np.sum(rn_seg * lengths))

@@ -2,11 +2,11 @@
 with its parameters taken from the FE models.
 
 One bending mode q(t) psi(x) (eq. (14)) and the first-harmonic wall temperature as a first-order lag driven
-by the slope (thermal-notes §3.1):
+by the slope (docs/theory.md §T6):
 
     q'' + 2 zeta omega_1 q' + omega_1^2 q = -omega_1^2 p,      tau p' + p = eta q
 
-In units of 1/omega_1 the characteristic polynomial is the cubic (thermal-notes §3.2)
+In units of 1/omega_1 the characteristic polynomial is the cubic (docs/theory.md §T6)
 
     lambda^3 + (kappa + 2 zeta) lambda^2 + (1 + 2 zeta kappa) lambda + kappa (1 + eta) = 0,
 
@@ -19,8 +19,8 @@ sqrt(1 + 2 zeta kappa). The parameters:
   (2 omega_1^2), with EI = a22 the lateral bending stiffness of the section;
 * tau = rho c h / (k_s h / R^2 + 4 sigma eps Tbar^3) and Theta* = alpha_s S0 / (2 (k_s h / R^2 + 4 sigma eps
   Tbar^3)), the response time and the normal-incidence steady perturbation temperature of the wall
-  linearized about the steady mean temperature Tbar of the thermal FE model at beta (thermal-notes §1.2,
-  §3.4: Theta* is defined with S0, so that eta ~ sin beta);
+  linearized about the steady mean temperature Tbar of the thermal FE model at beta (docs/theory.md §T2,
+  §T6: Theta* is defined with S0, so that eta ~ sin beta);
 * eta = (n_T pi R^2 / a22) R Theta* (B/R) sin beta, i.e. alpha_T Theta* (B/R) sin beta for an isotropic
   wall (n_T = E alpha_T h, a22 = pi E R^3 h); composite walls use the laminate's n_T.
 
@@ -48,7 +48,7 @@ def cubic_roots(kappa: float, eta: float, zeta: float) -> np.ndarray:
 
 
 def critical_damping(kappa: float, eta: float) -> float:
-    """zeta_crit with eta = eta_crit(kappa, zeta) (thermal-notes §3.3); 0 for eta <= 0."""
+    """zeta_crit with eta = eta_crit(kappa, zeta) (docs/theory.md §T6); 0 for eta <= 0."""
     if eta <= 0:
         return 0.0
     return (-(kappa**2 + 1) + math.sqrt((kappa**2 + 1) ** 2 + 4 * eta * kappa**2)) / (4 * kappa)
@@ -162,7 +162,7 @@ def rotating_frame_matrix(
     t: float, kappa: float, eta: float, zeta: float, mu: float, feedback: str = "KK", damping: str = "rotating"
 ) -> np.ndarray:
     """A(t) of x' = A(t) x, x = (q1, q2, q1', q2', p1, p2), time in units of 1/omega_1: Ko & Kim eq. (16)
-    in the rotating frame (thermal-notes §4.1),
+    in the rotating frame (docs/theory.md §T8),
 
         q'' + 2 zeta (q' [+ mu J q]) + 2 mu J q' + (1 - mu^2) q = -p,   kappa^-1 p' + p = eta F(t) q
 
