@@ -49,6 +49,7 @@ def test_symmetric_balanced_tube_is_uncoupled_and_45_is_softer_in_bending_than_6
     """[60/-60]s in the paper's convention (angles from the contour s) has its fibres 30 deg from the axis:
     stiffer in bending and softer in torsion than [45/-45]s."""
     d30 = json.loads(tf("section", str(EXAMPLES / "gr_ep_tube_60.toml"), "--json").stdout)
+    assert d30["stacking"].startswith("[60/-60]s, ply angles from the contour s")
     d45 = json.loads(tf("section", str(EXAMPLES / "gr_ep_tube_45.toml"), "--json").stdout)
     for d in (d30, d45):
         assert abs(d["extension_twist"]) < 1e-9 * (d["EA"] * d["GJ"]) ** 0.5

@@ -15,8 +15,7 @@ from ssp_run import run_ssp
 from beam_fe.coefficients import coefficient_names
 from beam_fe.thinwall import CircularSection
 from thermoflutter import SimulationResult
-from thermoflutter.app.build import COMPOSITE_SYSTEMS, source_root
-from thermoflutter.io.composite import composite_parameter_sets
+from thermoflutter.app.build import COMPOSITE_SYSTEMS, composite_sets, source_root
 from thermoflutter.io.ssp import read_ssv
 
 ROOT = source_root()
@@ -92,7 +91,7 @@ def _stale_entries(want: dict, got: dict, tol: dict[str, float]) -> list[tuple[s
 def _recomputed(toml: Path) -> tuple[dict, dict]:
     base_t = read_ssv((ROOT / "ssp" / "hst_thermal.ssv").read_bytes())
     base_s = read_ssv((ROOT / "ssp" / "hst_structure.ssv").read_bytes())
-    return composite_parameter_sets(toml, base_t, base_s)
+    return composite_sets(toml, base_t, base_s)
 
 
 def test_committed_composite_parameter_sets_are_current() -> None:
@@ -163,7 +162,7 @@ def test_composite_quasi_static_path_matches_the_section_closed_form(
     closed form with the mean first-harmonic temperature: within 3 %."""
     base_t = read_ssv((ROOT / "ssp" / "hst_thermal.ssv").read_bytes())
     base_s = read_ssv((ROOT / "ssp" / "hst_structure.ssv").read_bytes())
-    th, st = composite_parameter_sets(ROOT / COMPOSITE_SYSTEMS[f"gr_ep_{lay}"], base_t, base_s)
+    th, st = composite_sets(ROOT / COMPOSITE_SYSTEMS[f"gr_ep_{lay}"], base_t, base_s)
     n_st = 31
     cols = _cols(fig9[lay], "time", "structure.tip_V", *[f"thermal.T_pert[{i}]" for i in range(1, n_st + 1)])
     t, v, tp = cols[0], cols[1], np.array(cols[2:])

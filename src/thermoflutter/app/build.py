@@ -349,7 +349,11 @@ def hst_system(thermal_fmu: str, n_stations: int, name: str, parameter_set: str 
 
 # composite booms of the paper (Fig. 9): parameter set name -> TOML cross section
 # graphite-epoxy booms of Ko & Kim, named by their stacking in the paper's convention (ply angles from the contour s
-# toward the beam axis; docs/conventions.md): Fig. 9 ([30/-30]s, [45/-45]s), Fig. 16 ([60/-60]s, [45/-45]s), Fig. 14
+# toward the beam axis; docs/conventions.md): Fig. 9 ([30/-30]s, [45/-45]s), Fig. 16 ([60/-60]s, [45/-45]s), Fig. 14.
+# The HST tube with the composite wall and no tip mass: that boom reproduces both kappa values of the paper's Fig. 16
+# (0.0532, 0.0964) to 0.1 % at the beta = 0 steady state; with the HST tip mass they would be 6.8x larger
+# (docs/paper.md, "The composite booms").
+COMPOSITE_STRUCTURE = {"tip_mass": 0.0}
 COMPOSITE_SYSTEMS = {
     "gr_ep_30": "examples/sections/gr_ep_tube_30.toml",
     "gr_ep_45": "examples/sections/gr_ep_tube_45.toml",
@@ -361,8 +365,8 @@ COMPOSITE_SYSTEMS = {
 # spinning booms: parameter set -> (base parameter set, spin rate Omega in rad/s, written into both FMUs' sets)
 SPINNING_SYSTEMS = {
     "hst_spinning": ("hst", 0.59694),  # Omega = omega_1 / 2 of the HST boom
-    "gr_ep_45_spinning": ("gr_ep_45", 0.19),
-}  # Omega ~ omega_1 / 2 of the [45/-45]s boom
+    "gr_ep_45_spinning": ("gr_ep_45", 1.32),  # Omega ~ omega_1 / 2 of the [45/-45]s boom (2.645 rad/s)
+}
 
 
 # stress case of the coupling algorithms (docs/coupling.md): a physically stronger boom than HST - low conductivity
@@ -437,14 +441,14 @@ def write_ssp_sources(root: Path) -> list[Path]:
     out = [root / "ssp" / "hst_thermal.ssv", root / "ssp" / "hst_structure.ssv"]
     from beam_fe.coefficients import structure_schema
     from thermal_fe import ThermalParams
-    from thermoflutter.io.composite import composite_parameter_sets, layup_description
+    from thermoflutter.io.composite import layup_description
 
     tunits = {p.name: p.unit for p in ThermalParams.schema()}
     sets: dict[str, tuple[dict, dict]] = {"hst": (thermal, structure)}
     described = {"hst": "HST solar-array boom (Ko & Kim Table 2)"}
     sunits = {p.name: p.unit for p in structure_schema()}
     for pset, toml in COMPOSITE_SYSTEMS.items():
-        th, st = composite_parameter_sets(root / toml, thermal, structure)
+        th, st = composite_sets(root / toml, thermal, structure)
         sets[pset] = (th, st)
         described[pset] = f"graphite-epoxy tube {layup_description(root / toml)}; section file {toml}"
         for comp, params, units in (("thermal", th, tunits), ("structure", st, sunits)):
@@ -469,6 +473,14 @@ def write_ssp_sources(root: Path) -> list[Path]:
         p.write_text(system_to_ssd(hst_system(fmu, DEFAULT_ELEMENTS + 1, name)))
         out.append(p)
     return out
+
+
+def composite_sets(toml: Path, thermal_base: dict, structure_base: dict) -> tuple[dict, dict]:
+    """(thermal, structural) parameter values of a composite system: the section file's boom on the HST base
+    sets, with :data:`COMPOSITE_STRUCTURE` (no tip mass)."""
+    from thermoflutter.io.composite import composite_parameter_sets
+
+    return composite_parameter_sets(toml, thermal_base, {**structure_base, **COMPOSITE_STRUCTURE})
 
 
 def write_default_ssv(root: Path) -> tuple[dict, dict]:

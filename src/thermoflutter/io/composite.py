@@ -78,4 +78,11 @@ def composite_parameter_sets(
             f"{toml}: the laminate has a thermal moment resultant m_T = {m_T:g} N/K "
             "(unsymmetric stack); the thermal interface carries only n_T"
         )
+    n_sT = float(lam.reduced_thermal_all()[1])
+    if abs(n_sT) > 1e-9 * abs(n_T):
+        raise SectionFileError(
+            f"{toml}: the laminate has a thermal shear resultant n_sT = {n_sT:g} N/(m K) (unbalanced stack, e.g. "
+            "[30]4): heating would twist and shear the tube, and the thermal interface carries only n_T; use a "
+            "balanced stack such as [30/-30]s"
+        )
     return thermal, structure
