@@ -1,7 +1,7 @@
 """`thermoflutter build` from an installed wheel: every source file the build reads is in the copy the wheel
 carries (thermoflutter/_project, links to the checkout's folders) and is matched by the package-data patterns
 of pyproject.toml, so that the build does not need the source tree. (Checked by hand from a non-editable
-install in an empty folder: build, validate and stability-map 16 exit 0.)"""
+install in an empty folder: build, validate and paper fig16 exit 0.)"""
 
 from __future__ import annotations
 

@@ -53,7 +53,7 @@ def test_modes_json_lists_frequencies_and_types(dist: Path) -> None:
     modes = json.loads(p.stdout)["modes"]
     assert len(modes) == 8
     assert {m["type"] for m in modes[:6]} == {"lateral", "transverse"}
-    # the lowest pair: 0.1900 Hz (Euler-Bernoulli tip-mass root, thermal-notes §1.4), within 0.5 %
+    # the lowest pair: 0.1900 Hz (Euler-Bernoulli tip-mass root, docs/theory.md §T5), within 0.5 %
     assert modes[0]["frequency_hz"] == pytest.approx(0.1900, rel=5e-3)
     assert modes[2]["frequency_hz"] == pytest.approx(2.910, rel=5e-3)
     assert modes[4]["frequency_hz"] == pytest.approx(9.294, rel=5e-3)
@@ -62,7 +62,7 @@ def test_modes_json_lists_frequencies_and_types(dist: Path) -> None:
 def test_validate_exit_code_is_the_number_of_problems(dist: Path, tmp_path: Path) -> None:
     p = tf("validate", "--dist", str(dist))
     assert p.returncode == 0, p.stdout + p.stderr
-    assert "0 problem(s) in 10 file(s)" in p.stdout  # 3 FMUs, 7 SSPs
+    assert "0 problem(s) in 12 file(s)" in p.stdout  # 3 FMUs, 9 SSPs
     bad = tmp_path / "bad.fmu"
     bad.write_bytes(b"not a zip")
     p = tf("validate", str(bad))

@@ -1,5 +1,5 @@
 """The optional extras: a command that needs a missing one stops before any work with the extra named; progress
-bars are left out without tqdm. (The FMUs and `thermoflutter run/build/validate/stability-map --json` were run
+bars are left out without tqdm. (The FMUs and `thermoflutter run/build/validate/paper --json` were run
 by hand in a venv with the core dependencies only.)"""
 
 from __future__ import annotations

@@ -1,6 +1,7 @@
-"""Ko & Kim Table 1 structure on the documented CUS box (examples/table1_box.py, docs/table1.md).
+"""The FE of Ko & Kim's Table 1 (thermoflutter.paper.table1, docs/paper.md) against exact Timoshenko beams.
 
-Independent checks of the FE frequencies of the Librescu-Song "standard" box (structure notes §1.2):
+Independent checks of the FE frequencies of the Librescu-Song "standard" box (docs/theory.md §S5), the box the
+table module keeps beside the paper's:
 
 * 0 and 90 deg (no K12, no coupling): the first two lateral and transverse frequencies equal the exact
   Timoshenko clamped-free values from the section's EI, GA (Librescu a44/a55, shear factor 1 because A44 is in),
@@ -13,18 +14,15 @@ Independent checks of the FE frequencies of the Librescu-Song "standard" box (st
   (transverse). The FE must match that within 0.5 %.
 """
 
-import importlib.util
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-_EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "table1_box.py"
-_spec = importlib.util.spec_from_file_location("table1_box", _EXAMPLE)
-t1 = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(t1)
+from thermoflutter.paper import table1 as t1
+
+BOX = t1.LIBRESCU_SONG_BOX
 
 N_EL = 10
 LAT, TRA = (1, 3, "rotary_inertia_V"), (2, 4, "rotary_inertia_W")  # (bending index, shear index, inertia)
@@ -77,11 +75,20 @@ def timoshenko_cantilever(EI, GA, m, rho_i, L, n=2):
 
 
 def fe_pair(props, stiffness=None):
-    return t1.bending_frequencies(t1.cross_section(props, stiffness), N_EL)
+    fe = t1.bending_frequencies(t1.cross_section(props, stiffness), BOX.length, N_EL)
+    return {
+        "lat1": fe["lateral_1"],
+        "lat2": fe["lateral_2"],
+        "tra1": fe["transverse_1"],
+        "tra2": fe["transverse_2"],
+    }
 
 
 def test_documented_box_and_material():
-    assert t1.BOX == {"width": 0.254, "height": 0.0681, "wall": 0.0102, "length": 2.032, "n_plies": 6}
+    assert (BOX.width, BOX.height, BOX.wall, BOX.length, BOX.n_plies) == (0.254, 0.0681, 0.0102, 2.032, 6)
+    assert t1.PAPER_BOX.width / t1.PAPER_BOX.height == pytest.approx(5.0) and t1.PAPER_BOX.length == pytest.approx(
+        2.032
+    )
     mat = t1.MATERIAL
     assert mat.E1 == pytest.approx(206.84e9, rel=1e-4) and mat.E2 == pytest.approx(5.171e9, rel=1e-3)
     assert mat.G12 == pytest.approx(2.551e9, rel=1e-3) and mat.G23 == pytest.approx(3.103e9, rel=1e-3)
@@ -97,7 +104,7 @@ def test_timoshenko_helper_shear_rigid_limit():
 @pytest.mark.parametrize("theta", [0, 90])
 @pytest.mark.parametrize("direction", ["lateral", "transverse"])
 def test_uncoupled_box_matches_exact_timoshenko(theta, direction):
-    props = t1.box_properties(theta)
+    props = t1.box_properties(theta, BOX)
     a = props.a
     ib, js, inertia = LAT if direction == "lateral" else TRA
     d = np.sqrt(np.abs(np.diag(a)))
@@ -105,9 +112,7 @@ def test_uncoupled_box_matches_exact_timoshenko(theta, direction):
     coupling = np.abs(a[[ib, js]] / np.outer(d[[ib, js]], d))
     coupling[0, ib] = coupling[1, js] = 0.0
     assert coupling.max() < 1e-12  # bending and shear of this direction couple to nothing at 0/90 deg
-    exact = timoshenko_cantilever(
-        a[ib, ib], a[js, js], props.mass_per_length, getattr(props, inertia), t1.BOX["length"]
-    )
+    exact = timoshenko_cantilever(a[ib, ib], a[js, js], props.mass_per_length, getattr(props, inertia), BOX.length)
     fe = fe_pair(props)
     key = "lat" if direction == "lateral" else "tra"
     got = [fe[f"{key}1"][0], fe[f"{key}2"][0]]
@@ -116,9 +121,9 @@ def test_uncoupled_box_matches_exact_timoshenko(theta, direction):
 
 
 def test_cus45_bending_shear_coupling_lowers_fundamentals():
-    props = t1.box_properties(45)
+    props = t1.box_properties(45, BOX)
     a = props.a
-    L, m = t1.BOX["length"], props.mass_per_length
+    L, m = BOX.length, props.mass_per_length
     assert abs(a[1, 4]) > 0.05 * math.sqrt(a[1, 1] * a[4, 4])  # a25 (lateral bending - transverse shear)
     assert a[2, 3] == pytest.approx(-a[1, 4], rel=1e-9)  # a34 = -a25 in our signs (CUS box)
     uncoupled = a.copy()
@@ -149,8 +154,8 @@ def test_cus45_bending_shear_coupling_lowers_fundamentals():
         (90, (659.8, 2315.1), (300.1, 1531.6)),
     ],
 )
-def test_structure_notes_derived_values(theta, lateral, transverse):
-    """Regression against the structure notes §1.2 table (derived there with a Librescu-type model)."""
-    fe = fe_pair(t1.box_properties(theta))
+def test_librescu_song_box_reference_values(theta, lateral, transverse):
+    """Regression against the reference values of docs/theory.md §S5 (an earlier Librescu-type computation)."""
+    fe = fe_pair(t1.box_properties(theta, BOX))
     got = [fe["lat1"][0], fe["lat2"][0], fe["tra1"][0], fe["tra2"][0]]
     assert got == pytest.approx([*lateral, *transverse], rel=1e-3)

@@ -424,22 +424,36 @@ def cmd_stability(args: argparse.Namespace) -> int:
     return 0
 
 
-def cmd_stability_map(args: argparse.Namespace) -> int:
-    from thermoflutter.analysis.stability_maps import figure_data, plot_figure
+def cmd_paper(args: argparse.Namespace) -> int:
+    from thermoflutter.app.paper_command import generate, resolve_items
+    from thermoflutter.io.system import InputError
 
     try:
-        data = figure_data(args.figure)
-    except ValueError as exc:
+        names = resolve_items(args.items)
+        summaries = generate(
+            names,
+            Path(args.out),
+            Path(args.dist),
+            workers=args.workers,
+            quick=args.quick,
+            progress=False if args.json else None,
+        )
+    except InputError as exc:
         _err(str(exc))
         return 2
-    if args.out:
-        plot_figure(args.figure, data, Path(args.out))
+    failed = [s for s in summaries if s["status"] == "failed"]
     if args.json:
-        _print_json(data)
-    elif "points" in data:
-        for p in data["points"]:
-            print(f"{p['label']:<28} kappa = {p['kappa']:.4g}  eta = {p['eta']:.4g}")
-    return 0
+        if names == ["table1"] and not failed:
+            _print_json(json.loads((Path(args.out) / "table1.json").read_text())["data"]["rows"])
+        else:
+            _print_json(summaries)
+    else:
+        for s in summaries:
+            print(f"{s['name']:<7} {s['status']:<17} {s['verdict']}")
+        print(f"files in {args.out}")
+    for s in failed:
+        _err(f"{s['name']}: {s['verdict']}")
+    return 1 if failed else 0
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
@@ -481,10 +495,12 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 # --------------------------------------------------------------------------------------------- section
 def cmd_section(args: argparse.Namespace) -> int:
+    from thermoflutter.io.composite import layup_description
     from thermoflutter.io.sections import SectionFileError, section_summary
 
     try:
         summary = section_summary(args.file)
+        summary["stacking"] = layup_description(args.file)
     except SectionFileError as exc:
         _err(str(exc))
         return 2
@@ -493,6 +509,7 @@ def cmd_section(args: argparse.Namespace) -> int:
         return 0
     u = summary["units"]
     print(f"cross section {args.file}")
+    print(f"  stacking           {summary['stacking']}")
     for key in (
         "EA",
         "GA_lateral",
@@ -602,11 +619,16 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--json", action="store_true")
     st.set_defaults(func=cmd_stability)
 
-    sm = sub.add_parser("stability-map", help="stability boundaries of Ko & Kim Figs. 10, 11, 13-16")
-    sm.add_argument("figure", type=int, choices=[10, 11, 13, 14, 15, 16])
-    sm.add_argument("--out", help="PNG of the map")
-    sm.add_argument("--json", action="store_true")
-    sm.set_defaults(func=cmd_stability_map)
+    pp = sub.add_parser("paper", help="regenerate Ko & Kim's tables and figures (PNG, JSON, verdicts)")
+    pp.add_argument(
+        "items", nargs="*", default=["all"], metavar="ITEM", help="table1, fig4 ... fig16, or all (default)"
+    )
+    pp.add_argument("--out", default="results/paper", help="folder of the PNG, JSON and Markdown files")
+    pp.add_argument("--dist", default="dist", help="folder of the built systems (thermoflutter build)")
+    pp.add_argument("--workers", type=int, default=2, help="Dask worker processes for several items (0 = serial)")
+    pp.add_argument("--quick", action="store_true", help="shorter co-simulations (a smoke run; same verdict logic)")
+    pp.add_argument("--json", action="store_true", help="table1 alone: its rows; otherwise the items' summaries")
+    pp.set_defaults(func=cmd_paper)
 
     sw = sub.add_parser("sweep", help="parameter grids on Dask (criterion or co-simulation per point)")
     sw.add_argument("ssp")
@@ -656,7 +678,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    if getattr(args, "plot", None) or (args.func is cmd_stability_map and args.out):
+    if getattr(args, "plot", None) or args.func is cmd_paper:
         from thermoflutter.app.extras import require_extra
         from thermoflutter.io.system import InputError
 

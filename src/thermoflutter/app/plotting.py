@@ -23,15 +23,18 @@ def pyplot() -> Any:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from thermoflutter.app.figure_style import STYLE
+
+    plt.rcParams.update(STYLE)
     return plt
 
 
 def save_figure(fig: Any, out: Path) -> Path:
-    """Lay out, write (120 dpi) and close a figure; returns its path."""
+    """Lay out, write (at the style's ``savefig.dpi``) and close a figure; returns its path."""
     import matplotlib.pyplot as plt
 
     fig.tight_layout()
-    fig.savefig(out, dpi=120)
+    fig.savefig(out)
     plt.close(fig)
     return Path(out)
 
