@@ -58,7 +58,7 @@ def test_intervals_agree_with_an_eta_scan(kappa, zeta, mu):
 
 @pytest.mark.parametrize("feedback", ["KK", "ISO"])
 @pytest.mark.parametrize("damping", ["rotating", "inertial"])
-def test_thermal_notes_table_at_mu_1(feedback, damping):
+def test_mu_1_intervals_of_the_theory_table(feedback, damping):
     """The mu = 1 stable intervals of docs/theory.md (spinning two-mode model; kappa 0.0353, zeta 0.005), all four
     model variants."""
     ref = {

@@ -10,22 +10,21 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from thermoflutter.paper import ITEMS, Context, booms, write_item
+from thermoflutter.app.paper_command import generate
+from thermoflutter.paper import booms
 
 pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
 def items(dist: Path, tmp_path_factory: pytest.TempPathFactory, request: pytest.FixtureRequest) -> dict:
+    """The six items on two Dask workers, as `thermoflutter paper` runs several (their JSON is what is checked)."""
     quick = not request.config.getoption("--all")
     out = tmp_path_factory.mktemp("paper_runs")
-    ctx = Context(out, dist, quick=quick)
-    done = {}
-    for name in ("fig5", "fig6", "fig7", "fig8", "fig9", "fig12"):
-        summary = write_item(ITEMS[name], ctx)
-        done[name] = json.loads((out / f"{name}.json").read_text())
-        assert done[name]["status"] == summary["status"]
-    return done
+    names = ["fig5", "fig6", "fig7", "fig8", "fig9", "fig12"]
+    summaries = generate(names, out, dist, workers=2, quick=quick, progress=False)
+    assert [s["status"] for s in summaries if s["status"] == "failed"] == [], summaries
+    return {name: json.loads((out / f"{name}.json").read_text()) for name in names}
 
 
 def test_fig5_temperatures_follow_their_closed_forms(items: dict) -> None:

@@ -39,7 +39,7 @@ def eb_frequencies_hz(p: BeamParams, count: int) -> np.ndarray:
     return lam**2 / p.L**2 * math.sqrt(ei / m) / (2.0 * math.pi)
 
 
-def test_reference_roots_match_notes():
+def test_reference_roots_match_the_theory_values():
     # docs/theory.md §T5: lambda_1 = 1.01450 for M_tip/(m L) = 2.596; f = 0.1900, 2.910, 9.294 Hz
     p = BeamParams()
     np.testing.assert_allclose(eb_frequencies_hz(p, 3), [0.1900, 2.910, 9.294], rtol=5e-4)

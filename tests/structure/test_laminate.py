@@ -77,7 +77,7 @@ def test_symmetric_balanced_and_antisymmetric_stacks(gy70):
     assert np.abs(anti.B[:2, :2]).max() <= 1e-12 * anti.A[0, 0] * anti.thickness
 
 
-def test_qbar_rotation_and_notes_table(gy70):
+def test_qbar_rotation_and_reference_table(gy70):
     """Qbar(90 deg) swaps 1 and 2; docs/theory.md §S4 table (angles from the axis): [0/45/-45/90]s K11/h = 104.23,
     K22/h = 39.675, A44/h = 3.751, 12 K44/h^3 = 203.10, 12 K53/h^3 = 33.155 GPa (rel. 5e-4, table rounding);
     [30/-30]s K11/h = 60.51, K22/h = 57.062 GPa."""

@@ -244,7 +244,7 @@ def test_chandra_chopra_cus_box_against_vabs():
     )
 
 
-def test_notes_3_2_worked_example(gy70):
+def test_worked_box_example_of_the_theory(gy70):
     """docs/theory.md §S4 worked example: R = 0.01 m, h = 0.8 mm, [0/45/-45/90]s from the axis, rho = 1590:
     a11 = 5.2393e6 N, a22 = a33 = 262.24 N m^2, a44 = a55 = 1.0914e6 N, a77 = 199.78 N m^2, b1 = 0.079922 kg/m,
     b4 = b5 = 3.9961e-6, b14 = b15 = 2.13e-9 kg m (rel. 1e-4, the rounding there; b14 1e-2). Measured

@@ -59,9 +59,9 @@ def test_mean_temperature_rise_closed_form():
         m.step(1.0, z, z)
         if k in (60, 300, 600):
             got[k] = m.outputs()["T_mean"][0]
-    for tt, notes in ((60, 301.5), (300, 340.7), (600, 374.1)):
+    for tt, ref in ((60, 301.5), (300, 340.7), (600, 374.1)):
         cf = _closed_form_mean(float(tt))
-        assert cf == pytest.approx(notes, abs=0.06)
+        assert cf == pytest.approx(ref, abs=0.06)
         assert got[tt] == pytest.approx(cf, abs=1.0)
 
 

@@ -190,7 +190,7 @@ def fig6(ctx: Context) -> ItemResult:
 
 
 def fig7(ctx: Context) -> ItemResult:
-    stop = ctx.duration(600.0, 200.0)
+    stop = ctx.duration(600.0, 150.0)
     sets = {"thermal.beta": "80deg", "structure.zeta": 0.0}
     coupled = run(ctx, "hst_coupled.ssp", sets, stop)
     uncoupled = run(ctx, "hst_uncoupled.ssp", sets, stop)
@@ -227,7 +227,7 @@ FIG8_BETAS_DEG = (0.0, 20.0, 40.0, 60.0, 80.0)
 
 
 def fig8(ctx: Context) -> ItemResult:
-    stop = ctx.duration(300.0, 120.0)
+    stop = ctx.duration(300.0, 80.0)
     runs = {
         b: run(ctx, "hst_coupled.ssp", {"thermal.beta": f"{b:g}deg", "structure.zeta": 0.0}, stop)
         for b in FIG8_BETAS_DEG
