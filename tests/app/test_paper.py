@@ -174,3 +174,14 @@ def test_cli_table1_json_prints_the_rows(tmp_path: Path) -> None:
     assert [r["ply_angle_deg"] for r in rows] == [0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0]
     assert rows[6]["transverse_3_rad_s"] > rows[0]["transverse_3_rad_s"]
     assert {"table1.png", "table1.json", "table1.md"} <= {f.name for f in tmp_path.iterdir()}
+
+
+def test_without_matplotlib_the_data_and_verdicts_are_still_written(tmp_path: Path, monkeypatch) -> None:
+    """`paper table1 --json` must work in an install without the [plot] extra: no PNG, the rest as usual."""
+    from thermoflutter.paper import registry
+
+    monkeypatch.setattr(registry, "plots_available", lambda: False)
+    summary = write_item(ITEMS["fig10"], Context(tmp_path, Path("dist"), quick=True))
+    assert not (tmp_path / "fig10.png").exists()
+    assert "fig10.png" in summary["figures_skipped"] and "thermoflutter[plot]" in summary["figures_skipped"]
+    assert json.loads((tmp_path / "fig10.json").read_text())["status"] == "reproduced"

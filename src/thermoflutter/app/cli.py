@@ -453,6 +453,9 @@ def cmd_paper(args: argparse.Namespace) -> int:
         print(f"files in {args.out}")
     for s in failed:
         _err(f"{s['name']}: {s['verdict']}")
+    skipped = sorted({s["figures_skipped"].split(": ", 1)[1] for s in summaries if "figures_skipped" in s})
+    for why in skipped:
+        _err(f"warning: no figures drawn: {why}")
     return 1 if failed else 0
 
 
@@ -678,7 +681,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    if getattr(args, "plot", None) or args.func is cmd_paper:
+    if getattr(args, "plot", None):
         from thermoflutter.app.extras import require_extra
         from thermoflutter.io.system import InputError
 

@@ -91,31 +91,32 @@ def fig5(ctx: Context) -> ItemResult:
     phi = np.degrees(2 * np.pi * np.arange(len(ring)) / len(ring))
     two_term = T_mean[i60] + T_pert[i60] * np.cos(np.radians(phi))
 
-    from thermoflutter.app.plotting import pyplot, save_figure
+    out = ctx.png("fig5.png")
+    if out is not None:
+        from thermoflutter.app.plotting import pyplot, save_figure
 
-    plt = pyplot()
-    fig, (a, b, c) = plt.subplots(1, 3, figsize=(11.0, 3.6))
-    a.plot(t, T_mean, label="co-simulation (thermal FMU)")
-    a.plot(t, T_ref, "k--", lw=1.0, label=r"$\rho c h\,\dot{\bar T} = \alpha_s S_0/\pi - \sigma\epsilon \bar T^4$")
-    a.set_xlabel(_labels()["time"])
-    a.set_ylabel(_labels()["T_mean"])
-    a.set_title(r"Fig. 5a: mean temperature, $\beta = 0$")
-    a.legend(loc="lower right")
-    b.plot(t, T_pert, label="co-simulation")
-    b.axhline(theta_star, color="k", ls="--", lw=1.0, label=rf"$\Theta^* = {theta_star:.2f}$ K")
-    b.set_xlabel(_labels()["time"])
-    b.set_ylabel(_labels()["T_pert"])
-    b.set_title("Fig. 5b: perturbation temperature")
-    b.legend(loc="lower right")
-    c.plot(phi, ring, "o", mfc="none", label="FE wall nodes")
-    c.plot(phi, two_term, "k-", lw=1.0, label=r"$\bar T + T_m \cos\phi$")
-    c.set_xlabel(_labels()["phi_deg"])
-    c.set_ylabel(_labels()["T_wall"])
-    c.set_xticks([0, 90, 180, 270, 360])
-    c.set_title(rf"Fig. 5c: mid-span ring at $t = {t[i60]:.0f}$ s")
-    c.legend(loc="upper right")
-    out = ctx.file("fig5.png")
-    save_figure(fig, out)
+        plt = pyplot()
+        fig, (a, b, c) = plt.subplots(1, 3, figsize=(11.0, 3.6))
+        a.plot(t, T_mean, label="co-simulation (thermal FMU)")
+        a.plot(t, T_ref, "k--", lw=1.0, label=r"$\rho c h\,\dot{\bar T} = \alpha_s S_0/\pi - \sigma\epsilon \bar T^4$")
+        a.set_xlabel(_labels()["time"])
+        a.set_ylabel(_labels()["T_mean"])
+        a.set_title(r"Fig. 5a: mean temperature, $\beta = 0$")
+        a.legend(loc="lower right")
+        b.plot(t, T_pert, label="co-simulation")
+        b.axhline(theta_star, color="k", ls="--", lw=1.0, label=rf"$\Theta^* = {theta_star:.2f}$ K")
+        b.set_xlabel(_labels()["time"])
+        b.set_ylabel(_labels()["T_pert"])
+        b.set_title("Fig. 5b: perturbation temperature")
+        b.legend(loc="lower right")
+        c.plot(phi, ring, "o", mfc="none", label="FE wall nodes")
+        c.plot(phi, two_term, "k-", lw=1.0, label=r"$\bar T + T_m \cos\phi$")
+        c.set_xlabel(_labels()["phi_deg"])
+        c.set_ylabel(_labels()["T_wall"])
+        c.set_xticks([0, 90, 180, 270, 360])
+        c.set_title(rf"Fig. 5c: mid-span ring at $t = {t[i60]:.0f}$ s")
+        c.legend(loc="upper right")
+        save_figure(fig, out)
     err_mean = float(np.max(np.abs(T_mean - T_ref)))
     settled = t >= 5 * tau
     err_pert = float(np.max(np.abs(T_pert[settled] - theta_star))) if settled.any() else math.nan
@@ -147,7 +148,12 @@ def fig5(ctx: Context) -> ItemResult:
 # ------------------------------------------------------------------------------------------- Figs. 6, 7
 
 
-def _tip_plot(ctx: Context, name: str, runs: dict[str, Any], title: str, styles: dict[str, str] | None = None) -> Path:
+def _tip_plot(
+    ctx: Context, name: str, runs: dict[str, Any], title: str, styles: dict[str, str] | None = None
+) -> Path | None:
+    out = ctx.png(f"{name}.png")
+    if out is None:
+        return None
     from thermoflutter.app.plotting import pyplot, save_figure
 
     plt = pyplot()
@@ -158,7 +164,6 @@ def _tip_plot(ctx: Context, name: str, runs: dict[str, Any], title: str, styles:
     ax.set_ylabel(_labels()["tip_V"])
     ax.set_title(title)
     ax.legend(loc="best")
-    out = ctx.file(f"{name}.png")
     save_figure(fig, out)
     return out
 

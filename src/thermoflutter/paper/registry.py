@@ -33,6 +33,7 @@ class Context:
     dist: Path
     quick: bool = False
     progress: bool = False
+    skipped: list[str] = field(default_factory=list)
 
     def ssp(self, name: str) -> Path:
         path = self.dist / name
@@ -47,18 +48,34 @@ class Context:
         self.out.mkdir(parents=True, exist_ok=True)
         return self.out / name
 
+    def png(self, name: str) -> Path | None:
+        """Where to draw a figure, or None without matplotlib (the ``[plot]`` extra): the item then computes
+        and writes its data and verdict, and notes the skipped figure."""
+        if not plots_available():
+            self.skipped.append(name)
+            return None
+        return self.file(name)
+
+
+def plots_available() -> bool:
+    """True when matplotlib (the ``[plot]`` extra) is importable."""
+    import importlib.util
+
+    return importlib.util.find_spec("matplotlib") is not None
+
 
 @dataclass
 class ItemResult:
     data: dict[str, Any]
     status: str
     verdict: str
-    files: list[Path] = field(default_factory=list)
+    files: list[Path | None] = field(default_factory=list)  # None: a figure skipped (no matplotlib)
     markdown: str | None = None
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
             raise ValueError(f"status = {self.status!r}: one of {', '.join(STATUSES)}")
+        self.files = [f for f in self.files if f is not None]
 
 
 @dataclass(frozen=True)
@@ -105,6 +122,8 @@ def write_item(item: Item, ctx: Context) -> dict[str, Any]:
         "files": [str(f) for f in files] + [str(ctx.out / f"{item.name}.json")],
         "seconds": round(time.perf_counter() - t0, 2),
     }
+    if ctx.skipped:
+        summary["figures_skipped"] = f"{', '.join(ctx.skipped)}: install matplotlib (pip install 'thermoflutter[plot]')"
     payload = {**summary, "data": _jsonable(result.data)}
     ctx.file(f"{item.name}.json").write_text(json.dumps(payload, indent=1, allow_nan=False) + "\n", encoding="utf-8")
     return summary

@@ -54,20 +54,21 @@ def fig4(ctx: Context) -> ItemResult:
     exact = np.column_stack([np.abs(1 - mu), 1 + mu])
     first_pair = np.sort(ratio[:, :2], axis=1)
     dev = float(np.max(np.abs(first_pair - np.sort(exact, axis=1))))
-    from thermoflutter.app.plotting import pyplot, save_figure
+    out = ctx.png("fig4.png")
+    if out is not None:
+        from thermoflutter.app.plotting import pyplot, save_figure
 
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(5.6, 4.2))
-    for k in range(ratio.shape[1]):
-        ax.plot(mu, ratio[:, k], "o", ms=2.5, mfc="none", color=f"C{k}", label=f"FE, mode {k + 1}")
-    ax.plot(mu, exact[:, 0], "k-", lw=0.9, label=r"$|1 - \mu|$, $1 + \mu$ (axisymmetric beam)")
-    ax.plot(mu, exact[:, 1], "k-", lw=0.9)
-    ax.set_xlabel(_labels()["mu"])
-    ax.set_ylabel(_labels()["frequency_ratio"])
-    ax.set_title("Fig. 4: natural frequencies of the spinning boom (no tip mass)")
-    ax.legend(loc="upper left")
-    out = ctx.file("fig4.png")
-    save_figure(fig, out)
+        plt = pyplot()
+        fig, ax = plt.subplots(figsize=(5.6, 4.2))
+        for k in range(ratio.shape[1]):
+            ax.plot(mu, ratio[:, k], "o", ms=2.5, mfc="none", color=f"C{k}", label=f"FE, mode {k + 1}")
+        ax.plot(mu, exact[:, 0], "k-", lw=0.9, label=r"$|1 - \mu|$, $1 + \mu$ (axisymmetric beam)")
+        ax.plot(mu, exact[:, 1], "k-", lw=0.9)
+        ax.set_xlabel(_labels()["mu"])
+        ax.set_ylabel(_labels()["frequency_ratio"])
+        ax.set_title("Fig. 4: natural frequencies of the spinning boom (no tip mass)")
+        ax.legend(loc="upper left")
+        save_figure(fig, out)
     verdict = (
         f"reproduced: the first bending pair of the spinning boom splits into |1 - mu| and 1 + mu of omega_1 = "
         f"{omega1:.4f} rad/s within {dev:.1e} over 0 <= mu <= 2 (the paper compares with its Ref. 11 and finds "
@@ -159,8 +160,9 @@ def fig15(ctx: Context) -> ItemResult:
     hst = booms.stability(beta_deg=KAPPA_BETA_DEG)
     kappa = hst["kappa"]
     curves = _boundary_data({"HST boom": kappa}, ZETAS_FIG15)
-    out = ctx.file("fig15.png")
-    _plot(curves, "Fig. 15: spinning isotropic boom, eq. (16)", out)
+    out = ctx.png("fig15.png")
+    if out is not None:
+        _plot(curves, "Fig. 15: spinning isotropic boom, eq. (16)", out)
     facts = {}
     for name, c in curves.items():
         z = c["zeta"]
@@ -197,8 +199,9 @@ def fig15(ctx: Context) -> ItemResult:
 def fig16(ctx: Context) -> ItemResult:
     kappas = {name: booms.stability(name, beta_deg=KAPPA_BETA_DEG)["kappa"] for name in PAPER_KAPPA_FIG16}
     curves = _boundary_data(kappas, (ZETA_FIG16,))
-    out = ctx.file("fig16.png")
-    _plot(curves, r"Fig. 16: spinning graphite-epoxy booms, eq. (16), $\zeta = 10^{-3}$", out)
+    out = ctx.png("fig16.png")
+    if out is not None:
+        _plot(curves, r"Fig. 16: spinning graphite-epoxy booms, eq. (16), $\zeta = 10^{-3}$", out)
     k60, k45 = kappas["[60/-60]s"], kappas["[45/-45]s"]
     grid = np.linspace(0.0, 1.0, 2001)
     diff = eta_flutter_branch(k60, ZETA_FIG16, grid) - eta_flutter_branch(k45, ZETA_FIG16, grid)

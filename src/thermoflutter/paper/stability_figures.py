@@ -53,23 +53,24 @@ def fig10(ctx: Context) -> ItemResult:
         {"label": "isotropic beam (no tip mass)", **booms.stability(beta_deg=BETA_DEG, tip_mass=0.0)},
     ]
     k_least = {z: float(kappa[np.argmin(c)]) for z, c in curves.items()}
-    from thermoflutter.app.plotting import pyplot, save_figure
+    out = ctx.png("fig10.png")
+    if out is not None:
+        from thermoflutter.app.plotting import pyplot, save_figure
 
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(5.6, 4.2))
-    for (z, c), ls in zip(curves.items(), ("-", "--", ":"), strict=True):
-        ax.loglog(kappa, c, "k", ls=ls, label=rf"$\zeta = {_tex_number(float(z))}$")
-    for p, m in zip(points, ("o", "s"), strict=True):
-        ax.loglog([p["kappa"]], [p["eta"]], m, mfc="none", label=rf"{p['label']}, $\beta = {BETA_DEG:g}^\circ$")
-    ax.set_xlabel(_labels()["kappa"])
-    ax.set_ylabel(_labels()["eta"])
-    ax.set_xlim(1e-3, 1e2)
-    ax.set_ylim(1e-4, 1e1)
-    ax.text(1.5e-3, 3.0, "unstable above a curve", fontsize=8)
-    ax.set_title("Fig. 10: stability boundaries of eq. (15)")
-    ax.legend(loc="lower right")
-    out = ctx.file("fig10.png")
-    save_figure(fig, out)
+        plt = pyplot()
+        fig, ax = plt.subplots(figsize=(5.6, 4.2))
+        for (z, c), ls in zip(curves.items(), ("-", "--", ":"), strict=True):
+            ax.loglog(kappa, c, "k", ls=ls, label=rf"$\zeta = {_tex_number(float(z))}$")
+        for p, m in zip(points, ("o", "s"), strict=True):
+            ax.loglog([p["kappa"]], [p["eta"]], m, mfc="none", label=rf"{p['label']}, $\beta = {BETA_DEG:g}^\circ$")
+        ax.set_xlabel(_labels()["kappa"])
+        ax.set_ylabel(_labels()["eta"])
+        ax.set_xlim(1e-3, 1e2)
+        ax.set_ylim(1e-4, 1e1)
+        ax.text(1.5e-3, 3.0, "unstable above a curve", fontsize=8)
+        ax.set_title("Fig. 10: stability boundaries of eq. (15)")
+        ax.legend(loc="lower right")
+        save_figure(fig, out)
     hst = points[0]
     verdict = (
         f"reproduced: the eq. (15) boundaries for zeta = 1e-2, 1e-3, 1e-4 are least stable at kappa = "
@@ -163,10 +164,11 @@ def fig11(ctx: Context) -> ItemResult:
     for name, case in CASES.items():
         s = booms.stability(beta_deg=case["beta_deg"], L=case["L"], zeta=case["zeta"])
         cases[name] = {**case, "zeta_critical": s["zeta_critical"], "stable": bool(s["stable"]), "kappa": s["kappa"]}
-    out = ctx.file("fig11.png")
-    _plot_critical_damping(
-        curves, "Fig. 11 (reconstructed): isotropic boom, length", out, {k: dict(v) for k, v in cases.items()}
-    )
+    out = ctx.png("fig11.png")
+    if out is not None:
+        _plot_critical_damping(
+            curves, "Fig. 11 (reconstructed): isotropic boom, length", out, {k: dict(v) for k, v in cases.items()}
+        )
     z80 = [_at(c, BETA_DEG) for c in curves.values()]
     widening = all(a < b for a, b in zip(z80, z80[1:], strict=False))
     ok = widening and cases["A"]["stable"] and not cases["B"]["stable"]
@@ -184,8 +186,9 @@ def fig11(ctx: Context) -> ItemResult:
 def fig13(ctx: Context) -> ItemResult:
     configs = {f"L = {L:g} m": {"layup": "[45/-45]s", "L": L} for L in LENGTHS_COMPOSITE}
     curves = critical_damping_curves(configs, _betas(ctx))
-    out = ctx.file("fig13.png")
-    _plot_critical_damping(curves, r"Fig. 13 (reconstructed): $[45/-45]_s$ graphite-epoxy boom, length", out)
+    out = ctx.png("fig13.png")
+    if out is not None:
+        _plot_critical_damping(curves, r"Fig. 13 (reconstructed): $[45/-45]_s$ graphite-epoxy boom, length", out)
     z80 = [_at(c, BETA_DEG) for c in curves.values()]
     widening = all(a < b for a, b in zip(z80, z80[1:], strict=False))
     verdict = (
@@ -200,8 +203,9 @@ def fig13(ctx: Context) -> ItemResult:
 def fig14(ctx: Context) -> ItemResult:
     configs = {name: {"layup": name} for name in booms.LAYUPS}
     curves = critical_damping_curves(configs, _betas(ctx))
-    out = ctx.file("fig14.png")
-    _plot_critical_damping(curves, "Fig. 14 (reconstructed): graphite-epoxy boom, stacking sequence", out)
+    out = ctx.png("fig14.png")
+    if out is not None:
+        _plot_critical_damping(curves, "Fig. 14 (reconstructed): graphite-epoxy boom, stacking sequence", out)
     z80 = {name: _at(c, BETA_DEG) for name, c in curves.items()}
     qi = "[0/45/-45/90]s"
     unstable_others = {n: z for n, z in z80.items() if n != qi and z > 0}

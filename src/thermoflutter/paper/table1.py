@@ -288,8 +288,9 @@ def item(ctx: Context) -> ItemResult:
     table = compute(PAPER_BOX, n_el=20)
     c = table.comparison()
     ok = c["normalized_rms"] <= RMS_LIMIT and c["normalized_max"] <= ENTRY_LIMIT
-    out = ctx.file("table1.png")
-    plot(table, out)
+    out = ctx.png("table1.png")
+    if out is not None:
+        plot(table, out)
     return ItemResult(
         table.as_dict(), "trend only" if ok else "not reproducible", table.verdict(), [out], markdown(table)
     )
