@@ -24,15 +24,20 @@ def resolve_items(names: list[str]) -> list[str]:
 
 
 def _one(name: str, out: str, dist: str, quick: bool, progress: bool) -> dict[str, Any]:
-    """One item (a Dask task): its summary, or ``status: failed`` with the error."""
-    import threadpoolctl  # one BLAS thread per worker, like the sweep's
-
+    """One item: its summary, or ``status: failed`` with the error."""
     ctx = Context(Path(out), Path(dist), quick=quick, progress=progress)
     try:
-        with threadpoolctl.threadpool_limits(limits=1):
-            return write_item(ITEMS[name], ctx)
+        return write_item(ITEMS[name], ctx)
     except PaperError as exc:
         return {"name": name, "status": "failed", "verdict": str(exc), "files": []}
+
+
+def _one_on_a_worker(name: str, out: str, dist: str, quick: bool) -> dict[str, Any]:
+    """One item as a Dask task, with one BLAS thread per worker like the sweep's."""
+    import threadpoolctl
+
+    with threadpoolctl.threadpool_limits(limits=1):
+        return _one(name, out, dist, quick, False)
 
 
 def generate(
@@ -55,7 +60,7 @@ def generate(
     try:
         # the co-simulations first: they take longest
         order = sorted(items, key=lambda n: not ITEMS[n].long)
-        futures = {client.submit(_one, n, str(out), str(dist), quick, False, pure=False): n for n in order}
+        futures = {client.submit(_one_on_a_worker, n, str(out), str(dist), quick, pure=False): n for n in order}
         bar = progress_bar(total=len(futures), unit="item", enabled=progress)
         for fut in as_completed(futures):
             done[futures[fut]] = fut.result()
