@@ -52,7 +52,8 @@ def test_table1_normalized_columns_match_the_paper(t1: dict) -> None:
     assert c["worst_entry"]["column"] == "transverse_3" and c["worst_entry"]["ply_angle_deg"] == 90
     rows = t1["data"]["rows"]
     assert [r["ply_angle_deg"] for r in rows] == list(table1.ANGLES)
-    assert all(set(r) == {"ply_angle_deg", *(f"{k}_rad_s" for k in table1.COLUMNS)} for r in rows)
+    assert all(set(r) == {"ply_angle_deg", *(f"{k}_rad_s" for k in table1.COLUMNS), *table1.COLUMNS} for r in rows)
+    assert all(r[k] == r[f"{k}_rad_s"] for r in rows for k in table1.COLUMNS)
     assert t1["data"]["mesh_change_to_2n_el"] < 1e-4  # 3-node elements: the table is converged
     assert "| 45 |" in (Path(t1["files"][0]).parent / "table1.md").read_text()
 

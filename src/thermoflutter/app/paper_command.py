@@ -23,7 +23,7 @@ def resolve_items(names: list[str]) -> list[str]:
     return [n for n in ITEMS if n in names]
 
 
-def _one(name: str, out: str, dist: str, quick: bool, progress: bool) -> dict[str, Any]:
+def _one(name: str, out: str, dist: str, quick: bool, progress: bool | None) -> dict[str, Any]:
     """One item: its summary, or ``status: failed`` with the error."""
     ctx = Context(Path(out), Path(dist), quick=quick, progress=progress)
     try:
@@ -49,8 +49,9 @@ def generate(
     out.mkdir(parents=True, exist_ok=True)
     if len(items) == 1 or workers == 0:
         bar = progress_bar(items, total=len(items), unit="item", enabled=progress if len(items) > 1 else False)
-        single = len(items) == 1 and progress is not False
-        return [_one(n, str(out), str(dist), quick, single) for n in bar]
+        # one item: its co-simulations' own bars (in a terminal); several: the bar over the items
+        inner = progress if len(items) == 1 else False
+        return [_one(n, str(out), str(dist), quick, inner) for n in bar]
     require_extra("sweep", "dask", "threadpoolctl")
     from dask.distributed import Client, LocalCluster, as_completed
 

@@ -32,7 +32,7 @@ class Context:
     out: Path
     dist: Path
     quick: bool = False
-    progress: bool = False
+    progress: bool | None = False  # None: a bar in a terminal
     skipped: list[str] = field(default_factory=list)
 
     def ssp(self, name: str) -> Path:

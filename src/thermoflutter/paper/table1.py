@@ -199,8 +199,10 @@ class Table1:
         )
 
     def as_json_rows(self) -> list[dict[str, float]]:
+        """The rows of ``paper table1 --json``: ``ply_angle_deg`` and each column in rad/s as ``<column>_rad_s``,
+        and again under its bare name (``lateral_1``, ...; same value, rad/s) for scripts that index by column."""
         return [
-            {"ply_angle_deg": float(th), **{f"{k}_rad_s": r[k] for k in COLUMNS}}
+            {"ply_angle_deg": float(th), **{f"{k}_rad_s": r[k] for k in COLUMNS}, **{k: r[k] for k in COLUMNS}}
             for th, r in zip(ANGLES, self.rows, strict=True)
         ]
 
