@@ -3,7 +3,7 @@
 Strong form (eq. (1), per unit middle-surface area, x in [0, L], phi periodic; frames: ``geometry``):
 
     rho c h dT/dt = h (k_x T_xx + k_s T_phiphi / R^2) + sigma eps (T_med^4 - T^4)
-                    + alpha_s S0 max(cos(phi + Omega t), 0) c_beta(x),    c_beta = cos(beta - V'(x)) (coupled)
+                    + alpha_s S0 s(t) max(cos(phi + Omega t), 0) c_beta(x),    c_beta = cos(beta - V'(x)) (coupled)
 
 adiabatic ends (or T = T_root at x = 0), initial condition T = T0 (eq. (2)).
 
@@ -11,7 +11,7 @@ Semi-discrete form (eq. (12)): C dT/dt + K T + F_rad(T) = F_sol(V', t) with
 
     C = rho c h (Mx kron Mp),   K = h [k_x (Kx kron Mp) + k_s (Mx kron Kp)],
     F_rad(T) = sigma eps (Mx kron Mp) (T^4 - T_med^4)                         (group / product approximation),
-    F_sol = alpha_s S0 (Mx c_nodes) kron g(t),
+    F_sol = alpha_s S0 s(t) (Mx c_nodes) kron g(t),
     g_j(t) = int N_j(phi) max(cos(phi + Omega t), 0) R dphi   (exact).
 
 The group approximation interpolates T^4 with the same bilinear shape functions as T; its error is O(h^2), the
@@ -301,13 +301,14 @@ class ThermalModel:
     def _solar(self, sV: FloatArray, t: float) -> FloatArray:
         """:meth:`solar_load` for a validated slope array ``sV`` (float64, shape (n_stations,))."""
         p = self.params
-        key = (sV.tobytes() if p.coupled else b"", np.float64(p.Omega * t).tobytes())
+        sun = p.sun_fraction(t)
+        key = (sV.tobytes() if p.coupled else b"", np.float64(p.Omega * t).tobytes(), np.float64(sun).tobytes())
         F = self._fsol_cache.get(key)
         if F is None:
             if len(self._fsol_cache) > 8:
                 self._fsol_cache.clear()
             F = np.multiply.outer(self._Mx_dense @ self._c_nodes(sV), self._g(t))
-            F *= self._q_sun
+            F *= self._q_sun if sun == 1.0 else self._q_sun * sun
             F = F.ravel()
             F.flags.writeable = False
             self._fsol_cache[key] = F
@@ -385,9 +386,9 @@ class ThermalModel:
     def _free_solar(self, sV: FloatArray, t: float, weight: float) -> FloatArray:
         """``weight D F_sol(V', t)`` (D: free-row selector) as one outer product
         (Dx Mx c_nodes) (x) (weight alpha_s S0 g(t)); equal to ``weight * D @ solar_load(sV, t)`` up to rounding."""
-        return np.multiply.outer(
-            self._Dx * (self._Mx_dense @ self._c_nodes(sV)), (weight * self._q_sun) * self._g(t)
-        ).ravel()
+        sun = self.params.sun_fraction(t)
+        q = weight * self._q_sun if sun == 1.0 else weight * (self._q_sun * sun)
+        return np.multiply.outer(self._Dx * (self._Mx_dense @ self._c_nodes(sV)), q * self._g(t)).ravel()
 
     def _kronecker_solver(self, c: FloatArray, dt: float, theta: float) -> _KroneckerSolver | None:
         """Solver of the ring-mean chord matrix J_K for the radiation tangent coefficients ``c`` (= 4 T_lin^3),
@@ -585,8 +586,10 @@ class ThermalModel:
         if not p.coupled:
             return sp.csr_matrix((self.n_dof, self.n_stations))
         g = self._g(self.t + dt)
+        sun = p.sun_fraction(self.t + dt)
         dF = sp.kron(self._Mx @ sp.diags(np.sin(p.beta - sV)), sp.csr_matrix(g[:, None]))
-        return (self._Dfree @ ((-self.theta * self._q_sun) * dF)).tocsr()
+        q = self._q_sun if sun == 1.0 else self._q_sun * sun
+        return (self._Dfree @ ((-self.theta * q) * dF)).tocsr()
 
     def commit(self, T1: npt.ArrayLike, slope_V1: npt.ArrayLike, slope_W1: npt.ArrayLike, dt: float) -> None:
         """Accept T1 as the state at t + dt exactly as step() would (the factorization is left unchanged)."""

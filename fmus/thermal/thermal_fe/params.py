@@ -7,6 +7,8 @@ from dataclasses import dataclass
 
 from parameter_schema import DeclaredParameters, ParameterError, parameter
 
+from .eclipse import sun_fraction
+
 __all__ = ["ThermalParams", "ParameterError"]
 
 
@@ -16,8 +18,9 @@ class ThermalParams(DeclaredParameters):
 
     Governing equation (paper eq. (1), per unit middle-surface area):
         rho c h dT/dt = h (k_x T_xx + k_s T_phiphi / R^2) + sigma eps (T_med^4 - T^4)
-                        + alpha_s S0 max(cos(phi + Omega t), 0) c_beta(x),
-    initial condition T = T0 (eq. (2)). Each field is declared once with its unit, valid range and
+                        + alpha_s S0 s(t) max(cos(phi + Omega t), 0) c_beta(x),
+    initial condition T = T0 (eq. (2)); s(t) is the sun fraction of an eclipse (thermal_fe.eclipse; 1 without).
+    Each field is declared once with its unit, valid range and
     description (:func:`parameter_schema.parameter`); :meth:`validate` checks them in this order.
     """
 
@@ -39,6 +42,16 @@ class ThermalParams(DeclaredParameters):
         0.0, "rad", "angle between the sun rays and the plane normal to the boom axis", ge=-math.pi / 2, le=math.pi / 2
     )
     Omega: float = parameter(0.0, "rad/s", "spin rate about the boom axis")
+    eclipse_start: float = parameter(
+        0.0, "s", "start of the eclipse, in each orbit (t mod orbit_period); eclipse_end = eclipse_start: none", ge=0.0
+    )
+    eclipse_end: float = parameter(0.0, "s", "end of the eclipse, in each orbit; >= eclipse_start", ge=0.0)
+    orbit_period: float = parameter(
+        0.0, "s", "orbit period: the eclipse repeats every orbit; 0: one eclipse, no repeat", ge=0.0
+    )
+    penumbra: float = parameter(
+        0.0, "s", "duration of the linear flux ramp at each end of the eclipse, inside it; 0: a sudden switch", ge=0.0
+    )
     T0: float = parameter(290.0, "K", "initial temperature (eq. (2))", gt=0.0)
     T_med: float = parameter(0.0, "K", "temperature of the radiation environment", ge=0.0)
     T_root: float = parameter(
@@ -71,6 +84,31 @@ class ThermalParams(DeclaredParameters):
     n_phi: int = parameter(24, "1", "number of circumferential elements", ge=8, multiple_of=4, build_time=True)
     newton_tol: float = parameter(1e-11, "K", "Newton convergence tolerance on max |dT|", gt=0.0)
     max_newton: int = parameter(50, "1", "maximum number of Newton iterations per step", ge=1)
+
+    def validate(self) -> ThermalParams:
+        """Each field against its declared range (:meth:`DeclaredParameters.validate`), then the eclipse window
+        (thermal_fe.eclipse): it must end after it starts, fit the orbit, and hold both penumbra ramps."""
+        super().validate()
+        if self.eclipse_end < self.eclipse_start:
+            raise ParameterError(
+                f"eclipse_end = {self.eclipse_end!r} s is out of range: must be >= eclipse_start = "
+                f"{self.eclipse_start!r} s"
+            )
+        if self.orbit_period > 0.0 and self.eclipse_end > self.orbit_period:
+            raise ParameterError(
+                f"orbit_period = {self.orbit_period!r} s is out of range: the eclipse (eclipse_end = "
+                f"{self.eclipse_end!r} s) must fit in one orbit, orbit_period >= eclipse_end (or 0: no repeat)"
+            )
+        if self.eclipse_end > self.eclipse_start and 2.0 * self.penumbra > self.eclipse_end - self.eclipse_start:
+            raise ParameterError(
+                f"penumbra = {self.penumbra!r} s is out of range: the two ramps must fit in the eclipse, "
+                f"penumbra <= (eclipse_end - eclipse_start) / 2 = {(self.eclipse_end - self.eclipse_start) / 2!r} s"
+            )
+        return self
+
+    def sun_fraction(self, t: float) -> float:
+        """The fraction of the solar flux at time ``t`` (thermal_fe.eclipse.sun_fraction)."""
+        return sun_fraction(t, self.eclipse_start, self.eclipse_end, self.orbit_period, self.penumbra)
 
     @property
     def k_axial(self) -> float:
