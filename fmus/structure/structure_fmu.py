@@ -2,21 +2,32 @@
 
 Inputs: the thermal loads ``N_T[i]`` (N), ``M_T_V[i]``, ``M_T_W[i]`` (N m) at the stations.
 Outputs: ``slope_V[i]``, ``slope_W[i]`` (rad), ``tip_V``, ``tip_W``, ``tip_U`` (m), ``tip_twist`` (rad),
-``frequency_hz[k]`` (the lowest natural frequencies). Equations of motion: Ko & Kim eq. (13), in the rotating
-frame with the gyroscopic and spin-stiffness terms when ``Omega`` is not 0 (``beam_fe.spin``).
+the loads the boom exerts on the spacecraft at the clamp ``root_force_U/V/W`` (N), ``root_moment_V/W``,
+``root_torque`` (N m) (``BeamModel.root_loads``), ``frequency_hz[k]`` (the lowest natural frequencies).
+Equations of motion: Ko & Kim eq. (13), in the rotating frame with the gyroscopic and spin-stiffness terms when
+``Omega`` is not 0 (``beam_fe.spin``).
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-from beam_fe import BeamModel, BeamParams
+from beam_fe import N_FREQUENCY_OUTPUTS, BeamModel, BeamParams
 from beam_fe.coefficients import coefficient_names, section_from_parameters, structure_schema
 from fmu_support import FacadeBase, hold_module_dict, read_build_config
 
 hold_module_dict(globals())  # pythonfmu 0.7 findClass reference-count bug, see fmu_support.facade
 _CONFIG_FILE = "structure_build.json"
-N_FREQUENCIES = 6
+N_FREQUENCIES = N_FREQUENCY_OUTPUTS
+#: the root loads (BeamModel.root_loads): name, unit, what (docs/conventions.md, "Root loads")
+ROOT_LOADS = (
+    ("root_force_U", "N", "axial force (along X)"),
+    ("root_force_V", "N", "shear force along Y"),
+    ("root_force_W", "N", "shear force along Z"),
+    ("root_moment_V", "N.m", "bending moment in the XY plane (about +Z, conjugate to psi_V)"),
+    ("root_moment_W", "N.m", "bending moment in the XZ plane (about -Y, conjugate to psi_W)"),
+    ("root_torque", "N.m", "torque about +X"),
+)
 
 
 class ThermoflutterStructure(FacadeBase):
@@ -47,6 +58,8 @@ class ThermoflutterStructure(FacadeBase):
         self._scalar_output("tip_W", "m", "tip displacement along the inertial Z axis")
         self._scalar_output("tip_U", "m", "tip axial displacement")
         self._scalar_output("tip_twist", "rad", "tip twist angle")
+        for name, unit, what in ROOT_LOADS:
+            self._scalar_output(name, unit, f"{what} the boom exerts on the spacecraft at the clamp (inertial frame)")
         for k in range(N_FREQUENCIES):
             self._scalar_output(f"frequency_hz[{k + 1}]", "Hz", f"natural frequency {k + 1}")
         self._start_time = 0.0
@@ -86,4 +99,9 @@ class ThermoflutterStructure(FacadeBase):
     def _lazy_scalars(self) -> dict[str, float]:
         """The tip motion from the model's present state (also right after a restore), the frequencies."""
         out = self.model.outputs()
-        return {**{name: float(out[name]) for name in ("tip_V", "tip_W", "tip_U", "tip_twist")}, **self._frequencies}
+        root = self.model.root_loads()  # from the state: the loads of the last step, not the inputs set since
+        return {
+            **{name: float(out[name]) for name in ("tip_V", "tip_W", "tip_U", "tip_twist")},
+            **{name: root[name] for name, _u, _w in ROOT_LOADS},
+            **self._frequencies,
+        }

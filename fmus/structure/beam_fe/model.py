@@ -83,6 +83,11 @@ Factorization: TypeAlias = (
 )
 
 
+#: how many of the lowest natural frequencies the structural FMU reports (``frequency_hz[k]``), and the monolithic
+#: reference with it
+N_FREQUENCY_OUTPUTS = 6
+
+
 def _fsolve(fac: Factorization, rhs: FloatArray) -> FloatArray:
     """Solve with a :data:`Factorization` ``(kind, data)`` from :func:`_factor` (or scipy's dense ones)."""
     x: FloatArray
@@ -236,6 +241,12 @@ class BeamModel:
             np.add.at(s_full, (rows_r, cols), wr / n_adj[e + 1][:, None])
 
         free = np.ix_(free_dofs, free_dofs)
+        # the clamp's rows of the assembled matrices, for the root reactions (root_reactions)
+        self.fixed_dofs: IntArray = fixed
+        clamp = np.ix_(fixed, free_dofs)
+        self.K_root: FloatArray = np.ascontiguousarray(k_full[clamp])
+        self.M_root: FloatArray = np.ascontiguousarray(m_full[clamp])
+        self.G_root: FloatArray = np.ascontiguousarray(g_full[fixed])
         self.K: FloatArray = np.ascontiguousarray(0.5 * (k_full[free] + k_full[free].T))
         self.K_E = self.K  # elastic stiffness (non-rotating modes, modal damping); K gets the spin terms
         self.M: FloatArray = np.ascontiguousarray(0.5 * (m_full[free] + m_full[free].T))
@@ -283,6 +294,8 @@ class BeamModel:
         self.u: FloatArray = np.zeros(self.n_free)
         self.v: FloatArray = np.zeros(self.n_free)
         self.a: FloatArray = np.zeros(self.n_free)
+        #: the thermal loads at ``t`` (concat(N_T, M_T_V, M_T_W)), those ``a`` is in equilibrium with
+        self.loads: FloatArray = np.zeros(3 * self.n_stations)
 
     # ------------------------------------------------------------------ loads and outputs
     def load_vector(self, loads: npt.ArrayLike) -> FloatArray:
@@ -317,6 +330,44 @@ class BeamModel:
             out["slope_V"], out["slope_W"] = body_to_inertial(angle, slope_v, slope_w)
             out["tip_V_body"], out["tip_W_body"] = tips["tip_V"], tips["tip_W"]
             out["tip_V"], out["tip_W"] = body_to_inertial(angle, tips["tip_V"], tips["tip_W"])
+        return out
+
+    def root_reactions(self) -> FloatArray:
+        """The generalized forces the clamp exerts on the boom at the root DOFs (fields ``u, V, W, psi_V, psi_W,
+        phi`` and, with restrained warping, the warping DOF), body frame, at the present state:
+
+            r = K_rf u + M_rf a + Omega G_1,rf v + Omega^2 K_1,rf u - G_r loads,
+
+        the clamp's rows of the assembled eq. (13) (the "consistent" reactions: with every root DOF free the rows
+        would balance, so r is exactly what the clamp must supply). Summed over a rigid-body motion these
+        reactions equal the rate of change of the boom's momentum minus the external loads, to rounding
+        (``tests/structure/test_root_loads.py``). The modal damping forces act on the free DOFs only (the modal
+        damping matrix has no clamp rows), so with ``zeta > 0`` they are not part of r."""
+        r: FloatArray = self.K_root @ self.u + self.M_root @ self.a - self.G_root @ self.loads
+        if self.Omega != 0.0:
+            r += self.Omega * (self.G_spin_root @ self.v) + self.Omega**2 * (self.K_spin_root @ self.u)
+        return r
+
+    def root_loads(self) -> dict[str, float]:
+        """The loads the boom exerts on the spacecraft at the clamp (minus :meth:`root_reactions`): forces
+        ``root_force_U`` (along x), ``root_force_V``, ``root_force_W`` (N) and moments ``root_moment_V`` (conjugate
+        to psi_V: about +Z), ``root_moment_W`` (conjugate to psi_W: about -Y) and ``root_torque`` (about +X) (N m),
+        in the inertial frame (docs/conventions.md), and the V/W pairs in the body frame as ``*_body`` when
+        spinning."""
+        r = -self.root_reactions()
+        out = {
+            "root_force_U": float(r[0]),
+            "root_force_V": float(r[1]),
+            "root_force_W": float(r[2]),
+            "root_moment_V": float(r[3]),
+            "root_moment_W": float(r[4]),
+            "root_torque": float(r[5]),
+        }
+        if self.Omega != 0.0:
+            angle = self.Omega * self.t
+            for a, b in (("root_force_V", "root_force_W"), ("root_moment_V", "root_moment_W")):
+                out[f"{a}_body"], out[f"{b}_body"] = out[a], out[b]
+                out[a], out[b] = (float(x) for x in body_to_inertial(angle, out[a], out[b]))
         return out
 
     def inertial_slope_operator(self, t: float) -> FloatArray:
@@ -402,6 +453,7 @@ class BeamModel:
         self.v = np.zeros(self.n_free) if v0 is None else np.array(v0, dtype=float).reshape(self.n_free)
         rhs = self.load_vector(loads0) - self.C @ self.v - self.K @ self.u
         self.a = self._solve_acceleration(rhs)
+        self.loads = np.array(loads0, dtype=float).ravel()
 
     @staticmethod
     def _check_dt(dt: float) -> float:
@@ -455,6 +507,9 @@ class BeamModel:
         k_full += k_tip
         g1 = g_full[free]
         k1 = k_full[free]
+        clamp = np.ix_(self.fixed_dofs, self.free_dofs)
+        self.G_spin_root: FloatArray = np.ascontiguousarray(g_full[clamp])
+        self.K_spin_root: FloatArray = np.ascontiguousarray(k_full[clamp])
         self.G_spin = np.ascontiguousarray(0.5 * (g1 - g1.T))  # per unit Omega, skew
         self.K_spin = np.ascontiguousarray(0.5 * (k1 + k1.T))  # per unit Omega^2, symmetric
         self.C_G = self.Omega * self.G_spin
@@ -509,13 +564,17 @@ class BeamModel:
             b += self._C_op @ ((2.0 / dt) * self.u + self.v)
         return b
 
-    def commit(self, u1: npt.ArrayLike, dt: float) -> None:
-        """Accept ``u1`` as the displacement at ``t + dt``; update ``v``, ``a`` by the Newmark relations."""
+    def commit(self, u1: npt.ArrayLike, dt: float, loads1: npt.ArrayLike | None = None) -> None:
+        """Accept ``u1`` as the displacement at ``t + dt``; update ``v``, ``a`` by the Newmark relations.
+        ``loads1``: the thermal loads ``u1`` was solved with (kept for :meth:`root_reactions`; None keeps the
+        previous ones)."""
         dt = self._check_dt(dt)
         u = np.array(u1, dtype=float).reshape(self.n_free)
         if not np.all(np.isfinite(u)):
             raise BeamSolverError(f"non-finite displacement committed at t = {self.t + dt!r} s")
         self._advance(u, dt)
+        if loads1 is not None:
+            self.loads = np.array(loads1, dtype=float).ravel()
 
     def _advance(self, u1: FloatArray, dt: float) -> None:
         """:meth:`commit` of a checked, finite, model-owned ``u1`` (float64, shape (n_free,))."""
@@ -540,11 +599,13 @@ class BeamModel:
                 f"(residual norm {res!r}, load norm {float(np.linalg.norm(rhs))!r})"
             )
         self._advance(u1, dt)
+        self.loads = np.array(loads1, dtype=float).ravel()
 
     # ------------------------------------------------------------------ state
     def get_state(self) -> dict[str, float | FloatArray]:
-        """Copies of the state: ``t`` (float) and ``u``, ``v``, ``a`` (float arrays); npz-serializable."""
-        return {"t": float(self.t), "u": self.u.copy(), "v": self.v.copy(), "a": self.a.copy()}
+        """Copies of the state: ``t`` (float) and ``u``, ``v``, ``a``, ``loads`` (float arrays); npz-serializable."""
+        u, v, a = self.u.copy(), self.v.copy(), self.a.copy()
+        return {"t": float(self.t), "u": u, "v": v, "a": a, "loads": self.loads.copy()}
 
     def set_state(self, state: Mapping[str, npt.ArrayLike]) -> None:
         """Restore a state from :meth:`get_state` (bit-exact copy)."""
@@ -554,8 +615,12 @@ class BeamModel:
             if arr.shape != (self.n_free,):
                 raise ValueError(f"state[{key!r}] has shape {arr.shape}, expected ({self.n_free},)")
             arrays[key] = arr
+        loads = np.array(state["loads"], dtype=float) if "loads" in state else np.zeros(3 * self.n_stations)
+        if loads.shape != (3 * self.n_stations,):
+            raise ValueError(f"state['loads'] has shape {loads.shape}, expected ({3 * self.n_stations},)")
         self.t = float(np.asarray(state["t"], dtype=float))
         self.u, self.v, self.a = arrays["u"], arrays["v"], arrays["a"]
+        self.loads = loads
 
     # ------------------------------------------------------------------ modal analysis
     def eigensolution(self, count: int | None = None) -> tuple[FloatArray, FloatArray]:

@@ -28,7 +28,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
-from beam_fe import BeamModel
+from beam_fe import N_FREQUENCY_OUTPUTS, BeamModel
 from thermal_fe import ThermalModel, chord_serves
 
 
@@ -157,9 +157,10 @@ class MonolithicSolver:
                 self.last_iterations = k
                 # the structural block is linear: take u1 from the beam's own (refined) Newmark solve with
                 # the converged loads, exactly as the structural FMU computes it
-                u1 = bm.effective_solve(dt, b + self.G @ self.loads(T1))
+                loads1 = self.loads(T1)
+                u1 = bm.effective_solve(dt, b + self.G @ loads1)
                 th.commit(T1, self.S_V @ u1, self.S_W @ u1, dt)
-                bm.commit(u1, dt)
+                bm.commit(u1, dt, loads1)
                 self.t = t1
                 return k
             ratio = nT / prev if prev > 0 else 0.0
@@ -179,15 +180,26 @@ class MonolithicSolver:
     # ------------------------------------------------------------------------------------ outputs
     def outputs(self) -> dict[str, dict]:
         """Outputs by component, with the FMUs' variable names (thermal: T_mean, ..., T_max; structure:
-        slope_V, ..., tip_V)."""
+        slope_V, ..., tip_V, root_force_U, ..., root_torque)."""
         return {
             "thermal": {
                 **self.thermal.outputs(),
                 **self.thermal.scalar_outputs(),
                 "newton_iterations": float(self.last_iterations),
             },
-            "structure": self.beam.outputs(),
+            "structure": {**self.beam.outputs(), **self.beam.root_loads(), "frequency_hz": self._frequencies()},
         }
+
+    def _frequencies(self) -> np.ndarray:
+        """The structural FMU's ``frequency_hz[k]`` outputs (its six lowest natural frequencies), computed once."""
+        cached = getattr(self, "_frequency_cache", None)
+        if cached is None:
+            n = N_FREQUENCY_OUTPUTS
+            f = np.zeros(n)
+            got = self.beam.frequencies_hz(n)
+            f[: len(got)] = got
+            self._frequency_cache = cached = f
+        return cached
 
     def sample(self, variables: list[tuple[str, str]]) -> np.ndarray:
         """Values of (component, variable) pairs such as ("thermal", "T_mean[3]"), ("structure", "tip_V")."""
