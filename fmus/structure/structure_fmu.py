@@ -3,7 +3,9 @@
 Inputs: the thermal loads ``N_T[i]`` (N), ``M_T_V[i]``, ``M_T_W[i]`` (N m) at the stations.
 Outputs: ``slope_V[i]``, ``slope_W[i]`` (rad), ``tip_V``, ``tip_W``, ``tip_U`` (m), ``tip_twist`` (rad),
 the loads the boom exerts on the spacecraft at the clamp ``root_force_U/V/W`` (N), ``root_moment_V/W``,
-``root_torque`` (N m) (``BeamModel.root_loads``), ``frequency_hz[k]`` (the lowest natural frequencies).
+``root_torque`` (N m) (``BeamModel.root_loads``), and ``frequency_hz[k]`` (the lowest natural frequencies).
+The base-motion inputs ``base_acc_U/V/W`` (m/s2) and ``base_angular_acc_V/W`` (rad/s2) move the clamp with a
+moving spacecraft; the root loads depend on them directly (declared in the model structure).
 Equations of motion: Ko & Kim eq. (13), in the rotating frame with the gyroscopic and spin-stiffness terms when
 ``Omega`` is not 0 (``beam_fe.spin``).
 """
@@ -12,13 +14,28 @@ from __future__ import annotations
 
 from typing import Any
 
-from beam_fe import N_FREQUENCY_OUTPUTS, BeamModel, BeamParams
+from beam_fe import BASE_MOTION, N_FREQUENCY_OUTPUTS, BeamModel, BeamParams
 from beam_fe.coefficients import coefficient_names, section_from_parameters, structure_schema
 from fmu_support import FacadeBase, hold_module_dict, read_build_config
 
 hold_module_dict(globals())  # pythonfmu 0.7 findClass reference-count bug, see fmu_support.facade
 _CONFIG_FILE = "structure_build.json"
 N_FREQUENCIES = N_FREQUENCY_OUTPUTS
+#: the base-motion inputs (beam_fe.BASE_MOTION): the spacecraft's motion at the clamp, in the root frame
+BASE_INPUTS = tuple(
+    (f"base_{name}", "m/s2" if name.startswith("acc") else "rad/s2", what)
+    for name, what in zip(
+        BASE_MOTION,
+        (
+            "acceleration of the attachment point along X",
+            "acceleration of the attachment point along Y",
+            "acceleration of the attachment point along Z",
+            "angular acceleration of the spacecraft in the XY plane (about +Z, as psi_V)",
+            "angular acceleration of the spacecraft in the XZ plane (about -Y, as psi_W)",
+        ),
+        strict=True,
+    )
+)
 #: the root loads (BeamModel.root_loads): name, unit, what (docs/conventions.md, "Root loads")
 ROOT_LOADS = (
     ("root_force_U", "N", "axial force (along X)"),
@@ -52,6 +69,8 @@ class ThermoflutterStructure(FacadeBase):
         self._array_input("N_T", n_st, "N", "thermal axial force")
         self._array_input("M_T_V", n_st, "N.m", "thermal moment int E alpha_T (T - T_ref) y dA (XY plane)")
         self._array_input("M_T_W", n_st, "N.m", "thermal moment int E alpha_T (T - T_ref) z dA (XZ plane)")
+        for name, unit, what in BASE_INPUTS:
+            self._scalar_input(name, unit, f"{what}; 0: a motionless clamp", feedthrough=True)
         self._array_output("slope_V", n_st, "rad", "beam slope dV/dx (inertial Y)")
         self._array_output("slope_W", n_st, "rad", "beam slope dW/dx (inertial Z)")
         self._scalar_output("tip_V", "m", "tip displacement along the inertial Y axis (toward the sun)")
@@ -88,8 +107,13 @@ class ThermoflutterStructure(FacadeBase):
         }
         return model
 
+    def _base(self):
+        import numpy as np
+
+        return np.array([self._inputs[name][0] for name, _u, _w in BASE_INPUTS])
+
     def _step_model(self, dt: float) -> None:
-        self.model.step(dt, self._loads())
+        self.model.step(dt, self._loads(), self._base())
 
     def _refresh_outputs(self) -> None:
         out = self.model.outputs()
@@ -99,7 +123,9 @@ class ThermoflutterStructure(FacadeBase):
     def _lazy_scalars(self) -> dict[str, float]:
         """The tip motion from the model's present state (also right after a restore), the frequencies."""
         out = self.model.outputs()
-        root = self.model.root_loads()  # from the state: the loads of the last step, not the inputs set since
+        # the thermal loads and displacements of the last step; the base accelerations as set now (the outputs'
+        # declared direct feedthrough)
+        root = self.model.root_loads(self._base())
         return {
             **{name: float(out[name]) for name in ("tip_V", "tip_W", "tip_U", "tip_twist")},
             **{name: root[name] for name, _u, _w in ROOT_LOADS},

@@ -12,7 +12,7 @@ from __future__ import annotations
 from typing import Any
 
 from fmu_support import FacadeBase, read_build_config
-from thermal_fe import ThermalModel, ThermalParams
+from thermal_fe import ThermalModel, ThermalParams, geometry
 
 _CONFIG_FILE = "thermal_build.json"  # resources/thermal_build.json
 
@@ -37,6 +37,12 @@ class ThermalFacade(FacadeBase):
         self._params_from(ThermalParams.schema())
         self._array_input("slope_V", n_st, "rad", "beam slope dV/dx in the sun plane (inertial)")
         self._array_input("slope_W", n_st, "rad", "beam slope dW/dx out of the sun plane (inertial)")
+        self._scalar_input(
+            "attitude_V", "rad", "spacecraft attitude angle in the sun plane (about +Z), added to slope_V; 0: fixed"
+        )
+        self._scalar_input(
+            "attitude_W", "rad", "spacecraft attitude angle out of the sun plane (about -Y), added to slope_W"
+        )
         self._array_output("T_mean", n_st, "K", "circumferential mean wall temperature")
         self._array_output("T_pert", n_st, "K", "first-harmonic (perturbation) temperature amplitude")
         self._array_output("N_T", n_st, "N", "thermal axial force int E alpha_T (T - T_ref) dA")
@@ -58,10 +64,15 @@ class ThermalFacade(FacadeBase):
 
     def _build_model(self, params: dict[str, Any]) -> ThermalModel:
         model = ThermalModel(ThermalParams(**params, n_x=self.n_x, n_phi=self.n_phi, coupled=self.COUPLED))
-        model.initialize(
-            0.0 if self._start_time is None else self._start_time, self._inputs["slope_V"], self._inputs["slope_W"]
-        )
+        model.initialize(0.0 if self._start_time is None else self._start_time, *self._slopes())
         return model
+
+    def _slopes(self) -> tuple[Any, Any]:
+        """The slopes in the sun's frame: the structure's (relative to the spacecraft) turned by its attitude."""
+        return (
+            geometry.slope_in_sun_frame(self._inputs["slope_V"], self._inputs["attitude_V"][0]),
+            geometry.slope_in_sun_frame(self._inputs["slope_W"], self._inputs["attitude_W"][0]),
+        )
 
     _start_time: float | None = None
 
@@ -69,7 +80,7 @@ class ThermalFacade(FacadeBase):
         self._start_time = float(start_time)
 
     def _step_model(self, dt: float) -> None:
-        self._iterations = self.model.step(dt, self._inputs["slope_V"], self._inputs["slope_W"])
+        self._iterations = self.model.step(dt, *self._slopes())
 
     def _refresh_outputs(self) -> None:
         out = self.model.outputs()

@@ -1,5 +1,6 @@
-"""The structural FMU's root loads (issue 13 part 1): declared with units and without direct feedthrough, the
-co-simulation's equal to the monolithic reference's, and what a rollback restores."""
+"""The structural FMU's root loads and base motion (issue 13 parts 1 and 2): declared with units, directly
+dependent on the base-motion inputs only, the co-simulation's equal to the monolithic reference's, the FMU's equal
+to the in-process model's under base motion, and what a rollback restores."""
 
 from __future__ import annotations
 
@@ -10,12 +11,13 @@ from xml.etree import ElementTree as ET
 import numpy as np
 from fmpy import read_model_description
 
+from beam_fe import BASE_MOTION, BeamModel, BeamParams
 from thermoflutter import simulate
 
 ROOT = ["root_force_U", "root_force_V", "root_force_W", "root_moment_V", "root_moment_W", "root_torque"]
 
 
-def test_root_loads_are_declared_outputs_with_units_and_no_feedthrough(dist: Path) -> None:
+def test_root_loads_are_declared_outputs_with_units_and_feedthrough_from_the_base_only(dist: Path) -> None:
     md = read_model_description(str(dist / "structure.fmu"))
     var = {v.name: v for v in md.modelVariables}
     for name in ROOT:
@@ -25,8 +27,10 @@ def test_root_loads_are_declared_outputs_with_units_and_no_feedthrough(dist: Pat
     xml = ET.fromstring(zipfile.ZipFile(dist / "structure.fmu").read("modelDescription.xml"))
     index = {v.get("name"): str(i + 1) for i, v in enumerate(xml.iter("ScalarVariable"))}
     deps = {u.get("index"): u.get("dependencies") for u in xml.find("ModelStructure/Outputs")}
-    # an output changes only in doStep: the loads are those of the step (BeamModel.loads), not the inputs set since
-    assert all(deps[index[name]] == "" for name in ROOT)
+    base = sorted(int(index[f"base_{n}"]) for n in BASE_MOTION)
+    # the base inertia enters at the same instant; the thermal loads only through the step (BeamModel.loads)
+    assert all(sorted(map(int, deps[index[name]].split())) == base for name in ROOT)
+    assert deps[index["tip_V"]] == "" and deps[index["slope_V[1]"]] == ""
 
 
 def test_cosimulation_root_loads_equal_the_monolithic_ones(dist: Path) -> None:
@@ -51,17 +55,51 @@ def test_root_loads_come_from_the_step_and_a_rollback_restores_them(dist: Path) 
 
     comp = FmpyComponent("structure", dist / "structure.fmu")
     comp.setup(0.0, {})
-    ins = np.array([comp.reference(n) for n in comp.variable_names("input")])
+    ins = np.array([comp.reference(n) for n in comp.variable_names("input") if not n.startswith("base_")])
     refs = np.array([comp.reference(n) for n in ROOT])
     comp.set(ins, np.full(len(ins), 0.3))
     comp.do_step(0.0, 0.1)
     state = comp.save_state()
     before = comp.get(refs).copy()
-    comp.set(ins, np.full(len(ins), -5.0))  # inputs set after the step do not change the outputs
+    comp.set(ins, np.full(len(ins), -5.0))  # thermal loads set after the step do not change the outputs
     assert np.array_equal(comp.get(refs), before)
     comp.do_step(0.1, 0.1)
     assert not np.array_equal(comp.get(refs), before)
     comp.restore_state(state)
     assert np.array_equal(comp.get(refs), before)
     comp.free_state(state)
+    comp.terminate()
+
+
+def test_base_motion_through_the_fmu_equals_the_model_and_feeds_through(dist: Path) -> None:
+    """A constant attachment acceleration along Y set on the structural FMU: tip and root loads equal the
+    in-process BeamModel stepping with the same base motion (the same numbers: 1e-12 of their size), and setting
+    the acceleration back to 0 after the step changes the root loads at once by the base inertia term, as the
+    model's root_loads(base=0) says (the declared direct feedthrough)."""
+    from cosim_master.fmpy_component import FmpyComponent
+
+    comp = FmpyComponent("structure", dist / "structure.fmu")
+    comp.setup(0.0, {})
+    acc = comp.reference("base_acc_V")
+    refs = np.array([comp.reference(n) for n in ["tip_V", *ROOT]])
+    model = BeamModel(BeamParams())
+    zeros = np.zeros(3 * model.n_stations)
+    model.initialize(0.0, zeros)
+    base = np.zeros(len(BASE_MOTION))
+    base[1] = 0.2
+    comp.set(np.array([acc]), np.array([0.2]))
+    t = 0.0
+    for _ in range(20):
+        comp.do_step(t, 0.1)
+        model.step(0.1, zeros, base)
+        t += 0.1
+    got = comp.get(refs)
+    want = np.array([model.outputs()["tip_V"], *(model.root_loads()[n] for n in ROOT)])
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12 * np.abs(want).max())
+    assert abs(got[0]) > 1e-4  # the boom lags behind the accelerating bus
+    comp.set(np.array([acc]), np.array([0.0]))
+    now = comp.get(refs)
+    want0 = np.array([model.outputs()["tip_V"], *(model.root_loads(np.zeros(len(BASE_MOTION)))[n] for n in ROOT)])
+    np.testing.assert_allclose(now, want0, rtol=1e-12, atol=1e-12 * np.abs(want0).max())
+    assert now[0] == got[0] and now[2] != got[2]  # the tip is state, root_force_V feeds through
     comp.terminate()

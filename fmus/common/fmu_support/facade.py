@@ -86,6 +86,8 @@ class FacadeBase(Fmi2Slave):
         self.model: Any = None
         self._inputs: dict[str, np.ndarray] = {}
         self._outputs: dict[str, np.ndarray] = {}
+        self._variable_names: dict[str, list[str]] = {}  # input/output array -> its FMI variable names
+        self._feedthrough_inputs: set[str] = set()  # inputs that scalar outputs depend on at the same instant
         self._scalar_outputs: dict[str, float] = {}
         self._param_names: list[str] = []
         self._schema = ParameterSchema(self.MODEL_ID, ())
@@ -137,6 +139,26 @@ class FacadeBase(Fmi2Slave):
         self._inputs[name] = np.zeros(n)
         self._array_variables(self._inputs, name, Fmi2Causality.input, unit, description, "station")
 
+    def _scalar_input(self, name: str, unit: str, description: str, feedthrough: bool = False) -> None:
+        """A scalar input ``name``, held like an input array of one value (``self._inputs[name][0]``);
+        ``feedthrough``: the scalar outputs depend on it directly, so setting it makes them be recomputed."""
+        self._inputs[name] = np.zeros(1)
+        if feedthrough:
+            self._feedthrough_inputs.add(name)
+        self._variable_names[name] = [name]
+        store = self._inputs
+        self.register_variable(
+            Real(
+                name,
+                causality=Fmi2Causality.input,
+                variability=Fmi2Variability.continuous,
+                description=f"{description} [{unit}]" if unit else description,
+                getter=lambda: store[name][0],
+                setter=lambda v: store[name].__setitem__(0, v),
+            ),
+            nested=False,
+        )
+
     def _array_output(self, name: str, n: int, unit: str, description: str, label: str = "station") -> None:
         """An output array ``name[1]`` .. ``name[n]`` (one Real per station, or per ``label``)."""
         self._outputs[name] = np.zeros(n)
@@ -146,6 +168,7 @@ class FacadeBase(Fmi2Slave):
         self, store: dict[str, np.ndarray], name: str, causality: Fmi2Causality, unit: str, description: str, label: str
     ) -> None:
         settable = causality == Fmi2Causality.input
+        self._variable_names[name] = [f"{name}[{i + 1}]" for i in range(len(store[name]))]
         for i in range(len(store[name])):
             self.register_variable(
                 Real(
@@ -182,31 +205,30 @@ class FacadeBase(Fmi2Slave):
         self._get_mask = np.zeros(n, dtype=bool)
         self._set_mask = np.zeros(n, dtype=bool)
         self._lazy_mask = np.zeros(n, dtype=bool)
+        self._feedthrough_mask = np.zeros(n, dtype=bool)
         self._plans_get: dict[tuple, tuple[Any, bool] | None] = {}
         self._plans_set: dict[tuple, tuple[Any, bool] | None] = {}
         self._scalar_vr: dict[str, int] = {}
         by_name = {v.name: vr for vr, v in self.vars.items()}
         for store, settable in ((self._inputs, True), (self._outputs, False)):
             for name, arr in list(store.items()):
-                vr0 = by_name[f"{name}[1]"]
+                vr0 = by_name[self._variable_names[name][0]]
                 view = self._real[vr0 : vr0 + len(arr)]
                 view[:] = arr
                 store[name] = view
                 self._get_mask[vr0 : vr0 + len(arr)] = True
                 if settable:
                     self._set_mask[vr0 : vr0 + len(arr)] = True
+        for name in self._feedthrough_inputs:
+            self._feedthrough_mask[by_name[name]] = True
         for name, value in self._scalar_outputs.items():
             vr = by_name[name]
             self._scalar_vr[name] = vr
             self._real[vr] = value
             self._get_mask[vr] = True
             self._lazy_mask[vr] = True
-        self._input_block = self._block(
-            [by_name[f"{n}[{i + 1}]"] for n, a in self._inputs.items() for i in range(len(a))]
-        )
-        self._output_block = self._block(
-            [by_name[f"{n}[{i + 1}]"] for n, a in self._outputs.items() for i in range(len(a))]
-        )
+        self._input_block = self._block([by_name[v] for n in self._inputs for v in self._variable_names[n]])
+        self._output_block = self._block([by_name[v] for n in self._outputs for v in self._variable_names[n]])
 
     def _block(self, vrs: list[int]) -> tuple[Any, np.ndarray]:
         """(index, value references) of a group of array variables in the flat store: a slice when they are
@@ -230,10 +252,10 @@ class FacadeBase(Fmi2Slave):
     _PLAN_CACHE_SIZE = 64
 
     def _plan(self, vrs: list[int], mask: np.ndarray) -> tuple[Any, bool] | None:
-        """(index into the flat store, touches a lazy output) for a list of value references that the fast
-        path serves, else None. The index is a slice when the references are consecutive (an array variable
-        in order), a gather array otherwise. Cached by the exact tuple of references: importers repeat the
-        same lists every step."""
+        """(index into the flat store, touches a lazy output (get) or a feedthrough input (set)) for a list of
+        value references that the fast path serves, else None. The index is a slice when the references are
+        consecutive (an array variable in order), a gather array otherwise. Cached by the exact tuple of
+        references: importers repeat the same lists every step."""
         key = tuple(vrs)
         cache = self._plans_get if mask is self._get_mask else self._plans_set
         if key in cache:
@@ -244,7 +266,8 @@ class FacadeBase(Fmi2Slave):
         if idx.size and idx.view(np.uintp).max() < len(self._real) and mask[idx].all():
             contiguous = idx.size == 1 or bool(np.all(np.diff(idx) == 1))
             index = slice(int(idx[0]), int(idx[-1]) + 1) if contiguous else idx
-            plan = (index, bool(self._lazy_mask[idx].any()))
+            touches = self._lazy_mask if mask is self._get_mask else self._feedthrough_mask
+            plan = (index, bool(touches[idx].any()))
         if len(cache) < self._PLAN_CACHE_SIZE:
             cache[key] = plan
         return plan
@@ -268,6 +291,8 @@ class FacadeBase(Fmi2Slave):
             self._slow_set(vrs, values, Real)
             return
         self._real[plan[0]] = values
+        if plan[1]:
+            self._lazy_dirty = True
 
     def get_integer(self, vrs: list[int]) -> list[int]:
         return self._slow_get(vrs, Integer, int, 0)
@@ -333,6 +358,8 @@ class FacadeBase(Fmi2Slave):
                         f"parameter {var.name} = {value!r} cannot be changed after initialization (variability fixed)"
                     )
                 var.setter(value)
+                if var.name in self._feedthrough_inputs:
+                    self._lazy_dirty = True
             except Exception as exc:
                 self._callback_error(f"set{kind.__name__}: {exc}")
 

@@ -7,7 +7,7 @@ resultant loads, modal damping and Newmark average-acceleration time integration
 """
 
 from .modal import MODE_TYPES, modes
-from .model import N_FREQUENCY_OUTPUTS, BeamModel, BeamSolverError, spin_sweep
+from .model import BASE_MOTION, N_FREQUENCY_OUTPUTS, BeamModel, BeamSolverError, spin_sweep
 from .params import BeamParams, ParameterError
 from .section import (
     DOF_NAMES,
@@ -35,4 +35,5 @@ __all__ = [
     "modes",
     "spin_sweep",
     "N_FREQUENCY_OUTPUTS",
+    "BASE_MOTION",
 ]

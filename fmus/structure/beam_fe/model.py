@@ -86,6 +86,10 @@ Factorization: TypeAlias = (
 #: how many of the lowest natural frequencies the structural FMU reports (``frequency_hz[k]``), and the monolithic
 #: reference with it
 N_FREQUENCY_OUTPUTS = 6
+#: the base (spacecraft) motion the clamp imposes, in the root frame: the attachment point's translational
+#: accelerations along x, y, z (m/s^2) and the bus's angular accelerations of psi_V (about +Z) and psi_W (about
+#: -Y) (rad/s^2); :meth:`BeamModel.step` takes them in this order
+BASE_MOTION = ("acc_U", "acc_V", "acc_W", "angular_acc_V", "angular_acc_W")
 
 
 def _fsolve(fac: Factorization, rhs: FloatArray) -> FloatArray:
@@ -247,6 +251,18 @@ class BeamModel:
         self.K_root: FloatArray = np.ascontiguousarray(k_full[clamp])
         self.M_root: FloatArray = np.ascontiguousarray(m_full[clamp])
         self.G_root: FloatArray = np.ascontiguousarray(g_full[fixed])
+        # base motion (BASE_MOTION): the rigid motions of the whole mesh it imposes, and their inertia M_full R on
+        # the free DOFs (a load) and on the clamp (part of the reaction)
+        rigid = np.zeros((nd, len(BASE_MOTION)))
+        node = np.arange(self.n_nodes)
+        for col, f in enumerate((0, 1, 2)):
+            rigid[N_FIELDS * node + f, col] = 1.0
+        for col, (f, rot) in enumerate(((1, 3), (2, 4)), start=3):  # V = x psi_V, psi_V = 1; W = x psi_W, psi_W = 1
+            rigid[N_FIELDS * node + f, col] = self.x_nodes
+            rigid[N_FIELDS * node + rot, col] = 1.0
+        m_rigid = m_full @ rigid
+        self.base_load: FloatArray = np.ascontiguousarray(-m_rigid[free_dofs])
+        self.base_root: FloatArray = np.ascontiguousarray(m_rigid[fixed])
         self.K: FloatArray = np.ascontiguousarray(0.5 * (k_full[free] + k_full[free].T))
         self.K_E = self.K  # elastic stiffness (non-rotating modes, modal damping); K gets the spin terms
         self.M: FloatArray = np.ascontiguousarray(0.5 * (m_full[free] + m_full[free].T))
@@ -296,6 +312,8 @@ class BeamModel:
         self.a: FloatArray = np.zeros(self.n_free)
         #: the thermal loads at ``t`` (concat(N_T, M_T_V, M_T_W)), those ``a`` is in equilibrium with
         self.loads: FloatArray = np.zeros(3 * self.n_stations)
+        #: the base motion at ``t`` (BASE_MOTION; zero: a motionless clamp)
+        self.base: FloatArray = np.zeros(len(BASE_MOTION))
 
     # ------------------------------------------------------------------ loads and outputs
     def load_vector(self, loads: npt.ArrayLike) -> FloatArray:
@@ -332,29 +350,34 @@ class BeamModel:
             out["tip_V"], out["tip_W"] = body_to_inertial(angle, tips["tip_V"], tips["tip_W"])
         return out
 
-    def root_reactions(self) -> FloatArray:
+    def root_reactions(self, base: npt.ArrayLike | None = None) -> FloatArray:
         """The generalized forces the clamp exerts on the boom at the root DOFs (fields ``u, V, W, psi_V, psi_W,
         phi`` and, with restrained warping, the warping DOF), body frame, at the present state:
 
             r = K_rf u + M_rf a + Omega G_1,rf v + Omega^2 K_1,rf u - G_r loads,
 
         the clamp's rows of the assembled eq. (13) (the "consistent" reactions: with every root DOF free the rows
-        would balance, so r is exactly what the clamp must supply). Summed over a rigid-body motion these
+        would balance, so r is exactly what the clamp must supply), plus the inertia of the base motion's rigid
+        part, (M_full R)_r b, when the clamp moves. Summed over a rigid-body motion these
         reactions equal the rate of change of the boom's momentum minus the external loads, to rounding
         (``tests/structure/test_root_loads.py``). The modal damping forces act on the free DOFs only (the modal
-        damping matrix has no clamp rows), so with ``zeta > 0`` they are not part of r."""
+        damping matrix has no clamp rows), so with ``zeta > 0`` they are not part of r. ``base``: the base motion
+        now (default: the step's), the reaction's direct feedthrough from the base accelerations."""
         r: FloatArray = self.K_root @ self.u + self.M_root @ self.a - self.G_root @ self.loads
+        b = self.base if base is None else self.base_vector(base)
+        if np.any(b):
+            r += self.base_root @ self._base_in_body(b, self.t)
         if self.Omega != 0.0:
             r += self.Omega * (self.G_spin_root @ self.v) + self.Omega**2 * (self.K_spin_root @ self.u)
         return r
 
-    def root_loads(self) -> dict[str, float]:
+    def root_loads(self, base: npt.ArrayLike | None = None) -> dict[str, float]:
         """The loads the boom exerts on the spacecraft at the clamp (minus :meth:`root_reactions`): forces
         ``root_force_U`` (along x), ``root_force_V``, ``root_force_W`` (N) and moments ``root_moment_V`` (conjugate
         to psi_V: about +Z), ``root_moment_W`` (conjugate to psi_W: about -Y) and ``root_torque`` (about +X) (N m),
         in the inertial frame (docs/conventions.md), and the V/W pairs in the body frame as ``*_body`` when
         spinning."""
-        r = -self.root_reactions()
+        r = -self.root_reactions(base)
         out = {
             "root_force_U": float(r[0]),
             "root_force_V": float(r[1]),
@@ -442,7 +465,12 @@ class BeamModel:
         return a
 
     def initialize(
-        self, t0: float, loads0: npt.ArrayLike, u0: npt.ArrayLike | None = None, v0: npt.ArrayLike | None = None
+        self,
+        t0: float,
+        loads0: npt.ArrayLike,
+        u0: npt.ArrayLike | None = None,
+        v0: npt.ArrayLike | None = None,
+        base0: npt.ArrayLike | None = None,
     ) -> None:
         """Set ``t = t0``, ``u = v = 0`` (or optional ``u0``, ``v0``); ``a`` from ``M a0 = f0 - C v0 - K u0``.
 
@@ -452,8 +480,12 @@ class BeamModel:
         self.u = np.zeros(self.n_free) if u0 is None else np.array(u0, dtype=float).reshape(self.n_free)
         self.v = np.zeros(self.n_free) if v0 is None else np.array(v0, dtype=float).reshape(self.n_free)
         rhs = self.load_vector(loads0) - self.C @ self.v - self.K @ self.u
+        b0 = self.base_vector(base0)
+        if np.any(b0):
+            rhs += self.base_load @ self._base_in_body(b0, self.t)
         self.a = self._solve_acceleration(rhs)
         self.loads = np.array(loads0, dtype=float).ravel()
+        self.base = b0
 
     @staticmethod
     def _check_dt(dt: float) -> float:
@@ -584,11 +616,42 @@ class BeamModel:
         self.u, self.v, self.a = u1, v1, a1
         self.t = self.t + dt
 
-    def step(self, dt: float, loads1: npt.ArrayLike) -> None:
-        """One Newmark step to ``t + dt`` under the thermal loads ``loads1`` at ``t + dt``."""
+    def base_vector(self, base: npt.ArrayLike | None) -> FloatArray:
+        """The base motion as an array in :data:`BASE_MOTION` order (None: zero). A spinning boom takes the
+        translational accelerations in the inertial frame (turned to the body here); its base rotation, which
+        couples with the spin through gyroscopic terms, is not modelled: non-zero angular accelerations are an
+        error."""
+        if base is None:
+            return np.zeros(len(BASE_MOTION))
+        b = np.array(base, dtype=float).ravel()
+        if b.shape != (len(BASE_MOTION),):
+            raise ValueError(f"base motion must have {len(BASE_MOTION)} entries {BASE_MOTION}, got {b.size}")
+        if self.Omega != 0.0 and np.any(b[3:] != 0.0):
+            raise BeamSolverError(
+                f"base rotation of a spinning boom (Omega = {self.Omega!r} rad/s, angular accelerations "
+                f"{b[3:].tolist()} rad/s^2) is not modelled: the bus rotation couples with the spin"
+            )
+        return b
+
+    def _base_in_body(self, b: FloatArray, t: float) -> FloatArray:
+        """Inertial translational accelerations turned into the body frame (spinning), else ``b``."""
+        if self.Omega == 0.0 or not np.any(b[1:3]):
+            return b
+        out = b.copy()
+        out[1], out[2] = body_to_inertial(-self.Omega * t, b[1], b[2])
+        return out
+
+    def step(self, dt: float, loads1: npt.ArrayLike, base1: npt.ArrayLike | None = None) -> None:
+        """One Newmark step to ``t + dt`` under the thermal loads ``loads1`` and the base motion ``base1``
+        (:data:`BASE_MOTION`, None: a motionless clamp) at ``t + dt``. The boom's displacements are relative to
+        the moving clamp; the base motion loads it with the inertia of its rigid motion, -M_full R b (eq. (13)
+        in the clamp's frame, first order in the base motion)."""
         dt = self._check_dt(dt)
+        b1 = self.base_vector(base1)
         rhs = self.predictor_rhs(dt)
         rhs += self.load_vector(loads1)
+        if np.any(b1):
+            rhs += self.base_load @ self._base_in_body(b1, self.t + dt)
         u1 = self.effective_solve(dt, rhs)
         if not np.all(np.isfinite(u1)):
             keff = self.K + (2.0 / dt) * self.C + (4.0 / dt**2) * self.M
@@ -600,12 +663,13 @@ class BeamModel:
             )
         self._advance(u1, dt)
         self.loads = np.array(loads1, dtype=float).ravel()
+        self.base = b1
 
     # ------------------------------------------------------------------ state
     def get_state(self) -> dict[str, float | FloatArray]:
         """Copies of the state: ``t`` (float) and ``u``, ``v``, ``a``, ``loads`` (float arrays); npz-serializable."""
         u, v, a = self.u.copy(), self.v.copy(), self.a.copy()
-        return {"t": float(self.t), "u": u, "v": v, "a": a, "loads": self.loads.copy()}
+        return {"t": float(self.t), "u": u, "v": v, "a": a, "loads": self.loads.copy(), "base": self.base.copy()}
 
     def set_state(self, state: Mapping[str, npt.ArrayLike]) -> None:
         """Restore a state from :meth:`get_state` (bit-exact copy)."""
@@ -618,9 +682,12 @@ class BeamModel:
         loads = np.array(state["loads"], dtype=float) if "loads" in state else np.zeros(3 * self.n_stations)
         if loads.shape != (3 * self.n_stations,):
             raise ValueError(f"state['loads'] has shape {loads.shape}, expected ({3 * self.n_stations},)")
+        base = np.array(state["base"], dtype=float) if "base" in state else np.zeros(len(BASE_MOTION))
+        if base.shape != (len(BASE_MOTION),):
+            raise ValueError(f"state['base'] has shape {base.shape}, expected ({len(BASE_MOTION)},)")
         self.t = float(np.asarray(state["t"], dtype=float))
         self.u, self.v, self.a = arrays["u"], arrays["v"], arrays["a"]
-        self.loads = loads
+        self.loads, self.base = loads, base
 
     # ------------------------------------------------------------------ modal analysis
     def eigensolution(self, count: int | None = None) -> tuple[FloatArray, FloatArray]:

@@ -76,6 +76,13 @@ def flux_factor_slope_derivative(beta: float, slope_V: npt.ArrayLike, coupled: b
     return np.zeros(slope_V.shape)
 
 
+def slope_in_sun_frame(slope: npt.ArrayLike, attitude: float) -> npt.NDArray[np.float64]:
+    """The boom's slope in the sun's (inertial) frame from its slope relative to the spacecraft and the
+    spacecraft's small attitude angle in the same plane: slope + attitude, so the flux factor becomes
+    cos(beta - dV/dx - theta_bus) (issue 13: the spacecraft turns the clamp). The one place of this sum."""
+    return np.asarray(slope, dtype=float) + float(attitude)
+
+
 def wall_point(phi: npt.ArrayLike, R: float) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """Middle-surface wall point (y, z) = (R cos(phi), R sin(phi))."""
     phi = np.asarray(phi, dtype=float)

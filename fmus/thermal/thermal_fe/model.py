@@ -233,7 +233,7 @@ class ThermalModel:
 
         self._ops_cache: dict[tuple[float, float], _StepOps] = {}
         self._g_cache: dict[bytes, FloatArray] = {}
-        self._fsol_cache: dict[tuple[bytes, bytes], FloatArray] = {}
+        self._fsol_cache: dict[tuple[bytes, bytes, bytes], FloatArray] = {}
         self._lu: _ChordSolver | None = None
         self._fact_dt = math.nan
         self._fact_theta = math.nan

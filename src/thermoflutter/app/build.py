@@ -65,6 +65,8 @@ class FmuRecipe:
     extra_scripts: tuple[str, ...]
     packages: tuple[str, ...]
     config_name: str
+    # direct feedthrough: outputs whose name starts with the key depend on the inputs starting with the value
+    feedthrough: tuple[tuple[str, str], ...] = ()
 
 
 _COMMON = ("fmus/common/fmu_support", "fmus/common/parameter_schema")  # shipped in every FMU
@@ -89,6 +91,8 @@ RECIPES = {
         (),
         ("fmus/structure/beam_fe", *_COMMON),
         "structure_build.json",
+        # the root loads carry the inertia of the base motion at the same instant (BeamModel.root_reactions)
+        feedthrough=(("root_", "base_"),),
     ),
 }
 
@@ -190,7 +194,7 @@ def build_fmu(
         )
         if proc.returncode != 0 or not out.exists():
             raise BuildError(f"pythonfmu failed to build {recipe.file_name}:\n{proc.stdout}\n{proc.stderr}")
-    postprocess_model_description(out, fmu_parameter_schema(kind))
+    postprocess_model_description(out, fmu_parameter_schema(kind), recipe.feedthrough)
     if loader is not None:
         native_loader.install_loader(out, loader, python_env or native_loader.build_python_environment())
     return out
@@ -241,16 +245,25 @@ def _bounds(p: Parameter) -> dict[str, str]:
     return out
 
 
-def postprocess_model_description(fmu: Path, schema: ParameterSchema | None = None) -> None:
+def postprocess_model_description(
+    fmu: Path, schema: ParameterSchema | None = None, feedthrough: tuple[tuple[str, str], ...] = ()
+) -> None:
     """Add units, the declared parameters' ``min``/``max``, output dependencies and InitialUnknowns to a
-    pythonfmu model description."""
+    pythonfmu model description. Outputs have no direct feedthrough (``dependencies=""``: in co-simulation an
+    output changes only in doStep) except where ``feedthrough`` pairs an output name prefix with the prefix of
+    the inputs it depends on at the same instant."""
     with zipfile.ZipFile(fmu) as zf:
         members = {i.filename: zf.read(i.filename) for i in zf.infolist()}
     root = ET.fromstring(members["modelDescription.xml"])
     units_used: set[str] = set()
     outputs: list[int] = []
     initial_unknowns: list[int] = []
+    names: dict[int, str] = {}
+    inputs: dict[str, int] = {}
     for idx, sv in enumerate(root.find("ModelVariables"), start=1):
+        names[idx] = sv.get("name", "")
+        if sv.get("causality") == "input":
+            inputs[names[idx]] = idx
         desc = sv.get("description", "")
         real = sv.find("Real")
         m = _UNIT_RX.search(desc)
@@ -281,7 +294,14 @@ def postprocess_model_description(fmu: Path, schema: ParameterSchema | None = No
     if outputs:
         o = ET.SubElement(ms, "Outputs")
         for i in outputs:
-            ET.SubElement(o, "Unknown", index=str(i), dependencies="")
+            deps = [
+                j
+                for out_prefix, in_prefix in feedthrough
+                if names[i].startswith(out_prefix)
+                for name, j in inputs.items()
+                if name.startswith(in_prefix)
+            ]
+            ET.SubElement(o, "Unknown", index=str(i), dependencies=" ".join(str(j) for j in sorted(deps)))
     if initial_unknowns:
         iu = ET.SubElement(ms, "InitialUnknowns")
         for i in initial_unknowns:
