@@ -19,7 +19,7 @@ repos:
 
       - id: mypy
         name: mypy (strict packages)
-        entry: .venv/bin/mypy -p parameter_schema -p thermal_fe -p beam_fe -p cosim_master
+        entry: .venv/bin/mypy -p parameter_schema -p thermal_fe -p beam_fe -p bus_dynamics -p cosim_master
         language: system
         # mypy checks the packages as a whole (imports across modules), so it gets no file names
         pass_filenames: false

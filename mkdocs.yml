@@ -40,7 +40,7 @@ plugins:
       handlers:
         python:
           # the source roots of pyproject.toml ([tool.setuptools.packages.find] where); the hook checks this
-          paths: [src, master, fmus/thermal, fmus/structure, fmus/common]
+          paths: [src, master, fmus/thermal, fmus/structure, fmus/bus, fmus/common]
           options:
             # Sphinx roles of the docstrings (:class:`X`) -> cross-references (docs/gen_api.py)
             extensions:

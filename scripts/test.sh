@@ -7,6 +7,6 @@ cd "$(dirname "$0")/.."
 scripts/setup_env.sh test
 .venv/bin/ruff check .
 .venv/bin/ruff format --check .
-.venv/bin/mypy -p parameter_schema -p thermal_fe -p beam_fe -p cosim_master
+.venv/bin/mypy -p parameter_schema -p thermal_fe -p beam_fe -p bus_dynamics -p cosim_master
 bash scripts/docs.sh
 .venv/bin/python -m pytest --durations=15 "$@"
