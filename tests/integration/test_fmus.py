@@ -15,7 +15,7 @@ from fmpy.validation import validate_fmu
 from cosim_master.component import StepRejected
 from cosim_master.fmpy_component import FmpyComponent, FmuError
 
-FMUS = ["thermal.fmu", "thermal_uncoupled.fmu", "structure.fmu"]
+FMUS = ["thermal.fmu", "thermal_uncoupled.fmu", "structure.fmu", "bus.fmu"]
 
 
 @pytest.mark.parametrize("name", FMUS)
@@ -29,14 +29,19 @@ def test_fmu_validates_and_declares_state_handling(dist: Path, name: str) -> Non
         assert units["T_mean[1]"] == "K" and units["M_T_V[1]"] == "N.m" and units["beta"] == "rad"
         assert units["slope_V[31]"] == "rad"
         assert "[1/K]" in next(v.description for v in md.modelVariables if v.name == "alpha_T")
+        assert units["attitude_V"] == "rad"
+    elif name == "bus.fmu":
+        assert units["attitude_V"] == "rad" and units["attitude_acc_V"] == "rad/s2" and units["J_V"] == "kg.m2"
+        assert units["root_force_V"] == "N" and units["root_moment_W"] == "N.m" and units["attach_acc_V"] == "m/s2"
     else:
         assert units["tip_V"] == "m" and units["E"] == "Pa" and units["zeta"] is None
+        assert units["root_force_V"] == "N" and units["base_angular_acc_V"] == "rad/s2"
 
 
 @pytest.mark.parametrize("name", FMUS)
 def test_fmu_carries_its_solver_and_not_the_project(dist: Path, name: str) -> None:
     files = zipfile.ZipFile(dist / name).namelist()
-    pkg = "beam_fe" if name == "structure.fmu" else "thermal_fe"
+    pkg = {"structure.fmu": "beam_fe", "bus.fmu": "bus_dynamics"}.get(name, "thermal_fe")
     assert f"resources/{pkg}/model.py" in files
     assert "resources/fmu_support/state_codec.py" in files
     assert not any("thermoflutter" in f or "cosim_master" in f for f in files)

@@ -30,7 +30,7 @@ from thermoflutter.app import build as build_module
 from thermoflutter.app import native_loader
 
 ROOT = Path(__file__).resolve().parents[2]
-FMUS = ("thermal", "thermal_uncoupled", "structure")
+FMUS = ("thermal", "thermal_uncoupled", "structure", "bus")
 EXIT_RUNS = int(os.environ.get("THERMOFLUTTER_EXIT_RUNS", "10"))
 
 # a plain fmpy process: the three FMUs together, steps, state get/set/free, terminate, free

@@ -94,6 +94,7 @@ RECIPES = {
         # the root loads carry the inertia of the base motion at the same instant (BeamModel.root_reactions)
         feedthrough=(("root_", "base_"),),
     ),
+    "bus": FmuRecipe("bus.fmu", "fmus/bus/bus_fmu.py", (), ("fmus/bus/bus_dynamics", *_COMMON), "bus_build.json"),
 }
 
 _BUILD_ONE = r"""
@@ -221,7 +222,11 @@ _UNIT_RX = re.compile(r"\s*\[([^\[\]]+)\]\s*$")
 
 
 def fmu_parameter_schema(kind: str) -> ParameterSchema:
-    """The declared parameters of an FMU kind (``thermal``, ``thermal_uncoupled``, ``structure``)."""
+    """The declared parameters of an FMU kind (``thermal``, ``thermal_uncoupled``, ``structure``, ``bus``)."""
+    if kind == "bus":
+        from bus_dynamics import BusParams
+
+        return BusParams.schema()
     if kind == "structure":
         from beam_fe.coefficients import structure_schema
 
@@ -410,7 +415,8 @@ def ssv_sources(root: Path, parameter_set: str = "hst") -> dict[str, Path]:
 def build_all(
     dist: Path, n_el: int = DEFAULT_ELEMENTS, n_phi: int = DEFAULT_CIRCUMFERENTIAL, log=print
 ) -> dict[str, Path]:
-    """Build the three FMUs, validate them, and pack ``hst_coupled.ssp`` and ``hst_uncoupled.ssp``."""
+    """Build the four FMUs (thermal, its uncoupled variant, structure, bus), validate them, and pack the
+    systems."""
     if n_el < 1:
         raise BuildError(f"elements = {n_el} is out of range: must be an integer >= 1")
     if n_phi < 8 or n_phi % 4:
@@ -426,7 +432,14 @@ def build_all(
         )
     with tempfile.TemporaryDirectory(prefix="tf_loader_") as tmp:
         loader = compile_loader_or_warn(root, Path(tmp), log)
-        for kind, cfg in (("thermal", thermal_cfg), ("thermal_uncoupled", thermal_cfg), ("structure", {"n_el": n_el})):
+        structure_cfg: dict[str, int] = {"n_el": n_el}
+        kinds = (
+            ("thermal", thermal_cfg),
+            ("thermal_uncoupled", thermal_cfg),
+            ("structure", structure_cfg),
+            ("bus", {}),
+        )
+        for kind, cfg in kinds:
             built[kind] = build_fmu(kind, dist, cfg, root, loader, python_env)
             log(f"built {built[kind]} ({'thermoflutter loader' if loader else 'stock pythonfmu binary'})")
     problems = validate_fmus(list(built.values()))
