@@ -122,6 +122,15 @@ def test_invalid_parameter_fails_initialization_with_the_parameter_named(dist: P
     comp.terminate()
 
 
+def test_a_numerical_failure_at_initialization_lists_the_changed_parameters(dist: Path) -> None:
+    # L = 5e-324 m passes its range check (L > 0) but its element length L / n_x underflows to 0: the
+    # construction fails with a division by zero that cannot name its cause; the message lists the suspects
+    comp = FmpyComponent("x", dist / "thermal.fmu")
+    with pytest.raises(FmuError, match=r"parameters changed from their defaults: L = 5e-324\)"):
+        comp.setup(0.0, {"L": 5e-324})
+    comp.terminate()
+
+
 def test_nan_input_is_a_discard_with_the_variable_named(dist: Path) -> None:
     comp, t, ins, outs = _stepped(dist, "structure.fmu", 1)
     ref = comp.reference("M_T_V[3]")

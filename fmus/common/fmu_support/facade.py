@@ -23,7 +23,7 @@ import numpy as np
 from pythonfmu import Boolean, DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
 
-from parameter_schema import ParameterSchema
+from parameter_schema import ParameterError, ParameterSchema
 
 from .fmi_parameters import fmi_description, fmi_value, solver_values
 from .state_codec import decode_state, encode_state
@@ -51,6 +51,12 @@ def hold_module_dict(module_globals: dict) -> None:
     call runs at import and again at each re-execution, just before the stray ``Py_DECREF``, so the
     dictionary never drops below its real owners (each instantiation leaks one reference, harmlessly)."""
     ctypes.pythonapi.Py_IncRef(ctypes.py_object(module_globals))
+
+
+def _same_value(a: Any, b: Any) -> bool:
+    """Equal, with NaN equal to NaN (the "not given" sentinel of some parameters)."""
+    both_nan = isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b)
+    return both_nan or bool(a == b)
 
 
 def _text(msg: str) -> np.ndarray:
@@ -90,6 +96,7 @@ class FacadeBase(Fmi2Slave):
         self._feedthrough_inputs: set[str] = set()  # inputs that scalar outputs depend on at the same instant
         self._scalar_outputs: dict[str, float] = {}
         self._param_names: list[str] = []
+        self._param_defaults: dict[str, Any] = {}
         self._schema = ParameterSchema(self.MODEL_ID, ())
         self.failed_message = ""
         self._lazy_dirty = True
@@ -103,6 +110,7 @@ class FacadeBase(Fmi2Slave):
     def _param(self, name: str, value: Any, unit: str, description: str) -> None:
         """Register one parameter (``unit`` "" when ``description`` already ends in ``[unit]``)."""
         setattr(self, name, value)
+        self._param_defaults[name] = value
         desc = f"{description} [{unit}]" if unit else description
         common = dict(causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed, description=desc)
         if isinstance(value, bool):
@@ -379,6 +387,18 @@ class FacadeBase(Fmi2Slave):
         """Scalar outputs that are computed only when an importer reads them (after a step or restore)."""
         return {}
 
+    def _changed_parameters(self, exc: Exception) -> str:
+        """For a failure that is not a range check naming its parameter (an overflow or a singular matrix in
+        the model's construction): the parameters the importer set away from their defaults, the suspects."""
+        if isinstance(exc, ParameterError):
+            return ""
+        changed = [
+            f"{name} = {getattr(self, name)!r}"
+            for name, default in self._param_defaults.items()
+            if not _same_value(getattr(self, name), default)
+        ]
+        return f" (parameters changed from their defaults: {', '.join(changed) if changed else 'none'})"
+
     def _param_values(self) -> dict[str, Any]:
         return {name: getattr(self, name) for name in self._param_names}
 
@@ -413,7 +433,7 @@ class FacadeBase(Fmi2Slave):
             self.failed_message = ""
         except Exception as exc:
             self.model = None
-            self.failed_message = f"{self.MODEL_ID}: initialization failed: {exc}"
+            self.failed_message = f"{self.MODEL_ID}: initialization failed: {exc}{self._changed_parameters(exc)}"
             self.log(self.failed_message, Fmi2Status.error)
 
     def do_step(self, current_time: float, step_size: float) -> bool:
