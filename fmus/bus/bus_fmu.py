@@ -2,7 +2,8 @@
 
 Inputs: the boom's root loads ``root_force_V``, ``root_force_W`` (N), ``root_moment_V``, ``root_moment_W`` (N m)
 (the structural FMU's outputs of the same names). Outputs: ``attitude_V``, ``attitude_W`` (rad), their rates
-(rad/s) and accelerations (rad/s2), and the clamp's acceleration ``attach_acc_V``, ``attach_acc_W`` (m/s2), to
+(rad/s) and accelerations (rad/s2), and the clamp's velocity ``attach_vel_V/W`` (m/s) and acceleration
+``attach_acc_V``, ``attach_acc_W`` (m/s2), to
 be connected to the structural FMU's base-motion inputs and the thermal FMU's attitude inputs.
 """
 
@@ -24,6 +25,8 @@ OUTPUTS = (
     ("attitude_rate_W", "rad/s", "rate of attitude_W"),
     ("attitude_acc_V", "rad/s2", "angular acceleration of attitude_V"),
     ("attitude_acc_W", "rad/s2", "angular acceleration of attitude_W"),
+    ("attach_vel_V", "m/s", "velocity of the clamp along Y (r_attach attitude_rate_V)"),
+    ("attach_vel_W", "m/s", "velocity of the clamp along Z (r_attach attitude_rate_W)"),
     ("attach_acc_V", "m/s2", "acceleration of the clamp along Y (r_attach attitude_acc_V)"),
     ("attach_acc_W", "m/s2", "acceleration of the clamp along Z (r_attach attitude_acc_W)"),
 )

@@ -5,7 +5,9 @@ Outputs: ``slope_V[i]``, ``slope_W[i]`` (rad), ``tip_V``, ``tip_W``, ``tip_U`` (
 the loads the boom exerts on the spacecraft at the clamp ``root_force_U/V/W`` (N), ``root_moment_V/W``,
 ``root_torque`` (N m) (``BeamModel.root_loads``), and ``frequency_hz[k]`` (the lowest natural frequencies).
 The base-motion inputs ``base_acc_U/V/W`` (m/s2) and ``base_angular_acc_V/W`` (rad/s2) move the clamp with a
-moving spacecraft; the root loads depend on them directly (declared in the model structure).
+moving spacecraft; the root loads depend on them directly (declared in the model structure). The base rates
+``base_vel_U/V/W`` (m/s) and ``base_angular_rate_V/W`` (rad/s) enter only the boom's absolute momentum outputs
+``momentum_U/V/W`` (N s) and ``angular_momentum_V/W`` (N m s, about the clamp), for a system's momentum budget.
 Equations of motion: Ko & Kim eq. (13), in the rotating frame with the gyroscopic and spin-stiffness terms when
 ``Omega`` is not 0 (``beam_fe.spin``).
 """
@@ -14,7 +16,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from beam_fe import BASE_MOTION, N_FREQUENCY_OUTPUTS, BeamModel, BeamParams
+from beam_fe import BASE_MOTION, BASE_RATES, MOMENTUM, N_FREQUENCY_OUTPUTS, BeamModel, BeamParams
 from beam_fe.coefficients import coefficient_names, section_from_parameters, structure_schema
 from fmu_support import FacadeBase, hold_module_dict, read_build_config
 
@@ -32,6 +34,36 @@ BASE_INPUTS = tuple(
             "acceleration of the attachment point along Z",
             "angular acceleration of the spacecraft in the XY plane (about +Z, as psi_V)",
             "angular acceleration of the spacecraft in the XZ plane (about -Y, as psi_W)",
+        ),
+        strict=True,
+    )
+)
+#: the base rates (beam_fe.BASE_RATES): they enter the boom's absolute momentum only
+RATE_INPUTS = tuple(
+    (f"base_{name}", "m/s" if name.startswith("vel") else "rad/s", what)
+    for name, what in zip(
+        BASE_RATES,
+        (
+            "velocity of the attachment point along X",
+            "velocity of the attachment point along Y",
+            "velocity of the attachment point along Z",
+            "angular rate of the spacecraft in the XY plane (about +Z, as psi_V)",
+            "angular rate of the spacecraft in the XZ plane (about -Y, as psi_W)",
+        ),
+        strict=True,
+    )
+)
+#: the boom's absolute momentum (BeamModel.momentum): name, unit, what
+MOMENTUM_OUTPUTS = tuple(
+    zip(
+        MOMENTUM,
+        ("N.s", "N.s", "N.s", "N.m.s", "N.m.s"),
+        (
+            "linear momentum of the boom along X",
+            "linear momentum of the boom along Y",
+            "linear momentum of the boom along Z",
+            "angular momentum of the boom about the clamp, about +Z (XY plane)",
+            "angular momentum of the boom about the clamp, about -Y (XZ plane)",
         ),
         strict=True,
     )
@@ -71,6 +103,8 @@ class ThermoflutterStructure(FacadeBase):
         self._array_input("M_T_W", n_st, "N.m", "thermal moment int E alpha_T (T - T_ref) z dA (XZ plane)")
         for name, unit, what in BASE_INPUTS:
             self._scalar_input(name, unit, f"{what}; 0: a motionless clamp", feedthrough=True)
+        for name, unit, what in RATE_INPUTS:
+            self._scalar_input(name, unit, f"{what}, for the boom's absolute momentum; 0: a motionless clamp", True)
         self._array_output("slope_V", n_st, "rad", "beam slope dV/dx (inertial Y)")
         self._array_output("slope_W", n_st, "rad", "beam slope dW/dx (inertial Z)")
         self._scalar_output("tip_V", "m", "tip displacement along the inertial Y axis (toward the sun)")
@@ -79,6 +113,8 @@ class ThermoflutterStructure(FacadeBase):
         self._scalar_output("tip_twist", "rad", "tip twist angle")
         for name, unit, what in ROOT_LOADS:
             self._scalar_output(name, unit, f"{what} the boom exerts on the spacecraft at the clamp (inertial frame)")
+        for name, unit, what in MOMENTUM_OUTPUTS:
+            self._scalar_output(name, unit, f"{what} (absolute, inertial frame)")
         for k in range(N_FREQUENCIES):
             self._scalar_output(f"frequency_hz[{k + 1}]", "Hz", f"natural frequency {k + 1}")
         self._start_time = 0.0
@@ -126,8 +162,10 @@ class ThermoflutterStructure(FacadeBase):
         # the thermal loads and displacements of the last step; the base accelerations as set now (the outputs'
         # declared direct feedthrough)
         root = self.model.root_loads(self._base())
+        momentum = self.model.momentum([self._inputs[name][0] for name, _u, _w in RATE_INPUTS])
         return {
             **{name: float(out[name]) for name in ("tip_V", "tip_W", "tip_U", "tip_twist")},
             **{name: root[name] for name, _u, _w in ROOT_LOADS},
+            **momentum,
             **self._frequencies,
         }

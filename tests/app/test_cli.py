@@ -62,7 +62,7 @@ def test_modes_json_lists_frequencies_and_types(dist: Path) -> None:
 def test_validate_exit_code_is_the_number_of_problems(dist: Path, tmp_path: Path) -> None:
     p = tf("validate", "--dist", str(dist))
     assert p.returncode == 0, p.stdout + p.stderr
-    assert "0 problem(s) in 13 file(s)" in p.stdout  # 4 FMUs, 9 SSPs
+    assert "0 problem(s) in 14 file(s)" in p.stdout  # 4 FMUs, 10 SSPs
     bad = tmp_path / "bad.fmu"
     bad.write_bytes(b"not a zip")
     p = tf("validate", str(bad))

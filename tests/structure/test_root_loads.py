@@ -36,18 +36,23 @@ def _static(model: BeamModel, f: np.ndarray) -> np.ndarray:
 
 def test_tip_load_is_carried_to_the_root() -> None:
     """A tip force P along V: the boom pushes the bus with P along V and the moment P L about +Z (conjugate to
-    psi_V); nothing else. Exact by statics; rounding of K u (cond ~1e9) bounds it at 1e-8 of P and P L."""
+    psi_V); nothing else. The root loads' momentum form gives it from the load and the lever arms of the mesh
+    (exact); the clamp's rows K_rf u of the static solution, the FE's own stress resultants at the root, must give
+    the same: rounding of K u (cond ~1e9) bounds that at 1e-8 of P and P L."""
     m = BeamModel(BeamParams())
     f = np.zeros(m.n_free)
     f[m.tip_index["tip_V"]] = P
     m.u, m.a = _static(m, f), np.zeros(m.n_free)
-    # the tip load is not a thermal load: add its clamp rows (none: it acts at the tip) and compare
-    loads = m.root_loads()
+    loads = m.root_loads(external=f)  # the tip load is not a thermal load: given as an external load
     L = m.params.L
-    assert loads["root_force_V"] == pytest.approx(P, rel=1e-8)
-    assert loads["root_moment_V"] == pytest.approx(P * L, rel=1e-8)
+    assert loads["root_force_V"] == pytest.approx(P, rel=1e-12)
+    assert loads["root_moment_V"] == pytest.approx(P * L, rel=1e-12)
     for k in ("root_force_U", "root_force_W", "root_moment_W", "root_torque"):
         assert abs(loads[k]) < 1e-8 * P * L
+    clamp_rows = -(m.K_root @ m.u)  # the clamp rows of eq. (13): no mass, no thermal load here
+    assert clamp_rows[V] == pytest.approx(P, rel=1e-8)
+    assert clamp_rows[PSI_V] == pytest.approx(P * L, rel=1e-8)
+    assert np.all(np.abs(np.delete(clamp_rows, [V, PSI_V])) < 1e-8 * P * L)
 
 
 def test_uniform_thermal_moment_gives_no_root_load() -> None:
@@ -119,3 +124,36 @@ def test_spinning_root_loads_are_turned_to_the_inertial_frame() -> None:
     for a, b in (("root_force_V", "root_force_W"), ("root_moment_V", "root_moment_W")):
         assert out[a] == pytest.approx(c * out[f"{a}_body"] - s * out[f"{b}_body"], rel=1e-12, abs=1e-15)
         assert out[b] == pytest.approx(s * out[f"{a}_body"] + c * out[f"{b}_body"], rel=1e-12, abs=1e-15)
+
+
+@pytest.mark.parametrize(
+    "params, base",
+    [
+        ({}, [0.0, 0.01, -0.02, 0.003, 0.001]),
+        ({"zeta": 0.02}, [0.1, 0.0, 0.02, 0.0, 0.002]),
+        ({"Omega": 0.6}, [0.0, 0.01, 0.02, 0.0, 0.0]),
+    ],
+    ids=["base-motion", "modal-damping", "spinning"],
+)
+def test_momentum_form_equals_the_clamp_rows(params: dict, base: list[float]) -> None:
+    """The root loads' momentum form (R^T of the whole mesh's inertia, spin and load terms; BeamModel.root_reactions)
+    against the clamp's rows of eq. (13) computed here, K_rf u + M_rf a + (M_full R)_r b + spin rows - G_r loads, over
+    50 Newmark steps under varying thermal loads and base motion: equal where the free rows hold, i.e. to the
+    rounding of the stiff terms, eps max|K| max|u| L (measured: 0.025 of it); the torque and warping rows are the
+    clamp rows in both."""
+    m = BeamModel(BeamParams(**params))
+    ns = m.n_stations
+    loads = np.concatenate([np.linspace(1.0, 2.0, ns), np.linspace(0.3, 0.1, ns), np.linspace(-0.1, 0.2, ns)])
+    m.initialize(0.0, loads)
+    eps = np.finfo(float).eps
+    for k in range(50):
+        m.step(0.1, loads * (1 + 0.1 * np.sin(k)), np.array(base) * np.cos(0.3 * k))
+        b = m._base_in_body(m.base, m.t)
+        clamp = m.K_root @ m.u + m.M_root @ m.a + m.base_root @ b - m.G_root @ m.loads
+        if m.Omega:
+            clamp += m.Omega * (m.G_spin_root @ m.v) + m.Omega**2 * (m.K_spin_root @ m.u)
+        got = m.root_reactions()
+        scale = eps * np.abs(m.K).max() * np.abs(m.u).max() * m.params.L
+        assert np.max(np.abs(clamp[:5] - got[:5])) < scale, k
+        assert np.array_equal(clamp[5:], got[5:])
+    assert np.abs(got[:5]).max() > 1e3 * scale  # loads well above the rounding: the comparison means something

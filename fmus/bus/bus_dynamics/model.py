@@ -71,7 +71,8 @@ class BusModel:
         self.t += dt
 
     def outputs(self) -> dict[str, float]:
-        """The attitude, its rate and acceleration per axis, and the clamp's acceleration r_attach theta''."""
+        """The attitude, its rate and acceleration per axis, and the clamp's velocity r_attach theta' and
+        acceleration r_attach theta''."""
         r = self.params.r_attach
         return {
             "attitude_V": float(self.theta[0]),
@@ -80,6 +81,8 @@ class BusModel:
             "attitude_rate_W": float(self.rate[1]),
             "attitude_acc_V": float(self.acc[0]),
             "attitude_acc_W": float(self.acc[1]),
+            "attach_vel_V": float(r * self.rate[0]),
+            "attach_vel_W": float(r * self.rate[1]),
             "attach_acc_V": float(r * self.acc[0]),
             "attach_acc_W": float(r * self.acc[1]),
         }

@@ -7,7 +7,7 @@ resultant loads, modal damping and Newmark average-acceleration time integration
 """
 
 from .modal import MODE_TYPES, modes
-from .model import BASE_MOTION, N_FREQUENCY_OUTPUTS, BeamModel, BeamSolverError, spin_sweep
+from .model import BASE_MOTION, BASE_RATES, MOMENTUM, N_FREQUENCY_OUTPUTS, BeamModel, BeamSolverError, spin_sweep
 from .params import BeamParams, ParameterError
 from .section import (
     DOF_NAMES,
@@ -36,4 +36,6 @@ __all__ = [
     "spin_sweep",
     "N_FREQUENCY_OUTPUTS",
     "BASE_MOTION",
+    "BASE_RATES",
+    "MOMENTUM",
 ]

@@ -90,6 +90,11 @@ N_FREQUENCY_OUTPUTS = 6
 #: accelerations along x, y, z (m/s^2) and the bus's angular accelerations of psi_V (about +Z) and psi_W (about
 #: -Y) (rad/s^2); :meth:`BeamModel.step` takes them in this order
 BASE_MOTION = ("acc_U", "acc_V", "acc_W", "angular_acc_V", "angular_acc_W")
+#: the rates of the same base coordinates (m/s, rad/s): they do not load the boom (its displacements are relative
+#: to the clamp and small), but its absolute momentum (:meth:`BeamModel.momentum`) includes the base's
+BASE_RATES = ("vel_U", "vel_V", "vel_W", "angular_rate_V", "angular_rate_W")
+#: the boom's absolute momentum (:meth:`BeamModel.momentum`), in the order of the base coordinates
+MOMENTUM = ("momentum_U", "momentum_V", "momentum_W", "angular_momentum_V", "angular_momentum_W")
 
 
 def _fsolve(fac: Factorization, rhs: FloatArray) -> FloatArray:
@@ -261,8 +266,12 @@ class BeamModel:
             rigid[N_FIELDS * node + f, col] = self.x_nodes
             rigid[N_FIELDS * node + rot, col] = 1.0
         m_rigid = m_full @ rigid
+        self.rigid_free: FloatArray = np.ascontiguousarray(rigid[free_dofs])  # R on the free DOFs
         self.base_load: FloatArray = np.ascontiguousarray(-m_rigid[free_dofs])
         self.base_root: FloatArray = np.ascontiguousarray(m_rigid[fixed])
+        #: R^T M_full R: the boom's mass, first moments and moments of inertia about the clamp in the BASE_MOTION
+        #: coordinates (the rigid-body mass matrix; a spacecraft model adds it to its own)
+        self.rigid_mass: FloatArray = np.ascontiguousarray(0.5 * (rigid.T @ m_rigid + m_rigid.T @ rigid))
         self.K: FloatArray = np.ascontiguousarray(0.5 * (k_full[free] + k_full[free].T))
         self.K_E = self.K  # elastic stiffness (non-rotating modes, modal damping); K gets the spin terms
         self.M: FloatArray = np.ascontiguousarray(0.5 * (m_full[free] + m_full[free].T))
@@ -312,6 +321,7 @@ class BeamModel:
         self.a: FloatArray = np.zeros(self.n_free)
         #: the thermal loads at ``t`` (concat(N_T, M_T_V, M_T_W)), those ``a`` is in equilibrium with
         self.loads: FloatArray = np.zeros(3 * self.n_stations)
+        self._spin_generator: FloatArray | None = None  # rotation_generator, for the momentum of a spinning boom
         #: the base motion at ``t`` (BASE_MOTION; zero: a motionless clamp)
         self.base: FloatArray = np.zeros(len(BASE_MOTION))
 
@@ -350,34 +360,53 @@ class BeamModel:
             out["tip_V"], out["tip_W"] = body_to_inertial(angle, tips["tip_V"], tips["tip_W"])
         return out
 
-    def root_reactions(self, base: npt.ArrayLike | None = None) -> FloatArray:
+    def root_reactions(self, base: npt.ArrayLike | None = None, external: npt.ArrayLike | None = None) -> FloatArray:
         """The generalized forces the clamp exerts on the boom at the root DOFs (fields ``u, V, W, psi_V, psi_W,
-        phi`` and, with restrained warping, the warping DOF), body frame, at the present state:
+        phi`` and, with restrained warping, the warping DOF), body frame, at the present state.
 
-            r = K_rf u + M_rf a + Omega G_1,rf v + Omega^2 K_1,rf u - G_r loads,
+        The clamp's rows of the assembled eq. (13) give them as r = K_rf u + M_rf a + (M_full R)_r b + Omega G_1,rf v
+        + Omega^2 K_1,rf u - G_r loads (with every root DOF free the rows would balance). On the five DOFs of the
+        base motion (beam_fe.BASE_MOTION: the forces and bending moments) they are taken in the equivalent
+        momentum form instead: adding R^T times the free rows (which the state satisfies) and using R^T K_E = 0
+        (rigid motions are strain free),
 
-        the clamp's rows of the assembled eq. (13) (the "consistent" reactions: with every root DOF free the rows
-        would balance, so r is exactly what the clamp must supply), plus the inertia of the base motion's rigid
-        part, (M_full R)_r b, when the clamp moves. Summed over a rigid-body motion these
-        reactions equal the rate of change of the boom's momentum minus the external loads, to rounding
-        (``tests/structure/test_root_loads.py``). The modal damping forces act on the free DOFs only (the modal
-        damping matrix has no clamp rows), so with ``zeta > 0`` they are not part of r. ``base``: the base motion
-        now (default: the step's), the reaction's direct feedthrough from the base accelerations."""
-        r: FloatArray = self.K_root @ self.u + self.M_root @ self.a - self.G_root @ self.loads
+            R_c^T r = R^T [M_full (a + R b) + Omega G_1 v + Omega^2 K_1 u - G loads - f_ext]_full + R_f^T C_D v,
+
+        the rate of change of the boom's absolute momentum less the loads on it (docs/theory.md §S7). Equal in
+        exact arithmetic, the two forms differ by rounding: K_rf u is a sum of stiff terms (~GA/l_e x u) that
+        cancel to the reaction, an error eps |K| |u| per step that a free bus integrates into its attitude as an
+        angular-momentum drift; the momentum form makes the boom + bus balance exact to the rounding of M a.
+        The modal damping forces (free rows only) enter as R_f^T C_D v: modal damping is not an internal force, so
+        with zeta > 0 the root loads also carry the damping the boom feels (docs/spacecraft.md). ``base``: the base
+        motion now (default: the step's), the reaction's direct feedthrough from the base accelerations;
+        ``external``: loads on the free DOFs besides the thermal ones (none in the FMU)."""
         b = self.base if base is None else self.base_vector(base)
-        if np.any(b):
-            r += self.base_root @ self._base_in_body(b, self.t)
+        bb = self._base_in_body(b, self.t) if np.any(b) else None
+        r: FloatArray = self.K_root @ self.u + self.M_root @ self.a - self.G_root @ self.loads
+        clamp_rest: FloatArray = self.M_root @ self.a - self.G_root @ self.loads  # the clamp rows without K_rf u
+        free_rows: FloatArray = self._M_op @ self.a + self._C_op @ self.v - self.G @ self.loads
+        if bb is not None:
+            r += self.base_root @ bb
+            clamp_rest += self.base_root @ bb
+            free_rows -= self.base_load @ bb
         if self.Omega != 0.0:
-            r += self.Omega * (self.G_spin_root @ self.v) + self.Omega**2 * (self.K_spin_root @ self.u)
+            spin = self.Omega * (self.G_spin_root @ self.v) + self.Omega**2 * (self.K_spin_root @ self.u)
+            r += spin
+            clamp_rest += spin
+            free_rows += (self.K - self.K_E) @ self.u
+        if external is not None:
+            free_rows -= np.asarray(external, dtype=float).reshape(self.n_free)
+        n_base = len(BASE_MOTION)
+        r[:n_base] = clamp_rest[:n_base] + self.rigid_free.T @ free_rows
         return r
 
-    def root_loads(self, base: npt.ArrayLike | None = None) -> dict[str, float]:
+    def root_loads(self, base: npt.ArrayLike | None = None, external: npt.ArrayLike | None = None) -> dict[str, float]:
         """The loads the boom exerts on the spacecraft at the clamp (minus :meth:`root_reactions`): forces
         ``root_force_U`` (along x), ``root_force_V``, ``root_force_W`` (N) and moments ``root_moment_V`` (conjugate
         to psi_V: about +Z), ``root_moment_W`` (conjugate to psi_W: about -Y) and ``root_torque`` (about +X) (N m),
         in the inertial frame (docs/conventions.md), and the V/W pairs in the body frame as ``*_body`` when
         spinning."""
-        r = -self.root_reactions(base)
+        r = -self.root_reactions(base, external)
         out = {
             "root_force_U": float(r[0]),
             "root_force_V": float(r[1]),
@@ -390,6 +419,36 @@ class BeamModel:
             angle = self.Omega * self.t
             for a, b in (("root_force_V", "root_force_W"), ("root_moment_V", "root_moment_W")):
                 out[f"{a}_body"], out[f"{b}_body"] = out[a], out[b]
+                out[a], out[b] = (float(x) for x in body_to_inertial(angle, out[a], out[b]))
+        return out
+
+    def momentum(self, base_rate: npt.ArrayLike | None = None) -> dict[str, float]:
+        """The boom's absolute linear momentum (N s) and its angular momentum about the clamp (N m s, conjugate to
+        psi_V: about +Z; to psi_W: about -Y), inertial frame, in :data:`MOMENTUM` order: R^T M_full (v + R c)_full
+        with c the base rates (:data:`BASE_RATES`, None: a motionless clamp), the same projection on the rigid
+        motions as the root loads' momentum form, whose rate of change the root loads are (docs/theory.md §S7).
+        Spinning: the body-frame velocity adds the frame's rotation, Omega J u (beam_fe.spin.rotation_generator),
+        and the transverse pairs are turned to the inertial frame; a base rotation rate is not modelled there."""
+        vel = self.v
+        if self.Omega != 0.0:
+            if self._spin_generator is None:
+                self._spin_generator = rotation_generator(self.dof_field)
+            vel = vel + self.Omega * (self._spin_generator @ self.u)
+        h: FloatArray = -(self.base_load.T @ vel)
+        if base_rate is not None:
+            c = np.array(base_rate, dtype=float).ravel()
+            if c.shape != (len(BASE_RATES),):
+                raise ValueError(f"base rates must have {len(BASE_RATES)} entries {BASE_RATES}, got {c.size}")
+            if self.Omega != 0.0 and np.any(c[3:] != 0.0):
+                raise BeamSolverError(
+                    f"base rotation of a spinning boom (Omega = {self.Omega!r} rad/s, angular rates {c[3:].tolist()} "
+                    "rad/s) is not modelled: the bus rotation couples with the spin"
+                )
+            h = h + self.rigid_mass @ self._base_in_body(c, self.t)
+        out = {name: float(x) for name, x in zip(MOMENTUM, h, strict=True)}
+        if self.Omega != 0.0:
+            angle = self.Omega * self.t
+            for a, b in (("momentum_V", "momentum_W"), ("angular_momentum_V", "angular_momentum_W")):
                 out[a], out[b] = (float(x) for x in body_to_inertial(angle, out[a], out[b]))
         return out
 

@@ -13,6 +13,8 @@ operator of the beam. The Jacobian
     J = [[dR_T/dT1, dR_T/ds1 S_V],
          [-G L,      K_eff     ]]
 
+(with a spacecraft bus, u holds the bus attitude too and S gives the slopes in the sun's frame:
+:class:`thermoflutter.analysis.spacecraft.BeamOnBus`)
 is factorized with a sparse LU and reused while the iteration contracts fast (modified Newton,
 refreshed when the contraction ratio exceeds 0.2, after 8 iterations, or when dt changes by more than
 thermal_fe.CHORD_DT_RTOL: not for the ulp-level differences of a uniform grid's steps). The same
@@ -30,6 +32,7 @@ from scipy.sparse.linalg import splu
 
 from beam_fe import N_FREQUENCY_OUTPUTS, BeamModel
 from thermal_fe import ThermalModel, chord_serves
+from thermoflutter.analysis.spacecraft import BeamOnBus
 
 
 class MonolithicError(RuntimeError):
@@ -48,7 +51,7 @@ class MonolithicSolver:
     def __init__(
         self,
         thermal: ThermalModel,
-        beam: BeamModel,
+        beam: BeamModel | BeamOnBus,
         tol_T: float = 1e-11,
         tol_u: float = 1e-12,
         max_iterations: int = 50,
@@ -180,15 +183,23 @@ class MonolithicSolver:
     # ------------------------------------------------------------------------------------ outputs
     def outputs(self) -> dict[str, dict]:
         """Outputs by component, with the FMUs' variable names (thermal: T_mean, ..., T_max; structure:
-        slope_V, ..., tip_V, root_force_U, ..., root_torque)."""
-        return {
+        slope_V, ..., tip_V, root_force_U, ..., root_torque, momentum_U, ...; with a bus, bus: attitude_V, ...)."""
+        out = {
             "thermal": {
                 **self.thermal.outputs(),
                 **self.thermal.scalar_outputs(),
                 "newton_iterations": float(self.last_iterations),
             },
-            "structure": {**self.beam.outputs(), **self.beam.root_loads(), "frequency_hz": self._frequencies()},
+            "structure": {
+                **self.beam.outputs(),
+                **self.beam.root_loads(),
+                **self.beam.momentum(),
+                "frequency_hz": self._frequencies(),
+            },
         }
+        if isinstance(self.beam, BeamOnBus):
+            out["bus"] = self.beam.bus.outputs()
+        return out
 
     def _frequencies(self) -> np.ndarray:
         """The structural FMU's ``frequency_hz[k]`` outputs (its six lowest natural frequencies), computed once."""
@@ -207,8 +218,10 @@ class MonolithicSolver:
         return np.array([_lookup(out[c], v) for c, v in variables])
 
 
-def effective_matrix(beam: BeamModel, dt: float) -> np.ndarray:
+def effective_matrix(beam: BeamModel | BeamOnBus, dt: float) -> np.ndarray:
     """Newmark average-acceleration effective stiffness K + (2/dt) C + (4/dt^2) M."""
+    if isinstance(beam, BeamOnBus):
+        return beam.effective_matrix(dt)
     K, C, M = (m.toarray() if sp.issparse(m) else np.asarray(m) for m in (beam.K, beam.C, beam.M))
     return K + (2.0 / dt) * C + (4.0 / dt**2) * M
 

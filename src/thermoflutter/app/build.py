@@ -91,8 +91,16 @@ RECIPES = {
         (),
         ("fmus/structure/beam_fe", *_COMMON),
         "structure_build.json",
-        # the root loads carry the inertia of the base motion at the same instant (BeamModel.root_reactions)
-        feedthrough=(("root_", "base_"),),
+        # the root loads carry the inertia of the base motion at the same instant (BeamModel.root_reactions), the
+        # absolute momentum the base rates (BeamModel.momentum)
+        feedthrough=(
+            ("root_", "base_acc_"),
+            ("root_", "base_angular_acc_"),
+            ("momentum_", "base_vel_"),
+            ("momentum_", "base_angular_rate_"),
+            ("angular_momentum_", "base_vel_"),
+            ("angular_momentum_", "base_angular_rate_"),
+        ),
     ),
     "bus": FmuRecipe("bus.fmu", "fmus/bus/bus_fmu.py", (), ("fmus/bus/bus_dynamics", *_COMMON), "bus_build.json"),
 }
@@ -372,6 +380,63 @@ def hst_system(thermal_fmu: str, n_stations: int, name: str, parameter_set: str 
     )
 
 
+# the HST boom on a spacecraft (issue 13, docs/spacecraft.md): thermal + structure + bus. The connections added to the
+# boom system: the root loads to the bus, its attitude to the heating, its accelerations to the clamp.
+BUS_CONNECTIONS = (
+    ("structure", "root_force_V", "bus", "root_force_V", "N"),
+    ("structure", "root_force_W", "bus", "root_force_W", "N"),
+    ("structure", "root_moment_V", "bus", "root_moment_V", "N.m"),
+    ("structure", "root_moment_W", "bus", "root_moment_W", "N.m"),
+    ("bus", "attitude_V", "thermal", "attitude_V", "rad"),
+    ("bus", "attitude_W", "thermal", "attitude_W", "rad"),
+    ("bus", "attach_acc_V", "structure", "base_acc_V", "m/s2"),
+    ("bus", "attach_acc_W", "structure", "base_acc_W", "m/s2"),
+    ("bus", "attitude_acc_V", "structure", "base_angular_acc_V", "rad/s2"),
+    ("bus", "attitude_acc_W", "structure", "base_angular_acc_W", "rad/s2"),
+    ("bus", "attach_vel_V", "structure", "base_vel_V", "m/s"),
+    ("bus", "attach_vel_W", "structure", "base_vel_W", "m/s"),
+    ("bus", "attitude_rate_V", "structure", "base_angular_rate_V", "rad/s"),
+    ("bus", "attitude_rate_W", "structure", "base_angular_rate_W", "rad/s"),
+)
+#: HST's orbit (95.4 min) with its longest eclipse (36 min) and the Earth's penumbra crossing (~8 s in low orbit):
+#: the run starts at an eclipse exit (t = 0: the sun comes on at once, the paper's sudden heat flux), the next
+#: eclipse begins at orbit_period - 2160 s.
+HST_ORBIT = {"orbit_period": 5724.0, "eclipse_start": 5724.0 - 2160.0, "eclipse_end": 5724.0, "penumbra": 8.0}
+#: a bus of the HST's size: transverse inertias of the order of the HST's (about 8e4 kg m^2) and a PD attitude
+#: controller of 0.2 rad/s bandwidth (a sixth of the boom's first frequency, 1.19 rad/s), damping ratio 0.7:
+#: Kp = J w_c^2, Kd = 2 0.7 J w_c. The clamp on the bus's transverse axes (r_attach = 0), the hub-beam problem whose
+#: exact solution the free-bus frequencies are checked against; the HST's arrays sit on the 2.1 m radius of its
+#: shell: --set bus.r_attach=2.1 (docs/spacecraft.md gives its effect).
+HST_BUS = {"J_V": 8.0e4, "J_W": 8.0e4, "r_attach": 0.0, "Kp": 8.0e4 * 0.2**2, "Kd": 2 * 0.7 * 8.0e4 * 0.2}
+SPACECRAFT_SYSTEMS = {"hst_spacecraft": "hst"}  # parameter set -> the boom's base set
+
+
+def spacecraft_system(
+    thermal_fmu: str, n_stations: int, name: str, parameter_set: str = "hst_spacecraft"
+) -> SystemSpec:
+    """The boom system of :func:`hst_system` with the rigid bus ``bus`` (bus.fmu) connected by
+    :data:`BUS_CONNECTIONS`; Gauss-Seidel in the order thermal, structure, bus, two orbits by default."""
+    system = hst_system(thermal_fmu, n_stations, name, parameter_set)
+    bus = ComponentSpec("bus", "resources/bus.fmu", parameter_sources=[f"resources/{parameter_set}_bus.ssv"])
+    system.components["bus"] = bus
+    for src, src_var, dst, dst_var, unit in BUS_CONNECTIONS:
+        system.components[src].connectors.append(Connector(src_var, "output", unit))
+        system.components[dst].connectors.append(Connector(dst_var, "input", unit))
+        system.connections.append(Connection(src, src_var, dst, dst_var))
+    for var, unit in (
+        ("root_torque", "N.m"),
+        ("root_force_U", "N"),
+        ("momentum_V", "N.s"),
+        ("momentum_W", "N.s"),
+        ("angular_momentum_V", "N.m.s"),
+        ("angular_momentum_W", "N.m.s"),
+    ):
+        system.components["structure"].connectors.append(Connector(var, "output", unit))
+    system.stop_time = 2 * HST_ORBIT["orbit_period"]
+    system.coupling = {**system.coupling, "order": "thermal,structure,bus"}
+    return system
+
+
 # composite booms of the paper (Fig. 9): parameter set name -> TOML cross section
 # graphite-epoxy booms of Ko & Kim, named by their stacking in the paper's convention (ply angles from the contour s
 # toward the beam axis; docs/conventions.md): Fig. 9 ([30/-30]s, [45/-45]s), Fig. 16 ([60/-60]s, [45/-45]s), Fig. 14.
@@ -408,15 +473,17 @@ VARIANT_SYSTEMS = {
 }
 
 
-def ssv_sources(root: Path, parameter_set: str = "hst") -> dict[str, Path]:
-    return {f"{parameter_set}_{c}.ssv": root / "ssp" / f"{parameter_set}_{c}.ssv" for c in ("thermal", "structure")}
+def ssv_sources(
+    root: Path, parameter_set: str = "hst", components: tuple[str, ...] = ("thermal", "structure")
+) -> dict[str, Path]:
+    return {f"{parameter_set}_{c}.ssv": root / "ssp" / f"{parameter_set}_{c}.ssv" for c in components}
 
 
 def build_all(
     dist: Path, n_el: int = DEFAULT_ELEMENTS, n_phi: int = DEFAULT_CIRCUMFERENTIAL, log=print
 ) -> dict[str, Path]:
     """Build the four FMUs (thermal, its uncoupled variant, structure, bus), validate them, and pack the
-    systems."""
+    systems (the boom systems and the spacecraft, thermal + structure + bus)."""
     if n_el < 1:
         raise BuildError(f"elements = {n_el} is out of range: must be an integer >= 1")
     if n_phi < 8 or n_phi % 4:
@@ -464,6 +531,16 @@ def build_all(
         }
         built[ssp_name] = pack_ssp(dist / f"{ssp_name}.ssp", ssd, resources)
         log(f"packed {built[ssp_name]}")
+    for pset in SPACECRAFT_SYSTEMS:
+        ssd = system_to_ssd(spacecraft_system(built["thermal"].name, n_el + 1, pset, parameter_set=pset))
+        resources = {
+            built["thermal"].name: built["thermal"],
+            "structure.fmu": built["structure"],
+            "bus.fmu": built["bus"],
+            **ssv_sources(root, pset, ("thermal", "structure", "bus")),
+        }
+        built[pset] = pack_ssp(dist / f"{pset}.ssp", ssd, resources)
+        log(f"packed {built[pset]}")
     return built
 
 
@@ -500,6 +577,20 @@ def write_ssp_sources(root: Path) -> list[Path]:
         for comp, params, units in (("thermal", {**th, **th_over}, tunits), ("structure", {**st, **st_over}, sunits)):
             p = root / "ssp" / f"{pset}_{comp}.ssv"
             p.write_text(params_to_ssv(f"{pset}_{comp}", params, units))
+            out.append(p)
+    from bus_dynamics import BusParams
+
+    bunits = {p.name: p.unit for p in BusParams.schema()}
+    for pset, base in SPACECRAFT_SYSTEMS.items():
+        th, st = sets[base]
+        what = f"{described[base]} on a rigid bus of the HST's size with a PD attitude controller, from an eclipse exit"
+        for comp, params, units in (
+            ("thermal", {**th, **HST_ORBIT}, tunits),
+            ("structure", st, sunits),
+            ("bus", HST_BUS, bunits),
+        ):
+            p = root / "ssp" / f"{pset}_{comp}.ssv"
+            p.write_text(params_to_ssv(f"{pset}_{comp}", params, units, what))
             out.append(p)
     for name, fmu in (("hst_coupled", "thermal.fmu"), ("hst_uncoupled", "thermal_uncoupled.fmu")):
         p = root / "ssp" / f"{name}.ssd"

@@ -303,9 +303,18 @@ def cmd_modes(args: argparse.Namespace) -> int:
             except SectionFileError as exc:
                 _err(str(exc))
                 return 2
+        bus = prepared.bus_component
+        if bus is not None and (args.spin_sweep is not None or prepared.beam_params().Omega != 0.0):
+            _err(
+                f"the boom on a spacecraft bus ({bus!r}) is not modelled spinning: its base rotation couples with "
+                "the spin (set structure.Omega = 0, or take a system without a bus)"
+            )
+            return 2
         if args.spin_sweep is not None:
             return _spin_sweep(args, prepared.beam_params(), section)
         model = BeamModel(prepared.beam_params(), section=section)
+        if bus is not None:
+            return _spacecraft_modes(args, model, prepared.bus_params())
         modes = model.modes(args.count)
     finally:
         prepared.close()
@@ -339,6 +348,48 @@ def cmd_modes(args: argparse.Namespace) -> int:
                 f"{r['index']:>4}  {r['frequency_hz']:>15.6g}  {r['omega_rad_s']:>14.6g}  "
                 f"{r['growth_rate_1_s'] + 0.0:>13.4g}  {r['type']:<11} {r['whirl']:<9} {r['stable']}"
             )  # no -0
+    return 0
+
+
+def _spacecraft_modes(args: argparse.Namespace, beam, bus_params) -> int:
+    """Modes of the boom on the bus: the bus attitude as two more DOFs of the FE model
+    (thermoflutter.analysis.spacecraft.BeamOnBus); the rigid-body modes of a free bus are counted, not listed."""
+    from bus_dynamics import BusModel
+    from thermoflutter.analysis.spacecraft import BeamOnBus
+
+    modes, n_rigid = BeamOnBus(beam, BusModel(bus_params)).modes(args.count)
+    rows = [
+        {
+            "index": i + 1,
+            "frequency_hz": m["frequency_hz"],
+            "omega_rad_s": m["omega_rad_s"],
+            "type": m["type"],
+            "whirl": "none",
+            "stable": bool(m["growth_rate_1_s"] <= 0.0),
+            "growth_rate_1_s": m["growth_rate_1_s"],
+            "bus_energy_share": m["bus_energy_share"],
+        }
+        for i, m in enumerate(modes)
+    ]
+    clamped = [float(w) for w in beam.eigensolution(min(args.count, 2))[0]]
+    if args.plot:
+        from thermoflutter.app.plotting import plot_modes
+
+        plot_modes(rows, Path(args.plot))
+    if args.json:
+        _print_json({"modes": rows, "rigid_body_modes": n_rigid, "clamped_omega_rad_s": clamped, "with_bus": True})
+        return 0
+    print(
+        f"boom + bus ({bus_params.J_V:g}, {bus_params.J_W:g} kg m^2, r_attach {bus_params.r_attach:g} m, "
+        f"Kp {bus_params.Kp:g} N m/rad, Kd {bus_params.Kd:g} N m s/rad): {n_rigid} rigid-body modes (not listed); "
+        f"clamped boom omega_1 = {clamped[0]:.6g} rad/s"
+    )
+    print(f"{'mode':>4}  {'frequency [Hz]':>15}  {'omega [rad/s]':>14}  {'growth [1/s]':>13}  {'type':<11} bus share")
+    for r in rows:
+        print(
+            f"{r['index']:>4}  {r['frequency_hz']:>15.6g}  {r['omega_rad_s']:>14.6g}  "
+            f"{r['growth_rate_1_s'] + 0.0:>13.4g}  {r['type']:<11} {r['bus_energy_share']:>9.3g}"
+        )
     return 0
 
 

@@ -112,6 +112,11 @@ def recorded_variables(prepared: PreparedSystem, mode: str) -> list[tuple[str, s
         + ["M_T_V[1]", "T_max", "T_min"]
         + [f"T_ring[{j}]" for j in range(1, int(prepared.build_config.get("thermal", {}).get("n_phi", 0)) + 1)],
     }
+    bus = prepared.bus_component
+    if bus is not None:  # on a spacecraft: the root loads that drive the bus, and its attitude (the pointing jitter)
+        picks["structure"] += ["root_force_V", "root_force_W", "root_moment_V", "root_moment_W"]
+        picks["structure"] += ["momentum_V", "momentum_W", "angular_momentum_V", "angular_momentum_W"]
+        picks[bus] = ["attitude_V", "attitude_W", "attitude_rate_V", "attitude_rate_W"]
     for comp, vars_ in picks.items():
         for v in vars_:
             if comp in names and v in names[comp]:
@@ -432,12 +437,14 @@ def _write_first(record, t0: float, values: np.ndarray) -> None:
 
 def _run_monolithic(prepared: PreparedSystem, opts: RunOptions, n_steps: int, rec_vars, record) -> None:
     from beam_fe import BeamModel
+    from bus_dynamics import BusModel
     from thermal_fe import ThermalModel
     from thermoflutter.analysis.monolithic import MonolithicSolver
+    from thermoflutter.analysis.spacecraft import BeamOnBus
 
-    solver = MonolithicSolver(
-        ThermalModel(prepared.thermal_params()), BeamModel(prepared.beam_params(), section=prepared.beam_section())
-    )
+    beam = BeamModel(prepared.beam_params(), section=prepared.beam_section())
+    structure = beam if prepared.bus_component is None else BeamOnBus(beam, BusModel(prepared.bus_params()))
+    solver = MonolithicSolver(ThermalModel(prepared.thermal_params()), structure)
     solver.initialize(opts.start)
 
     def sample() -> np.ndarray:

@@ -15,6 +15,7 @@ from fmpy import read_model_description
 
 from beam_fe import BeamParams, CrossSection
 from beam_fe.coefficients import default_parameters, section_from_parameters
+from bus_dynamics import BusParams
 from fmu_support.fmi_parameters import solver_values
 from parameter_schema import ParameterError
 from thermal_fe import ThermalParams
@@ -23,6 +24,7 @@ from thermoflutter.io.units import parse_value
 
 THERMAL_MODELS = {"ThermoflutterThermal": True, "ThermoflutterThermalUncoupled": False}
 STRUCTURE_MODELS = {"ThermoflutterStructure"}
+BUS_MODELS = {"ThermoflutterBus"}
 
 
 class InputError(ValueError):
@@ -64,6 +66,20 @@ class PreparedSystem:
     def beam_section(self, component: str = "structure") -> CrossSection | None:
         """The CrossSection given by the section coefficients (``section_given``), or None (isotropic tube)."""
         return beam_section_from(self.parameters[component])
+
+    def bus_params(self, component: str | None = None) -> BusParams:
+        """The bus parameters of a component (default: the system's bus, :attr:`bus_component`)."""
+        comp = component or self.bus_component
+        if comp is None:
+            raise InputError("the system has no spacecraft bus (no component is a ThermoflutterBus)")
+        schema = BusParams.schema()
+        values = {k: v for k, v in self.parameters.get(comp, {}).items() if k in schema}
+        return BusParams(**solver_values(schema, values))
+
+    @property
+    def bus_component(self) -> str | None:
+        """The name of the spacecraft bus component (ThermoflutterBus), or None."""
+        return next((c for c, m in self.model_names.items() if m in BUS_MODELS), None)
 
     def close(self) -> None:
         self.ssp.close()
@@ -202,6 +218,8 @@ def validate(prepared: PreparedSystem) -> None:
             elif model in STRUCTURE_MODELS:
                 prepared.beam_params(comp).validate()
                 prepared.beam_section(comp)
+            elif model in BUS_MODELS:
+                prepared.bus_params(comp).validate()
             else:
                 for pname, value in prepared.parameters.get(comp, {}).items():
                     if isinstance(value, float) and not math.isfinite(value):
