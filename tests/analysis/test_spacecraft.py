@@ -136,3 +136,34 @@ def test_monolithic_clamped_limit() -> None:
 def test_spinning_boom_on_a_bus_is_refused() -> None:
     with pytest.raises(ValueError, match="spinning boom"):
         BeamOnBus(BeamModel(dataclasses.replace(HST, Omega=0.5)), BusModel(BusParams()))
+
+
+def test_flutter_growth_with_the_bus() -> None:
+    """The full linear model with the bus (linear_stability(bus_params=...)), HST boom at beta = 80 deg:
+
+    * J = 1e12 kg m^2: the clamped boom's eigenvalue to 1e-9;
+    * the HST bus with its PD controller: the controller damps the boom's mode too; the shift of the growth rate
+      (-1.20e-4 1/s) is the mode's damping -phi^T C phi / (2 phi^T M phi) from the controller's Kd (the boom + bus
+      modes at beta = 0: -1.26e-4 1/s), to first order: within 10 %;
+    * a free bus of 100 kg m^2: the flutter mode is the hub-beam mode (omega 1.5457 rad/s, within 0.1 % of the
+      exact value; the heating stiffens it by < 1e-4), and its growth rate falls by half (kappa = 1/(omega tau) is
+      smaller and the mode's slope pattern changes)."""
+    from thermoflutter.analysis.linear_stability import linear_stability
+
+    tp = ThermalParams(beta=math.radians(80.0))
+    clamped = linear_stability(tp, HST)
+    huge = linear_stability(tp, HST, bus_params=BusParams(J_V=1e12, J_W=1e12))
+    assert huge.growth_rate_1_s == pytest.approx(clamped.growth_rate_1_s, rel=1e-9)
+    assert huge.frequency_rad_s == pytest.approx(clamped.frequency_rad_s, rel=1e-9)
+    hst_bus = BusParams(J_V=8.0e4, J_W=8.0e4, Kp=3200.0, Kd=22400.0)
+    controlled = linear_stability(tp, HST, bus_params=hst_bus)
+    modes, _ = BeamOnBus(BeamModel(HST), BusModel(hst_bus)).modes(4)
+    boom_mode = next(m for m in modes if m["bus_energy_share"] < 0.5)
+    shift = controlled.growth_rate_1_s - clamped.growth_rate_1_s
+    assert shift < 0.0
+    assert shift == pytest.approx(boom_mode["growth_rate_1_s"], rel=0.1)
+    free = linear_stability(tp, HST, bus_params=BusParams(J_V=100.0, J_W=100.0))
+    EI, m = _tube(HST)
+    exact = hub_beam_frequencies(1, HST.L, EI, m, J=100.0, tip_mass=HST.tip_mass)[0]
+    assert free.frequency_rad_s == pytest.approx(exact, rel=1e-3)
+    assert 0.3 * clamped.growth_rate_1_s < free.growth_rate_1_s < 0.7 * clamped.growth_rate_1_s

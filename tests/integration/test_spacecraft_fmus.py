@@ -99,3 +99,26 @@ def test_modes_of_boom_and_free_bus_match_the_hub_beam_solution(dist: Path) -> N
     assert out["modes"][0]["omega_rad_s"] == pytest.approx(exact, rel=5e-3)
     assert out["modes"][0]["omega_rad_s"] == pytest.approx(exact, rel=1e-4)
     assert out["modes"][0]["frequency_hz"] == pytest.approx(exact / (2 * math.pi), rel=1e-4)
+
+
+def test_flutter_growth_on_a_free_bus_matches_the_linear_model(dist: Path) -> None:
+    """HST boom at beta = 80 deg on a free bus of 100 kg m^2, through the three FMUs from the steady mean
+    temperature: the tip's oscillation about its quasi-static path grows at the full linear model's rate with the
+    bus (3.2e-4 1/s, half the clamped boom's 6.8e-4), within 5 % (amplitudes at 150-200 s and 340-390 s, as the
+    clamped boom's test in tests/analysis/test_stability.py)."""
+    from bus_dynamics import BusParams
+    from thermal_fe import ThermalParams
+    from thermoflutter.analysis.linear_stability import linear_stability
+    from thermoflutter.analysis.signals import oscillation_amplitude
+
+    tp = ThermalParams(beta=math.radians(80.0))
+    predicted = linear_stability(tp, BeamParams(), bus_params=BusParams(J_V=100.0, J_W=100.0))
+    clamped = linear_stability(tp, BeamParams())
+    parameters = {**FREE_BUS, "thermal.beta": "80deg", "thermal.T0": repr(round(predicted.T_mean_K, 1))}
+    r = _run(dist, "hst_spacecraft.ssp", 400.0, parameters, rtol=1e-8)
+    period = 2 * math.pi / predicted.frequency_rad_s
+    a1 = oscillation_amplitude(r.time, r["structure.tip_V"], 150.0, 200.0, period)
+    a2 = oscillation_amplitude(r.time, r["structure.tip_V"], 340.0, 390.0, period)
+    measured = math.log(a2 / a1) / 190.0
+    assert measured == pytest.approx(predicted.growth_rate_1_s, rel=0.05)
+    assert measured < 0.7 * clamped.growth_rate_1_s

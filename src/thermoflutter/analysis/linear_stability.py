@@ -69,9 +69,13 @@ def coupled_steady_state(thermal, beam, tol: float = 1e-9, max_iterations: int =
     raise RuntimeError(f"coupled steady state did not converge in {max_iterations} Newton iterations")
 
 
-def linear_stability(thermal_params, beam_params, section=None, n_modes: int = 40) -> LinearStability:
+def linear_stability(thermal_params, beam_params, section=None, n_modes: int = 40, bus_params=None) -> LinearStability:
     """Eigenvalues of the coupled FE model linearized about its steady state; the structure is expanded in
-    its lowest ``n_modes`` modes (mass-normalized; the thermal field keeps every DOF)."""
+    its lowest ``n_modes`` modes (mass-normalized; the thermal field keeps every DOF). With ``bus_params``
+    (bus_dynamics.BusParams) the boom sits on the rigid bus: the structure is the boom + bus model
+    (thermoflutter.analysis.spacecraft.BeamOnBus, its rigid-body modes included) and the heating sees the slopes
+    in the sun's frame, V' + theta_bus. The steady state is the clamped boom's (the thermal loads are internal: no
+    torque reaches the bus at rest, so a bus at rest stays at theta = 0)."""
     from beam_fe import BeamModel
     from thermal_fe import ThermalModel
 
@@ -82,16 +86,29 @@ def linear_stability(thermal_params, beam_params, section=None, n_modes: int = 4
     T, u = coupled_steady_state(th, beam)
     n_st = beam.n_stations
     L, _l0 = th.load_operator()
-    S_V = np.asarray(beam.S)[:n_st]
-    omega, phi = beam.eigensolution(n_modes)
+    if bus_params is None:
+        S, G, C = np.asarray(beam.S), beam.G, beam.C
+        omega, phi = beam.eigensolution(n_modes)
+        omega_ref = float(omega[0])
+        z = u
+    else:
+        from bus_dynamics import BusModel
+        from thermoflutter.analysis.spacecraft import BeamOnBus
+
+        system = BeamOnBus(beam, BusModel(bus_params))
+        S, G, C = system.S, system.G, system.C
+        omega, phi = system.mode_basis(n_modes)
+        omega_ref = system.first_boom_frequency()
+        z = np.concatenate([u, np.zeros(2)])
+    S_V = S[:n_st]
     m = omega.size
     J_T = th.jacobian_T(T, BIG_DT)
-    J_s = th.jacobian_slope(S_V @ u, BIG_DT).toarray()
+    J_s = th.jacobian_slope(S_V @ z, BIG_DT).toarray()
     cap = spla.splu(sp.csc_matrix(th.C))
     a11 = -cap.solve(J_T.toarray())
     a12 = -cap.solve(J_s @ (S_V @ phi))
-    a31 = phi.T @ (beam.G @ L.toarray())
-    cm = phi.T @ beam.C @ phi
+    a31 = phi.T @ (G @ L.toarray())
+    cm = phi.T @ C @ phi
     nT = T.size
     A = np.zeros((nT + 2 * m, nT + 2 * m))
     A[:nT, :nT] = a11
@@ -101,8 +118,7 @@ def linear_stability(thermal_params, beam_params, section=None, n_modes: int = 4
     A[nT + m :, nT : nT + m] = -np.diag(omega**2)
     A[nT + m :, nT + m :] = -cm
     lam = np.linalg.eigvals(A)
-    omega1 = float(omega[0])
-    near = lam[np.abs(np.abs(lam.imag) - omega1) < 0.05 * omega1]
+    near = lam[np.abs(np.abs(lam.imag) - omega_ref) < 0.05 * omega_ref]
     k = int(np.argmax(near.real))
     tip = float(beam.tip["tip_V"] @ u)
     return LinearStability(complex(near[k]), float(near[k].real), float(abs(near[k].imag)), float(np.mean(T)), tip, lam)

@@ -59,3 +59,30 @@ def measured_growth_rate(t: np.ndarray, v: np.ndarray) -> tuple[float, float]:
     if not (a1 > 0 and a2 > 0):
         return float("nan"), period
     return float(np.log(a2 / a1) / ((stop - 2 * period) - (t1 - period))), period
+
+
+#: arcseconds per radian (pointing jitter is quoted in arcsec)
+ARCSEC_PER_RAD = 180.0 / np.pi * 3600.0
+
+
+def amplitude_spectrum(t: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(frequency [Hz], amplitude [units of v]) of a uniformly sampled record: the one-sided FFT of v minus its
+    mean under a Hann window, scaled so that a sinusoid of amplitude A on a bin shows as A (the window's coherent
+    gain, 1/2, divided out). The frequency resolution is 1 / (record length)."""
+    t = np.asarray(t, dtype=float)
+    v = np.asarray(v, dtype=float)
+    if t.size < 8:
+        raise ValueError(f"a spectrum needs at least 8 samples, got {t.size}")
+    dt = float(t[1] - t[0])
+    if not np.allclose(np.diff(t), dt, rtol=1e-6, atol=0.0):
+        raise ValueError("the record is not uniformly sampled (the output interval changed?)")
+    window = np.hanning(v.size)
+    spectrum = np.fft.rfft((v - v.mean()) * window)
+    amplitude = 2.0 * np.abs(spectrum) / window.sum()
+    return np.fft.rfftfreq(v.size, dt), amplitude
+
+
+def jitter(t: np.ndarray, attitude: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray]:
+    """(times, attitude minus its moving average over ``period`` s): the pointing jitter above 1/period, the part
+    of the attitude an attitude controller of that bandwidth does not follow (:func:`oscillation_about_mean`)."""
+    return oscillation_about_mean(t, attitude, period)

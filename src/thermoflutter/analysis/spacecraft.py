@@ -187,6 +187,21 @@ class BeamOnBus:
         return (self.M_sym @ self.v)[self.n_beam :]
 
     # --------------------------------------------------------------------------- modes
+    def mode_basis(self, count: int) -> tuple[FloatArray, FloatArray]:
+        """The lowest ``count`` modes of boom + bus, rigid-body modes included (omega = 0): (omega, Phi) with Phi
+        mass-normalized (Phi^T M Phi = I), for a modal expansion of the whole system (shifted as :meth:`modes`)."""
+        shift = float(self.beam.eigensolution(1)[0][0]) ** 2
+        shifted, phi = eigensolve(self.K_sym + shift * self.M_sym, self.M_sym, min(count, int(self._massive.sum())))
+        omega2 = shifted**2 - shift
+        omega2[np.abs(omega2) <= 1e-8 * shift] = 0.0
+        return np.sqrt(np.clip(omega2, 0.0, None)), phi
+
+    def first_boom_frequency(self) -> float:
+        """omega [rad/s] of the lowest mode whose kinetic energy is mostly the boom's (the bus's share below 1/2):
+        the mode that thermal flutter drives."""
+        modes, _ = self.modes(6)
+        return float(next(m["omega_rad_s"] for m in modes if m["bus_energy_share"] < 0.5))
+
     def modes(self, count: int) -> tuple[list[dict[str, Any]], int]:
         """The lowest ``count`` elastic modes of boom + bus and the number of rigid-body modes (2 for a free bus,
         Kp = 0; they are left out of the list). Each mode: ``omega_rad_s``, ``frequency_hz``, ``type`` (the boom

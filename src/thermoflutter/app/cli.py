@@ -7,6 +7,7 @@ message names the culprit); for ``validate`` the number of problems found.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import sys
@@ -193,7 +194,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         if args.plot and out is not None and result.summary["rows_written"] > 1:
             from thermoflutter.app.plotting import plot_run
 
-            figs = plot_run(out, out.with_suffix(""))
+            figs = plot_run(out, out.with_suffix(""), _spacecraft_frequencies(prepared))
             result.summary["plots"] = [str(f) for f in figs]
     except InputError as exc:
         _err(str(exc))
@@ -351,6 +352,23 @@ def cmd_modes(args: argparse.Namespace) -> int:
     return 0
 
 
+def _spacecraft_frequencies(prepared) -> tuple[float, float] | None:
+    """(the boom's first frequency, the attitude control's) [Hz] of a system with a bus, for the jitter plot: the
+    lowest boom + bus modes with the bus's share of the kinetic energy below and above one half (0 for a free bus's
+    control); None without a bus or spinning."""
+    if prepared.bus_component is None or prepared.beam_params().Omega != 0.0:
+        return None
+    from beam_fe import BeamModel
+    from bus_dynamics import BusModel
+    from thermoflutter.analysis.spacecraft import BeamOnBus
+
+    beam = BeamModel(prepared.beam_params(), section=prepared.beam_section())
+    modes, _ = BeamOnBus(beam, BusModel(prepared.bus_params())).modes(4)
+    boom = next((m["frequency_hz"] for m in modes if m["bus_energy_share"] < 0.5), 0.0)
+    control = next((m["frequency_hz"] for m in modes if m["bus_energy_share"] >= 0.5), 0.0)
+    return boom, control
+
+
 def _spacecraft_modes(args: argparse.Namespace, beam, bus_params) -> int:
     """Modes of the boom on the bus: the bus attitude as two more DOFs of the FE model
     (thermoflutter.analysis.spacecraft.BeamOnBus); the rigid-body modes of a free bus are counted, not listed."""
@@ -438,11 +456,15 @@ def cmd_stability(args: argparse.Namespace) -> int:
         r = one_mode_stability(
             prepared.thermal_params(), prepared.beam_params(), prepared.beam_section(), T_mean=args.T_mean
         )
-        full = None
+        full = clamped = None
+        bus = prepared.bus_params() if prepared.bus_component is not None else None
         if not args.one_mode_only:
             from thermoflutter.analysis.linear_stability import linear_stability
 
-            full = linear_stability(prepared.thermal_params(), prepared.beam_params(), prepared.beam_section())
+            model = (prepared.thermal_params(), prepared.beam_params(), prepared.beam_section())
+            full = linear_stability(*model, bus_params=bus)
+            if bus is not None:  # the boom on a rigid clamp, for the bus's shift of the flutter growth
+                clamped = linear_stability(*model)
     finally:
         prepared.close()
     d = r.as_dict()
@@ -453,6 +475,14 @@ def cmd_stability(args: argparse.Namespace) -> int:
             full_model_T_mean_K=full.T_mean_K,
             full_model_stable=bool(full.growth_rate_1_s <= 0.0),
         )
+    if bus is not None:
+        d["bus"] = dataclasses.asdict(bus)  # the one-mode criterion above is the clamped boom's
+        if clamped is not None:
+            d.update(
+                clamped_growth_rate_1_s=clamped.growth_rate_1_s,
+                clamped_frequency_rad_s=clamped.frequency_rad_s,
+                bus_growth_shift_1_s=full.growth_rate_1_s - clamped.growth_rate_1_s,
+            )
     if args.json:
         _print_json(d)
     else:
@@ -467,10 +497,21 @@ def cmd_stability(args: argparse.Namespace) -> int:
             "growth_rate_1_s": "1/s",
             "full_model_frequency_rad_s": "rad/s",
             "full_model_T_mean_K": "K",
+            "clamped_growth_rate_1_s": "1/s",
+            "clamped_frequency_rad_s": "rad/s",
+            "bus_growth_shift_1_s": "1/s",
         }
         print("one-mode thermal-flutter criterion (Ko & Kim eq. (15))")
         for k, v in d.items():
+            if k == "bus":
+                continue
             print(f"  {k:<26} {v!s:>14} {units.get(k, '')}")
+        if bus is not None:
+            print(
+                f"  on the bus (J_V {bus.J_V:g} kg m^2, r_attach {bus.r_attach:g} m, Kp {bus.Kp:g} N m/rad, "
+                f"Kd {bus.Kd:g} N m s/rad): the full model's growth rate is the boom + bus system's; the one-mode "
+                "criterion is the clamped boom's"
+            )
         print(f"  -> {'stable' if r.stable else 'UNSTABLE'}: eta = {r.eta:.4g} against eta_crit = {r.eta_critical:.4g}")
     return 0
 

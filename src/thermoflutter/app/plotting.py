@@ -54,7 +54,9 @@ def column(head: list[str], data: np.ndarray, prefix: str) -> np.ndarray | None:
     return None
 
 
-def plot_run(csv_path: Path, stem: Path) -> list[Path]:
+def plot_run(csv_path: Path, stem: Path, spacecraft_hz: tuple[float, float] | None = None) -> list[Path]:
+    """The run's figures from its CSV: tip deflection, wall temperatures, the ring temperature and, with a bus,
+    the pointing jitter (``spacecraft_hz``: the boom's and the attitude control's frequencies to mark)."""
     plt = pyplot()
     head, data = read_csv(csv_path)
     t = data[:, 0]
@@ -81,6 +83,9 @@ def plot_run(csv_path: Path, stem: Path) -> list[Path]:
             a.legend(fontsize=8)
         fig.suptitle("Wall temperatures (cf. Ko & Kim Fig. 5b)")
         figs.append(save_figure(fig, Path(f"{stem}_temperature.png")))
+    jitter_png = plot_jitter(csv_path, Path(f"{stem}_jitter.png"), *(spacecraft_hz or (None, None)))
+    if jitter_png is not None:
+        figs.append(jitter_png)
     t_end = float(data[-1, 0])
     ring = plot_ring(
         csv_path, Path(f"{stem}_ring.png"), tuple(x for x in (10.0, 60.0, 600.0) if x <= t_end) or (t_end,)
@@ -88,6 +93,49 @@ def plot_run(csv_path: Path, stem: Path) -> list[Path]:
     if ring is not None:
         figs.append(ring)
     return figs
+
+
+def plot_jitter(
+    csv_path: Path, out: Path, boom_hz: float | None = None, control_hz: float | None = None
+) -> Path | None:
+    """The spacecraft's pointing (a run with a bus): the attitude theta_V, theta_W in arcseconds against time, the
+    jitter (the attitude about its moving mean over 20 s), and the amplitude spectrum of the attitude.
+    ``boom_hz``, ``control_hz``: frequencies to mark (the boom's first, the controller's). None without the bus's
+    attitude columns."""
+    from thermoflutter.analysis.signals import ARCSEC_PER_RAD, amplitude_spectrum, jitter
+
+    head, data = read_csv(csv_path)
+    theta_v = column(head, data, "bus.attitude_V")
+    if theta_v is None or data.shape[0] < 16:
+        return None
+    theta_w = column(head, data, "bus.attitude_W")
+    t = data[:, 0]
+    plt = pyplot()
+    fig, (a_time, a_jit, a_spec) = plt.subplots(3, 1, figsize=(7.0, 8.0))
+    a_time.plot(t / 3600.0, theta_v * ARCSEC_PER_RAD, label=r"$\theta_V$ (sun plane)")
+    if theta_w is not None and np.any(theta_w):
+        a_time.plot(t / 3600.0, theta_w * ARCSEC_PER_RAD, label=r"$\theta_W$", lw=0.8)
+    a_time.set_xlabel(r"time $t$ (h)")
+    a_time.set_ylabel(r"attitude $\theta_\mathrm{bus}$ (arcsec)")
+    a_time.set_title("Pointing of the spacecraft")
+    a_time.legend()
+    tj, jv = jitter(t, theta_v, 20.0)
+    a_jit.plot(tj, jv * ARCSEC_PER_RAD, lw=0.6)
+    a_jit.set_xlabel(r"time $t$ (s)")
+    a_jit.set_ylabel(r"jitter $\theta_V - \overline{\theta_V}^{\,20\,\mathrm{s}}$ (arcsec)")
+    a_jit.set_title("Jitter: the attitude about its 20 s moving mean")
+    f, amp = amplitude_spectrum(t, theta_v)
+    keep = f > 0
+    a_spec.loglog(f[keep], np.maximum(amp[keep] * ARCSEC_PER_RAD, 1e-12), lw=0.7)
+    for freq, name in ((boom_hz, "boom, first mode"), (control_hz, "attitude control")):
+        if freq:
+            a_spec.axvline(freq, color="C3" if name.startswith("boom") else "C2", ls="--", lw=0.8, label=name)
+    if boom_hz or control_hz:
+        a_spec.legend()
+    a_spec.set_xlabel(r"frequency $f$ (Hz)")
+    a_spec.set_ylabel(r"amplitude of $\theta_V$ (arcsec)")
+    a_spec.set_title("Amplitude spectrum of the attitude (Hann window)")
+    return save_figure(fig, out)
 
 
 def plot_comparison(runs: dict[str, Path], out: Path, title: str, periods: dict[str, float] | None = None) -> Path:
