@@ -123,6 +123,61 @@ def test_libcosim_fixed_step_matches_our_explicit_jacobi(dist: Path, tmp_path: P
     assert ours == theirs
 
 
+SPACECRAFT_LIBCOSIM_SCRIPT = """
+import sys
+from libcosimpy.CosimExecution import CosimExecution
+from libcosimpy.CosimObserver import CosimObserver
+dec = lambda b: b.decode() if isinstance(b, bytes) else b
+ex = CosimExecution.from_ssp_file(ssp_path=sys.argv[1], step_size=int(0.1e9))
+obs = CosimObserver.create_last_value()
+ex.add_observer(obs)
+index = {dec(s.name): s.index for s in ex.slave_infos()}
+refs = {}
+for comp, var in (("structure", "tip_V"), ("structure", "root_moment_V"), ("bus", "attitude_V")):
+    refs[(comp, var)] = next(v.reference for v in ex.slave_variables(index[comp]) if dec(v.name) == var)
+for T in (20, 40, 60):
+    ex.simulate_until(int(T * 1e9))
+    for (comp, var), vr in refs.items():
+        print("VAL", T, comp, var, repr(obs.last_real_values(index[comp], [vr])[0]))
+"""
+
+
+def test_libcosim_runs_the_spacecraft_system_like_our_explicit_jacobi(dist: Path, tmp_path: Path) -> None:
+    """The three-FMU spacecraft (dist/hst_spacecraft.ssp: thermal, structure, bus) in libcosim's fixed-step master:
+    explicit Jacobi, stable for the HST bus (J / I_boom = 1170 against the threshold of ~12; docs/spacecraft.md),
+    and bit for bit our explicit Jacobi's tip deflection, root moment and bus attitude at 20, 40 and 60 s (the
+    same FMI calls with the same doubles, as for the boom system above)."""
+    import os
+    import subprocess
+    import sys
+
+    from threadpoolctl import threadpool_limits
+
+    pytest.importorskip("libcosimpy")
+    with threadpool_limits(limits=1):
+        jacobi = _run(dist, "hst_spacecraft.ssp", sets=[], stop=60.0, step=0.1, coupling="jacobi", explicit=True)
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+    proc = subprocess.run(
+        [sys.executable, "-c", SPACECRAFT_LIBCOSIM_SCRIPT, str(dist / "hst_spacecraft.ssp")],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=300,
+        env=env,
+    )
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    theirs = {
+        (int(x.split()[1]), x.split()[2], x.split()[3]): float(x.split()[4])
+        for x in proc.stdout.splitlines()
+        if x.startswith("VAL")
+    }
+    assert len(theirs) == 9, proc.stdout[-2000:] + proc.stderr[-2000:]
+    t = jacobi.time
+    ours = {(T, c, v): jacobi[f"{c}.{v}"][int(np.flatnonzero(t == T)[0])] for (T, c, v) in theirs}
+    assert abs(ours[(60, "bus", "attitude_V")]) > 1e-9  # the bus does turn
+    assert ours == theirs
+
+
 @pytest.mark.parametrize(
     "kw",
     [
