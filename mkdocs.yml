@@ -13,6 +13,7 @@ nav:
   - Sign conventions and frames: conventions.md
   - Coupling algorithms: coupling.md
   - Thermal-flutter growth rates: stability.md
+  - The boom on a spacecraft: spacecraft.md
   - Composite cross sections: sections.md
   - Ko & Kim reproduced, figure by figure: paper.md
   - Theory and derivations: theory.md

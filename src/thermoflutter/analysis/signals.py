@@ -76,7 +76,7 @@ def amplitude_spectrum(t: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.nda
     dt = float(t[1] - t[0])
     if not np.allclose(np.diff(t), dt, rtol=1e-6, atol=0.0):
         raise ValueError("the record is not uniformly sampled (the output interval changed?)")
-    window = np.hanning(v.size)
+    window = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(v.size) / v.size)  # periodic Hann: exact on a bin
     spectrum = np.fft.rfft((v - v.mean()) * window)
     amplitude = 2.0 * np.abs(spectrum) / window.sum()
     return np.fft.rfftfreq(v.size, dt), amplitude

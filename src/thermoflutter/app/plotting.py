@@ -99,7 +99,8 @@ def plot_jitter(
     csv_path: Path, out: Path, boom_hz: float | None = None, control_hz: float | None = None
 ) -> Path | None:
     """The spacecraft's pointing (a run with a bus): the attitude theta_V, theta_W in arcseconds against time, the
-    jitter (the attitude about its moving mean over 20 s), and the amplitude spectrum of the attitude.
+    jitter (the attitude about its moving mean over 20 s; a run longer than 20 min: around its largest event after
+    the first 10 min, e.g. an eclipse transition), and the amplitude spectrum of the attitude.
     ``boom_hz``, ``control_hz``: frequencies to mark (the boom's first, the controller's). None without the bus's
     attitude columns."""
     from thermoflutter.analysis.signals import ARCSEC_PER_RAD, amplitude_spectrum, jitter
@@ -120,10 +121,17 @@ def plot_jitter(
     a_time.set_title("Pointing of the spacecraft")
     a_time.legend()
     tj, jv = jitter(t, theta_v, 20.0)
-    a_jit.plot(tj, jv * ARCSEC_PER_RAD, lw=0.6)
+    title = "Jitter: the attitude about its 20 s moving mean"
+    if tj.size and tj[-1] - tj[0] > 1200.0:  # a long run: zoom on its largest event after the start's transient
+        late = tj > tj[0] + 600.0
+        t_event = float(tj[late][np.argmax(np.abs(jv[late]))])
+        window = (tj >= t_event - 60.0) & (tj <= t_event + 240.0)
+        tj, jv = tj[window], jv[window]
+        title += f", around its largest event after 600 s (t = {t_event:.0f} s)"
+    a_jit.plot(tj, jv * ARCSEC_PER_RAD, lw=0.8)
     a_jit.set_xlabel(r"time $t$ (s)")
     a_jit.set_ylabel(r"jitter $\theta_V - \overline{\theta_V}^{\,20\,\mathrm{s}}$ (arcsec)")
-    a_jit.set_title("Jitter: the attitude about its 20 s moving mean")
+    a_jit.set_title(title)
     f, amp = amplitude_spectrum(t, theta_v)
     keep = f > 0
     a_spec.loglog(f[keep], np.maximum(amp[keep] * ARCSEC_PER_RAD, 1e-12), lw=0.7)
