@@ -372,7 +372,17 @@ class FacadeBase(Fmi2Slave):
                 self._callback_error(f"set{kind.__name__}: {exc}")
 
     def _update_lazy(self) -> None:
-        self._scalar_outputs.update(self._lazy_scalars())  # every scalar output is computed on demand
+        """Compute the on-demand scalar outputs. No exception may leave it (it runs inside fmi2GetReal, where
+        pythonfmu turns one into fmi2Fatal and releases the instance): a model that cannot give them (e.g. base
+        rotation of a spinning boom set as an input) logs the error, the outputs read NaN, and the next doStep is
+        refused with the message."""
+        try:
+            self._scalar_outputs.update(self._lazy_scalars())  # every scalar output is computed on demand
+        except Exception as exc:
+            t = getattr(self.model, "t", math.nan)
+            self._callback_error(f"outputs at t = {t!r} s cannot be computed: {exc}")
+            for name in self._scalar_outputs:
+                self._scalar_outputs[name] = math.nan
         self._lazy_dirty = False
         if self._real is not None:
             for name, vr in self._scalar_vr.items():
