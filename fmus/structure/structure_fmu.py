@@ -6,8 +6,10 @@ the loads the boom exerts on the spacecraft at the clamp ``root_force_U/V/W`` (N
 ``root_torque`` (N m) (``BeamModel.root_loads``), and ``frequency_hz[k]`` (the lowest natural frequencies).
 The base-motion inputs ``base_acc_U/V/W`` (m/s2) and ``base_angular_acc_V/W`` (rad/s2) move the clamp with a
 moving spacecraft; the root loads depend on them directly (declared in the model structure). The base rates
-``base_vel_U/V/W`` (m/s) and ``base_angular_rate_V/W`` (rad/s) enter only the boom's absolute momentum outputs
-``momentum_U/V/W`` (N s) and ``angular_momentum_V/W`` (N m s, about the clamp), for a system's momentum budget.
+``base_vel_U/V/W`` (m/s) and ``base_angular_rate_V/W`` (rad/s) enter the boom's absolute momentum outputs
+``momentum_U/V/W`` (N s) and ``angular_momentum_V/W`` (N m s, about the clamp), for a system's momentum budget,
+and, spinning, the gyroscopic couple of the tilting spin; the base angles ``base_angle_V/W`` (rad) only a spinning
+boom's angular momentum.
 Equations of motion: Ko & Kim eq. (13), in the rotating frame with the gyroscopic and spin-stiffness terms when
 ``Omega`` is not 0 (``beam_fe.spin``).
 """
@@ -52,6 +54,11 @@ RATE_INPUTS = tuple(
         ),
         strict=True,
     )
+)
+#: the base angles: they enter only a spinning boom's angular momentum (the tilt of its spin), BeamModel.momentum
+ANGLE_INPUTS = (
+    ("base_angle_V", "rad", "attitude angle of the spacecraft in the XY plane (about +Z, as psi_V)"),
+    ("base_angle_W", "rad", "attitude angle of the spacecraft in the XZ plane (about -Y, as psi_W)"),
 )
 #: the boom's absolute momentum (BeamModel.momentum): name, unit, what
 MOMENTUM_OUTPUTS = tuple(
@@ -104,7 +111,11 @@ class ThermoflutterStructure(FacadeBase):
         for name, unit, what in BASE_INPUTS:
             self._scalar_input(name, unit, f"{what}; 0: a motionless clamp", feedthrough=True)
         for name, unit, what in RATE_INPUTS:
-            self._scalar_input(name, unit, f"{what}, for the boom's absolute momentum; 0: a motionless clamp", True)
+            self._scalar_input(
+                name, unit, f"{what} (the momentum; spinning: the gyroscopic couple); 0: a motionless clamp", True
+            )
+        for name, unit, what in ANGLE_INPUTS:
+            self._scalar_input(name, unit, f"{what} (a spinning boom's angular momentum only); 0: level", True)
         self._array_output("slope_V", n_st, "rad", "beam slope dV/dx (inertial Y)")
         self._array_output("slope_W", n_st, "rad", "beam slope dW/dx (inertial Z)")
         self._scalar_output("tip_V", "m", "tip displacement along the inertial Y axis (toward the sun)")
@@ -148,8 +159,11 @@ class ThermoflutterStructure(FacadeBase):
 
         return np.array([self._inputs[name][0] for name, _u, _w in BASE_INPUTS])
 
+    def _rates(self) -> list[float]:
+        return [self._inputs[name][0] for name, _u, _w in RATE_INPUTS]
+
     def _step_model(self, dt: float) -> None:
-        self.model.step(dt, self._loads(), self._base())
+        self.model.step(dt, self._loads(), self._base(), self._rates())
 
     def _refresh_outputs(self) -> None:
         out = self.model.outputs()
@@ -161,8 +175,9 @@ class ThermoflutterStructure(FacadeBase):
         out = self.model.outputs()
         # the thermal loads and displacements of the last step; the base accelerations as set now (the outputs'
         # declared direct feedthrough)
-        root = self.model.root_loads(self._base())
-        momentum = self.model.momentum([self._inputs[name][0] for name, _u, _w in RATE_INPUTS])
+        rates = self._rates()
+        root = self.model.root_loads(self._base(), base_rate=rates)
+        momentum = self.model.momentum(rates, [self._inputs[name][0] for name, _u, _w in ANGLE_INPUTS])
         return {
             **{name: float(out[name]) for name in ("tip_V", "tip_W", "tip_U", "tip_twist")},
             **{name: root[name] for name, _u, _w in ROOT_LOADS},

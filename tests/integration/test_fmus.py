@@ -131,26 +131,6 @@ def test_a_numerical_failure_at_initialization_lists_the_changed_parameters(dist
     comp.terminate()
 
 
-def test_outputs_that_cannot_be_computed_are_an_error_not_a_crash(dist: Path) -> None:
-    """A spinning boom given a base rotation rate (not modelled: it couples with the spin): reading the outputs
-    raises inside the model; the facade must not let that leave fmi2GetReal (pythonfmu would make it fmi2Fatal and
-    release the instance: the process then crashed). It is an error naming the cause, the next doStep is refused
-    with it, and the instance still steps once the input is valid and terminates cleanly."""
-    comp = FmpyComponent("x", dist / "structure.fmu")
-    comp.setup(0.0, {"Omega": 0.5})
-    comp.do_step(0.0, 0.1)
-    comp.set(np.array([comp.reference("base_angular_rate_V")]), np.array([0.1]))
-    with pytest.raises(FmuError, match="cannot be computed: base rotation of a spinning boom"):
-        comp.get(np.array([comp.reference("angular_momentum_V")]))
-    with pytest.raises(StepRejected, match="refused after an earlier error"):
-        comp.do_step(0.1, 0.1)
-    comp.set(np.array([comp.reference("base_angular_rate_V")]), np.array([0.0]))
-    comp.do_step(0.1, 0.1)
-    assert np.isfinite(comp.get(np.array([comp.reference("angular_momentum_V")]))).all()
-    assert not comp._fatal
-    comp.terminate()
-
-
 def test_nan_input_is_a_discard_with_the_variable_named(dist: Path) -> None:
     comp, t, ins, outs = _stepped(dist, "structure.fmu", 1)
     ref = comp.reference("M_T_V[3]")

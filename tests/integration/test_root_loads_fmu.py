@@ -11,7 +11,7 @@ from xml.etree import ElementTree as ET
 import numpy as np
 from fmpy import read_model_description
 
-from beam_fe import BASE_MOTION, BeamModel, BeamParams
+from beam_fe import BASE_MOTION, BASE_RATES, MOMENTUM, BeamModel, BeamParams
 from thermoflutter import simulate
 
 ROOT = ["root_force_U", "root_force_V", "root_force_W", "root_moment_V", "root_moment_W", "root_torque"]
@@ -27,10 +27,15 @@ def test_root_loads_are_declared_outputs_with_units_and_feedthrough_from_the_bas
     xml = ET.fromstring(zipfile.ZipFile(dist / "structure.fmu").read("modelDescription.xml"))
     index = {v.get("name"): str(i + 1) for i, v in enumerate(xml.iter("ScalarVariable"))}
     deps = {u.get("index"): u.get("dependencies") for u in xml.find("ModelStructure/Outputs")}
-    base = sorted(int(index[f"base_{n}"]) for n in BASE_MOTION)
-    # the base inertia enters at the same instant; the thermal loads only through the step (BeamModel.loads)
+    # the base inertia enters at the same instant, and a spinning boom's gyroscopic couple from the base's rotation
+    # rates; the thermal loads only through the step (BeamModel.loads)
+    base = sorted(int(index[f"base_{n}"]) for n in (*BASE_MOTION, "angular_rate_V", "angular_rate_W"))
     assert all(sorted(map(int, deps[index[name]].split())) == base for name in ROOT)
     assert deps[index["tip_V"]] == "" and deps[index["slope_V[1]"]] == ""
+    rates = sorted(int(index[f"base_{n}"]) for n in BASE_RATES)
+    angles = sorted(int(index[f"base_angle_{a}"]) for a in "VW")
+    assert sorted(map(int, deps[index["momentum_V"]].split())) == rates
+    assert sorted(map(int, deps[index["angular_momentum_V"]].split())) == sorted(rates + angles)
 
 
 def test_cosimulation_root_loads_equal_the_monolithic_ones(dist: Path) -> None:
@@ -102,4 +107,37 @@ def test_base_motion_through_the_fmu_equals_the_model_and_feeds_through(dist: Pa
     want0 = np.array([model.outputs()["tip_V"], *(model.root_loads(np.zeros(len(BASE_MOTION)))[n] for n in ROOT)])
     np.testing.assert_allclose(now, want0, rtol=1e-12, atol=1e-12 * np.abs(want0).max())
     assert now[0] == got[0] and now[2] != got[2]  # the tip is state, root_force_V feeds through
+    comp.terminate()
+
+
+def test_spinning_boom_on_a_turning_base_through_the_fmu_equals_the_model(dist: Path) -> None:
+    """A spinning boom (Omega = 0.5 rad/s) whose base turns (angular accelerations, rates and angles about both
+    axes, varying in time): the structural FMU's tip, root loads and momentum equal the in-process BeamModel's
+    stepping with the same inputs (1e-12 of their size), the gyroscopic couple included."""
+    from cosim_master.fmpy_component import FmpyComponent
+
+    comp = FmpyComponent("structure", dist / "structure.fmu")
+    comp.setup(0.0, {"Omega": 0.5})
+    names = [f"base_{n}" for n in BASE_MOTION] + [f"base_{n}" for n in BASE_RATES] + ["base_angle_V", "base_angle_W"]
+    inputs = np.array([comp.reference(n) for n in names])
+    outs = ["tip_V", "tip_W", *ROOT, *MOMENTUM]
+    refs = np.array([comp.reference(n) for n in outs])
+    model = BeamModel(BeamParams(Omega=0.5))
+    zeros = np.zeros(3 * model.n_stations)
+    model.initialize(0.0, zeros)
+    t = 0.0
+    for _ in range(30):
+        s = np.sin(0.7 * (t + 0.1))
+        acc = np.array([0.0, 0.01 * s, -0.02 * s, 0.003 * s, -0.002 * s])
+        rate = np.array([0.0, 0.0, 0.0, 0.004 * s, 0.001 * s])
+        angle = np.array([0.001 * s, -0.002 * s])
+        comp.set(inputs, np.concatenate([acc, rate, angle]))
+        comp.do_step(t, 0.1)
+        model.step(0.1, zeros, acc, rate)
+        t += 0.1
+    got = comp.get(refs)
+    mine = {**model.outputs(), **model.root_loads(), **model.momentum(rate, angle)}
+    want = np.array([mine[n] for n in outs])
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12 * np.abs(want).max())
+    assert abs(mine["root_moment_W"]) > 1e-6
     comp.terminate()

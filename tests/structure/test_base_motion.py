@@ -10,7 +10,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from beam_fe import BASE_MOTION, BeamModel, BeamParams, BeamSolverError
+from beam_fe import BASE_MOTION, BeamModel, BeamParams
 from beam_fe.element import N_FIELDS, PSI_V, PSI_W, V, W
 
 A = 0.3  # m/s^2 or rad/s^2
@@ -98,13 +98,68 @@ def test_momentum_in_absolute_coordinates_balances_the_root_load(column: int) ->
     assert abs(l0) > 1e-3 * rigid_mass * A  # the root load is not trivially zero
 
 
-def test_spinning_boom_refuses_base_rotation_and_turns_translation_into_the_body() -> None:
+def test_spinning_boom_turns_the_base_motion_into_the_body() -> None:
+    """Spinning: the translation pair (V, W) and the rotation pair (psi_V, psi_W) of the base motion are each turned
+    by -Omega t into the body frame: at t = pi / (2 Omega) an inertial Y is the body's -W, and a rotation about +Z
+    (psi_V) the body's -psi_W."""
     m = BeamModel(dataclasses.replace(BeamParams(zeta=0.0), Omega=0.5))
-    zeros = np.zeros(3 * m.n_stations)
-    with pytest.raises(BeamSolverError, match="base rotation of a spinning boom"):
-        m.step(0.05, zeros, [0.0, 0.0, 0.0, 0.1, 0.0])
-    # a translation along inertial Y at t = pi / (2 Omega) is along -W... of the body turned by 90 deg
-    m.initialize(0.0, zeros)
     t = np.pi / (2 * m.Omega)
-    b = m._base_in_body(np.array([0.0, 1.0, 0.0, 0.0, 0.0]), t)
+    b = m._base_in_body(np.array([0.0, 1.0, 0.0, 2.0, 0.0]), t)
     assert b[1] == pytest.approx(0.0, abs=1e-15) and b[2] == pytest.approx(-1.0)
+    assert b[3] == pytest.approx(0.0, abs=1e-15) and b[4] == pytest.approx(-2.0)
+
+
+@pytest.mark.parametrize("omega", [20.0, 0.0])
+def test_spinning_boom_on_a_turning_base_follows_euler_s_equations(omega: float) -> None:
+    """A stiff short tube (E x 100, R = 0.1 m, h = 2 mm, L = 2 m, no tip mass) spinning at Omega = 20 rad/s while
+    the base turns it by theta_V = A sin(w t) (A = 0.01, w = 2 rad/s): it moves as a rigid body, so the root loads
+    are Euler's, minus the rate of change of H = I_boom theta_V' e_Z + I_p Omega e_x(t) about the clamp:
+    root_moment_V = -I_boom theta_V'', root_force_V = -S theta_V'' (S the first moment), and the gyroscopic
+    root_moment_W = +I_p Omega theta_V' (the spin's tilt; I_p = the boom's polar inertia, 0.176 kg m^2), 0.070 N m
+    here. Bounds from the neglected elastic response, (w/omega_1)^2 and (Omega/omega_1)^2 with omega_1 ~ 1e3 rad/s,
+    and the modal damping (zeta = 0.05, which damps the start's transient): 1e-3 of the V loads, 2 % of the couple
+    (measured 1.2e-4 and 0.8 %). The boom's momentum outputs are the same H: h_V = I_boom theta_V',
+    h_W = -I_p Omega theta_V. Without spin there is no couple."""
+    p = BeamParams(E=1.93e13, R=0.1, h=0.002, L=2.0, tip_mass=0.0, zeta=0.05, Omega=omega, n_el=10)
+    m = BeamModel(p)
+    A, w, dt = 0.01, 2.0, 0.001
+    zeros = np.zeros(3 * m.n_stations)
+
+    def base(t: float) -> tuple[list[float], list[float], list[float]]:
+        return (
+            [0.0, 0.0, 0.0, -A * w * w * np.sin(w * t), 0.0],
+            [0.0, 0.0, 0.0, A * w * np.cos(w * t), 0.0],
+            [A * np.sin(w * t), 0.0],
+        )
+
+    b0, c0, _ = base(0.0)
+    m.initialize(0.0, zeros, base0=b0)
+    inertia, first_moment = m.rigid_mass[3, 3], m.rigid_mass[1, 3]
+    couple = m.polar_inertia_total * omega
+    errors: dict[str, float] = {}
+    for k in range(1, 3001):
+        t = k * dt
+        b, c, angle = base(t)
+        m.step(dt, zeros, b, c)
+        if t <= 1.0:
+            continue
+        loads = m.root_loads()
+        h = m.momentum(c, angle)
+        expected = {
+            "root_moment_V": -inertia * b[3],
+            "root_force_V": -first_moment * b[3],
+            "root_moment_W": couple * c[3],
+            "angular_momentum_V": inertia * c[3],
+            "angular_momentum_W": -couple * angle[0],
+        }
+        got = {**loads, **h}
+        for key, value in expected.items():
+            errors[key] = max(errors.get(key, 0.0), abs(got[key] - value))
+    assert errors["root_moment_V"] < 1e-3 * inertia * A * w * w
+    assert errors["root_force_V"] < 1e-3 * abs(first_moment) * A * w * w
+    assert errors["angular_momentum_V"] < 1e-3 * inertia * A * w
+    if omega:
+        assert errors["root_moment_W"] < 0.02 * couple * A * w
+        assert errors["angular_momentum_W"] < 0.02 * couple * A
+    else:
+        assert errors["root_moment_W"] < 1e-3 * inertia * A * w * w  # no spin, no couple

@@ -41,6 +41,8 @@ from scipy.linalg import lapack
 from .element import (
     N_EDOF,
     N_FIELDS,
+    PSI_V,
+    PSI_W,
     THETA,
     element_bimoment_load,
     element_mass,
@@ -272,6 +274,20 @@ class BeamModel:
         #: R^T M_full R: the boom's mass, first moments and moments of inertia about the clamp in the BASE_MOTION
         #: coordinates (the rigid-body mass matrix; a spacecraft model adds it to its own)
         self.rigid_mass: FloatArray = np.ascontiguousarray(0.5 * (rigid.T @ m_rigid + m_rigid.T @ rigid))
+        # the gyroscopic couple of a spinning boom whose axis the bus turns (docs/theory.md §S7): the sections' spin
+        # angular momentum I_p Omega e_x tilts at the bus's rates, a load -I_p Omega (omega_b x e_x) per length on
+        # the section rotations: +I_p Omega theta_V' on psi_W, -I_p Omega theta_W' on psi_V (per unit Omega)
+        polar = np.zeros((N_FIELDS, N_FIELDS))
+        polar[PSI_V, PSI_V] = polar[PSI_W, PSI_W] = self.section.polar_inertia
+        m_polar = _assemble(element_mass(polar, le), edofs, edofs, (nd, nd))
+        unit = np.zeros((nd, 2))
+        unit[N_FIELDS * node + PSI_W, 0] = 1.0
+        unit[N_FIELDS * node + PSI_V, 1] = -1.0
+        gyro = m_polar @ unit
+        self.gyro_load: FloatArray = np.ascontiguousarray(gyro[free_dofs])  # n_free x 2, times Omega c_rot
+        self.gyro_root: FloatArray = np.ascontiguousarray(gyro[fixed])
+        #: the transverse angular momentum of the spin, per unit Omega and tilt: I_p,total (the boom's polar inertia)
+        self.polar_inertia_total = float(unit[:, 0] @ gyro[:, 0])
         self.K: FloatArray = np.ascontiguousarray(0.5 * (k_full[free] + k_full[free].T))
         self.K_E = self.K  # elastic stiffness (non-rotating modes, modal damping); K gets the spin terms
         self.M: FloatArray = np.ascontiguousarray(0.5 * (m_full[free] + m_full[free].T))
@@ -324,6 +340,8 @@ class BeamModel:
         self._spin_generator: FloatArray | None = None  # rotation_generator, for the momentum of a spinning boom
         #: the base motion at ``t`` (BASE_MOTION; zero: a motionless clamp)
         self.base: FloatArray = np.zeros(len(BASE_MOTION))
+        #: the base rates at ``t`` (BASE_RATES): their rotation tilts a spinning boom's spin (the gyroscopic couple)
+        self.base_rate: FloatArray = np.zeros(len(BASE_RATES))
 
     # ------------------------------------------------------------------ loads and outputs
     def load_vector(self, loads: npt.ArrayLike) -> FloatArray:
@@ -360,7 +378,12 @@ class BeamModel:
             out["tip_V"], out["tip_W"] = body_to_inertial(angle, tips["tip_V"], tips["tip_W"])
         return out
 
-    def root_reactions(self, base: npt.ArrayLike | None = None, external: npt.ArrayLike | None = None) -> FloatArray:
+    def root_reactions(
+        self,
+        base: npt.ArrayLike | None = None,
+        external: npt.ArrayLike | None = None,
+        base_rate: npt.ArrayLike | None = None,
+    ) -> FloatArray:
         """The generalized forces the clamp exerts on the boom at the root DOFs (fields ``u, V, W, psi_V, psi_W,
         phi`` and, with restrained warping, the warping DOF), body frame, at the present state.
 
@@ -379,9 +402,12 @@ class BeamModel:
         The modal damping forces (free rows only) enter as R_f^T C_D v: modal damping is not an internal force, so
         with zeta > 0 the root loads also carry the damping the boom feels (docs/spacecraft.md). ``base``: the base
         motion now (default: the step's), the reaction's direct feedthrough from the base accelerations;
-        ``external``: loads on the free DOFs besides the thermal ones (none in the FMU)."""
+        ``external``: loads on the free DOFs besides the thermal ones (none in the FMU); ``base_rate``: the base
+        rates now (default: the step's), whose rotation gives a spinning boom's gyroscopic couple."""
         b = self.base if base is None else self.base_vector(base)
+        c = self.base_rate if base_rate is None else self.rate_vector(base_rate)
         bb = self._base_in_body(b, self.t) if np.any(b) else None
+        gyro = self._gyroscopic(c, self.t)
         r: FloatArray = self.K_root @ self.u + self.M_root @ self.a - self.G_root @ self.loads
         clamp_rest: FloatArray = self.M_root @ self.a - self.G_root @ self.loads  # the clamp rows without K_rf u
         free_rows: FloatArray = self._M_op @ self.a + self._C_op @ self.v - self.G @ self.loads
@@ -394,19 +420,28 @@ class BeamModel:
             r += spin
             clamp_rest += spin
             free_rows += (self.K - self.K_E) @ self.u
+        if gyro is not None:  # the couple is a load on the boom: its clamp share enters the clamp rows too
+            r -= self.gyro_root @ gyro
+            clamp_rest -= self.gyro_root @ gyro
+            free_rows -= self.gyro_load @ gyro
         if external is not None:
             free_rows -= np.asarray(external, dtype=float).reshape(self.n_free)
         n_base = len(BASE_MOTION)
         r[:n_base] = clamp_rest[:n_base] + self.rigid_free.T @ free_rows
         return r
 
-    def root_loads(self, base: npt.ArrayLike | None = None, external: npt.ArrayLike | None = None) -> dict[str, float]:
+    def root_loads(
+        self,
+        base: npt.ArrayLike | None = None,
+        external: npt.ArrayLike | None = None,
+        base_rate: npt.ArrayLike | None = None,
+    ) -> dict[str, float]:
         """The loads the boom exerts on the spacecraft at the clamp (minus :meth:`root_reactions`): forces
         ``root_force_U`` (along x), ``root_force_V``, ``root_force_W`` (N) and moments ``root_moment_V`` (conjugate
         to psi_V: about +Z), ``root_moment_W`` (conjugate to psi_W: about -Y) and ``root_torque`` (about +X) (N m),
         in the inertial frame (docs/conventions.md), and the V/W pairs in the body frame as ``*_body`` when
         spinning."""
-        r = -self.root_reactions(base, external)
+        r = -self.root_reactions(base, external, base_rate)
         out = {
             "root_force_U": float(r[0]),
             "root_force_V": float(r[1]),
@@ -422,13 +457,17 @@ class BeamModel:
                 out[a], out[b] = (float(x) for x in body_to_inertial(angle, out[a], out[b]))
         return out
 
-    def momentum(self, base_rate: npt.ArrayLike | None = None) -> dict[str, float]:
+    def momentum(
+        self, base_rate: npt.ArrayLike | None = None, base_angle: npt.ArrayLike | None = None
+    ) -> dict[str, float]:
         """The boom's absolute linear momentum (N s) and its angular momentum about the clamp (N m s, conjugate to
         psi_V: about +Z; to psi_W: about -Y), inertial frame, in :data:`MOMENTUM` order: R^T M_full (v + R c)_full
         with c the base rates (:data:`BASE_RATES`, None: a motionless clamp), the same projection on the rigid
         motions as the root loads' momentum form, whose rate of change the root loads are (docs/theory.md §S7).
         Spinning: the body-frame velocity adds the frame's rotation, Omega J u (beam_fe.spin.rotation_generator),
-        and the transverse pairs are turned to the inertial frame; a base rotation rate is not modelled there."""
+        the transverse pairs are turned to the inertial frame, and the spin's angular momentum I_p Omega e_x, tilted
+        by the base angles ``base_angle`` = (theta_V, theta_W) [rad] (None: 0), adds (I_p Omega theta_W,
+        -I_p Omega theta_V) to (h_V, h_W)."""
         vel = self.v
         if self.Omega != 0.0:
             if self._spin_generator is None:
@@ -436,20 +475,19 @@ class BeamModel:
             vel = vel + self.Omega * (self._spin_generator @ self.u)
         h: FloatArray = -(self.base_load.T @ vel)
         if base_rate is not None:
-            c = np.array(base_rate, dtype=float).ravel()
-            if c.shape != (len(BASE_RATES),):
-                raise ValueError(f"base rates must have {len(BASE_RATES)} entries {BASE_RATES}, got {c.size}")
-            if self.Omega != 0.0 and np.any(c[3:] != 0.0):
-                raise BeamSolverError(
-                    f"base rotation of a spinning boom (Omega = {self.Omega!r} rad/s, angular rates {c[3:].tolist()} "
-                    "rad/s) is not modelled: the bus rotation couples with the spin"
-                )
-            h = h + self.rigid_mass @ self._base_in_body(c, self.t)
+            h = h + self.rigid_mass @ self._base_in_body(self.rate_vector(base_rate), self.t)
         out = {name: float(x) for name, x in zip(MOMENTUM, h, strict=True)}
         if self.Omega != 0.0:
             angle = self.Omega * self.t
             for a, b in (("momentum_V", "momentum_W"), ("angular_momentum_V", "angular_momentum_W")):
                 out[a], out[b] = (float(x) for x in body_to_inertial(angle, out[a], out[b]))
+            if base_angle is not None:
+                tilt = np.array(base_angle, dtype=float).ravel()
+                if tilt.shape != (2,):
+                    raise ValueError(f"base angles must be (theta_V, theta_W), got {tilt.size} values")
+                spin = self.polar_inertia_total * self.Omega
+                out["angular_momentum_V"] += float(spin * tilt[1])
+                out["angular_momentum_W"] -= float(spin * tilt[0])
         return out
 
     def inertial_slope_operator(self, t: float) -> FloatArray:
@@ -676,41 +714,65 @@ class BeamModel:
         self.t = self.t + dt
 
     def base_vector(self, base: npt.ArrayLike | None) -> FloatArray:
-        """The base motion as an array in :data:`BASE_MOTION` order (None: zero). A spinning boom takes the
-        translational accelerations in the inertial frame (turned to the body here); its base rotation, which
-        couples with the spin through gyroscopic terms, is not modelled: non-zero angular accelerations are an
-        error."""
+        """The base motion as an array in :data:`BASE_MOTION` order (None: zero), in the inertial (bus) frame."""
         if base is None:
             return np.zeros(len(BASE_MOTION))
         b = np.array(base, dtype=float).ravel()
         if b.shape != (len(BASE_MOTION),):
             raise ValueError(f"base motion must have {len(BASE_MOTION)} entries {BASE_MOTION}, got {b.size}")
-        if self.Omega != 0.0 and np.any(b[3:] != 0.0):
-            raise BeamSolverError(
-                f"base rotation of a spinning boom (Omega = {self.Omega!r} rad/s, angular accelerations "
-                f"{b[3:].tolist()} rad/s^2) is not modelled: the bus rotation couples with the spin"
-            )
         return b
 
+    def rate_vector(self, rate: npt.ArrayLike | None) -> FloatArray:
+        """The base rates as an array in :data:`BASE_RATES` order (None: zero), in the inertial (bus) frame."""
+        if rate is None:
+            return np.zeros(len(BASE_RATES))
+        c = np.array(rate, dtype=float).ravel()
+        if c.shape != (len(BASE_RATES),):
+            raise ValueError(f"base rates must have {len(BASE_RATES)} entries {BASE_RATES}, got {c.size}")
+        return c
+
     def _base_in_body(self, b: FloatArray, t: float) -> FloatArray:
-        """Inertial translational accelerations turned into the body frame (spinning), else ``b``."""
-        if self.Omega == 0.0 or not np.any(b[1:3]):
+        """Base motion (or rates) from the inertial frame into the body frame (spinning: the translation pair
+        V, W and the rotation pair psi_V, psi_W each turned by -Omega t, beam_fe.spin.body_to_inertial), else ``b``.
+        For the boom's axis the frame's own motion adds nothing else: with omega = Omega e_x + omega_b, the terms
+        Omega (omega_b x e_x) x r of omega' x r and Omega e_x x (omega_b x r) of the centripetal acceleration
+        cancel on the axis (docs/theory.md §S7)."""
+        if self.Omega == 0.0 or not np.any(b[1:5]):
             return b
         out = b.copy()
         out[1], out[2] = body_to_inertial(-self.Omega * t, b[1], b[2])
+        out[3], out[4] = body_to_inertial(-self.Omega * t, b[3], b[4])
         return out
 
-    def step(self, dt: float, loads1: npt.ArrayLike, base1: npt.ArrayLike | None = None) -> None:
-        """One Newmark step to ``t + dt`` under the thermal loads ``loads1`` and the base motion ``base1``
-        (:data:`BASE_MOTION`, None: a motionless clamp) at ``t + dt``. The boom's displacements are relative to
-        the moving clamp; the base motion loads it with the inertia of its rigid motion, -M_full R b (eq. (13)
-        in the clamp's frame, first order in the base motion)."""
+    def _gyroscopic(self, rate: FloatArray, t: float) -> FloatArray | None:
+        """Omega times the body-frame rotation rates of the base (a 2-vector for gyro_load), or None."""
+        if self.Omega == 0.0 or not np.any(rate[3:5]):
+            return None
+        c = self._base_in_body(rate, t)
+        return self.Omega * c[3:5]
+
+    def step(
+        self,
+        dt: float,
+        loads1: npt.ArrayLike,
+        base1: npt.ArrayLike | None = None,
+        base_rate1: npt.ArrayLike | None = None,
+    ) -> None:
+        """One Newmark step to ``t + dt`` under the thermal loads ``loads1``, the base motion ``base1``
+        (:data:`BASE_MOTION`, None: a motionless clamp) and the base rates ``base_rate1`` (:data:`BASE_RATES`) at
+        ``t + dt``. The boom's displacements are relative to the moving clamp; the base motion loads it with the
+        inertia of its rigid motion, -M_full R b (eq. (13) in the clamp's frame, first order in the base motion),
+        and, spinning, the tilting of its spin with the gyroscopic couple Omega gyro_load c (docs/theory.md §S7)."""
         dt = self._check_dt(dt)
         b1 = self.base_vector(base1)
+        c1 = self.rate_vector(base_rate1)
         rhs = self.predictor_rhs(dt)
         rhs += self.load_vector(loads1)
         if np.any(b1):
             rhs += self.base_load @ self._base_in_body(b1, self.t + dt)
+        gyro = self._gyroscopic(c1, self.t + dt)
+        if gyro is not None:
+            rhs += self.gyro_load @ gyro
         u1 = self.effective_solve(dt, rhs)
         if not np.all(np.isfinite(u1)):
             keff = self.K + (2.0 / dt) * self.C + (4.0 / dt**2) * self.M
@@ -723,12 +785,21 @@ class BeamModel:
         self._advance(u1, dt)
         self.loads = np.array(loads1, dtype=float).ravel()
         self.base = b1
+        self.base_rate = c1
 
     # ------------------------------------------------------------------ state
     def get_state(self) -> dict[str, float | FloatArray]:
         """Copies of the state: ``t`` (float) and ``u``, ``v``, ``a``, ``loads`` (float arrays); npz-serializable."""
         u, v, a = self.u.copy(), self.v.copy(), self.a.copy()
-        return {"t": float(self.t), "u": u, "v": v, "a": a, "loads": self.loads.copy(), "base": self.base.copy()}
+        return {
+            "t": float(self.t),
+            "u": u,
+            "v": v,
+            "a": a,
+            "loads": self.loads.copy(),
+            "base": self.base.copy(),
+            "base_rate": self.base_rate.copy(),
+        }
 
     def set_state(self, state: Mapping[str, npt.ArrayLike]) -> None:
         """Restore a state from :meth:`get_state` (bit-exact copy)."""
@@ -744,9 +815,12 @@ class BeamModel:
         base = np.array(state["base"], dtype=float) if "base" in state else np.zeros(len(BASE_MOTION))
         if base.shape != (len(BASE_MOTION),):
             raise ValueError(f"state['base'] has shape {base.shape}, expected ({len(BASE_MOTION)},)")
+        rate = np.array(state["base_rate"], dtype=float) if "base_rate" in state else np.zeros(len(BASE_RATES))
+        if rate.shape != (len(BASE_RATES),):
+            raise ValueError(f"state['base_rate'] has shape {rate.shape}, expected ({len(BASE_RATES)},)")
         self.t = float(np.asarray(state["t"], dtype=float))
         self.u, self.v, self.a = arrays["u"], arrays["v"], arrays["a"]
-        self.loads, self.base = loads, base
+        self.loads, self.base, self.base_rate = loads, base, rate
 
     # ------------------------------------------------------------------ modal analysis
     def eigensolution(self, count: int | None = None) -> tuple[FloatArray, FloatArray]:

@@ -96,10 +96,12 @@ RECIPES = {
         feedthrough=(
             ("root_", "base_acc_"),
             ("root_", "base_angular_acc_"),
+            ("root_", "base_angular_rate_"),  # a spinning boom's gyroscopic couple
             ("momentum_", "base_vel_"),
             ("momentum_", "base_angular_rate_"),
             ("angular_momentum_", "base_vel_"),
             ("angular_momentum_", "base_angular_rate_"),
+            ("angular_momentum_", "base_angle_"),  # a spinning boom's tilted spin
         ),
     ),
     "bus": FmuRecipe("bus.fmu", "fmus/bus/bus_fmu.py", (), ("fmus/bus/bus_dynamics", *_COMMON), "bus_build.json"),
@@ -397,6 +399,8 @@ BUS_CONNECTIONS = (
     ("bus", "attach_vel_W", "structure", "base_vel_W", "m/s"),
     ("bus", "attitude_rate_V", "structure", "base_angular_rate_V", "rad/s"),
     ("bus", "attitude_rate_W", "structure", "base_angular_rate_W", "rad/s"),
+    ("bus", "attitude_V", "structure", "base_angle_V", "rad"),
+    ("bus", "attitude_W", "structure", "base_angle_W", "rad"),
 )
 #: HST's orbit (95.4 min) with its longest eclipse (36 min) and the Earth's penumbra crossing (~8 s in low orbit):
 #: the run starts at an eclipse exit (t = 0: the sun comes on at once, the paper's sudden heat flux), the next

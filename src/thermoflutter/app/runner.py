@@ -442,6 +442,11 @@ def _run_monolithic(prepared: PreparedSystem, opts: RunOptions, n_steps: int, re
     from thermoflutter.analysis.monolithic import MonolithicSolver
     from thermoflutter.analysis.spacecraft import BeamOnBus
 
+    if prepared.bus_component is not None and prepared.beam_params().Omega != 0.0:
+        raise InputError(
+            "the monolithic reference has no spinning boom on a turning bus (its base coupling would turn with the "
+            "spin); run it through the FMUs (--coupling gauss-seidel), or set Omega = 0"
+        )
     beam = BeamModel(prepared.beam_params(), section=prepared.beam_section())
     structure = beam if prepared.bus_component is None else BeamOnBus(beam, BusModel(prepared.bus_params()))
     solver = MonolithicSolver(ThermalModel(prepared.thermal_params()), structure)

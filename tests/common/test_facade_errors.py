@@ -1,0 +1,53 @@
+"""The FMU facade's error paths in process (fmu_support.FacadeBase, through the bus FMU's class): an exception may
+never leave a pythonfmu callback (it would be fmi2Fatal and release the instance, and the importer's process
+crashed), so a failure is logged as an error, the outputs read NaN and the next doStep is refused with it."""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture
+def bus_slave(tmp_path: Path):
+    sys.path[:0] = [str(ROOT / "fmus" / "bus"), str(ROOT / "fmus" / "common")]
+    try:
+        import bus_fmu
+    finally:
+        del sys.path[:2]
+    slave = bus_fmu.ThermoflutterBus(instance_name="bus", resources=str(tmp_path))
+    slave.setup_experiment(0.0, None, None)
+    slave.enter_initialization_mode()
+    slave.exit_initialization_mode()
+    assert slave.do_step(0.0, 0.1)
+    return slave
+
+
+def _reference(slave, name: str) -> int:
+    return next(vr for vr, v in slave.vars.items() if v.name == name)
+
+
+def _messages(slave) -> list[str]:
+    return [str(entry) for entry in slave.log_queue]
+
+
+def test_an_output_that_cannot_be_computed_is_an_error_not_an_exception(bus_slave, monkeypatch) -> None:
+    def broken() -> dict[str, float]:
+        raise RuntimeError("the model cannot give its outputs")
+
+    monkeypatch.setattr(bus_slave.model, "outputs", broken)
+    bus_slave._lazy_dirty = True
+    values = bus_slave.get_real([_reference(bus_slave, "attitude_V")])  # must not raise
+    assert math.isnan(values[0])
+    assert any("cannot be computed: the model cannot give its outputs" in m for m in _messages(bus_slave))
+    assert not bus_slave.do_step(0.1, 0.1)  # refused, with the message
+    assert any("doStep refused after an earlier error" in m for m in _messages(bus_slave))
+    monkeypatch.undo()
+    bus_slave._lazy_dirty = True
+    assert bus_slave.do_step(0.1, 0.1)  # the error was reported once; the instance steps again
+    assert math.isfinite(bus_slave.get_real([_reference(bus_slave, "attitude_V")])[0])
