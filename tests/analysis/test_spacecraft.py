@@ -167,3 +167,25 @@ def test_flutter_growth_with_the_bus() -> None:
     exact = hub_beam_frequencies(1, HST.L, EI, m, J=100.0, tip_mass=HST.tip_mass)[0]
     assert free.frequency_rad_s == pytest.approx(exact, rel=1e-3)
     assert 0.3 * clamped.growth_rate_1_s < free.growth_rate_1_s < 0.7 * clamped.growth_rate_1_s
+
+
+def test_the_bus_shifts_the_damping_boundary_of_thermal_flutter() -> None:
+    """The flutter boundary in damping (LinearModel.critical_damping), HST boom at beta = 80 deg: at zeta_cr the
+    flutter eigenvalue is on the imaginary axis (|growth| < 1e-12 1/s against 6.8e-4 undamped) and 5 % either side
+    the sign flips; J = 1e12 gives the clamped boundary to 1e-6; the HST bus's controller lowers it (5.73e-4 ->
+    4.73e-4) and a free light bus more (2.68e-4)."""
+    from thermoflutter.analysis.linear_stability import LinearModel
+
+    tp = ThermalParams(beta=math.radians(80.0))
+    clamped = LinearModel(tp, HST, None, 40, None)
+    zc_clamped = clamped.critical_damping()
+    huge = LinearModel(tp, HST, None, 40, BusParams(J_V=1e12, J_W=1e12)).critical_damping()
+    assert huge == pytest.approx(zc_clamped, rel=1e-6)
+    previous = zc_clamped
+    for bus in (BusParams(J_V=8.0e4, J_W=8.0e4, Kp=3200.0, Kd=22400.0), BusParams(J_V=100.0, J_W=100.0)):
+        model = LinearModel(tp, HST, None, 40, bus)
+        zc = model.critical_damping()
+        assert abs(model.solve(zc).growth_rate_1_s) < 1e-12
+        assert model.solve(0.95 * zc).growth_rate_1_s > 0.0 > model.solve(1.05 * zc).growth_rate_1_s
+        assert zc < previous
+        previous = zc

@@ -76,49 +76,98 @@ def linear_stability(thermal_params, beam_params, section=None, n_modes: int = 4
     (thermoflutter.analysis.spacecraft.BeamOnBus, its rigid-body modes included) and the heating sees the slopes
     in the sun's frame, V' + theta_bus. The steady state is the clamped boom's (the thermal loads are internal: no
     torque reaches the bus at rest, so a bus at rest stays at theta = 0)."""
-    from beam_fe import BeamModel
-    from thermal_fe import ThermalModel
+    return LinearModel(thermal_params, beam_params, section, n_modes, bus_params).solve(float(beam_params.zeta))
 
-    th = ThermalModel(dataclasses.replace(thermal_params, theta=1.0, newton_tol=1e-8))
-    beam = BeamModel(beam_params, section=section)
-    if beam.Omega != 0.0:
-        raise ValueError("linear_stability is for the non-spinning boom (Omega = 0)")
-    T, u = coupled_steady_state(th, beam)
-    n_st = beam.n_stations
-    L, _l0 = th.load_operator()
-    if bus_params is None:
-        S, G, C = np.asarray(beam.S), beam.G, beam.C
-        omega, phi = beam.eigensolution(n_modes)
-        omega_ref = float(omega[0])
-        z = u
-    else:
-        from bus_dynamics import BusModel
-        from thermoflutter.analysis.spacecraft import BeamOnBus
 
-        system = BeamOnBus(beam, BusModel(bus_params))
-        S, G, C = system.S, system.G, system.C
-        omega, phi = system.mode_basis(n_modes)
-        omega_ref = system.first_boom_frequency()
-        z = np.concatenate([u, np.zeros(2)])
-    S_V = S[:n_st]
-    m = omega.size
-    J_T = th.jacobian_T(T, BIG_DT)
-    J_s = th.jacobian_slope(S_V @ z, BIG_DT).toarray()
-    cap = spla.splu(sp.csc_matrix(th.C))
-    a11 = -cap.solve(J_T.toarray())
-    a12 = -cap.solve(J_s @ (S_V @ phi))
-    a31 = phi.T @ (G @ L.toarray())
-    cm = phi.T @ C @ phi
-    nT = T.size
-    A = np.zeros((nT + 2 * m, nT + 2 * m))
-    A[:nT, :nT] = a11
-    A[:nT, nT : nT + m] = a12
-    A[nT : nT + m, nT + m :] = np.eye(m)
-    A[nT + m :, :nT] = a31
-    A[nT + m :, nT : nT + m] = -np.diag(omega**2)
-    A[nT + m :, nT + m :] = -cm
-    lam = np.linalg.eigvals(A)
-    near = lam[np.abs(np.abs(lam.imag) - omega_ref) < 0.05 * omega_ref]
-    k = int(np.argmax(near.real))
-    tip = float(beam.tip["tip_V"] @ u)
-    return LinearStability(complex(near[k]), float(near[k].real), float(abs(near[k].imag)), float(np.mean(T)), tip, lam)
+class LinearModel:
+    """The linearized system B x' = A(zeta) x of :func:`linear_stability`, built once: A depends on the boom's modal
+    damping ratio zeta only through the modal damping block, which is linear in zeta (modal_damping_matrix), so the
+    damping boundary (:func:`critical_modal_damping`) costs one eigenvalue problem per trial zeta."""
+
+    def __init__(self, thermal_params, beam_params, section, n_modes: int, bus_params) -> None:
+        from beam_fe import BeamModel
+        from thermal_fe import ThermalModel
+
+        th = ThermalModel(dataclasses.replace(thermal_params, theta=1.0, newton_tol=1e-8))
+        unit = 0.5  # any zeta in (0, 1): the modal damping block is linear in it
+        beams = [BeamModel(dataclasses.replace(beam_params, zeta=z), section=section) for z in (0.0, unit)]
+        beam = beams[0]
+        if beam.Omega != 0.0:
+            raise ValueError("linear_stability is for the non-spinning boom (Omega = 0)")
+        T, u = coupled_steady_state(th, beam)
+        n_st = beam.n_stations
+        L, _l0 = th.load_operator()
+        if bus_params is None:
+            S, G = np.asarray(beam.S), beam.G
+            dampings = [b.C for b in beams]
+            omega, phi = beam.eigensolution(n_modes)
+            omega_ref = float(omega[0])
+            z = u
+        else:
+            from bus_dynamics import BusModel
+            from thermoflutter.analysis.spacecraft import BeamOnBus
+
+            systems = [BeamOnBus(b, BusModel(bus_params)) for b in beams]
+            S, G = systems[0].S, systems[0].G
+            dampings = [sys_.C for sys_ in systems]
+            omega, phi = systems[0].mode_basis(n_modes)
+            omega_ref = systems[0].first_boom_frequency()
+            z = np.concatenate([u, np.zeros(2)])
+        S_V = S[:n_st]
+        m = omega.size
+        J_T = th.jacobian_T(T, BIG_DT)
+        J_s = th.jacobian_slope(S_V @ z, BIG_DT).toarray()
+        cap = spla.splu(sp.csc_matrix(th.C))
+        nT = T.size
+        A = np.zeros((nT + 2 * m, nT + 2 * m))
+        A[:nT, :nT] = -cap.solve(J_T.toarray())
+        A[:nT, nT : nT + m] = -cap.solve(J_s @ (S_V @ phi))
+        A[nT : nT + m, nT + m :] = np.eye(m)
+        A[nT + m :, :nT] = phi.T @ (G @ L.toarray())
+        A[nT + m :, nT : nT + m] = -np.diag(omega**2)
+        self.A = A
+        self.damping_0 = phi.T @ dampings[0] @ phi  # the controller's Kd (with a bus), no modal damping
+        self.damping_1 = (phi.T @ dampings[1] @ phi - self.damping_0) / unit  # the modal damping per unit zeta
+        self.block = slice(nT + m, nT + 2 * m)
+        self.omega_ref = omega_ref
+        self.T_mean = float(np.mean(T))
+        self.tip = float(beam.tip["tip_V"] @ u)
+
+    def critical_damping(self, rtol: float = 1e-6, max_iterations: int = 12) -> float:
+        """The thermal-flutter boundary in damping: the boom's modal damping ratio zeta at which the flutter
+        eigenvalue crosses the imaginary axis. The growth rate is nearly linear in zeta (sigma ~ sigma_0 -
+        zeta omega), so a secant from zeta = 0 and the first-order estimate sigma_0 / omega converges in a few
+        steps; 0 when the boom is stable undamped."""
+        z0 = 0.0
+        r0 = self.solve(z0)
+        g0 = r0.growth_rate_1_s
+        if g0 <= 0.0:
+            return 0.0
+        z1 = g0 / r0.frequency_rad_s
+        g1 = self.solve(z1).growth_rate_1_s
+        for _ in range(max_iterations):
+            if g1 == g0:
+                return float(z1)
+            z2 = z1 - g1 * (z1 - z0) / (g1 - g0)
+            if abs(z2 - z1) <= rtol * abs(z2):
+                return float(z2)
+            z0, g0, z1 = z1, g1, z2
+            g1 = self.solve(z1).growth_rate_1_s
+        raise RuntimeError(f"the critical damping search did not converge (last zeta {z1:g}, growth {g1:g} 1/s)")
+
+    def solve(self, zeta: float) -> LinearStability:
+        A = self.A.copy()
+        A[self.block, self.block] = -(self.damping_0 + zeta * self.damping_1)
+        lam = np.linalg.eigvals(A)
+        w = self.omega_ref
+        near = lam[np.abs(np.abs(lam.imag) - w) < 0.05 * w]
+        k = int(np.argmax(near.real))
+        return LinearStability(
+            complex(near[k]), float(near[k].real), float(abs(near[k].imag)), self.T_mean, self.tip, lam
+        )
+
+
+def critical_modal_damping(thermal_params, beam_params, section=None, bus_params=None) -> float:
+    """The thermal-flutter boundary in damping (:meth:`LinearModel.critical_damping`) of a boom, on a bus if
+    ``bus_params``."""
+    return LinearModel(thermal_params, beam_params, section, 40, bus_params).critical_damping()

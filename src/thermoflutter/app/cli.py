@@ -457,14 +457,22 @@ def cmd_stability(args: argparse.Namespace) -> int:
             prepared.thermal_params(), prepared.beam_params(), prepared.beam_section(), T_mean=args.T_mean
         )
         full = clamped = None
+        boundary: dict[str, float] = {}
         bus = prepared.bus_params() if prepared.bus_component is not None else None
         if not args.one_mode_only:
-            from thermoflutter.analysis.linear_stability import linear_stability
+            from thermoflutter.analysis.linear_stability import LinearModel, linear_stability
 
             model = (prepared.thermal_params(), prepared.beam_params(), prepared.beam_section())
-            full = linear_stability(*model, bus_params=bus)
-            if bus is not None:  # the boom on a rigid clamp, for the bus's shift of the flutter growth
-                clamped = linear_stability(*model)
+            if bus is None:
+                full = linear_stability(*model)
+            else:  # the system's and the clamped boom's growth and damping boundary: the bus's shift of both
+                zeta = float(prepared.beam_params().zeta)
+                on_bus, on_clamp = LinearModel(*model, 40, bus), LinearModel(*model, 40, None)
+                full, clamped = on_bus.solve(zeta), on_clamp.solve(zeta)
+                boundary = {
+                    "zeta_critical_full_model": on_bus.critical_damping(),
+                    "clamped_zeta_critical_full_model": on_clamp.critical_damping(),
+                }
     finally:
         prepared.close()
     d = r.as_dict()
@@ -482,6 +490,7 @@ def cmd_stability(args: argparse.Namespace) -> int:
                 clamped_growth_rate_1_s=clamped.growth_rate_1_s,
                 clamped_frequency_rad_s=clamped.frequency_rad_s,
                 bus_growth_shift_1_s=full.growth_rate_1_s - clamped.growth_rate_1_s,
+                **boundary,
             )
     if args.json:
         _print_json(d)
