@@ -25,36 +25,29 @@ from fmu_support import FacadeBase, hold_module_dict, read_build_config
 hold_module_dict(globals())  # pythonfmu 0.7 findClass reference-count bug, see fmu_support.facade
 _CONFIG_FILE = "structure_build.json"
 N_FREQUENCIES = N_FREQUENCY_OUTPUTS
+#: the sense of each base coordinate (beam_fe.BASE_MOTION, BASE_RATES): a translation of the attachment point or a
+#: rotation of the spacecraft
+_BASE_SENSES = (
+    "of the attachment point along X",
+    "of the attachment point along Y",
+    "of the attachment point along Z",
+    "of the spacecraft in the XY plane (about +Z, as psi_V)",
+    "of the spacecraft in the XZ plane (about -Y, as psi_W)",
+)
+
+
+def _base_inputs(names: tuple[str, ...], units: tuple[str, str], kinds: tuple[str, str]) -> tuple:
+    """(name, unit, what) of base inputs: translations (the first three) and rotations (the last two)."""
+    return tuple(
+        (f"base_{name}", units[k >= 3], f"{kinds[k >= 3]} {sense}")
+        for k, (name, sense) in enumerate(zip(names, _BASE_SENSES, strict=True))
+    )
+
+
 #: the base-motion inputs (beam_fe.BASE_MOTION): the spacecraft's motion at the clamp, in the root frame
-BASE_INPUTS = tuple(
-    (f"base_{name}", "m/s2" if name.startswith("acc") else "rad/s2", what)
-    for name, what in zip(
-        BASE_MOTION,
-        (
-            "acceleration of the attachment point along X",
-            "acceleration of the attachment point along Y",
-            "acceleration of the attachment point along Z",
-            "angular acceleration of the spacecraft in the XY plane (about +Z, as psi_V)",
-            "angular acceleration of the spacecraft in the XZ plane (about -Y, as psi_W)",
-        ),
-        strict=True,
-    )
-)
-#: the base rates (beam_fe.BASE_RATES): they enter the boom's absolute momentum only
-RATE_INPUTS = tuple(
-    (f"base_{name}", "m/s" if name.startswith("vel") else "rad/s", what)
-    for name, what in zip(
-        BASE_RATES,
-        (
-            "velocity of the attachment point along X",
-            "velocity of the attachment point along Y",
-            "velocity of the attachment point along Z",
-            "angular rate of the spacecraft in the XY plane (about +Z, as psi_V)",
-            "angular rate of the spacecraft in the XZ plane (about -Y, as psi_W)",
-        ),
-        strict=True,
-    )
-)
+BASE_INPUTS = _base_inputs(BASE_MOTION, ("m/s2", "rad/s2"), ("acceleration", "angular acceleration"))
+#: the base rates (beam_fe.BASE_RATES): the momentum; spinning, the gyroscopic couple
+RATE_INPUTS = _base_inputs(BASE_RATES, ("m/s", "rad/s"), ("velocity", "angular rate"))
 #: the base angles: they enter only a spinning boom's angular momentum (the tilt of its spin), BeamModel.momentum
 ANGLE_INPUTS = (
     ("base_angle_V", "rad", "attitude angle of the spacecraft in the XY plane (about +Z, as psi_V)"),

@@ -85,6 +85,32 @@ for T in (20, 40, 60):
 """
 
 
+def _libcosim_beside_our_jacobi(dist: Path, tmp_path: Path, ssp: str, script: str) -> tuple[SimulationResult, str]:
+    """Our explicit Jacobi run of ``ssp`` over 60 s and the stdout of libcosim running ``script`` on it, both with
+    one BLAS thread; libcosim in its own process (it cannot share one with FMUs that fmpy has already loaded),
+    which must exit 0."""
+    import os
+    import subprocess
+    import sys
+
+    from threadpoolctl import threadpool_limits
+
+    pytest.importorskip("libcosimpy")
+    with threadpool_limits(limits=1):
+        jacobi = _run(dist, ssp, sets=[], stop=60.0, step=0.1, coupling="jacobi", explicit=True)
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+    proc = subprocess.run(
+        [sys.executable, "-c", script, str(dist / ssp)],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=300,
+        env=env,
+    )
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    return jacobi, proc.stdout
+
+
 def test_libcosim_fixed_step_matches_our_explicit_jacobi(dist: Path, tmp_path: Path) -> None:
     """libcosim (OSP) runs the same .ssp with its fixed-step (Jacobi) master; our explicit Jacobi run with the
     same step gives the same tip deflection **bit for bit** at 20, 40 and 60 s, and the libcosim process exits 0.
@@ -94,29 +120,10 @@ def test_libcosim_fixed_step_matches_our_explicit_jacobi(dist: Path, tmp_path: P
     grid points in both (cosim_master.timegrid.grid_step; libcosim's to_double_duration); the FMUs are the same
     deterministic code on the same numpy/scipy, both sides with one BLAS thread. Any difference means a
     different call sequence. (With the nominal h on every step instead, the flutter growth amplified the
-    ulp-level step-size differences to 7e-11 of the peak over 300 s.) libcosim runs in its own process: it
-    cannot share one with FMUs that fmpy has already loaded."""
-    import os
-    import subprocess
-    import sys
-
-    from threadpoolctl import threadpool_limits
-
-    pytest.importorskip("libcosimpy")
-    with threadpool_limits(limits=1):
-        jacobi = _run(dist, "hst_coupled.ssp", sets=[], stop=60.0, step=0.1, coupling="jacobi", explicit=True)
-    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
-    proc = subprocess.run(
-        [sys.executable, "-c", LIBCOSIM_SCRIPT, str(dist / "hst_coupled.ssp")],
-        capture_output=True,
-        text=True,
-        cwd=tmp_path,
-        timeout=300,
-        env=env,
-    )
-    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
-    theirs = {int(x.split()[1]): float(x.split()[2]) for x in proc.stdout.splitlines() if x.startswith("TIP")}
-    assert sorted(theirs) == [20, 40, 60], proc.stdout[-2000:] + proc.stderr[-2000:]
+    ulp-level step-size differences to 7e-11 of the peak over 300 s.)"""
+    jacobi, stdout = _libcosim_beside_our_jacobi(dist, tmp_path, "hst_coupled.ssp", LIBCOSIM_SCRIPT)
+    theirs = {int(x.split()[1]): float(x.split()[2]) for x in stdout.splitlines() if x.startswith("TIP")}
+    assert sorted(theirs) == [20, 40, 60], stdout[-2000:]
     t, v = _tip(jacobi)
     assert abs(v[-1]) > 1e-3
     ours = {T: v[int(np.flatnonzero(t == T)[0])] for T in theirs}
@@ -147,31 +154,13 @@ def test_libcosim_runs_the_spacecraft_system_like_our_explicit_jacobi(dist: Path
     explicit Jacobi, stable for the HST bus (J / I_boom = 1170 against the threshold of ~12; docs/spacecraft.md),
     and bit for bit our explicit Jacobi's tip deflection, root moment and bus attitude at 20, 40 and 60 s (the
     same FMI calls with the same doubles, as for the boom system above)."""
-    import os
-    import subprocess
-    import sys
-
-    from threadpoolctl import threadpool_limits
-
-    pytest.importorskip("libcosimpy")
-    with threadpool_limits(limits=1):
-        jacobi = _run(dist, "hst_spacecraft.ssp", sets=[], stop=60.0, step=0.1, coupling="jacobi", explicit=True)
-    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
-    proc = subprocess.run(
-        [sys.executable, "-c", SPACECRAFT_LIBCOSIM_SCRIPT, str(dist / "hst_spacecraft.ssp")],
-        capture_output=True,
-        text=True,
-        cwd=tmp_path,
-        timeout=300,
-        env=env,
-    )
-    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    jacobi, stdout = _libcosim_beside_our_jacobi(dist, tmp_path, "hst_spacecraft.ssp", SPACECRAFT_LIBCOSIM_SCRIPT)
     theirs = {
         (int(x.split()[1]), x.split()[2], x.split()[3]): float(x.split()[4])
-        for x in proc.stdout.splitlines()
+        for x in stdout.splitlines()
         if x.startswith("VAL")
     }
-    assert len(theirs) == 9, proc.stdout[-2000:] + proc.stderr[-2000:]
+    assert len(theirs) == 9, stdout[-2000:]
     t = jacobi.time
     ours = {(T, c, v): jacobi[f"{c}.{v}"][int(np.flatnonzero(t == T)[0])] for (T, c, v) in theirs}
     assert abs(ours[(60, "bus", "attitude_V")]) > 1e-9  # the bus does turn

@@ -99,6 +99,16 @@ BASE_RATES = ("vel_U", "vel_V", "vel_W", "angular_rate_V", "angular_rate_W")
 MOMENTUM = ("momentum_U", "momentum_V", "momentum_W", "angular_momentum_V", "angular_momentum_W")
 
 
+def _coordinates(values: npt.ArrayLike | None, names: tuple[str, ...], what: str) -> FloatArray:
+    """``values`` as a float array of the base coordinates ``names`` (None: zeros); a wrong length is an error."""
+    if values is None:
+        return np.zeros(len(names))
+    out = np.array(values, dtype=float).ravel()
+    if out.shape != (len(names),):
+        raise ValueError(f"{what} must have {len(names)} entries {names}, got {out.size}")
+    return out
+
+
 def _fsolve(fac: Factorization, rhs: FloatArray) -> FloatArray:
     """Solve with a :data:`Factorization` ``(kind, data)`` from :func:`_factor` (or scipy's dense ones)."""
     x: FloatArray
@@ -715,21 +725,11 @@ class BeamModel:
 
     def base_vector(self, base: npt.ArrayLike | None) -> FloatArray:
         """The base motion as an array in :data:`BASE_MOTION` order (None: zero), in the inertial (bus) frame."""
-        if base is None:
-            return np.zeros(len(BASE_MOTION))
-        b = np.array(base, dtype=float).ravel()
-        if b.shape != (len(BASE_MOTION),):
-            raise ValueError(f"base motion must have {len(BASE_MOTION)} entries {BASE_MOTION}, got {b.size}")
-        return b
+        return _coordinates(base, BASE_MOTION, "base motion")
 
     def rate_vector(self, rate: npt.ArrayLike | None) -> FloatArray:
         """The base rates as an array in :data:`BASE_RATES` order (None: zero), in the inertial (bus) frame."""
-        if rate is None:
-            return np.zeros(len(BASE_RATES))
-        c = np.array(rate, dtype=float).ravel()
-        if c.shape != (len(BASE_RATES),):
-            raise ValueError(f"base rates must have {len(BASE_RATES)} entries {BASE_RATES}, got {c.size}")
-        return c
+        return _coordinates(rate, BASE_RATES, "base rates")
 
     def _base_in_body(self, b: FloatArray, t: float) -> FloatArray:
         """Base motion (or rates) from the inertial frame into the body frame (spinning: the translation pair
