@@ -307,7 +307,7 @@ def test_a_killed_run_leaves_complete_rows(dist: Path, tmp_path: Path) -> None:
     text = out.read_text()
     assert text.endswith("\n")
     rows = list(csv.reader(text.splitlines()))
-    assert len(rows) > 300 and len({len(r) for r in rows}) == 1
+    assert len(rows) >= 300 and len({len(r) for r in rows}) == 1  # at least the lines seen before the kill
 
 
 def test_modes_table_prints_no_negative_zero(dist: Path) -> None:

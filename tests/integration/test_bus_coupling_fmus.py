@@ -59,18 +59,27 @@ def test_explicit_gauss_seidel_grows_by_the_predicted_amplification(dist: Path) 
     assert measured - 1.0 == pytest.approx(rho - 1.0, rel=0.1)
 
 
-def test_explicit_gauss_seidel_is_stable_above_the_threshold(dist: Path) -> None:
+@pytest.mark.slow
+def test_explicit_gauss_seidel_is_stable_above_the_threshold(dist: Path, full_length: bool) -> None:
     """J = 30 I_boom, above the predicted threshold (11.8): amplification below 1, and the explicit run's
     deviation from the monolithic solution (its lag error, large: ~40 % of the bus rate) saturates by ~200 s and
-    then decays with the solution over 400 s instead of growing."""
+    then decays instead of growing. Full length (--all): 400 s, the maximum over 300-400 s below that over 150-250 s.
+    Reduced (CI): 250 s, the maximum over 200-250 s within 2 % of that over 150-200 s (measured 1.1 %; an
+    amplification of 1 + 1.1e-4 per step, the prediction at the threshold's 10 I_boom, would add 5.5 %)."""
     assert explicit_amplification(BEAM, _bus(30.0), 0.1) < 1.0
-    explicit = _run(dist, 30.0, 400.0, explicit=True)
-    mono = _run(dist, 30.0, 400.0, coupling="monolithic")
+    stop = 400.0 if full_length else 250.0
+    explicit = _run(dist, 30.0, stop, explicit=True)
+    mono = _run(dist, 30.0, stop, coupling="monolithic")
     t = explicit.time
     deviation = np.abs(explicit["bus.attitude_rate_V"] - mono["bus.attitude_rate_V"])
-    middle = float(np.max(deviation[(t >= 150.0) & (t < 250.0)]))
-    late = float(np.max(deviation[t >= 300.0]))
-    assert late < middle
+
+    def peak(a: float, b: float) -> float:
+        return float(np.max(deviation[(t >= a) & (t < b)]))
+
+    if full_length:
+        assert peak(300.0, 400.1) < peak(150.0, 250.0)
+    else:
+        assert peak(200.0, 250.1) < 1.02 * peak(150.0, 200.0)
     assert float(np.max(deviation)) < float(np.max(np.abs(mono["bus.attitude_rate_V"])))
 
 

@@ -12,7 +12,10 @@ The kinetic energy 1/2 (u' + R E q')^T M_full (u' + R E q')_full + 1/2 q'^T J q'
 Kp, Kd give
 
     [ M            (M_full R)_f E         ] [u'']   [C  0   ] [u']   [K  0   ] [u]   [G loads]
-    [ sym   J + E^T (R^T M_full R) E      ] [q''] + [0  Kd I] [q'] + [0  Kp I] [q] = [0      ].
+    [ sym   J + E^T (R^T M_full R) E      ] [q''] + [0  Kd I] [q'] + [0  Kp I] [q] = [0      ],
+
+with, in the bus rows, what the root loads also carry: the modal damping forces E^T R_f^T C_D u' (modal damping
+is not internal) and the thermal loads' resultant E^T R^T G loads (zero but for rounding).
 
 Its last rows are the bus equation of bus_dynamics with the boom's root loads (beam_fe.BeamModel.root_loads):
 the clamp's reactions summed over a rigid motion are the boom's momentum rate, R_c^T r = R^T M_full (u'' + R b)_full,
