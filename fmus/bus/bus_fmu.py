@@ -78,5 +78,5 @@ class ThermoflutterBus(FacadeBase):
     def _refresh_outputs(self) -> None:
         """No array outputs: the scalars are computed when read (_lazy_scalars)."""
 
-    def _lazy_scalars(self) -> dict[str, float]:
+    def _lazy_scalars(self, groups: frozenset[str]) -> dict[str, float]:
         return self.model.outputs()

@@ -116,9 +116,11 @@ class ThermoflutterStructure(FacadeBase):
         self._scalar_output("tip_U", "m", "tip axial displacement")
         self._scalar_output("tip_twist", "rad", "tip twist angle")
         for name, unit, what in ROOT_LOADS:
-            self._scalar_output(name, unit, f"{what} the boom exerts on the spacecraft at the clamp (inertial frame)")
+            self._scalar_output(
+                name, unit, f"{what} the boom exerts on the spacecraft at the clamp (inertial frame)", "root"
+            )
         for name, unit, what in MOMENTUM_OUTPUTS:
-            self._scalar_output(name, unit, f"{what} (absolute, inertial frame)")
+            self._scalar_output(name, unit, f"{what} (absolute, inertial frame)", "momentum")
         for k in range(N_FREQUENCIES):
             self._scalar_output(f"frequency_hz[{k + 1}]", "Hz", f"natural frequency {k + 1}")
         self._start_time = 0.0
@@ -163,17 +165,19 @@ class ThermoflutterStructure(FacadeBase):
         self._outputs["slope_V"][:] = out["slope_V"]
         self._outputs["slope_W"][:] = out["slope_W"]
 
-    def _lazy_scalars(self) -> dict[str, float]:
-        """The tip motion from the model's present state (also right after a restore), the frequencies."""
-        out = self.model.outputs()
-        # the thermal loads and displacements of the last step; the base accelerations as set now (the outputs'
-        # declared direct feedthrough)
-        rates = self._rates()
-        root = self.model.root_loads(self._base(), base_rate=rates)
-        momentum = self.model.momentum(rates, [self._inputs[name][0] for name, _u, _w in ANGLE_INPUTS])
-        return {
-            **{name: float(out[name]) for name in ("tip_V", "tip_W", "tip_U", "tip_twist")},
-            **{name: root[name] for name, _u, _w in ROOT_LOADS},
-            **momentum,
-            **self._frequencies,
-        }
+    def _lazy_scalars(self, groups: frozenset[str]) -> dict[str, float]:
+        """From the model's present state (also right after a restore), the groups asked for: the tip motion and
+        the frequencies ("outputs"), the root loads ("root", with the base accelerations and rates as set now: the
+        outputs' declared direct feedthrough) and the boom's momentum ("momentum")."""
+        out: dict[str, float] = {}
+        if "outputs" in groups:
+            motion = self.model.outputs()
+            out.update({name: float(motion[name]) for name in ("tip_V", "tip_W", "tip_U", "tip_twist")})
+            out.update(self._frequencies)
+        if "root" in groups:
+            root = self.model.root_loads(self._base(), base_rate=self._rates())
+            out.update({name: root[name] for name, _u, _w in ROOT_LOADS})
+        if "momentum" in groups:
+            angles = [self._inputs[name][0] for name, _u, _w in ANGLE_INPUTS]
+            out.update(self.model.momentum(self._rates(), angles))
+        return out

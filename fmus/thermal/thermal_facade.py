@@ -87,5 +87,5 @@ class ThermalFacade(FacadeBase):
         for name in ("T_mean", "T_pert", "N_T", "M_T_V", "M_T_W", "T_ring"):
             self._outputs[name][:] = out[name]
 
-    def _lazy_scalars(self) -> dict[str, float]:
+    def _lazy_scalars(self, groups: frozenset[str]) -> dict[str, float]:
         return {**self.model.scalar_outputs(), "newton_iterations": float(self._iterations)}

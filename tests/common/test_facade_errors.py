@@ -51,3 +51,41 @@ def test_an_output_that_cannot_be_computed_is_an_error_not_an_exception(bus_slav
     bus_slave._lazy_dirty = True
     assert bus_slave.do_step(0.1, 0.1)  # the error was reported once; the instance steps again
     assert math.isfinite(bus_slave.get_real([_reference(bus_slave, "attitude_V")])[0])
+
+
+def test_on_demand_outputs_are_computed_by_group_when_read(tmp_path: Path, monkeypatch) -> None:
+    """The structural facade's on-demand outputs come in groups (tip motion, root loads, momentum): reading the tip
+    computes neither the root loads nor the momentum; reading a root load computes the root loads once until the
+    next step or a feedthrough input makes them stale (the per-step cost of the loads is paid only by their
+    readers)."""
+    sys.path[:0] = [str(ROOT / "fmus" / "structure"), str(ROOT / "fmus" / "common")]
+    try:
+        import structure_fmu
+    finally:
+        del sys.path[:2]
+    slave = structure_fmu.ThermoflutterStructure(instance_name="structure", resources=str(tmp_path))
+    slave.setup_experiment(0.0, None, None)
+    slave.enter_initialization_mode()
+    slave.exit_initialization_mode()
+    calls = {"root_loads": 0, "momentum": 0}
+    for name in calls:
+        real = getattr(slave.model, name)
+
+        def counted(*args, _real=real, _name=name, **kw):
+            calls[_name] += 1
+            return _real(*args, **kw)
+
+        monkeypatch.setattr(slave.model, name, counted)
+    assert slave.do_step(0.0, 0.1)
+    slave.get_real([_reference(slave, "tip_V")])
+    assert calls == {"root_loads": 0, "momentum": 0}
+    root = [_reference(slave, "root_force_V"), _reference(slave, "root_moment_V")]
+    slave.get_real(root)
+    slave.get_real(root)
+    assert calls == {"root_loads": 1, "momentum": 0}
+    slave.set_real([_reference(slave, "base_acc_V")], [0.5])  # a feedthrough input: the loads are stale
+    with_base = slave.get_real(root)
+    assert calls["root_loads"] == 2 and with_base != [0.0, 0.0]
+    assert slave.do_step(0.1, 0.1)
+    slave.get_real([_reference(slave, "angular_momentum_V")])
+    assert calls == {"root_loads": 2, "momentum": 1}

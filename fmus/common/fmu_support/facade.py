@@ -95,6 +95,8 @@ class FacadeBase(Fmi2Slave):
         self._variable_names: dict[str, list[str]] = {}  # input/output array -> its FMI variable names
         self._feedthrough_inputs: set[str] = set()  # inputs that scalar outputs depend on at the same instant
         self._scalar_outputs: dict[str, float] = {}
+        self._scalar_group: dict[str, str] = {}  # scalar output -> its group, computed together on demand
+        self._stale_groups: set[str] = set()  # groups whose values predate the state or the feedthrough inputs
         self._param_names: list[str] = []
         self._param_defaults: dict[str, Any] = {}
         self._schema = ParameterSchema(self.MODEL_ID, ())
@@ -190,8 +192,21 @@ class FacadeBase(Fmi2Slave):
                 nested=False,
             )
 
-    def _scalar_output(self, name: str, unit: str, description: str) -> None:
+    @property
+    def _lazy_dirty(self) -> bool:
+        """Some on-demand scalar outputs are stale (set True: all of them, after a step, a restore or a feedthrough
+        input; each group is recomputed when one of its outputs is read, :meth:`_update_lazy`)."""
+        return bool(self._stale_groups)
+
+    @_lazy_dirty.setter
+    def _lazy_dirty(self, stale: bool) -> None:
+        self._stale_groups = set(self._scalar_group.values()) if stale else set()
+
+    def _scalar_output(self, name: str, unit: str, description: str, group: str = "outputs") -> None:
+        """A scalar output computed on demand by :meth:`_lazy_scalars`, with the others of its ``group``."""
         self._scalar_outputs[name] = 0.0
+        self._scalar_group[name] = group
+        self._stale_groups.add(group)
         self.register_variable(
             Real(
                 name,
@@ -214,8 +229,8 @@ class FacadeBase(Fmi2Slave):
         self._set_mask = np.zeros(n, dtype=bool)
         self._lazy_mask = np.zeros(n, dtype=bool)
         self._feedthrough_mask = np.zeros(n, dtype=bool)
-        self._plans_get: dict[tuple, tuple[Any, bool] | None] = {}
-        self._plans_set: dict[tuple, tuple[Any, bool] | None] = {}
+        self._plans_get: dict[tuple, tuple[Any, Any] | None] = {}
+        self._plans_set: dict[tuple, tuple[Any, Any] | None] = {}
         self._scalar_vr: dict[str, int] = {}
         by_name = {v.name: vr for vr, v in self.vars.items()}
         for store, settable in ((self._inputs, True), (self._outputs, False)):
@@ -229,12 +244,15 @@ class FacadeBase(Fmi2Slave):
                     self._set_mask[vr0 : vr0 + len(arr)] = True
         for name in self._feedthrough_inputs:
             self._feedthrough_mask[by_name[name]] = True
+        self._groups = sorted(set(self._scalar_group.values()))
+        self._group_of = np.full(n, -1, dtype=np.intp)  # the group index of a scalar output's value reference
         for name, value in self._scalar_outputs.items():
             vr = by_name[name]
             self._scalar_vr[name] = vr
             self._real[vr] = value
             self._get_mask[vr] = True
             self._lazy_mask[vr] = True
+            self._group_of[vr] = self._groups.index(self._scalar_group[name])
         self._input_block = self._block([by_name[v] for n in self._inputs for v in self._variable_names[n]])
         self._output_block = self._block([by_name[v] for n in self._outputs for v in self._variable_names[n]])
 
@@ -259,9 +277,10 @@ class FacadeBase(Fmi2Slave):
 
     _PLAN_CACHE_SIZE = 64
 
-    def _plan(self, vrs: list[int], mask: np.ndarray) -> tuple[Any, bool] | None:
-        """(index into the flat store, touches a lazy output (get) or a feedthrough input (set)) for a list of
-        value references that the fast path serves, else None. The index is a slice when the references are
+    def _plan(self, vrs: list[int], mask: np.ndarray) -> tuple[Any, Any] | None:
+        """(index into the flat store, the groups of the lazy outputs it reads (get: a frozenset) or whether it
+        sets a feedthrough input (set: a bool)) for a list of value references that the fast path serves, else
+        None. The index is a slice when the references are
         consecutive (an array variable in order), a gather array otherwise. Cached by the exact tuple of
         references: importers repeat the same lists every step."""
         key = tuple(vrs)
@@ -274,8 +293,11 @@ class FacadeBase(Fmi2Slave):
         if idx.size and idx.view(np.uintp).max() < len(self._real) and mask[idx].all():
             contiguous = idx.size == 1 or bool(np.all(np.diff(idx) == 1))
             index = slice(int(idx[0]), int(idx[-1]) + 1) if contiguous else idx
-            touches = self._lazy_mask if mask is self._get_mask else self._feedthrough_mask
-            plan = (index, bool(touches[idx].any()))
+            if mask is self._get_mask:
+                ids = self._group_of[idx]
+                plan = (index, frozenset(self._groups[int(g)] for g in np.unique(ids[ids >= 0])))
+            else:
+                plan = (index, bool(self._feedthrough_mask[idx].any()))
         if len(cache) < self._PLAN_CACHE_SIZE:
             cache[key] = plan
         return plan
@@ -286,9 +308,9 @@ class FacadeBase(Fmi2Slave):
         plan = self._plan(vrs, self._get_mask)
         if plan is None:
             return self._slow_get(vrs, Real, float, math.nan)
-        index, lazy = plan
-        if lazy and self._lazy_dirty and self.model is not None:
-            self._update_lazy()
+        index, groups = plan
+        if groups and self.model is not None and not groups.isdisjoint(self._stale_groups):
+            self._update_lazy(groups & self._stale_groups)
         return self._real[index].tolist()
 
     def set_real(self, vrs: list[int], values: list[float]) -> None:
@@ -371,30 +393,35 @@ class FacadeBase(Fmi2Slave):
             except Exception as exc:
                 self._callback_error(f"set{kind.__name__}: {exc}")
 
-    def _update_lazy(self) -> None:
-        """Compute the on-demand scalar outputs. No exception may leave it (it runs inside fmi2GetReal, where
-        pythonfmu turns one into fmi2Fatal and releases the instance): a model that cannot give them (e.g. base
-        rotation of a spinning boom set as an input) logs the error, the outputs read NaN, and the next doStep is
-        refused with the message."""
+    def _update_lazy(self, groups: set[str] | frozenset[str] | None = None) -> None:
+        """Compute the stale on-demand scalar outputs of ``groups`` (None: all stale groups). No exception may
+        leave it (it runs inside fmi2GetReal, where pythonfmu turns one into fmi2Fatal and releases the instance):
+        a model that cannot give them (an output its model raises on) logs the error, the outputs read NaN, and
+        the next doStep is refused with the message."""
+        wanted = frozenset(self._stale_groups if groups is None else groups)
         try:
-            self._scalar_outputs.update(self._lazy_scalars())  # every scalar output is computed on demand
+            self._scalar_outputs.update(self._lazy_scalars(wanted))
         except Exception as exc:
             t = getattr(self.model, "t", math.nan)
             self._callback_error(f"outputs at t = {t!r} s cannot be computed: {exc}")
-            for name in self._scalar_outputs:
-                self._scalar_outputs[name] = math.nan
-        self._lazy_dirty = False
+            for name, group in self._scalar_group.items():
+                if group in wanted:
+                    self._scalar_outputs[name] = math.nan
+        self._stale_groups -= wanted
         if self._real is not None:
             for name, vr in self._scalar_vr.items():
-                self._real[vr] = self._scalar_outputs[name]
+                if self._scalar_group[name] in wanted:
+                    self._real[vr] = self._scalar_outputs[name]
 
     def _scalar(self, name: str) -> float:
-        if self._lazy_dirty and self.model is not None:  # importers may read outputs before initialization
-            self._update_lazy()
+        group = self._scalar_group.get(name)
+        if group in self._stale_groups and self.model is not None:  # importers may read before initialization
+            self._update_lazy({group})
         return self._scalar_outputs[name]
 
-    def _lazy_scalars(self) -> dict[str, float]:
-        """Scalar outputs that are computed only when an importer reads them (after a step or restore)."""
+    def _lazy_scalars(self, groups: frozenset[str]) -> dict[str, float]:
+        """The scalar outputs of ``groups``, computed only when an importer reads one of them (after a step, a
+        restore or a feedthrough input); a facade may return more than asked."""
         return {}
 
     def _changed_parameters(self, exc: Exception) -> str:
