@@ -13,17 +13,24 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 
 
-@pytest.fixture
-def bus_slave(tmp_path: Path):
-    sys.path[:0] = [str(ROOT / "fmus" / "bus"), str(ROOT / "fmus" / "common")]
+def _initialized(folder: str, module: str, cls: str, tmp_path: Path):
+    """An FMU facade class of fmus/<folder>/<module>.py instantiated in this process and initialized at t = 0."""
+    import importlib
+
+    sys.path[:0] = [str(ROOT / "fmus" / folder), str(ROOT / "fmus" / "common")]
     try:
-        import bus_fmu
+        slave = getattr(importlib.import_module(module), cls)(instance_name=folder, resources=str(tmp_path))
     finally:
         del sys.path[:2]
-    slave = bus_fmu.ThermoflutterBus(instance_name="bus", resources=str(tmp_path))
     slave.setup_experiment(0.0, None, None)
     slave.enter_initialization_mode()
     slave.exit_initialization_mode()
+    return slave
+
+
+@pytest.fixture
+def bus_slave(tmp_path: Path):
+    slave = _initialized("bus", "bus_fmu", "ThermoflutterBus", tmp_path)
     assert slave.do_step(0.0, 0.1)
     return slave
 
@@ -58,15 +65,7 @@ def test_on_demand_outputs_are_computed_by_group_when_read(tmp_path: Path, monke
     computes neither the root loads nor the momentum; reading a root load computes the root loads once until the
     next step or a feedthrough input makes them stale (the per-step cost of the loads is paid only by their
     readers)."""
-    sys.path[:0] = [str(ROOT / "fmus" / "structure"), str(ROOT / "fmus" / "common")]
-    try:
-        import structure_fmu
-    finally:
-        del sys.path[:2]
-    slave = structure_fmu.ThermoflutterStructure(instance_name="structure", resources=str(tmp_path))
-    slave.setup_experiment(0.0, None, None)
-    slave.enter_initialization_mode()
-    slave.exit_initialization_mode()
+    slave = _initialized("structure", "structure_fmu", "ThermoflutterStructure", tmp_path)
     calls = {"root_loads": 0, "momentum": 0}
     for name in calls:
         real = getattr(slave.model, name)

@@ -418,12 +418,14 @@ class BeamModel:
         c = self.base_rate if base_rate is None else self.rate_vector(base_rate)
         bb = self._base_in_body(b, self.t) if np.any(b) else None
         gyro = self._gyroscopic(c, self.t)
-        r: FloatArray = self.K_root @ self.u + self.M_root @ self.a - self.G_root @ self.loads
-        clamp_rest: FloatArray = self.M_root @ self.a - self.G_root @ self.loads  # the clamp rows without K_rf u
+        inertia, thermal = self.M_root @ self.a, self.G_root @ self.loads
+        r: FloatArray = self.K_root @ self.u + inertia - thermal
+        clamp_rest: FloatArray = inertia - thermal  # the clamp rows without K_rf u
         free_rows: FloatArray = self._M_op @ self.a + self._C_op @ self.v - self.G @ self.loads
         if bb is not None:
-            r += self.base_root @ bb
-            clamp_rest += self.base_root @ bb
+            base_part = self.base_root @ bb
+            r += base_part
+            clamp_rest += base_part
             free_rows -= self.base_load @ bb
         if self.Omega != 0.0:
             spin = self.Omega * (self.G_spin_root @ self.v) + self.Omega**2 * (self.K_spin_root @ self.u)
@@ -431,8 +433,9 @@ class BeamModel:
             clamp_rest += spin
             free_rows += (self.K - self.K_E) @ self.u
         if gyro is not None:  # the couple is a load on the boom: its clamp share enters the clamp rows too
-            r -= self.gyro_root @ gyro
-            clamp_rest -= self.gyro_root @ gyro
+            couple = self.gyro_root @ gyro
+            r -= couple
+            clamp_rest -= couple
             free_rows -= self.gyro_load @ gyro
         if external is not None:
             free_rows -= np.asarray(external, dtype=float).reshape(self.n_free)

@@ -29,16 +29,15 @@ from thermoflutter.analysis.spacecraft import base_map
 FloatArray = npt.NDArray[np.float64]
 
 
-def _newmark_operators(beam: BeamModel, h: float) -> tuple[FloatArray, FloatArray]:
-    """(K_eff^-1, K_eff) of the boom's Newmark step (dense; the boom is not spinning)."""
-    keff = beam.K + (2.0 / h) * beam.C + (4.0 / h**2) * beam.M
-    return sla.inv(keff), keff
+def _effective_inverse(beam: BeamModel, h: float) -> FloatArray:
+    """K_eff^-1 of the boom's Newmark step (dense; the boom is not spinning)."""
+    return np.asarray(sla.inv(beam.K + (2.0 / h) * beam.C + (4.0 / h**2) * beam.M))
 
 
 def apparent_inertia(beam: BeamModel, h: float) -> FloatArray:
     """Z (5 x 5, beam_fe.BASE_MOTION coordinates): the change of the boom's root reactions (momentum form) per unit
     base acceleration, within one Newmark step of size ``h`` from a given state."""
-    inv, _ = _newmark_operators(beam, h)
+    inv = _effective_inverse(beam, h)
     mr = -beam.base_load  # (M_full R)_f; the boom's load from the base motion is -(M_full R)_f b
     response = -(inv @ mr)  # du1/db
     # r = (M_full R)_f^T a1 + R^T M R b + R_f^T C v1, with da1/db = 4/h^2 du1/db and dv1/db = 2/h du1/db
@@ -65,7 +64,7 @@ def explicit_amplification(beam: BeamModel, bus: BusModel, h: float) -> float:
     p = bus.params
     n = beam.n_free
     e = base_map(p.r_attach)
-    inv, _ = _newmark_operators(beam, h)
+    inv = _effective_inverse(beam, h)
     mr = -beam.base_load
     c0, c1 = 4.0 / h**2, 2.0 / h
     # boom: u1 = K_eff^-1 (M (c0 u + 4/h v + a) + C (c1 u + v) - (M R)_f E q''_n)

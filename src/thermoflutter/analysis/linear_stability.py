@@ -80,26 +80,24 @@ def linear_stability(thermal_params, beam_params, section=None, n_modes: int = 4
 
 
 class LinearModel:
-    """The linearized system B x' = A(zeta) x of :func:`linear_stability`, built once: A depends on the boom's modal
-    damping ratio zeta only through the modal damping block, which is linear in zeta (modal_damping_matrix), so the
-    damping boundary (:func:`critical_modal_damping`) costs one eigenvalue problem per trial zeta."""
+    """The linearized system B x' = A(zeta) x of :func:`linear_stability`, built once for the boom's own zeta: A
+    depends on the modal damping ratio only through the damping block, which is linear in zeta
+    (modal_damping_matrix), so the damping boundary (:meth:`critical_damping`) costs one eigenvalue problem per
+    trial zeta."""
 
     def __init__(self, thermal_params, beam_params, section, n_modes: int, bus_params) -> None:
         from beam_fe import BeamModel
         from thermal_fe import ThermalModel
 
         th = ThermalModel(dataclasses.replace(thermal_params, theta=1.0, newton_tol=1e-8))
-        unit = 0.5  # any zeta in (0, 1): the modal damping block is linear in it
-        beams = [BeamModel(dataclasses.replace(beam_params, zeta=z), section=section) for z in (0.0, unit)]
-        beam = beams[0]
+        beam = BeamModel(beam_params, section=section)
         if beam.Omega != 0.0:
             raise ValueError("linear_stability is for the non-spinning boom (Omega = 0)")
         T, u = coupled_steady_state(th, beam)
         n_st = beam.n_stations
         L, _l0 = th.load_operator()
         if bus_params is None:
-            S, G = np.asarray(beam.S), beam.G
-            dampings = [b.C for b in beams]
+            S, G, C = np.asarray(beam.S), beam.G, beam.C
             omega, phi = beam.eigensolution(n_modes)
             omega_ref = float(omega[0])
             z = u
@@ -107,11 +105,10 @@ class LinearModel:
             from bus_dynamics import BusModel
             from thermoflutter.analysis.spacecraft import BeamOnBus
 
-            systems = [BeamOnBus(b, BusModel(bus_params)) for b in beams]
-            S, G = systems[0].S, systems[0].G
-            dampings = [sys_.C for sys_ in systems]
-            omega, phi = systems[0].mode_basis(n_modes)
-            omega_ref = systems[0].first_boom_frequency()
+            system = BeamOnBus(beam, BusModel(bus_params))
+            S, G, C = system.S, system.G, system.C
+            omega, phi = system.mode_basis(n_modes)
+            omega_ref = system.first_boom_frequency()
             z = np.concatenate([u, np.zeros(2)])
         S_V = S[:n_st]
         m = omega.size
@@ -126,12 +123,40 @@ class LinearModel:
         A[nT + m :, :nT] = phi.T @ (G @ L.toarray())
         A[nT + m :, nT : nT + m] = -np.diag(omega**2)
         self.A = A
-        self.damping_0 = phi.T @ dampings[0] @ phi  # the controller's Kd (with a bus), no modal damping
-        self.damping_1 = (phi.T @ dampings[1] @ phi - self.damping_0) / unit  # the modal damping per unit zeta
+        self.zeta = float(beam_params.zeta)
+        self.damping = phi.T @ C @ phi  # the projected damping at the boom's own zeta
+        self._split: tuple[np.ndarray, np.ndarray] | None = None  # (without modal damping, per unit zeta)
+        self._rebuild = (beam_params, section, bus_params, phi)
         self.block = slice(nT + m, nT + 2 * m)
         self.omega_ref = omega_ref
         self.T_mean = float(np.mean(T))
         self.tip = float(beam.tip["tip_V"] @ u)
+
+    def _damping_at(self, zeta: float) -> np.ndarray:
+        """The projected damping at another zeta: the part without modal damping (the controller's Kd with a bus)
+        plus zeta times the modal damping per unit zeta, from two structures built on the first call (a zeta > 0
+        costs the boom's full eigensolution)."""
+        if zeta == self.zeta:
+            return self.damping
+        if self._split is None:
+            from beam_fe import BeamModel
+
+            beam_params, section, bus_params, phi = self._rebuild
+            unit = 0.5  # any zeta in (0, 1): the modal damping block is linear in it
+            dampings = []
+            for z in (0.0, unit):
+                beam = BeamModel(dataclasses.replace(beam_params, zeta=z), section=section)
+                if bus_params is None:
+                    dampings.append(beam.C)
+                else:
+                    from bus_dynamics import BusModel
+                    from thermoflutter.analysis.spacecraft import BeamOnBus
+
+                    dampings.append(BeamOnBus(beam, BusModel(bus_params)).C)
+            without = phi.T @ dampings[0] @ phi
+            self._split = (without, (phi.T @ dampings[1] @ phi - without) / unit)
+        without, per_unit = self._split
+        return without + zeta * per_unit
 
     def critical_damping(self, rtol: float = 1e-6, max_iterations: int = 12) -> float:
         """The thermal-flutter boundary in damping: the boom's modal damping ratio zeta at which the flutter
@@ -157,7 +182,7 @@ class LinearModel:
 
     def solve(self, zeta: float) -> LinearStability:
         A = self.A.copy()
-        A[self.block, self.block] = -(self.damping_0 + zeta * self.damping_1)
+        A[self.block, self.block] = -self._damping_at(zeta)
         lam = np.linalg.eigvals(A)
         w = self.omega_ref
         near = lam[np.abs(np.abs(lam.imag) - w) < 0.05 * w]

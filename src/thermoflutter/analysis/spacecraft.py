@@ -87,13 +87,12 @@ class BeamOnBus:
         rigid_t = self.E.T @ beam.rigid_free.T
         self.C: FloatArray = np.block([[beam.C, zeros], [rigid_t @ beam.C, p.Kd * np.eye(2)]])
         self.G: FloatArray = np.vstack([beam.G, self.E.T @ beam.G_root[:n_base] + rigid_t @ beam.G])
-        self.M_sym, self.K_sym = self.M, self.K  # symmetric: modes and angular momentum
         ns = beam.n_stations
         attitude = np.zeros((2 * ns, 2))
         attitude[:ns, 0] = attitude[ns:, 1] = 1.0
         self.S: FloatArray = np.hstack([beam.S, attitude])  # sun-frame slopes: the boom's plus the attitude
-        self._massive = np.any(self.M_sym != 0.0, axis=1)
-        self._lu: dict[float, Any] = {}
+        self._massive = np.any(self.M != 0.0, axis=1)
+        self._plans: dict[float, Any] = {}
         self.t = 0.0
         self.u: FloatArray = np.zeros(self.n_free)
         self.v: FloatArray = np.zeros(self.n_free)
@@ -132,14 +131,14 @@ class BeamOnBus:
         K_eff = [[K_b, B], [C_r, D]] with B = 4/dt^2 (M_full R)_f E."""
         r = np.asarray(rhs, dtype=float)
         n = self.n_beam
-        plan = self._lu.get(dt)
+        plan = self._plans.get(dt)
         if plan is None:
-            if len(self._lu) >= 8:
-                self._lu.pop(next(iter(self._lu)))
+            if len(self._plans) >= 8:
+                self._plans.pop(next(iter(self._plans)))
             keff = self.effective_matrix(dt)
             coupling, rows = keff[:n, n:], keff[n:, :n]
             x = np.column_stack([self.beam.effective_solve(dt, coupling[:, j]) for j in range(2)])
-            plan = self._lu[dt] = (rows, x, sla.lu_factor(keff[n:, n:] - rows @ x))
+            plan = self._plans[dt] = (rows, x, sla.lu_factor(keff[n:, n:] - rows @ x))
         rows, x, schur = plan
         y = self.beam.effective_solve(dt, r[:n])
         q = sla.lu_solve(schur, r[n:] - rows @ y)
@@ -186,17 +185,24 @@ class BeamOnBus:
 
     def angular_momentum(self) -> FloatArray:
         """The system's angular momentum about the bus's centre of mass (small angles, per axis V, W) [N m s]:
-        E^T R^T M_full (u' + R E q')_full + J q' = the last two rows of M_sym z'."""
-        return (self.M_sym @ self.v)[self.n_beam :]
+        E^T R^T M_full (u' + R E q')_full + J q' = the last two rows of M z'."""
+        return (self.M @ self.v)[self.n_beam :]
 
     # --------------------------------------------------------------------------- modes
+    def _shifted_modes(self, count: int) -> tuple[FloatArray, FloatArray]:
+        """(omega^2, Phi) of the lowest ``count`` modes, Phi mass-normalized, rigid-body modes at omega^2 = 0. K is
+        singular for a free bus, so the problem is shifted: (K + s M) phi = (omega^2 + s) M phi, with s the clamped
+        boom's omega_1^2, which keeps it definite without changing the eigenvectors."""
+        shift = float(self.beam.eigensolution(1)[0][0]) ** 2
+        shifted, phi = eigensolve(self.K + shift * self.M, self.M, min(count, int(self._massive.sum())))
+        omega2 = shifted**2 - shift  # eigensolve gives sqrt(omega^2 + s)
+        omega2[np.abs(omega2) <= 1e-8 * shift] = 0.0
+        return omega2, phi
+
     def mode_basis(self, count: int) -> tuple[FloatArray, FloatArray]:
         """The lowest ``count`` modes of boom + bus, rigid-body modes included (omega = 0): (omega, Phi) with Phi
-        mass-normalized (Phi^T M Phi = I), for a modal expansion of the whole system (shifted as :meth:`modes`)."""
-        shift = float(self.beam.eigensolution(1)[0][0]) ** 2
-        shifted, phi = eigensolve(self.K_sym + shift * self.M_sym, self.M_sym, min(count, int(self._massive.sum())))
-        omega2 = shifted**2 - shift
-        omega2[np.abs(omega2) <= 1e-8 * shift] = 0.0
+        mass-normalized (Phi^T M Phi = I), for a modal expansion of the whole system."""
+        omega2, phi = self._shifted_modes(count)
         return np.sqrt(np.clip(omega2, 0.0, None)), phi
 
     def first_boom_frequency(self) -> float:
@@ -216,23 +222,19 @@ class BeamOnBus:
         K is singular for a free bus, so the problem is shifted: (K + s M) phi = (omega^2 + s) M phi, with s the
         clamped boom's omega_1^2, which keeps it definite without changing the eigenvectors."""
         count = int(count)
-        omega_c = float(self.beam.eigensolution(1)[0][0])
-        shift = omega_c**2
-        want = min(count + 2 + 6, int(self._massive.sum()))  # the rigid modes and whole degenerate clusters
-        shifted, phi = eigensolve(self.K_sym + shift * self.M_sym, self.M_sym, want)  # sqrt(omega^2 + s)
-        omega2 = shifted**2 - shift
-        rigid = np.abs(omega2) <= 1e-8 * shift
+        omega2, phi = self._shifted_modes(count + 2 + 6)  # the rigid modes and whole degenerate clusters
+        rigid = omega2 == 0.0
         n = self.n_beam
         # the bus rows take the DOF groups of the boom's root rotations psi_V, psi_W (lateral, transverse)
         fields = np.concatenate([self.beam.dof_field, [3, 4]])
         elastic = np.flatnonzero(~rigid)
         omega = np.sqrt(np.clip(omega2[elastic], 0.0, None))
-        shapes = separate_degenerate(self.M_sym, omega, phi[:, elastic], fields)[:, :count]
+        shapes = separate_degenerate(self.M, omega, phi[:, elastic], fields)[:, :count]
         omega = omega[:count]
-        shares = group_energy_shares(self.M_sym, shapes, fields)
+        shares = group_energy_shares(self.M, shapes, fields)
         out = []
         for k, (w, x) in enumerate(zip(omega, shapes.T, strict=True)):
-            kinetic = float(x @ self.M_sym @ x)
+            kinetic = float(x @ self.M @ x)
             out.append(
                 {
                     "omega_rad_s": float(w),
