@@ -24,7 +24,14 @@
  *    destructor and the later library destructor then see an empty pointer and touch nothing. The loader is
  *    linked with -z nodelete so that the handler stays valid after a host's dlclose;
  *  - keeps the host's SIGINT, SIGPIPE and SIGXFSZ dispositions across the interpreter's initialization (a
- *    C host stays interruptible with Ctrl-C).
+ *    C host stays interruptible with Ctrl-C);
+ *  - serves fmi2GetReal/fmi2SetReal of the plain input and output variables without entering Python: the FMU's
+ *    facade shares its flat store of Real values with the loader while it is instantiated (the value table,
+ *    fmus/common/fmu_support/value_table.py, the one place of its layout besides this file) and marks which
+ *    values are current; every other call (parameters, on-demand outputs not computed yet, inputs whose setting
+ *    has a side effect, unknown references) goes to the stock library unchanged. The values are the same
+ *    doubles either way. The component handed to the host is the loader's own (`instance`), which holds the
+ *    stock library's component and the table.
  *
  * Failures are reported through the host's logger (and stderr when it has none), and fmi2Instantiate
  * returns NULL.
@@ -39,6 +46,7 @@
 #include <link.h>
 #include <pthread.h>
 #include <signal.h>
+#include <stdint.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -262,6 +270,72 @@ static int load_stock(const fmi2CallbackFunctions *functions, fmi2String instanc
     return 0;
 }
 
+/* ------------------------------------------------------------------ the value table shared by the facade
+ * Layout (ABI 1) mirrored by fmu_support.value_table.ValueTable. The facade owns the memory; it fills the
+ * pointers and sets `enabled` once its store exists, and keeps `fresh` up to date as its on-demand outputs go
+ * stale and are recomputed. All FMI calls on one instance come from one thread at a time (FMI 2.0 §2.1.5), and
+ * the facade changes the table only inside such calls: no locking is needed. */
+#define VALUE_TABLE_ABI 1
+enum { KIND_PYTHON = 0, KIND_CURRENT = 1, KIND_GROUP = 2 }; /* get_kind: KIND_GROUP + g for group g */
+
+typedef struct {
+    uint64_t abi;             /* VALUE_TABLE_ABI */
+    uint64_t enabled;         /* 0: every call goes to the stock library */
+    uint64_t n;               /* value references 0 .. n - 1 */
+    uint64_t n_groups;        /* entries of fresh */
+    double *values;           /* values[vr] */
+    const uint8_t *get_kind;  /* KIND_PYTHON, KIND_CURRENT or KIND_GROUP + g (current while fresh[g] != 0) */
+    const uint8_t *set_plain; /* 1: an input the loader may write (setting it has no side effect in Python) */
+    const uint8_t *fresh;     /* fresh[g] != 0: the values of group g are current */
+} value_table;
+
+/* the component the host holds */
+typedef struct {
+    fmi2Component stock;
+    value_table *table; /* NULL: no table shared, or dropped after fmi2Fatal (Python may have freed it) */
+} instance;
+
+#define STOCK(c) (((instance *)(c))->stock)
+
+/* the instance being created by fmi2Instantiate (under load_lock) and the thread creating it: the facade's
+ * __init__ runs inside the stock fmi2Instantiate on that thread and shares its table then */
+static instance *pending = NULL;
+static pthread_t pending_thread;
+
+/* Called by the facade (through ctypes) while it is instantiated; 1 if the table was taken. */
+EXPORT int thermoflutter_share_values(value_table *table) {
+    if (table == NULL || table->abi != VALUE_TABLE_ABI) return 0;
+    if (pending == NULL || !pthread_equal(pending_thread, pthread_self())) return 0;
+    pending->table = table;
+    return 1;
+}
+
+static int table_ready(const value_table *t) { return t != NULL && t->enabled && t->values != NULL; }
+
+static int all_current(const value_table *t, const fmi2ValueReference vr[], size_t n) {
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] >= t->n) return 0;
+        uint8_t kind = t->get_kind[vr[i]];
+        if (kind == KIND_CURRENT) continue;
+        if (kind < KIND_GROUP || (uint64_t)(kind - KIND_GROUP) >= t->n_groups || !t->fresh[kind - KIND_GROUP]) return 0;
+    }
+    return 1;
+}
+
+static int all_plain(const value_table *t, const fmi2ValueReference vr[], size_t n) {
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] >= t->n || !t->set_plain[vr[i]]) return 0;
+    }
+    return 1;
+}
+
+/* a forwarded call's status; after fmi2Fatal the stock library may have released the Python instance, and with
+ * it the table's memory: the table is dropped */
+static fmi2Status checked(instance *inst, fmi2Status status) {
+    if (status == fmi2Fatal) inst->table = NULL;
+    return status;
+}
+
 static const int KEPT_SIGNALS[] = {SIGINT, SIGPIPE, SIGXFSZ};
 #define N_KEPT_SIGNALS (sizeof KEPT_SIGNALS / sizeof KEPT_SIGNALS[0])
 
@@ -284,13 +358,27 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, 
     if (!python_before) {
         for (size_t i = 0; i < N_KEPT_SIGNALS; i++) sigaction(KEPT_SIGNALS[i], NULL, &saved[i]);
     }
+    instance *inst = (instance *)calloc(1, sizeof *inst);
+    if (inst == NULL) {
+        pthread_mutex_unlock(&load_lock);
+        report(functions, instanceName, "out of memory");
+        return NULL;
+    }
+    pending = inst;
+    pending_thread = pthread_self();
     fmi2Component c = stock.fmi2Instantiate(instanceName, fmuType, fmuGUID, fmuResourceLocation, functions,
                                             visible, loggingOn);
+    pending = NULL;
     if (!python_before) {
         for (size_t i = 0; i < N_KEPT_SIGNALS; i++) sigaction(KEPT_SIGNALS[i], &saved[i], NULL);
     }
     pthread_mutex_unlock(&load_lock);
-    return c;
+    if (c == NULL) {
+        free(inst);
+        return NULL;
+    }
+    inst->stock = c;
+    return inst;
 }
 
 EXPORT const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
@@ -302,58 +390,86 @@ EXPORT const char *fmi2GetVersion(void) { return fmi2Version; }
 #define NOT_LOADED fmi2Error
 
 EXPORT void fmi2FreeInstance(fmi2Component c) {
-    if (LOADED() && c != NULL) stock.fmi2FreeInstance(c);
+    if (LOADED() && c != NULL) {
+        instance *inst = (instance *)c;
+        inst->table = NULL;
+        stock.fmi2FreeInstance(inst->stock);
+        free(inst);
+    }
 }
 
+/* every other function: the stock library's, on its own component */
 #define FORWARD(name, params, args)                                                                           \
-    EXPORT fmi2Status name params { return LOADED() ? stock.name args : NOT_LOADED; }
+    EXPORT fmi2Status name params {                                                                           \
+        if (!LOADED() || c == NULL) return NOT_LOADED;                                                        \
+        return checked((instance *)c, stock.name args);                                                       \
+    }
+
+EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]) {
+    if (!LOADED() || c == NULL) return NOT_LOADED;
+    instance *inst = (instance *)c;
+    const value_table *t = inst->table;
+    if (n > 0 && table_ready(t) && all_current(t, vr, n)) {
+        for (size_t i = 0; i < n; i++) v[i] = t->values[vr[i]];
+        return fmi2OK;
+    }
+    return checked(inst, stock.fmi2GetReal(inst->stock, vr, n, v));
+}
+
+EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real v[]) {
+    if (!LOADED() || c == NULL) return NOT_LOADED;
+    instance *inst = (instance *)c;
+    value_table *t = inst->table;
+    if (n > 0 && table_ready(t) && all_plain(t, vr, n)) {
+        for (size_t i = 0; i < n; i++) t->values[vr[i]] = v[i];
+        return fmi2OK;
+    }
+    return checked(inst, stock.fmi2SetReal(inst->stock, vr, n, v));
+}
 
 FORWARD(fmi2SetDebugLogging, (fmi2Component c, fmi2Boolean on, size_t n, const fmi2String categories[]),
-        (c, on, n, categories))
+        (STOCK(c), on, n, categories))
 FORWARD(fmi2SetupExperiment,
         (fmi2Component c, fmi2Boolean tolerance_defined, fmi2Real tolerance, fmi2Real start,
          fmi2Boolean stop_defined, fmi2Real stop),
-        (c, tolerance_defined, tolerance, start, stop_defined, stop))
-FORWARD(fmi2EnterInitializationMode, (fmi2Component c), (c))
-FORWARD(fmi2ExitInitializationMode, (fmi2Component c), (c))
-FORWARD(fmi2Terminate, (fmi2Component c), (c))
-FORWARD(fmi2Reset, (fmi2Component c), (c))
-FORWARD(fmi2GetReal, (fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]), (c, vr, n, v))
+        (STOCK(c), tolerance_defined, tolerance, start, stop_defined, stop))
+FORWARD(fmi2EnterInitializationMode, (fmi2Component c), (STOCK(c)))
+FORWARD(fmi2ExitInitializationMode, (fmi2Component c), (STOCK(c)))
+FORWARD(fmi2Terminate, (fmi2Component c), (STOCK(c)))
+FORWARD(fmi2Reset, (fmi2Component c), (STOCK(c)))
 FORWARD(fmi2GetInteger, (fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]),
-        (c, vr, n, v))
+        (STOCK(c), vr, n, v))
 FORWARD(fmi2GetBoolean, (fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean v[]),
-        (c, vr, n, v))
-FORWARD(fmi2GetString, (fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String v[]), (c, vr, n, v))
-FORWARD(fmi2SetReal, (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real v[]),
-        (c, vr, n, v))
+        (STOCK(c), vr, n, v))
+FORWARD(fmi2GetString, (fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String v[]), (STOCK(c), vr, n, v))
 FORWARD(fmi2SetInteger, (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer v[]),
-        (c, vr, n, v))
+        (STOCK(c), vr, n, v))
 FORWARD(fmi2SetBoolean, (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Boolean v[]),
-        (c, vr, n, v))
+        (STOCK(c), vr, n, v))
 FORWARD(fmi2SetString, (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String v[]),
-        (c, vr, n, v))
-FORWARD(fmi2GetFMUstate, (fmi2Component c, fmi2FMUstate *s), (c, s))
-FORWARD(fmi2SetFMUstate, (fmi2Component c, fmi2FMUstate s), (c, s))
-FORWARD(fmi2FreeFMUstate, (fmi2Component c, fmi2FMUstate *s), (c, s))
-FORWARD(fmi2SerializedFMUstateSize, (fmi2Component c, fmi2FMUstate s, size_t *size), (c, s, size))
+        (STOCK(c), vr, n, v))
+FORWARD(fmi2GetFMUstate, (fmi2Component c, fmi2FMUstate *s), (STOCK(c), s))
+FORWARD(fmi2SetFMUstate, (fmi2Component c, fmi2FMUstate s), (STOCK(c), s))
+FORWARD(fmi2FreeFMUstate, (fmi2Component c, fmi2FMUstate *s), (STOCK(c), s))
+FORWARD(fmi2SerializedFMUstateSize, (fmi2Component c, fmi2FMUstate s, size_t *size), (STOCK(c), s, size))
 FORWARD(fmi2SerializeFMUstate, (fmi2Component c, fmi2FMUstate s, fmi2Byte bytes[], size_t size),
-        (c, s, bytes, size))
+        (STOCK(c), s, bytes, size))
 FORWARD(fmi2DeSerializeFMUstate, (fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *s),
-        (c, bytes, size, s))
+        (STOCK(c), bytes, size, s))
 FORWARD(fmi2GetDirectionalDerivative,
         (fmi2Component c, const fmi2ValueReference unknown[], size_t n_unknown, const fmi2ValueReference known[],
          size_t n_known, const fmi2Real dv_known[], fmi2Real dv_unknown[]),
-        (c, unknown, n_unknown, known, n_known, dv_known, dv_unknown))
+        (STOCK(c), unknown, n_unknown, known, n_known, dv_known, dv_unknown))
 FORWARD(fmi2SetRealInputDerivatives,
         (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer order[], const fmi2Real v[]),
-        (c, vr, n, order, v))
+        (STOCK(c), vr, n, order, v))
 FORWARD(fmi2GetRealOutputDerivatives,
         (fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer order[], fmi2Real v[]),
-        (c, vr, n, order, v))
-FORWARD(fmi2DoStep, (fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_set_state), (c, t, h, no_set_state))
-FORWARD(fmi2CancelStep, (fmi2Component c), (c))
-FORWARD(fmi2GetStatus, (fmi2Component c, const fmi2StatusKind s, fmi2Status *v), (c, s, v))
-FORWARD(fmi2GetRealStatus, (fmi2Component c, const fmi2StatusKind s, fmi2Real *v), (c, s, v))
-FORWARD(fmi2GetIntegerStatus, (fmi2Component c, const fmi2StatusKind s, fmi2Integer *v), (c, s, v))
-FORWARD(fmi2GetBooleanStatus, (fmi2Component c, const fmi2StatusKind s, fmi2Boolean *v), (c, s, v))
-FORWARD(fmi2GetStringStatus, (fmi2Component c, const fmi2StatusKind s, fmi2String *v), (c, s, v))
+        (STOCK(c), vr, n, order, v))
+FORWARD(fmi2DoStep, (fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_set_state), (STOCK(c), t, h, no_set_state))
+FORWARD(fmi2CancelStep, (fmi2Component c), (STOCK(c)))
+FORWARD(fmi2GetStatus, (fmi2Component c, const fmi2StatusKind s, fmi2Status *v), (STOCK(c), s, v))
+FORWARD(fmi2GetRealStatus, (fmi2Component c, const fmi2StatusKind s, fmi2Real *v), (STOCK(c), s, v))
+FORWARD(fmi2GetIntegerStatus, (fmi2Component c, const fmi2StatusKind s, fmi2Integer *v), (STOCK(c), s, v))
+FORWARD(fmi2GetBooleanStatus, (fmi2Component c, const fmi2StatusKind s, fmi2Boolean *v), (STOCK(c), s, v))
+FORWARD(fmi2GetStringStatus, (fmi2Component c, const fmi2StatusKind s, fmi2String *v), (STOCK(c), s, v))

@@ -125,6 +125,7 @@ class ThermoflutterStructure(FacadeBase):
             self._scalar_output(f"frequency_hz[{k + 1}]", "Hz", f"natural frequency {k + 1}")
         self._start_time = 0.0
         self._frequencies: dict[str, float] = {}
+        self._motion: dict[str, Any] | None = None
 
     def setup_experiment(self, start_time: float, stop_time: float | None, tolerance: float | None) -> None:
         self._start_time = float(start_time)
@@ -164,6 +165,10 @@ class ThermoflutterStructure(FacadeBase):
         out = self.model.outputs()
         self._outputs["slope_V"][:] = out["slope_V"]
         self._outputs["slope_W"][:] = out["slope_W"]
+        self._motion = out  # the tip motion of the same state, for the on-demand outputs
+
+    def _after_restore(self) -> None:
+        self._motion = None
 
     def _lazy_scalars(self, groups: frozenset[str]) -> dict[str, float]:
         """From the model's present state (also right after a restore), the groups asked for: the tip motion and
@@ -171,7 +176,7 @@ class ThermoflutterStructure(FacadeBase):
         outputs' declared direct feedthrough) and the boom's momentum ("momentum")."""
         out: dict[str, float] = {}
         if "outputs" in groups:
-            motion = self.model.outputs()
+            motion = self._motion if self._motion is not None else self.model.outputs()
             out.update({name: float(motion[name]) for name in ("tip_V", "tip_W", "tip_U", "tip_twist")})
             out.update(self._frequencies)
         if "root" in groups:

@@ -55,11 +55,11 @@ class ThermalFacade(FacadeBase):
             "wall temperature around the mid-span section (phi_j = 2 pi (j - 1) / n_phi from +Y toward +Z)",
             label="node",
         )
-        self._scalar_output("T_max", "K", "maximum wall temperature")
-        self._scalar_output("T_min", "K", "minimum wall temperature")
-        self._scalar_output("absorbed_power", "W", "absorbed solar power")
-        self._scalar_output("emitted_power", "W", "net radiated power")
-        self._scalar_output("newton_iterations", "1", "Newton iterations of the last step")
+        self._scalar_output("T_max", "K", "maximum wall temperature", "range")
+        self._scalar_output("T_min", "K", "minimum wall temperature", "range")
+        self._scalar_output("absorbed_power", "W", "absorbed solar power", "power")
+        self._scalar_output("emitted_power", "W", "net radiated power", "power")
+        self._scalar_output("newton_iterations", "1", "Newton iterations of the last step", "solver")
         self._iterations = 0
 
     def _build_model(self, params: dict[str, Any]) -> ThermalModel:
@@ -83,9 +83,16 @@ class ThermalFacade(FacadeBase):
         self._iterations = self.model.step(dt, *self._slopes())
 
     def _refresh_outputs(self) -> None:
-        out = self.model.outputs()
-        for name in ("T_mean", "T_pert", "N_T", "M_T_V", "M_T_W", "T_ring"):
-            self._outputs[name][:] = out[name]
+        self.model.station_outputs(self._outputs)  # straight into the FMU's output store
 
     def _lazy_scalars(self, groups: frozenset[str]) -> dict[str, float]:
-        return {**self.model.scalar_outputs(), "newton_iterations": float(self._iterations)}
+        """The groups asked for: the temperature range ("range"), the absorbed and radiated powers ("power", which
+        evaluate the solar load) and the Newton iterations of the last step ("solver")."""
+        out: dict[str, float] = {}
+        if "range" in groups:
+            out.update(self.model.temperature_range())
+        if "power" in groups:
+            out.update(self.model.powers())
+        if "solver" in groups:
+            out["newton_iterations"] = float(self._iterations)
+        return out

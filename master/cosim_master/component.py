@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
+
+Reader = Callable[[], np.ndarray]  # a prepared get of fixed references: their values now (a new array)
+Writer = Callable[[np.ndarray], None]  # a prepared set of fixed references
 
 
 class StepRejected(RuntimeError):
@@ -49,3 +54,17 @@ class Component(Protocol):
     def free_state(self, state: Any) -> None: ...
 
     def terminate(self) -> None: ...
+
+
+def reader(component: Component, refs: np.ndarray) -> Reader:
+    """A prepared ``get`` of ``refs``: the component's own (``component.reader(refs)``, which can fix buffers and
+    call arguments once), else ``component.get`` bound to ``refs``. The master and the runner read every field and
+    every recorded output through one each, made when the run starts."""
+    make = getattr(component, "reader", None)
+    return make(refs) if make is not None else functools.partial(component.get, refs)
+
+
+def writer(component: Component, refs: np.ndarray) -> Writer:
+    """A prepared ``set`` of ``refs`` (``component.writer(refs)`` when it has one, else ``component.set``)."""
+    make = getattr(component, "writer", None)
+    return make(refs) if make is not None else functools.partial(component.set, refs)

@@ -106,7 +106,7 @@ class CoSimulation:
             comp.enter_initialization(t0, parameters.get(name, {}))
             for f in self.topology.into[name]:
                 if f.src in done:
-                    comp.set(f.dst_refs, self.components[f.src].get(f.src_refs))
+                    self.iteration.write[f.name](self.iteration.read[f.name]())
             comp.exit_initialization()
             done.add(name)
         self.initialize(t0)
@@ -116,7 +116,7 @@ class CoSimulation:
         self.memory.t = float(t0)
         self.time_control.restart()
         for f in self.fields:
-            self.memory.latest[f.name] = self.components[f.src].get(f.src_refs)
+            self.memory.latest[f.name] = self.iteration.read[f.name]()
 
     def step(self, h: float, end: float | None = None) -> StepRecord:
         """Advance every component by one macro step h; returns the step record.

@@ -14,6 +14,7 @@ import itertools
 import re
 import shutil
 import tempfile
+import time
 import weakref
 import zipfile
 from collections.abc import Callable
@@ -175,6 +176,7 @@ class FmpyComponent:
     """A co-simulation FMU driven through fmpy's low-level :class:`FMU2Slave`."""
 
     def __init__(self, name: str, fmu_path: str | Path, unzip_dir: str | Path | None = None) -> None:
+        t0 = time.perf_counter()
         self.name = name
         self.fmu_path = Path(fmu_path)
         self.model_description = _read_model_description(self.fmu_path)
@@ -211,7 +213,8 @@ class FmpyComponent:
             modelIdentifier=cs.modelIdentifier,
             instanceName=name,
         )
-        self._buffers: dict[bytes, tuple[Any, np.ndarray]] = {}
+        self._readers: dict[bytes, Callable[[], np.ndarray]] = {}  # get/set plans by the references' bytes
+        self._writers: dict[bytes, Callable[[np.ndarray], None]] = {}
         self._raw: dict[str, Any] = _NotInstantiated(self)
         self._c = None
         self._released = False
@@ -219,6 +222,9 @@ class FmpyComponent:
         self._n_logged = 0
         self._n_errors = 0
         self._fatal = False
+        # wall time of the setup's parts [s]: reading the model description and extracting (load), instantiating
+        # with the parameters (instantiate: the FMU's Python class), initializing (the solver's build)
+        self.setup_times = {"load": time.perf_counter() - t0, "instantiate": 0.0, "initialize": 0.0}
 
     # ----------------------------------------------------------------------------- logging
     def _log(
@@ -268,32 +274,52 @@ class FmpyComponent:
     def reference(self, variable: str) -> int:
         return int(self.variable(variable).valueReference)
 
-    def _buffer(self, refs: np.ndarray) -> tuple[Any, np.ndarray]:
+    def _vr_array(self, refs: np.ndarray) -> Any:
+        return (ctypes.c_uint * len(refs))(*[int(r) for r in refs])
+
+    def reader(self, refs: np.ndarray) -> Callable[[], np.ndarray]:
+        """A prepared ``fmi2GetReal`` of ``refs``: the reference array, the value buffer and its pointer are made
+        once; each call makes the FMI call and returns a copy of the buffer."""
+        vr, n = self._vr_array(refs), len(refs)
+        buf = np.zeros(n)
+        ptr = buf.ctypes.data_as(_DOUBLE_P)
+
+        def read() -> np.ndarray:
+            errors = self._n_errors
+            # pythonfmu FMUs report a refused value by logging an error
+            if self._raw["fmi2GetReal"](self._c, vr, n, ptr) > _WARNING or self._n_errors > errors:
+                raise self._error("rejected fmi2GetReal")
+            return buf.copy()
+
+        return read
+
+    def writer(self, refs: np.ndarray) -> Callable[[np.ndarray], None]:
+        """A prepared ``fmi2SetReal`` of ``refs``: the values are copied into a buffer made once."""
+        vr, n = self._vr_array(refs), len(refs)
+        buf = np.zeros(n)
+        ptr = buf.ctypes.data_as(_DOUBLE_P)
+
+        def write(values: np.ndarray) -> None:
+            buf[:] = values
+            errors = self._n_errors
+            if self._raw["fmi2SetReal"](self._c, vr, n, ptr) > _WARNING or self._n_errors > errors:
+                raise self._error("rejected fmi2SetReal")
+
+        return write
+
+    def _plan(self, plans: dict[bytes, Any], refs: np.ndarray, make: Callable[[np.ndarray], Any]) -> Any:
         key = np.asarray(refs, dtype=np.int64).tobytes()
-        hit = self._buffers.get(key)
-        if hit is None:
-            vr = (ctypes.c_uint * len(refs))(*[int(r) for r in refs])
-            hit = (vr, np.zeros(len(refs)))
-            self._buffers[key] = hit
-        return hit
+        plan = plans.get(key)
+        if plan is None:
+            plan = plans[key] = make(refs)
+        return plan
 
     def set(self, refs: np.ndarray, values: np.ndarray) -> None:
-        vr, _ = self._buffer(refs)
-        vals = np.ascontiguousarray(values, dtype=float)
-        errors = self._n_errors
-        if self._raw["fmi2SetReal"](self._c, vr, len(refs), vals.ctypes.data_as(_DOUBLE_P)) > _WARNING:
-            raise self._error("rejected fmi2SetReal")
-        if self._n_errors > errors:  # pythonfmu FMUs report a refused value by logging an error
-            raise self._error("rejected fmi2SetReal")
+        self._plan(self._writers, refs, self.writer)(values)
 
     def get(self, refs: np.ndarray) -> np.ndarray:
-        vr, buf = self._buffer(refs)
-        errors = self._n_errors
-        if self._raw["fmi2GetReal"](self._c, vr, len(refs), buf.ctypes.data_as(_DOUBLE_P)) > _WARNING:
-            raise self._error("rejected fmi2GetReal")
-        if self._n_errors > errors:
-            raise self._error("rejected fmi2GetReal")
-        return buf.copy()
+        values: np.ndarray = self._plan(self._readers, refs, self.reader)()
+        return values
 
     def _bind_raw_calls(self) -> None:
         """The hot calls (get/set real, doStep, FMU state) go straight to the ctypes functions that fmpy has
@@ -319,6 +345,7 @@ class FmpyComponent:
             if var.causality != "parameter":
                 raise KeyError(f"variable {pname!r} of component {self.name!r} is a {var.causality}, not a parameter")
         errors = self._n_errors
+        t0 = time.perf_counter()
         try:
             self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
             self._instantiated = True
@@ -338,15 +365,20 @@ class FmpyComponent:
                     self.slave.setString(vr, [str(value)])
         except Exception as exc:
             raise self._error("failed to enter initialization") from exc
+        finally:
+            self.setup_times["instantiate"] += time.perf_counter() - t0
         if self._n_errors > errors:  # a refused parameter value is logged as an error
             raise self._error("refused a parameter")
 
     def exit_initialization(self) -> None:
         errors = self._n_errors
+        t0 = time.perf_counter()
         try:
             self.slave.exitInitializationMode()
         except Exception as exc:
             raise self._error("failed to initialize") from exc
+        finally:
+            self.setup_times["initialize"] += time.perf_counter() - t0
         if self._n_errors > errors:  # an FMU may report a failed initialization by logging an error
             raise self._error("failed to initialize")
 

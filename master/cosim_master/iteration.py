@@ -46,7 +46,7 @@ import numpy as np
 
 from .acceleration import Acceleration
 from .checkpoint import Checkpoint, MasterMemory
-from .component import Component
+from .component import Component, reader, writer
 from .options import CouplingOptions
 from .records import CouplingError, StepRecord, Timers
 from .topology import Field, FloatArray, Topology
@@ -73,6 +73,9 @@ class CouplingIteration:
         self.timers = timers
         # the values pass 1 of the last implicit attempt delivered to the iterated fields (the predictor)
         self.prediction: dict[str, FloatArray] = {}
+        # every field's prepared get (at its source) and set (at its destination)
+        self.read = {f.name: reader(components[f.src], f.src_refs) for f in topology.fields}
+        self.write = {f.name: writer(components[f.dst], f.dst_refs) for f in topology.fields}
 
     def attempt(self, t: float, h: float) -> StepRecord:
         """One macro step attempt from t (state and master memory at t); does not advance the time."""
@@ -94,9 +97,8 @@ class CouplingIteration:
         old = dict(latest)
         t0 = _time.perf_counter()
         for name in topo.order:
-            comp = self.components[name]
             for f in topo.into[name]:
-                comp.set(f.dst_refs, latest[f.name] if gs else old[f.name])
+                self.write[f.name](latest[f.name] if gs else old[f.name])
             self._do_step(name, t, h)
             if gs:
                 for f in topo.out_of[name]:
@@ -136,11 +138,10 @@ class CouplingIteration:
                         source[f.name] = next_input[topo.slices[f.name]]
                 delivered: dict[str, FloatArray] = {}
                 for name in topo.order:
-                    comp = self.components[name]
                     t0 = _time.perf_counter()
                     for f in topo.into[name]:
                         x = source[f.name]
-                        comp.set(f.dst_refs, x)
+                        self.write[f.name](x)
                         delivered[f.name] = x
                     timers.exchange += _time.perf_counter() - t0
                     self._do_step(name, t, h)
@@ -159,8 +160,9 @@ class CouplingIteration:
                 ok = True
                 for f in topo.iterated:
                     new = source[f.name]
-                    diff = float(np.linalg.norm(new - delivered[f.name]))
-                    norm = float(np.linalg.norm(new))
+                    d = new - delivered[f.name]
+                    diff = math.sqrt(float(d @ d))  # = np.linalg.norm for a 1-D array, bit for bit, without its wrapper
+                    norm = math.sqrt(float(new @ new))
                     res[f.name] = diff / norm if norm > 0 else (0.0 if diff == 0 else math.inf)
                     if not (diff <= opts.atol or diff <= opts.rtol * norm):
                         ok = False
@@ -208,7 +210,7 @@ class CouplingIteration:
 
     def _get_finite(self, f: Field, t: float, k: int) -> FloatArray:
         """The outputs of field f; non-finite values are an error naming the component and the variables."""
-        values: FloatArray = self.components[f.src].get(f.src_refs)
+        values: FloatArray = self.read[f.name]()
         if not np.isfinite(values).all():
             bad = [f"{v} = {float(val)!r}" for v, val in zip(f.src_vars, values, strict=True) if not math.isfinite(val)]
             step = self.memory.step_index + 1

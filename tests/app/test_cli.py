@@ -288,8 +288,8 @@ def test_ctrl_c_stops_after_the_step_and_keeps_every_row(dist: Path, tmp_path: P
 
 
 def test_a_killed_run_leaves_complete_rows(dist: Path, tmp_path: Path) -> None:
-    """SIGKILL cannot be handled: the CSV is line-buffered, so what is on disk is every row written so far,
-    each one complete."""
+    """SIGKILL cannot be handled: the CSV goes to the file in blocks of whole rows (at least every
+    observers.FLUSH_INTERVAL_S), so what is on disk is every row up to a recent step, each one complete."""
     import signal
     import time
 

@@ -95,7 +95,8 @@ def test_every_fmu_carries_the_loader(dist: Path) -> None:
 
 
 def test_loader_exports_only_the_fmi_functions(dist: Path, tmp_path: Path) -> None:
-    """The loader's dynamic symbol table holds the FMI 2.0 functions and nothing else (``nm -D``)."""
+    """The loader's dynamic symbol table holds the FMI 2.0 functions and, besides them, only the entry through
+    which a facade shares its value table (``nm -D``)."""
     nm = shutil.which("nm")
     if nm is None:
         pytest.skip("no nm (binutils) on this machine")
@@ -105,6 +106,8 @@ def test_loader_exports_only_the_fmi_functions(dist: Path, tmp_path: Path) -> No
         [nm, "-D", "--defined-only", str(tmp_path / "loader.so")], capture_output=True, text=True, check=True
     ).stdout
     names = {line.split()[-1] for line in out.splitlines() if line.strip()}
+    assert "thermoflutter_share_values" in names
+    names.discard("thermoflutter_share_values")
     assert names and all(n.startswith("fmi2") for n in names), sorted(names)
     assert {"fmi2Instantiate", "fmi2DoStep", "fmi2GetFMUstate", "fmi2SerializeFMUstate"} <= names
     assert len(names) == 34  # the common and co-simulation functions of FMI 2.0

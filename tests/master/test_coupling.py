@@ -519,3 +519,37 @@ def test_explicit_step_doubling_retries_from_the_values_at_t(scheme: str) -> Non
 
     h, after_rejections = first_step(0.5)
     assert first_step(h) == (h, after_rejections)
+
+
+def test_prepared_reads_and_writes_serve_components_with_and_without_their_own() -> None:
+    """The master reads and writes every field through a prepared accessor (cosim_master.component.reader/writer):
+    a component's own ``reader``/``writer`` when it has them, else its ``get``/``set``; the run is the same."""
+    from cosim_master.component import reader, writer
+
+    plain = LinearComponent("a", 1.0, 0.5)
+    plain.z = 2.5
+    assert reader(plain, np.array([1]))().tolist() == [2.5]
+    writer(plain, np.array([0]))(np.array([0.75]))
+    assert plain.u == 0.75
+
+    class Prepared(LinearComponent):
+        made: list[str] = []
+
+        def reader(self, refs):
+            self.made.append(f"reader {refs.tolist()}")
+            return lambda: self.get(refs)
+
+        def writer(self, refs):
+            self.made.append(f"writer {refs.tolist()}")
+            return lambda values: self.set(refs, values)
+
+    def run(cls):
+        comps = {"a": cls("a", 1.0, 0.5, f=1.0), "b": cls("b", 2.0, -0.3, f=0.2)}
+        conns = [Connection("a", "z", "b", "u"), Connection("b", "z", "a", "u")]
+        co = CoSimulation(comps, conns, CouplingOptions(rtol=1e-12))
+        co.setup(0.0, {})
+        co.run(0.0, 1.0, 0.1)
+        return comps["a"].z, comps["b"].z
+
+    assert run(Prepared) == run(LinearComponent)
+    assert sorted(Prepared.made) == ["reader [1]", "reader [1]", "writer [0]", "writer [0]"]  # made once, at the start

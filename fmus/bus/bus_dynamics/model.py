@@ -39,7 +39,8 @@ class BusModel:
         f = np.asarray(loads, dtype=float).ravel()
         if f.shape != (len(LOADS),):
             raise ValueError(f"loads must have {len(LOADS)} entries {LOADS}, got {f.size}")
-        return f[2:] + self.params.r_attach * f[:2]
+        moment: FloatArray = f[2:] + self.params.r_attach * f[:2]
+        return moment
 
     def _control(self, theta: FloatArray, rate: FloatArray) -> FloatArray:
         return -self.params.Kp * theta - self.params.Kd * rate
@@ -89,7 +90,8 @@ class BusModel:
 
     def angular_momentum(self) -> FloatArray:
         """J theta' per axis [N m s]."""
-        return self.J * self.rate
+        momentum: FloatArray = self.J * self.rate
+        return momentum
 
     def get_state(self) -> dict[str, float | FloatArray]:
         return {"t": float(self.t), "theta": self.theta.copy(), "rate": self.rate.copy(), "acc": self.acc.copy()}

@@ -25,6 +25,7 @@ from pythonfmu.enums import Fmi2Status
 
 from parameter_schema import ParameterError, ParameterSchema
 
+from . import value_table
 from .fmi_parameters import fmi_description, fmi_value, solver_values
 from .state_codec import decode_state, encode_state
 
@@ -68,14 +69,16 @@ def _untext(arr: Any) -> str:
 
 
 class _State(dict):
-    """An FMU state (the object behind an ``fmi2FMUstate`` handle). It is never modified after
-    ``fmi2GetFMUstate``, so its serialized form is computed once: fmpy (like most importers) calls
-    ``fmi2SerializedFMUstateSize`` and then ``fmi2SerializeFMUstate``, which both need the bytes. ``outputs``
-    (in memory only, never serialized): the instance that took the state and its array outputs, which
-    restoring it there copies back instead of recomputing them (scalar outputs are lazy: recomputed from the
-    restored model on demand)."""
+    """An FMU state (the object behind an ``fmi2FMUstate`` handle): ``model``, the solver's state, and (for the
+    serialized form) ``inputs``, the input arrays by name. Its values never change after ``fmi2GetFMUstate``, so
+    its serialized form is computed once: fmpy (like most importers) calls ``fmi2SerializedFMUstateSize`` and then
+    ``fmi2SerializeFMUstate``, which both need the bytes. ``local`` (in memory only, never serialized): the
+    instance that took the state and the input and array-output blocks of its store, which restoring the state
+    there copies back in two assignments (the array outputs are those ``_refresh_outputs`` would compute; scalar
+    outputs are lazy: recomputed from the restored model on demand); ``inputs`` is made from them only when the
+    state is serialized."""
 
-    __slots__ = ("blob", "outputs")
+    __slots__ = ("blob", "local")
 
 
 class FacadeBase(Fmi2Slave):
@@ -96,13 +99,17 @@ class FacadeBase(Fmi2Slave):
         self._feedthrough_inputs: set[str] = set()  # inputs that scalar outputs depend on at the same instant
         self._scalar_outputs: dict[str, float] = {}
         self._scalar_group: dict[str, str] = {}  # scalar output -> its group, computed together on demand
+        self._all_groups: frozenset[str] = frozenset()
         self._stale_groups: set[str] = set()  # groups whose values predate the state or the feedthrough inputs
         self._param_names: list[str] = []
         self._param_defaults: dict[str, Any] = {}
         self._schema = ParameterSchema(self.MODEL_ID, ())
         self.failed_message = ""
-        self._lazy_dirty = True
         self._real: np.ndarray | None = None  # flat store of the array/scalar variables, by value reference
+        # the store shared with the FMU's native loader, which then serves plain gets and sets itself (None: no
+        # loader, every call comes here; fmu_support.value_table)
+        self._table = value_table.share(getattr(self, "resources", None), type(self).__name__)
+        self._lazy_dirty = True
         self._mode = "instantiated"  # -> "initialization" -> "step"
         # an error in a callback that cannot return a status (pythonfmu signals errors only by exceptions,
         # which are fatal): logged at once, and the next doStep is discarded with it
@@ -200,12 +207,15 @@ class FacadeBase(Fmi2Slave):
 
     @_lazy_dirty.setter
     def _lazy_dirty(self, stale: bool) -> None:
-        self._stale_groups = set(self._scalar_group.values()) if stale else set()
+        self._stale_groups = set(self._all_groups) if stale else set()
+        if self._table is not None and self._real is not None:
+            self._table.mark(slice(None), not stale)
 
     def _scalar_output(self, name: str, unit: str, description: str, group: str = "outputs") -> None:
         """A scalar output computed on demand by :meth:`_lazy_scalars`, with the others of its ``group``."""
         self._scalar_outputs[name] = 0.0
         self._scalar_group[name] = group
+        self._all_groups = frozenset(self._scalar_group.values())
         self._stale_groups.add(group)
         self.register_variable(
             Real(
@@ -233,9 +243,12 @@ class FacadeBase(Fmi2Slave):
         self._plans_set: dict[tuple, tuple[Any, Any] | None] = {}
         self._scalar_vr: dict[str, int] = {}
         by_name = {v.name: vr for vr, v in self.vars.items()}
+        self._input_slices: dict[str, slice] = {}
         for store, settable in ((self._inputs, True), (self._outputs, False)):
             for name, arr in list(store.items()):
                 vr0 = by_name[self._variable_names[name][0]]
+                if settable:
+                    self._input_slices[name] = slice(vr0, vr0 + len(arr))
                 view = self._real[vr0 : vr0 + len(arr)]
                 view[:] = arr
                 store[name] = view
@@ -253,8 +266,26 @@ class FacadeBase(Fmi2Slave):
             self._get_mask[vr] = True
             self._lazy_mask[vr] = True
             self._group_of[vr] = self._groups.index(self._scalar_group[name])
+        # each group's scalar outputs: their value references and names, for writing them into the store
+        self._group_members: dict[str, tuple[list[int], list[str]]] = {g: ([], []) for g in self._groups}
+        for name, vr in self._scalar_vr.items():
+            members = self._group_members[self._scalar_group[name]]
+            members[0].append(vr)
+            members[1].append(name)
         self._input_block = self._block([by_name[v] for n in self._inputs for v in self._variable_names[n]])
         self._output_block = self._block([by_name[v] for n in self._outputs for v in self._variable_names[n]])
+        if self._table is not None:
+            self._share_store()
+
+    def _share_store(self) -> None:
+        """Hand the store to the loader: the array variables and scalar inputs are always current, an on-demand
+        output is current while its group is fresh; the inputs without feedthrough are plain to set."""
+        kinds = np.where(self._get_mask, value_table.KIND_CURRENT, value_table.KIND_PYTHON)
+        lazy = self._lazy_mask
+        kinds[lazy] = value_table.KIND_GROUP + self._group_of[lazy]
+        plain = self._set_mask & ~self._feedthrough_mask
+        self._table.bind(self._real, kinds, plain, len(self._groups))
+        self._table.mark([i for i, g in enumerate(self._groups) if g not in self._stale_groups], True)
 
     def _block(self, vrs: list[int]) -> tuple[Any, np.ndarray]:
         """(index, value references) of a group of array variables in the flat store: a slice when they are
@@ -269,7 +300,7 @@ class FacadeBase(Fmi2Slave):
         """``name = value`` of the first non-finite variable of a block, or None when all are finite."""
         index, vrs = block
         values = self._real[index]
-        if np.isfinite(values).all():
+        if math.isfinite(np.add.reduce(values)) or np.isfinite(values).all():  # the sum: one pass, no temporary
             return None
         k = int(np.flatnonzero(~np.isfinite(values))[0])
         vr = int(vrs[k])
@@ -409,9 +440,12 @@ class FacadeBase(Fmi2Slave):
                     self._scalar_outputs[name] = math.nan
         self._stale_groups -= wanted
         if self._real is not None:
-            for name, vr in self._scalar_vr.items():
-                if self._scalar_group[name] in wanted:
-                    self._real[vr] = self._scalar_outputs[name]
+            values = self._scalar_outputs
+            for group in wanted:
+                vrs, names = self._group_members[group]
+                self._real[vrs] = [values[name] for name in names]
+            if self._table is not None:  # the values are in the store before the loader may serve them
+                self._table.mark([self._groups.index(g) for g in wanted], True)
 
     def _scalar(self, name: str) -> float:
         group = self._scalar_group.get(name)
@@ -523,11 +557,31 @@ class FacadeBase(Fmi2Slave):
         if self.model is None:
             self.log(f"{self.MODEL_ID}: getFMUstate before initialization: the state is empty", Fmi2Status.error)
             return _State(__error__=_text("getFMUstate was called before initialization"))
-        state = _State(model=self.model.get_state(), inputs={k: v.copy() for k, v in self._inputs.items()})
-        state.outputs = (self, self._real[self._output_block[0]].copy())
+        state = _State(model=self.model.get_state())
+        state.local = (self, self._real[self._input_block[0]].copy(), self._real[self._output_block[0]].copy())
         return state
 
+    def _input_arrays(self, block: np.ndarray) -> dict[str, np.ndarray]:
+        """The input arrays by name of a saved input block (the serialized form of a state)."""
+        store = np.zeros_like(self._real)
+        store[self._input_block[0]] = block
+        return {name: store[where].copy() for name, where in self._input_slices.items()}
+
     def _set_fmu_state(self, state: dict[str, Any]) -> None:
+        local = getattr(state, "local", None)
+        if local is not None and local[0] is self:  # taken here, from this store: nothing to validate
+            try:
+                self.model.set_state(state["model"])
+                self._real[self._input_block[0]] = local[1]
+                self._real[self._output_block[0]] = local[2]
+                self._after_restore()
+                self._lazy_dirty = True
+                self.failed_message = ""
+                self._pending_error = ""
+            except Exception as exc:
+                self.failed_message = f"{self.MODEL_ID}: setFMUstate rejected the state: {exc}"
+                self.log(self.failed_message, Fmi2Status.error)
+            return
         try:
             if "__error__" in state:
                 raise ValueError(_untext(state["__error__"]))
@@ -542,11 +596,8 @@ class FacadeBase(Fmi2Slave):
             self.model.set_state(state["model"])
             for k, v in inputs.items():
                 self._inputs[k][:] = v
-            owner, outputs = getattr(state, "outputs", (None, None))
-            if owner is self:  # taken here: its array outputs are those _refresh_outputs would compute
-                self._real[self._output_block[0]] = outputs
-            else:  # deserialized: recompute them from the model state
-                self._refresh_outputs()
+            self._refresh_outputs()  # a deserialized state (or another instance's): outputs from the model state
+            self._after_restore()
             self._lazy_dirty = True
             self.failed_message = ""
             self._pending_error = ""
@@ -558,6 +609,9 @@ class FacadeBase(Fmi2Slave):
     def _fmu_state_to_bytes(cls, state: dict[str, Any]) -> bytes:
         blob = getattr(state, "blob", None)
         if blob is None:
+            local = getattr(state, "local", None)
+            if local is not None and "inputs" not in state:
+                state["inputs"] = local[0]._input_arrays(local[1])
             blob = encode_state(state, cls.MODEL_ID)
             if isinstance(state, _State):
                 state.blob = blob
@@ -582,3 +636,6 @@ class FacadeBase(Fmi2Slave):
 
     def _refresh_outputs(self) -> None:  # pragma: no cover - abstract
         raise NotImplementedError
+
+    def _after_restore(self) -> None:
+        """A state was restored (the array outputs are the state's): drop what a facade keeps of the last step."""

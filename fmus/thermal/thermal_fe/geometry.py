@@ -63,24 +63,23 @@ def flux_factor(beta: float, slope_V: npt.ArrayLike, coupled: bool = True) -> np
     Equals |s - (s.t) t| for the unit tangent t = (1, V', 0)/sqrt(1 + V'^2) of the deformed axis.
     """
     slope_V = np.asarray(slope_V, dtype=float)
-    if coupled:
-        return np.cos(beta - slope_V)
-    return np.full(slope_V.shape, np.cos(beta))
+    factor: npt.NDArray[np.float64] = np.cos(beta - slope_V) if coupled else np.full(slope_V.shape, np.cos(beta))
+    return factor
 
 
 def flux_factor_slope_derivative(beta: float, slope_V: npt.ArrayLike, coupled: bool = True) -> npt.NDArray[np.float64]:
     """d c_beta / d V' = sin(beta - V') (coupled) or 0 (uncoupled)."""
     slope_V = np.asarray(slope_V, dtype=float)
-    if coupled:
-        return np.sin(beta - slope_V)
-    return np.zeros(slope_V.shape)
+    derivative: npt.NDArray[np.float64] = np.sin(beta - slope_V) if coupled else np.zeros(slope_V.shape)
+    return derivative
 
 
 def slope_in_sun_frame(slope: npt.ArrayLike, attitude: float) -> npt.NDArray[np.float64]:
     """The boom's slope in the sun's (inertial) frame from its slope relative to the spacecraft and the
     spacecraft's small attitude angle in the same plane: slope + attitude, so the flux factor becomes
     cos(beta - dV/dx - theta_bus) (issue 13: the spacecraft turns the clamp). The one place of this sum."""
-    return np.asarray(slope, dtype=float) + float(attitude)
+    turned: npt.NDArray[np.float64] = np.asarray(slope, dtype=float) + float(attitude)
+    return turned
 
 
 def wall_point(phi: npt.ArrayLike, R: float) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
@@ -96,4 +95,5 @@ def subsolar_angle(Omega: float, t: float) -> float:
 
 def wrap_angle(a: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """Wrap an angle (array) to [-pi, pi) (a scalar angle gives a NumPy float64 scalar)."""
-    return np.mod(np.asarray(a, dtype=float) + np.pi, 2.0 * np.pi) - np.pi
+    wrapped: npt.NDArray[np.float64] = np.mod(np.asarray(a, dtype=float) + np.pi, 2.0 * np.pi) - np.pi
+    return wrapped

@@ -73,6 +73,8 @@ _KRONECKER_RATE_LIMIT = 1e-4  # ring-mean (Kronecker) chord matrix while its add
 # relative change of 1e-6 in its rho c h / dt term changes that rate by ~1e-6 of itself, nothing next to the
 # refresh threshold _CONTRACTION_LIMIT. 1e-6 covers grids of up to ~4e9 steps.
 CHORD_DT_RTOL = 1e-6
+#: the station (and mid-span ring) outputs of :meth:`ThermalModel.station_outputs`, the thermal FMU's array outputs
+STATION_OUTPUTS = ("T_mean", "T_pert", "N_T", "M_T_V", "M_T_W", "T_ring")
 
 
 def chord_serves(dt: float, dt_factorized: float) -> bool:
@@ -618,31 +620,44 @@ class ThermalModel:
         """Station outputs: T_mean, T_c, T_s (T ~ T_mean + T_c cos(phi) + T_s sin(phi)),
         T_pert = hypot(T_c, T_s), N_T, M_T_V = pi E alpha_T R^2 h T_c, M_T_W = pi E alpha_T R^2 h T_s; and
         T_ring, the nodal temperatures around the mid-span section (station n_x // 2, at phi_nodes)."""
+        n, m = self.n_stations, self.n_phi
+        out = {name: np.empty(m if name == "T_ring" else n) for name in (*STATION_OUTPUTS, "T_c", "T_s")}
+        self.station_outputs(out)
+        return out
+
+    def station_outputs(self, out: Mapping[str, FloatArray]) -> None:
+        """Write the station outputs of :meth:`outputs` into the arrays ``out[name]`` (for ``name`` in
+        :data:`STATION_OUTPUTS`, and T_c, T_s when ``out`` has them): an FMU's output store, without temporaries."""
         Tm = self.T.reshape(self.n_stations, self.n_phi)
-        T_mean = Tm @ self._w0 / (2.0 * np.pi)
-        T_c = Tm @ self._wc / np.pi
-        T_s = Tm @ self._ws / np.pi
-        loads = self._Lmat @ self.T + self._Loffset
+        np.matmul(Tm, self._w0, out=out["T_mean"])
+        out["T_mean"] /= 2.0 * np.pi
+        T_c = Tm @ self._wc
+        T_c /= np.pi
+        T_s = Tm @ self._ws
+        T_s /= np.pi
+        np.hypot(T_c, T_s, out=out["T_pert"])
+        if "T_c" in out:
+            out["T_c"][:] = T_c
+            out["T_s"][:] = T_s
+        loads = self._Lmat @ self.T
+        loads += self._Loffset
         n = self.n_stations
-        return {
-            "T_mean": T_mean,
-            "T_c": T_c,
-            "T_s": T_s,
-            "T_pert": np.hypot(T_c, T_s),
-            "N_T": loads[:n].copy(),
-            "M_T_V": loads[n : 2 * n].copy(),
-            "M_T_W": loads[2 * n :].copy(),
-            "T_ring": Tm[self.n_stations // 2].copy(),
-        }
+        out["N_T"][:] = loads[:n]
+        out["M_T_V"][:] = loads[n : 2 * n]
+        out["M_T_W"][:] = loads[2 * n :]
+        out["T_ring"][:] = Tm[self.n_stations // 2]
 
     def scalar_outputs(self) -> dict[str, float]:
         """Scalar diagnostics: T_max, T_min (K), absorbed_power, emitted_power (W)."""
-        return {
-            "T_max": float(self.T.max()),
-            "T_min": float(self.T.min()),
-            "absorbed_power": self._absorbed(),
-            "emitted_power": self._emitted(),
-        }
+        return {**self.temperature_range(), **self.powers()}
+
+    def temperature_range(self) -> dict[str, float]:
+        """T_max, T_min (K): the extremes of the nodal wall temperatures."""
+        return {"T_max": float(self.T.max()), "T_min": float(self.T.min())}
+
+    def powers(self) -> dict[str, float]:
+        """absorbed_power (the solar load at the present slopes) and emitted_power (net radiation), W."""
+        return {"absorbed_power": self._absorbed(), "emitted_power": self._emitted()}
 
     def energy(self) -> dict[str, float]:
         """stored = 1^T C T (J), absorbed = 1^T F_sol(V'_prev, t) (W), emitted = 1^T F_rad(T) (W)."""

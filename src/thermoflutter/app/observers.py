@@ -2,8 +2,9 @@
 start, for every recorded row, for every macro step of the co-simulation and at its end.
 
 * :class:`ArrayRecorder`: the recorded rows in memory (numpy arrays; :func:`thermoflutter.simulate`);
-* :class:`CsvWriter`: the results CSV (``time [s]``, then ``component.variable [unit]``), line-buffered so
-  that a run that is killed leaves complete rows up to its last step;
+* :class:`CsvWriter`: the results CSV (``time [s]``, then ``component.variable [unit]``), written in blocks of
+  whole rows at least every :data:`FLUSH_INTERVAL_S` of wall time, so that a run that is killed leaves complete
+  rows up to a step at most that long before the kill;
 * :class:`IterationLog`: one row per coupling pass (residual of every fed-back field, pass wall time);
 * :class:`StepLog`: one row per macro step (step size, passes, sub-steps, rejected attempts, error estimate,
   IQN-ILS columns, wall time and each component's doStep time).
@@ -14,7 +15,9 @@ The logs are written progressively, like preCICE's convergence and iteration log
 from __future__ import annotations
 
 import csv
+import io
 import math
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
@@ -23,7 +26,11 @@ import numpy as np
 
 from cosim_master import StepRecord
 
-__all__ = ["ArrayRecorder", "CsvWriter", "IterationLog", "RunObserver", "RunStart", "StepLog"]
+__all__ = ["FLUSH_INTERVAL_S", "ArrayRecorder", "CsvWriter", "IterationLog", "RunObserver", "RunStart", "StepLog"]
+
+#: the longest wall time a written row waits in memory before it reaches its CSV file: a run killed even by SIGKILL
+#: leaves every row written up to this long before the kill, and only whole rows
+FLUSH_INTERVAL_S = 0.25
 
 
 @dataclass(frozen=True)
@@ -89,27 +96,53 @@ class ArrayRecorder(RunObserver):
 
 
 class _CsvLog(RunObserver):
-    """A line-buffered CSV file: every row reaches the file whole as it is written, so that a run that is killed
-    (even by SIGKILL) leaves complete rows up to its last step. Opened at the first row (a log's columns
-    depend on the first record)."""
+    """A CSV file written in blocks of whole rows: the rows gather in memory and go to the file in one ``write``
+    of an unbuffered file at least every :data:`FLUSH_INTERVAL_S` seconds of wall time (checked at every row),
+    and when the log is closed (the end of a run, an error, Ctrl-C). A run that is killed, even by SIGKILL,
+    leaves complete rows up to at most :data:`FLUSH_INTERVAL_S` before the kill, never a partial row. (One
+    ``write`` per row, as a line-buffered file makes, cost more than the row's formatting.) Opened at the first
+    row (a log's columns depend on the first record)."""
 
     def __init__(self, path: Path | str) -> None:
         self.path = Path(path)
-        self._f: IO[str] | None = None
+        self._f: IO[str] | None = None  # the rows not yet in the file
+        self._file: IO[bytes] | None = None
         self._w: Any = None
+        self._flushed = 0.0
 
     def _open(self, header: list[str], lineterminator: str = "\r\n") -> Any:
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._f = open(self.path, "w", newline="", buffering=1)
+        self._file = open(self.path, "wb", buffering=0)
+        self._f = io.StringIO(newline="")
         self._w = csv.writer(self._f, lineterminator=lineterminator)
         self._w.writerow(header)
+        self._flush()
         return self._w
 
+    def _row_written(self) -> None:
+        """After every row: the block goes to the file once it is :data:`FLUSH_INTERVAL_S` old."""
+        if time.monotonic() - self._flushed >= FLUSH_INTERVAL_S:
+            self._flush()
+
+    def _flush(self) -> None:
+        if self._f is None or self._file is None:
+            return
+        block = self._f.getvalue().encode()
+        self._f.seek(0)
+        self._f.truncate()
+        view = memoryview(block)
+        while view:  # a regular file takes the whole block at once; a short write is continued
+            view = view[self._file.write(view) or 0 :]
+        self._flushed = time.monotonic()
+
     def close(self) -> None:
-        if self._f is not None:
-            self._f.flush()
-            self._f.close()
-            self._f = None
+        if self._file is not None:
+            try:
+                self._flush()
+            finally:
+                self._file.close()
+                self._file = None
+                self._f = None
 
 
 class CsvWriter(_CsvLog):
@@ -127,6 +160,7 @@ class CsvWriter(_CsvLog):
         if self._f is not None:
             self._f.write(repr(float(t)) + "," + ",".join(map(repr, values.tolist())) + "\n")
             self.rows += 1
+            self._row_written()
 
 
 class IterationLog(_CsvLog):
@@ -172,6 +206,7 @@ class IterationLog(_CsvLog):
                         *[repr(res.get(k, math.nan)) for k in self._fields],
                     ]
                 )
+        self._row_written()
 
 
 class StepLog(_CsvLog):
@@ -224,3 +259,4 @@ class StepLog(_CsvLog):
                 " ".join(repr(x) for x in rec.substep_sizes) if rec.substeps > 1 else "",
             ]
         )
+        self._row_written()

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from cosim_master import CoSimulation, CouplingError, CouplingOptions, StepRecord, StepRejected, TimeGrid
+from cosim_master.component import reader
 from cosim_master.fmpy_component import FmpyComponent, FmuError
 from cosim_master.timegrid import grid_step
 from thermoflutter.app.extras import progress_bar
@@ -341,10 +342,13 @@ def _quarters(stamps: dict[int, float], marks: set[int], quarter: int) -> list[f
     return [1e3 * (stamps[q1] - stamps[first]) / quarter, 1e3 * (stamps[last] - stamps[q3]) / quarter]
 
 
-def timing_table(timers, wall: float, steps: int, setup: float) -> dict[str, Any]:
+def timing_table(
+    timers, wall: float, steps: int, setup: float, setup_parts: dict[str, float] | None = None
+) -> dict[str, Any]:
     """Where the time went: per component doStep, exchange (get/set), FMU state, acceleration, the rest of the
     master (Python bookkeeping), sampling and CSV output, and the setup (loading, instantiating and initializing
-    the FMUs), in seconds, milliseconds per step and share of the wall time."""
+    the FMUs), in seconds, milliseconds per step and share of the wall time; ``setup_parts`` (summed over the
+    components) add rows ``setup: <part>`` inside the setup row."""
     rows = {f"{c} doStep": t for c, t in timers.do_step.items()}
     rows["get/set coupled variables"] = timers.exchange
     rows["FMU state get/set/free"] = timers.state
@@ -352,6 +356,8 @@ def timing_table(timers, wall: float, steps: int, setup: float) -> dict[str, Any
     rows["master bookkeeping"] = max(0.0, timers.total - sum(rows.values()))
     rows["sampling the outputs, CSV"] = max(0.0, wall - timers.total - setup)
     rows["setup (load, instantiate, initialize)"] = setup
+    for part, t in (setup_parts or {}).items():
+        rows[f"setup: {part}"] = t
     return {
         name: {
             "s": t,
@@ -390,13 +396,17 @@ def _run_cosim(
         co.setup(opts.start, prepared.parameters)
         t_setup = time.perf_counter() - t_start
         refs = {c: np.array([comps[c].reference(v) for cc, v in rec_vars if cc == c], dtype=np.int64) for c in comps}
-        slots = {c: [i for i, (cc, _v) in enumerate(rec_vars) if cc == c] for c in comps}
+        # one prepared get per component of its recorded outputs, into their columns
+        reads = [
+            (np.array([i for i, (cc, _v) in enumerate(rec_vars) if cc == c], dtype=np.intp), reader(comps[c], refs[c]))
+            for c in comps
+            if len(refs[c])
+        ]
         values = np.zeros(len(rec_vars))
 
         def sample() -> np.ndarray:
-            for c in comps:
-                if len(refs[c]):
-                    values[slots[c]] = comps[c].get(refs[c])
+            for slots, read in reads:
+                values[slots] = read()
             return values
 
         _write_first(record, opts.start, sample())
@@ -422,7 +432,12 @@ def _run_cosim(
         co.run(opts.start, opts.stop, opts.step, on_step=on_step)
     finally:
         if co is not None:
-            stats["timing"] = timing_table(co.timers, time.perf_counter() - t_start, stats["steps"], t_setup)
+            parts = {
+                "load (model description, extraction)": sum(c.setup_times["load"] for c in comps.values()),
+                "instantiate (FMU classes, parameters)": sum(c.setup_times["instantiate"] for c in comps.values()),
+                "initialize (solver build)": sum(c.setup_times["initialize"] for c in comps.values()),
+            }
+            stats["timing"] = timing_table(co.timers, time.perf_counter() - t_start, stats["steps"], t_setup, parts)
         for c in comps.values():
             try:
                 c.terminate()

@@ -1,0 +1,123 @@
+"""Benchmark (issue 14): what a coupled co-simulation step costs beyond the FE work it does, and what a short run
+pays for its setup, side by side in one run on this machine.
+
+    python benchmarks/bench_overhead.py [--dist dist] [--repeats 3]
+
+Prints, on the HST boom at beta = 80 deg (Gauss–Seidel, rtol 1e-8, 0.1 s macro steps):
+
+* the co-simulation's cost per macro step through the FMUs, from whole ``thermoflutter run`` processes with the
+  setup removed, (t_100s - t_10s) / 900;
+* the in-process FE floor of the same passes: thermal step + beam step (thermal_fe, beam_fe), times the coupling
+  passes per step, best of the repeats;
+* their ratio (issue 14: <= 1.5, goal 1.3);
+* a 100 s co-simulation, setup included, beside the 100 s monolithic Newton–Newmark run (issue 14: ratio <= 1.0),
+  with the setup's parts from the run's own timing table.
+
+Every timed quantity is the best of ``--repeats`` runs taken in turn (co-simulation, monolithic, floor), so that a
+slow period of a shared machine weighs on all of them alike.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from thermoflutter.app.build import build_all
+
+TF = [str(Path(sys.executable).with_name("thermoflutter"))]  # the console script of this environment
+
+
+def whole_run(ssp: Path, stop: float, coupling: str, out: Path) -> tuple[float, dict]:
+    """Wall time of one ``thermoflutter run`` process and its JSON summary."""
+    cmd = [*TF, "run", str(ssp), "--stop", str(stop), "--step", "0.1", "--coupling", coupling, "--rtol", "1e-8"]
+    cmd += ["--set", "thermal.beta=80deg", "--out", str(out), "--json"]
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    wall = time.perf_counter() - t0
+    if proc.returncode:
+        raise SystemExit(f"{' '.join(cmd)} failed: {proc.stderr.strip()[-400:]}")
+    return wall, json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def fe_floor_per_pass(steps: int = 300) -> float:
+    """Seconds of one thermal step + one beam step in process (best of three blocks of ``steps``)."""
+    from beam_fe import BeamModel, BeamParams
+    from thermal_fe import ThermalModel, ThermalParams
+
+    th = ThermalModel(ThermalParams(beta=math.radians(80.0)))
+    z = np.full(th.n_stations, 1e-3)
+    th.initialize(0.0, z, z)
+    beam = BeamModel(BeamParams())
+    loads = np.ones(3 * beam.n_stations)
+    beam.initialize(0.0, loads)
+    for _ in range(20):
+        th.step(0.1, z, z)
+        beam.step(0.1, loads)
+    best = math.inf
+    for _ in range(3):
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            th.step(0.1, z, z)
+        t1 = time.perf_counter()
+        for _ in range(steps):
+            beam.step(0.1, loads)
+        best = min(best, (t1 - t0 + time.perf_counter() - t1) / steps)
+    return best
+
+
+def _cores() -> int:
+    import os
+
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--dist", default="dist")
+    ap.add_argument("--repeats", type=int, default=3)
+    args = ap.parse_args()
+    dist = Path(args.dist)
+    if not (dist / "hst_coupled.ssp").exists():
+        build_all(dist, log=lambda m: None)
+    ssp = dist / "hst_coupled.ssp"
+    t10, t100, tmono, floor = math.inf, math.inf, math.inf, math.inf
+    summary: dict = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp)
+        for _ in range(args.repeats):
+            t10 = min(t10, whole_run(ssp, 10, "gauss-seidel", out / "c10.csv")[0])
+            wall, s = whole_run(ssp, 100, "gauss-seidel", out / "c100.csv")
+            if wall < t100:
+                t100, summary = wall, s
+            tmono = min(tmono, whole_run(ssp, 100, "monolithic", out / "m100.csv")[0])
+            floor = min(floor, fe_floor_per_pass())
+    passes = summary["iterations_total"] / summary["macro_steps"]
+    per_step = (t100 - t10) / 900
+    fe = passes * floor
+    cpu = platform.processor() or platform.platform()
+    print(f"machine: {platform.machine()}, {cpu}, {_cores()} cores, Python {platform.python_version()}")
+    print("HST boom, beta = 80 deg, Gauss-Seidel, rtol 1e-8, h = 0.1 s; best of", args.repeats, "runs each\n")
+    print(f"{'co-simulation per macro step (whole processes)':<52}{1e3 * per_step:>9.3f} ms")
+    print(f"{'FE floor: thermal + beam step in process x passes':<52}{1e3 * fe:>9.3f} ms  ({passes:.2f} passes)")
+    print(f"{'ratio (issue 14: <= 1.5, goal 1.3)':<52}{per_step / fe:>9.2f}")
+    print(f"{'100 s co-simulation, setup included':<52}{t100:>9.2f} s")
+    print(f"{'100 s monolithic Newton-Newmark':<52}{tmono:>9.2f} s")
+    print(f"{'ratio (issue 14: <= 1.0)':<52}{t100 / tmono:>9.2f}")
+    print("\nsetup of the 100 s co-simulation (the run's timing table, both FMUs):")
+    for name, row in summary["timing"].items():
+        if name.startswith("setup"):
+            print(f"  {name:<50}{1e3 * row['s']:>9.1f} ms")
+    print(f"  {'process start, imports, SSP parsing (the rest)':<50}{1e3 * (t100 - summary['wall_time_s']):>9.1f} ms")
+
+
+if __name__ == "__main__":
+    main()
