@@ -45,7 +45,7 @@ def whole_run(ssp: Path, stop: float, coupling: str, out: Path) -> tuple[float, 
     wall = time.perf_counter() - t0
     if proc.returncode:
         raise SystemExit(f"{' '.join(cmd)} failed: {proc.stderr.strip()[-400:]}")
-    return wall, json.loads(proc.stdout.strip().splitlines()[-1])
+    return wall, json.loads(proc.stdout[proc.stdout.index("{") :])
 
 
 def fe_floor_per_pass(steps: int = 300) -> float:

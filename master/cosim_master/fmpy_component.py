@@ -78,7 +78,16 @@ class _NotInstantiated(dict[str, Any]):
         raise FmuError(f"component {owner.name!r}: {key} called before the FMU was instantiated", owner.name)
 
 
-def _shared_extraction(fmu: Path) -> str:
+_DESCRIPTIONS: dict[str, ModelDescription] = {}  # checked and parsed model descriptions, by FMU content
+
+
+def _digest(fmu: Path) -> str:
+    import hashlib
+
+    return hashlib.sha256(fmu.read_bytes()).hexdigest()
+
+
+def _shared_extraction(fmu: Path, digest: str | None = None) -> str:
     """One extraction folder per distinct FMU (by content) and process.
 
     Every extraction of a pythonfmu FMU is a separate copy of its shared library, and each copy keeps a
@@ -86,9 +95,7 @@ def _shared_extraction(fmu: Path) -> str:
     heap at exit, and re-extracting over a loaded copy crashes at once. Re-using the folder makes the loader
     hand out the already loaded library. The folders are removed at exit.
     """
-    import hashlib
-
-    digest = hashlib.sha256(fmu.read_bytes()).hexdigest()
+    digest = digest or _digest(fmu)
     folder = _EXTRACTED.get(digest)
     if folder is None or not Path(folder).exists():
         tmp = tempfile.mkdtemp(prefix=f"fmu_{fmu.stem}_")
@@ -157,9 +164,19 @@ class FmuStepRejected(StepRejected):
         self.variable = variable
 
 
-def _read_model_description(fmu: Path) -> ModelDescription:
+def _read_model_description(fmu: Path, digest: str | None = None) -> ModelDescription:
     """fmpy's model description of ``fmu`` after the XML passed :func:`~cosim_master.archive.check_xml`
-    (fmpy parses with lxml, which expands internal entities)."""
+    (fmpy parses with lxml, which expands internal entities); with the FMU's ``digest``, parsed once per content
+    and process (the description is only read, never changed)."""
+    if digest is not None and digest in _DESCRIPTIONS:
+        return _DESCRIPTIONS[digest]
+    description = _parse_model_description(fmu)
+    if digest is not None:
+        _DESCRIPTIONS[digest] = description
+    return description
+
+
+def _parse_model_description(fmu: Path) -> ModelDescription:
     try:
         with zipfile.ZipFile(fmu) as zf:
             xml = zf.read("modelDescription.xml")
@@ -179,9 +196,10 @@ class FmpyComponent:
         t0 = time.perf_counter()
         self.name = name
         self.fmu_path = Path(fmu_path)
-        self.model_description = _read_model_description(self.fmu_path)
+        digest = _digest(self.fmu_path) if self.fmu_path.is_file() else None
+        self.model_description = _read_model_description(self.fmu_path, digest)
         if unzip_dir is None:
-            self.unzip_dir = _shared_extraction(self.fmu_path)
+            self.unzip_dir = _shared_extraction(self.fmu_path, digest)
         else:
             self.unzip_dir = str(safe_extract(self.fmu_path, unzip_dir))
         self._vars = {v.name: v for v in self.model_description.modelVariables}

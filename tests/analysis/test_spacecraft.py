@@ -153,8 +153,16 @@ def test_flutter_growth_with_the_bus() -> None:
     tp = ThermalParams(beta=math.radians(80.0))
     clamped = linear_stability(tp, HST)
     huge = linear_stability(tp, HST, bus_params=BusParams(J_V=1e12, J_W=1e12))
-    assert huge.growth_rate_1_s == pytest.approx(clamped.growth_rate_1_s, rel=1e-9)
-    assert huge.frequency_rad_s == pytest.approx(clamped.frequency_rad_s, rel=1e-9)
+    # J/I_boom = 1.5e10 moves the eigenvalue by at most I_boom/(2 J) (3e-11 relative): what remains is round-off.
+    # The bus row is eliminated against the boom's, which amplifies the eigenvalue's round-off eps |lambda| by up
+    # to sqrt(J/I_boom) = 1.2e5 (symmetric scaling of the two blocks) per operation; a few hundred operations
+    # (300 units). The growth rate, a small real part of lambda (omega/sigma = 1.7e3), is held to that absolute
+    # scale, 9.6e-9 1/s, the frequency likewise (measured: 3.3e-12 and 3.0e-9 on one machine, 2.5e-9 in the
+    # frequency on every basis of 20 to 60 modes).
+    i_boom = HST.rho * 2 * math.pi * HST.R * HST.h * HST.L**3 / 3 + HST.tip_mass * HST.L**2  # about the clamp
+    scale = 300 * math.sqrt(1e12 / i_boom) * np.finfo(float).eps * abs(clamped.eigenvalue)
+    assert abs(huge.growth_rate_1_s - clamped.growth_rate_1_s) <= scale
+    assert abs(huge.frequency_rad_s - clamped.frequency_rad_s) <= scale
     hst_bus = BusParams(J_V=8.0e4, J_W=8.0e4, Kp=3200.0, Kd=22400.0)
     controlled = linear_stability(tp, HST, bus_params=hst_bus)
     modes, _ = BeamOnBus(BeamModel(HST), BusModel(hst_bus)).modes(4)

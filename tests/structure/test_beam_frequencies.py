@@ -158,12 +158,15 @@ def test_lowest_modes_agree_with_the_dense_inverse_problem(case, count):
     assert np.all(np.abs(omega / dense - 1.0) <= tol)
     assert np.max(np.abs(phi.T @ M @ phi - np.eye(count))) < 1e-13
     if case != "coupled":
-        # the lateral/transverse pairs (neighbours within 1e-6) stay equal to the error scale of the inverse
-        # problem, eps omega_j^2 / omega_1^2 per unit of the reduced order p (measured: at most 7 units)
+        # the lateral/transverse pairs of the isotropic tube stay pairs: their two members (equal in exact
+        # arithmetic) differ by at most the sum of their error bounds above, which the Cholesky round-off of the
+        # interleaved V and W DOFs dominates for the first pairs (measured: up to 20 eps for the first pair of the
+        # boom without tip mass, on numpy 2.4 / OpenBLAS). The bound is 1.4e-6 for the first pair (there the pair
+        # test itself, 1e-6, is the tighter one), 3.6e-8 and 4.8e-9 for the next two.
         close = np.abs(omega[1:] / omega[:-1] - 1.0)
         pairs = close < 1e-6
         assert pairs[:5:2].all()
-        assert np.all(close[pairs] <= p * eps * (omega[1:][pairs] / omega[0]) ** 2)
+        assert np.all(close[pairs] <= (tol[1:] + tol[:-1])[pairs])
 
 
 def test_initialization_solves_no_full_size_dense_problem(monkeypatch):

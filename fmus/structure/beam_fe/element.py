@@ -36,6 +36,7 @@ twist field be integrated exactly.
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from fractions import Fraction
 
 import numpy as np
@@ -219,6 +220,34 @@ def strain_matrices(
     return b
 
 
+class _ElementMemo:
+    """The element matrices of the last few (section, mesh) pairs, by the exact bytes of their inputs: a pure
+    function of them, so a repeated build (a new FMU instance with the same or partly the same parameters in one
+    process: a notebook re-running, a sweep over the thermal parameters or the damping) takes the stored result,
+    bit for bit, instead of the 5-operand contraction (most of a BeamModel's construction). Returned read-only."""
+
+    SIZE = 16
+
+    def __init__(self) -> None:
+        self._entries: OrderedDict[tuple[object, ...], RealArray] = OrderedDict()
+
+    def get(self, key: tuple[object, ...]) -> RealArray | None:
+        value = self._entries.get(key)
+        if value is not None:
+            self._entries.move_to_end(key)
+        return value
+
+    def put(self, key: tuple[object, ...], value: RealArray) -> RealArray:
+        value.setflags(write=False)
+        self._entries[key] = value
+        while len(self._entries) > self.SIZE:
+            self._entries.popitem(last=False)
+        return value
+
+
+_MEMO = _ElementMemo()
+
+
 def _per_element(a: npt.ArrayLike, n_el: int, dtype: npt.DTypeLike = float) -> RealArray:
     arr: RealArray = np.asarray(a, dtype=dtype)
     return np.broadcast_to(arr, (n_el, *arr.shape[-2:])) if arr.ndim == 2 else arr
@@ -239,21 +268,31 @@ def element_stiffness(
     precision (used for the refined static solve).
     """
     lengths: RealArray = np.asarray(le, dtype=dtype)
-    xi, w = gauss(n_gauss, dtype)
-    b = strain_matrices(xi, lengths, assumed_shear, dtype)
     a = _per_element(stiffness, lengths.size, dtype)
-    ke: RealArray = np.einsum("g,e,egki,ekl,eglj->eij", w, lengths / 2, b, a, b)
+    # keyed by the inputs as given (float64 from the model): a long double's padding bytes are not its value
+    given_le, given_a = np.ascontiguousarray(le), np.ascontiguousarray(stiffness)
+    key = ("K", np.dtype(dtype).str, n_gauss, assumed_shear, given_le.dtype.str, given_le.tobytes(), given_a.tobytes())
+    key += (given_a.dtype.str, given_a.shape)
+    ke = _MEMO.get(key)
+    if ke is None:
+        xi, w = gauss(n_gauss, dtype)
+        b = strain_matrices(xi, lengths, assumed_shear, dtype)
+        ke = _MEMO.put(key, np.einsum("g,e,egki,ekl,eglj->eij", w, lengths / 2, b, a, b))
     return ke
 
 
 def element_mass(section_mass: npt.ArrayLike, le: npt.ArrayLike, n_gauss: int = 6) -> FloatArray:
     """Consistent mass ``M_e = sum_g w_g J Nm_g^T M_s Nm_g``, (n_el, 21, 21); 6 points are exact."""
     lengths = np.asarray(le, dtype=float)
-    xi, w = gauss(n_gauss)
-    nm = interpolation_matrices(xi, lengths)
     ms = _per_element(section_mass, lengths.size)
-    me: FloatArray = np.einsum("g,e,egki,ekl,eglj->eij", w, 0.5 * lengths, nm, ms, nm)
-    return me
+    key = ("M", n_gauss, lengths.tobytes(), np.ascontiguousarray(ms).tobytes(), ms.shape)
+    me = _MEMO.get(key)
+    if me is None:
+        xi, w = gauss(n_gauss)
+        nm = interpolation_matrices(xi, lengths)
+        me = _MEMO.put(key, np.einsum("g,e,egki,ekl,eglj->eij", w, 0.5 * lengths, nm, ms, nm))
+    mass: FloatArray = me.astype(float, copy=False)  # float64 already: the same array
+    return mass
 
 
 def _thermal_operator(le: npt.ArrayLike, pmap: FloatArray, n_gauss: int) -> FloatArray:

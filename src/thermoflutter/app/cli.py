@@ -592,6 +592,11 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             f"{summary['points']} points, {summary['failed']} failed, {summary['wall_time_s']:.1f} s; "
             f"results in {summary['results_csv']}"
         )
+        if summary.get("step_work_s"):
+            print(
+                f"step work of the points {summary['step_work_s']:.1f} s, their setups {summary['setup_s']:.1f} s; "
+                f"wall time / step work {summary['wall_per_step_work']:.2f}"
+            )
         for f in summary["failures"]:
             print(f"  failed: {f}")
     return 0

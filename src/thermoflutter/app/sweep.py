@@ -25,7 +25,7 @@ from thermoflutter.io.units import parse_value, split_unit
 MODES = ("criterion", "cosim")
 RESULT_FIELDS = {
     "criterion": ["kappa", "eta", "eta_critical", "stable", "growth_rate_one_mode_1_s", "growth_rate_1_s"],
-    "cosim": ["growth_rate_measured_1_s", "tip_deflection_peak_m", "iterations_per_step"],
+    "cosim": ["growth_rate_measured_1_s", "tip_deflection_peak_m", "iterations_per_step", "setup_s", "steps_s"],
 }
 
 
@@ -108,10 +108,13 @@ def _cosim_growth(prepared, stop: float, step: float) -> dict[str, Any]:
         raise RuntimeError(res.summary.get("message", res.error))
     t, v = recorder.time, recorder.values[:, recorder.variables.index(("structure", "tip_V"))]
     growth, _period = measured_growth_rate(t, v)  # the run's own period (a sweep may change L or the section)
+    setup = res.summary["timing"]["setup (load, instantiate, initialize)"]["s"]
     return {
         "growth_rate_measured_1_s": growth,
         "tip_deflection_peak_m": res.summary["tip_deflection_peak_m"],
         "iterations_per_step": res.summary["iterations_per_step"],
+        "setup_s": setup,  # loading, instantiating and initializing the FMUs (warm worker: cached parts)
+        "steps_s": res.summary["wall_time_s"] - setup,  # the point's step work: its macro steps and output
     }
 
 
@@ -197,14 +200,25 @@ def _serial(ssp, base_sets, points, mode, stop, step, progress, out, fields) -> 
 
 
 def _summary(points: list[dict], results: list[dict], t0: float, out: Path) -> dict[str, Any]:
+    """The sweep's outcome; in cosim mode also its points' step work summed (``step_work_s``), their setups
+    (``setup_s``) and the sweep's wall time per unit of step work (``wall_per_step_work``: below 1 with parallel
+    workers when the setups are small)."""
     failed = [r for r in results if r["status"] != "ok"]
-    return {
+    wall = time.perf_counter() - t0
+    summary: dict[str, Any] = {
         "points": len(points),
         "failed": len(failed),
-        "wall_time_s": time.perf_counter() - t0,
+        "wall_time_s": wall,
         "results_csv": str(out),
         "failures": [{k: r[k] for k in (*points[0], "status")} for r in failed],
     }
+    timed = [r for r in results if isinstance(r.get("steps_s"), float)]
+    if timed:
+        work = sum(r["steps_s"] for r in timed)
+        summary.update(
+            step_work_s=work, setup_s=sum(r["setup_s"] for r in timed), wall_per_step_work=wall / work if work else None
+        )
+    return summary
 
 
 def plot_sweep(csv_path: Path, out: Path, x: str, y: str | None, value: str) -> Path:
