@@ -271,8 +271,8 @@ def element_stiffness(
     a = _per_element(stiffness, lengths.size, dtype)
     # keyed by the inputs as given (float64 from the model): a long double's padding bytes are not its value
     given_le, given_a = np.ascontiguousarray(le), np.ascontiguousarray(stiffness)
-    key = ("K", np.dtype(dtype).str, n_gauss, assumed_shear, given_le.dtype.str, given_le.tobytes(), given_a.tobytes())
-    key += (given_a.dtype.str, given_a.shape)
+    key: tuple[object, ...] = ("K", np.dtype(dtype).str, n_gauss, assumed_shear, given_le.dtype.str, given_a.dtype.str)
+    key += (given_a.shape, given_le.tobytes(), given_a.tobytes())
     ke = _MEMO.get(key)
     if ke is None:
         xi, w = gauss(n_gauss, dtype)
