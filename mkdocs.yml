@@ -20,6 +20,7 @@ nav:
   - Verification cases: verification.md
   - Parameters: parameters.md
   - Running the FMUs in any FMI host: hosts.md
+  - Where the time goes: performance.md
   # filled by the hook with the pages docs/gen_api.py writes to docs/api/ (one per package)
   - API reference: []
 

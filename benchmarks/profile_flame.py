@@ -92,7 +92,7 @@ def main() -> None:
             capture_output=True,
             text=True,
         )
-        run = json.loads(out.stdout.strip().splitlines()[-1])
+        run = json.loads(next(line for line in out.stdout.splitlines() if line.startswith("{")))
         total, inclusive, own = step_table(raw)
     us_per_sample = 1e6 * run["step_s"] / run["steps"] / total
     print(
