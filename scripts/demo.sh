@@ -20,7 +20,7 @@ $TF run dist/hst_uncoupled.ssp --stop "$STOP" --step 0.1 --set thermal.beta=80de
 for lay in 30 45; do
   $TF run "dist/gr_ep_${lay}_coupled.ssp" --stop 200 --step 0.1 --set structure.zeta=0 --out "results/gr_ep_${lay}.csv"
 done
-.venv/bin/python -m thermoflutter.app.compare results/gr_ep_30.csv results/gr_ep_45.csv --labels "[30/-30]s,[45/-45]s" \
-    --title "Graphite-epoxy boom, beta = 0, zeta = 0 (cf. Ko & Kim Fig. 9)" --out results/gr_ep_fig9.png
+.venv/bin/python -m thermoflutter.app.compare results/gr_ep_30.csv results/gr_ep_45.csv --labels '$[30/-30]_s$,$[45/-45]_s$' \
+    --title 'Graphite-epoxy boom, $\beta = 0$, $\zeta = 0$ (cf. Ko & Kim Fig. 9)' --out results/gr_ep_fig9.png
 $TF modes dist/hst_coupled.ssp --spin-sweep 2 --count 4 --plot results/spin_fig4.png > results/spin_fig4.txt
 echo "composite (Fig. 9) and spinning (Fig. 4) results in results/"

@@ -160,7 +160,7 @@ def _validate_ssp(path: Path) -> list[str]:
 
 # ------------------------------------------------------------------------------------------------- run
 def cmd_run(args: argparse.Namespace) -> int:
-    from thermoflutter.app.observers import CsvWriter, IterationLog, RunObserver, StepLog
+    from thermoflutter.app.observers import CouplingHistory, CsvWriter, IterationLog, RunObserver, StepLog
     from thermoflutter.app.runner import RunOptions, run
     from thermoflutter.io.system import InputError, prepare
 
@@ -189,12 +189,16 @@ def cmd_run(args: argparse.Namespace) -> int:
         writers.append(IterationLog(args.log_iterations))
     if args.log_steps:
         writers.append(StepLog(args.log_steps))
+    history = CouplingHistory() if args.plot and opts.coupling != "monolithic" else None
+    if history is not None:
+        writers.append(history)
     try:
         result = run(prepared, opts, writers)
         if args.plot and out is not None and result.summary["rows_written"] > 1:
             from thermoflutter.app.plotting import plot_run
 
-            figs = plot_run(out, out.with_suffix(""), _spacecraft_frequencies(prepared))
+            rtol = None if opts.explicit else opts.settings.rtol
+            figs = plot_run(out, out.with_suffix(""), _spacecraft_frequencies(prepared), history, rtol)
             result.summary["plots"] = [str(f) for f in figs]
     except InputError as exc:
         _err(str(exc))
@@ -205,12 +209,22 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.json:
         _print_json(s)
     else:
+        from thermoflutter.app.tables import table
+
+        print(f"{s['status']}: {s['coupling']} coupling" + (f"; results in {out}" if out else ""))
         print(
-            f"{s['status']}: {s['coupling']} coupling, {s['macro_steps']} macro steps to t = "
-            f"{s['reached_time_s']:g} s in {s['wall_time_s']:.2f} s wall ({s['time_per_step_ms']:.2f} ms/step); "
-            f"{s['iterations_total']} iterations ({s['iterations_per_step']:.2f}/step, max "
-            f"{s['iterations_max']}); peak |tip_V| = {s['tip_deflection_peak_m']:.6g} m"
-            + (f"; results in {out}" if out else "")
+            table(
+                [
+                    ("macro steps", s["macro_steps"], "-"),
+                    ("reached time", s["reached_time_s"], "s"),
+                    ("wall time", s["wall_time_s"], "s"),
+                    ("wall time per step", s["time_per_step_ms"], "ms"),
+                    ("iterations (coupling passes)", s["iterations_total"], "-"),
+                    ("iterations per step", s["iterations_per_step"], "1"),
+                    ("most iterations in a step", s["iterations_max"], "-"),
+                    ("peak |tip_V|", s["tip_deflection_peak_m"], "m"),
+                ]
+            )
         )
         if s.get("nonconverged_steps"):
             print(
@@ -273,13 +287,16 @@ def coupling_settings(args: argparse.Namespace) -> Any:
 
 
 def format_timing(timing: dict) -> str:
-    """The run summary's timing table as text."""
-    lines = [f"{'where the time went':<46}{'s':>9}{'ms/step':>10}{'share':>8}"]
-    for name, row in timing.items():
-        if not name.startswith("_"):
-            lines.append(f"  {name:<44}{row['s']:>9.3f}{row['ms_per_step']:>10.3f}{100 * row['share']:>7.1f}%")
-    lines.append(f"  coupling passes: {timing.get('_passes', 0)}")
-    return "\n".join(lines)
+    """The run summary's timing table as text (the setup's parts are inside the setup row)."""
+    from thermoflutter.app.tables import columns
+
+    rows = [
+        [name, row["s"], row["ms_per_step"], 100 * row["share"]]
+        for name, row in timing.items()
+        if not name.startswith("_")
+    ]
+    text = columns(["where the time went", "time (s)", "per step (ms)", "share (%)"], rows, digits=3)
+    return text + f"\ncoupling passes: {timing.get('_passes', 0)}"
 
 
 # ----------------------------------------------------------------------------------------------- modes
@@ -340,15 +357,11 @@ def cmd_modes(args: argparse.Namespace) -> int:
     else:
         if model.Omega != 0.0:
             print(f"spin rate Omega = {model.Omega:g} rad/s: frequencies in the rotating frame")
-        print(
-            f"{'mode':>4}  {'frequency [Hz]':>15}  {'omega [rad/s]':>14}  {'growth [1/s]':>13}  "
-            f"{'type':<11} {'whirl':<9} stable"
-        )
-        for r in rows:
-            print(
-                f"{r['index']:>4}  {r['frequency_hz']:>15.6g}  {r['omega_rad_s']:>14.6g}  "
-                f"{r['growth_rate_1_s'] + 0.0:>13.4g}  {r['type']:<11} {r['whirl']:<9} {r['stable']}"
-            )  # no -0
+        from thermoflutter.app.tables import columns
+
+        header = ["mode", "frequency (Hz)", "omega (rad/s)", "growth (1/s)", "type", "whirl", "stable"]
+        keys = ("index", "frequency_hz", "omega_rad_s", "growth_rate_1_s", "type", "whirl", "stable")
+        print(columns(header, [[r[k] for k in keys] for r in rows]))  # numbers to 5 digits, never -0
     return 0
 
 
@@ -402,12 +415,11 @@ def _spacecraft_modes(args: argparse.Namespace, beam, bus_params) -> int:
         f"Kp {bus_params.Kp:g} N m/rad, Kd {bus_params.Kd:g} N m s/rad): {n_rigid} rigid-body modes (not listed); "
         f"clamped boom omega_1 = {clamped[0]:.6g} rad/s"
     )
-    print(f"{'mode':>4}  {'frequency [Hz]':>15}  {'omega [rad/s]':>14}  {'growth [1/s]':>13}  {'type':<11} bus share")
-    for r in rows:
-        print(
-            f"{r['index']:>4}  {r['frequency_hz']:>15.6g}  {r['omega_rad_s']:>14.6g}  "
-            f"{r['growth_rate_1_s'] + 0.0:>13.4g}  {r['type']:<11} {r['bus_energy_share']:>9.3g}"
-        )
+    from thermoflutter.app.tables import columns
+
+    header = ["mode", "frequency (Hz)", "omega (rad/s)", "growth (1/s)", "type", "bus energy share (1)"]
+    keys = ("index", "frequency_hz", "omega_rad_s", "growth_rate_1_s", "type", "bus_energy_share")
+    print(columns(header, [[r[k] for k in keys] for r in rows]))
     return 0
 
 
@@ -495,26 +507,10 @@ def cmd_stability(args: argparse.Namespace) -> int:
     if args.json:
         _print_json(d)
     else:
-        units = {
-            "omega1_rad_s": "rad/s",
-            "tau_s": "s",
-            "theta_star_K": "K",
-            "T_mean_K": "K",
-            "B_m": "m",
-            "flutter_frequency_rad_s": "rad/s",
-            "growth_rate_one_mode_1_s": "1/s",
-            "growth_rate_1_s": "1/s",
-            "full_model_frequency_rad_s": "rad/s",
-            "full_model_T_mean_K": "K",
-            "clamped_growth_rate_1_s": "1/s",
-            "clamped_frequency_rad_s": "rad/s",
-            "bus_growth_shift_1_s": "1/s",
-        }
-        print("one-mode thermal-flutter criterion (Ko & Kim eq. (15))")
-        for k, v in d.items():
-            if k == "bus":
-                continue
-            print(f"  {k:<26} {v!s:>14} {units.get(k, '')}")
+        from thermoflutter.app.tables import table, unit_of
+
+        print("one-mode thermal-flutter criterion (Ko & Kim eq. (15)) and the full linear model")
+        print(table([(k, v, unit_of(k, v)) for k, v in d.items() if k != "bus"]))
         if bus is not None:
             print(
                 f"  on the bus (J_V {bus.J_V:g} kg m^2, r_attach {bus.r_attach:g} m, Kp {bus.Kp:g} N m/rad, "
@@ -561,7 +557,7 @@ def cmd_paper(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from thermoflutter.app.sweep import plot_sweep, run_sweep
+    from thermoflutter.app.sweep import map_annotations, plot_sweep, run_sweep
     from thermoflutter.io.system import InputError
 
     try:
@@ -583,7 +579,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     if args.plot and summary["points"] > summary["failed"]:
         axes = [g.split("=", 1)[0] for g in args.grid]
         value = "growth_rate_1_s" if args.mode == "criterion" else "growth_rate_measured_1_s"
-        plot_sweep(Path(args.out), Path(args.plot), axes[0], axes[1] if len(axes) > 1 else None, value)
+        x, y = axes[0], axes[1] if len(axes) > 1 else None
+        units, boundary = map_annotations(args.ssp, args.set, Path(args.out), x, y, args.mode)
+        plot_sweep(Path(args.out), Path(args.plot), x, y, value, units=units, boundary=boundary)
         summary["plot"] = args.plot
     if args.json:
         _print_json(summary)

@@ -23,7 +23,11 @@ def main(argv: list[str] | None = None) -> int:
         help="first bending period [s], the moving-mean window (default: each run's dominant period, "
         "from its spectrum)",
     )
-    p.add_argument("--title", default="HST boom, beta = 80 deg, zeta = 0: coupled vs uncoupled (cf. Ko & Kim Fig. 7)")
+    p.add_argument(
+        "--title",
+        default=r"HST boom, $\beta = 80^\circ$, $\zeta = 0$: coupled vs uncoupled (cf. Ko & Kim Fig. 7)",
+        help="figure title (matplotlib mathtext allowed)",
+    )
     args = p.parse_args(argv)
     labels = args.labels.split(",")
     runs = {labels[0]: Path(args.coupled), labels[1]: Path(args.uncoupled)}

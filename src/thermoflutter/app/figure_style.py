@@ -36,15 +36,42 @@ STYLE: dict[str, Any] = {
 LABELS: dict[str, str] = {
     "time": r"time $t$ (s)",
     "tip_V": r"tip deflection $V(L)$ (cm)",
-    "kappa": r"$\kappa = 1/(\omega_1\tau)$",
-    "eta": r"$\eta = \alpha_T\,\Theta^*\,(B/R)\,\sin\beta$",
-    "mu": r"$\mu = \Omega/\omega_1$",
+    "kappa": r"$\kappa = 1/(\omega_1\tau)$ (1)",
+    "eta": r"$\eta = \alpha_T\,\Theta^*\,(B/R)\,\sin\beta$ (1)",
+    "mu": r"spin rate $\mu = \Omega/\omega_1$ (1)",
     "beta_deg": r"solar incidence $\beta$ (deg)",
-    "zeta": r"damping ratio $\zeta$",
-    "zeta_critical": r"critical damping ratio $\zeta_\mathrm{cr}$",
+    "zeta": r"damping ratio $\zeta$ (1)",
+    "zeta_critical": r"critical damping ratio $\zeta_\mathrm{cr}$ (1)",
     "T_mean": r"mean wall temperature $\bar T$ (K)",
     "T_pert": r"perturbation temperature $T_m$ (K)",
     "phi_deg": r"circumferential angle $\phi$ (deg)",
     "T_wall": r"wall temperature $T$ (K)",
-    "frequency_ratio": r"$\omega/\omega_1$ (rotating frame)",
+    "frequency_ratio": r"$\omega/\omega_1$, rotating frame (1)",
+    "tip_osc": r"$V(L) - \overline{V(L)}$ (cm)",
+    "mode": r"mode number $j$ (1)",
+    "frequency_hz": r"natural frequency $f_j$ (Hz)",
+    "passes": r"coupling passes per step $k$ (1)",
+    "residual": r"final residual $\|\tilde{x} - x\|\,/\,\|\tilde{x}\|$ (1)",
+    "step": r"macro step $h$ (s)",
+    "growth": r"growth rate $\sigma$ (1/s)",
 }
+
+#: mathtext symbols of the parameters a sweep's axes may carry (others are labelled by their name)
+SYMBOLS: dict[str, str] = {
+    "beta": r"solar incidence $\beta$",
+    "zeta": r"damping ratio $\zeta$",
+    "Omega": r"spin rate $\Omega$",
+    "L": r"length $L$",
+    "tip_mass": r"tip mass $m_\mathrm{tip}$",
+    "alpha_s": r"absorptivity $\alpha_s$",
+    "epsilon": r"emissivity $\epsilon$",
+    "R": r"radius $R$",
+    "h": r"wall thickness $h$",
+    "E": r"Young's modulus $E$",
+}
+
+
+def axis_label(parameter: str, unit: str) -> str:
+    """``symbol (unit)`` of a parameter (``component.name`` or ``name``); ``1`` for a dimensionless one."""
+    name = parameter.rsplit(".", 1)[-1]
+    return f"{SYMBOLS.get(name, name)} ({unit or '1'})"

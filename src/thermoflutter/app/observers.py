@@ -26,7 +26,16 @@ import numpy as np
 
 from cosim_master import StepRecord
 
-__all__ = ["FLUSH_INTERVAL_S", "ArrayRecorder", "CsvWriter", "IterationLog", "RunObserver", "RunStart", "StepLog"]
+__all__ = [
+    "FLUSH_INTERVAL_S",
+    "ArrayRecorder",
+    "CouplingHistory",
+    "CsvWriter",
+    "IterationLog",
+    "RunObserver",
+    "RunStart",
+    "StepLog",
+]
 
 #: the longest wall time a written row waits in memory before it reaches its CSV file: a run killed even by SIGKILL
 #: leaves every row written up to this long before the kill, and only whole rows
@@ -93,6 +102,46 @@ class ArrayRecorder(RunObserver):
     def values(self) -> np.ndarray:
         """The recorded values, one row per time, one column per variable."""
         return self._values[: self.rows]
+
+
+class CouplingHistory(RunObserver):
+    """The co-simulation's macro steps in memory, for the coupling-history plot: the time at the end of each step,
+    its size, its coupling passes (of every attempt), its final residual (the largest relative fixed-point residual
+    of the fed-back fields in its last pass; 0 when nothing is fed back) and whether it converged."""
+
+    def __init__(self) -> None:
+        self._rows: list[tuple[float, float, int, float, bool]] = []
+
+    def step(self, record: StepRecord, do_step_times: dict[str, float]) -> None:
+        final = max(record.residuals[-1].values(), default=0.0) if record.residuals else 0.0
+        self._rows.append((record.time, record.h, record.iterations, final, bool(record.converged)))
+
+    def _column(self, k: int, dtype: Any = float) -> np.ndarray:
+        return np.array([r[k] for r in self._rows], dtype=dtype)
+
+    @property
+    def time(self) -> np.ndarray:
+        """The end of each step [s]."""
+        return self._column(0)
+
+    @property
+    def h(self) -> np.ndarray:
+        """The step sizes [s]."""
+        return self._column(1)
+
+    @property
+    def passes(self) -> np.ndarray:
+        """The coupling passes of each step."""
+        return self._column(2, int)
+
+    @property
+    def residual(self) -> np.ndarray:
+        """The final relative residual of each step [1]."""
+        return self._column(3)
+
+    @property
+    def converged(self) -> np.ndarray:
+        return self._column(4, bool)
 
 
 class _CsvLog(RunObserver):

@@ -54,9 +54,19 @@ def column(head: list[str], data: np.ndarray, prefix: str) -> np.ndarray | None:
     return None
 
 
-def plot_run(csv_path: Path, stem: Path, spacecraft_hz: tuple[float, float] | None = None) -> list[Path]:
-    """The run's figures from its CSV: tip deflection, wall temperatures, the ring temperature and, with a bus,
-    the pointing jitter (``spacecraft_hz``: the boom's and the attitude control's frequencies to mark)."""
+def plot_run(
+    csv_path: Path,
+    stem: Path,
+    spacecraft_hz: tuple[float, float] | None = None,
+    history: Any = None,
+    rtol: float | None = None,
+) -> list[Path]:
+    """The run's figures from its CSV: tip deflection, wall temperatures, the ring temperature, with a bus the
+    pointing jitter, and with ``history`` (a :class:`thermoflutter.app.observers.CouplingHistory` of the
+    co-simulation) the coupling history against ``rtol`` (``spacecraft_hz``: the boom's and the attitude control's
+    frequencies to mark)."""
+    from thermoflutter.app.figure_style import LABELS
+
     plt = pyplot()
     head, data = read_csv(csv_path)
     t = data[:, 0]
@@ -64,23 +74,24 @@ def plot_run(csv_path: Path, stem: Path, spacecraft_hz: tuple[float, float] | No
     tip = column(head, data, "structure.tip_V")
     if tip is not None:
         fig, ax = plt.subplots(figsize=(7, 4))
-        ax.plot(t, tip * 100, lw=1)
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("tip deflection V [cm]")
+        ax.plot(t, tip * 100)
+        ax.set_xlabel(LABELS["time"])
+        ax.set_ylabel(LABELS["tip_V"])
         ax.set_title("Tip deflection (cf. Ko & Kim Figs. 5a, 7)")
-        ax.grid(alpha=0.3)
         figs.append(save_figure(fig, Path(f"{stem}_tip.png")))
     tcols = [(i, h) for i, h in enumerate(head) if h.startswith("thermal.T_mean") or h.startswith("thermal.T_pert")]
     if tcols:
         fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
         for i, h in tcols:
-            (a1 if "T_mean" in h else a2).plot(t, data[:, i], lw=1, label=h.split(" [")[0].split(".")[1])
-        a1.set_ylabel("mean temperature [K]")
-        a2.set_ylabel("perturbation temperature [K]")
+            name = h.split(" [")[0].split(".")[1]  # T_mean[k]
+            station = name[name.index("[") + 1 : -1]
+            symbol = r"\bar T" if name.startswith("T_mean") else "T_m"
+            (a1 if name.startswith("T_mean") else a2).plot(t, data[:, i], label=f"${symbol}$, station {station}")
+        a1.set_ylabel(LABELS["T_mean"])
+        a2.set_ylabel(LABELS["T_pert"])
         for a in (a1, a2):
-            a.set_xlabel("time [s]")
-            a.grid(alpha=0.3)
-            a.legend(fontsize=8)
+            a.set_xlabel(LABELS["time"])
+            a.legend()
         fig.suptitle("Wall temperatures (cf. Ko & Kim Fig. 5b)")
         figs.append(save_figure(fig, Path(f"{stem}_temperature.png")))
     jitter_png = plot_jitter(csv_path, Path(f"{stem}_jitter.png"), *(spacecraft_hz or (None, None)))
@@ -92,7 +103,42 @@ def plot_run(csv_path: Path, stem: Path, spacecraft_hz: tuple[float, float] | No
     )
     if ring is not None:
         figs.append(ring)
+    if history is not None and len(history.time):
+        figs.append(plot_coupling_history(history, Path(f"{stem}_coupling.png"), rtol))
     return figs
+
+
+def plot_coupling_history(history: Any, out: Path, rtol: float | None = None) -> Path:
+    """The co-simulation's coupling history, what to look at first when a run misbehaves: the coupling passes of
+    every macro step, the final fixed-point residual (the largest of the fed-back fields' relative residuals in the
+    step's last pass) against the convergence tolerance ``rtol``, and, when the steps vary (adaptive, cut), the step
+    size. ``history``: a :class:`thermoflutter.app.observers.CouplingHistory`."""
+    from thermoflutter.app.figure_style import LABELS
+
+    plt = pyplot()
+    t, h = history.time, history.h
+    varying = bool(np.ptp(h) > 1e-9 * float(np.max(h)))
+    fig, axes = plt.subplots(3 if varying else 2, 1, figsize=(7, 7.5 if varying else 5.5), sharex=True)
+    a_pass, a_res = axes[0], axes[1]
+    a_pass.step(t, history.passes, where="pre")
+    a_pass.set_ylabel(LABELS["passes"])
+    a_pass.set_ylim(0, max(2, int(np.max(history.passes))) + 0.5)
+    a_pass.set_title(f"Coupling history: {np.mean(history.passes):.2f} passes per step on average")
+    residual = np.where(history.residual > 0, history.residual, np.nan)  # an exact fixed point: off the log axis
+    a_res.semilogy(t, residual, ".", ms=2.5, label="final residual of the step")
+    if rtol is not None:
+        a_res.axhline(rtol, color="C3", ls="--", lw=1.0, label=f"rtol = {rtol:g}")
+    unconverged = ~history.converged
+    if np.any(unconverged):
+        a_res.plot(t[unconverged], residual[unconverged], "x", color="C3", label="accepted unconverged")
+    a_res.set_ylabel(LABELS["residual"])
+    a_res.legend()
+    if varying:
+        axes[2].step(t, h, where="pre")
+        axes[2].set_ylabel(LABELS["step"])
+        axes[2].set_yscale("log")
+    axes[-1].set_xlabel(LABELS["time"])
+    return save_figure(fig, out)
 
 
 def plot_jitter(
@@ -149,6 +195,8 @@ def plot_jitter(
 def plot_comparison(runs: dict[str, Path], out: Path, title: str, periods: dict[str, float] | None = None) -> Path:
     """Tip deflection of several runs; with ``periods`` (s, each run's first bending period) a second panel
     with the oscillation about the quasi-static path, where thermal flutter shows as a growing envelope."""
+    from thermoflutter.app.figure_style import LABELS
+
     plt = pyplot()
     if periods is None:
         fig, ax = plt.subplots(figsize=(8, 4.5))
@@ -158,25 +206,25 @@ def plot_comparison(runs: dict[str, Path], out: Path, title: str, periods: dict[
     for label, path in runs.items():
         head, data = read_csv(path)
         tip = column(head, data, "structure.tip_V")
-        axes[0].plot(data[:, 0], tip * 100, lw=1, label=label)
+        axes[0].plot(data[:, 0], tip * 100, label=label)
         if periods is not None:
             t_osc, osc = oscillation_about_mean(data[:, 0], tip, periods[label])
             axes[1].plot(t_osc, osc * 100, lw=0.8, label=f"{label} (period {periods[label]:.2f} s)")
-    axes[0].set_ylabel("tip deflection V [cm]")
+    axes[0].set_ylabel(LABELS["tip_V"])
     axes[0].set_title(title)
     if periods is not None:
-        axes[1].set_ylabel("V - moving mean [cm]")
-        axes[1].set_title(
-            "oscillation about the quasi-static path (moving mean over one period of each run)", fontsize=10
-        )
-    axes[-1].set_xlabel("time [s]")
+        axes[1].set_ylabel(LABELS["tip_osc"])
+        axes[1].set_title("oscillation about the quasi-static path (moving mean over one period of each run)")
+    axes[-1].set_xlabel(LABELS["time"])
     for ax in axes:
-        ax.grid(alpha=0.3)
         ax.legend()
     return save_figure(fig, out)
 
 
 def plot_modes(rows: list[dict], out: Path) -> Path:
+    """The natural frequencies (Hz, log scale) of the modes in ``rows`` (``thermoflutter modes``), coloured by type."""
+    from thermoflutter.app.figure_style import LABELS
+
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 4))
     colors = {"lateral": "C0", "transverse": "C1", "torsion": "C2", "extension": "C3"}
@@ -186,13 +234,16 @@ def plot_modes(rows: list[dict], out: Path) -> Path:
     uniq = dict(zip(labels, handles, strict=False))
     ax.legend(uniq.values(), uniq.keys())
     ax.set_yscale("log")
-    ax.set_xlabel("mode")
-    ax.set_ylabel("natural frequency [Hz]")
+    ax.set_xlabel(LABELS["mode"])
+    ax.set_ylabel(LABELS["frequency_hz"])
+    ax.set_title("Natural frequencies of the boom")
     return save_figure(fig, out)
 
 
 def plot_ring(csv_path: Path, out: Path, times: tuple[float, ...] = (60.0,)) -> Path | None:
     """Temperature around the mid-span cross section at the given times (cf. Ko & Kim Fig. 5c)."""
+    from thermoflutter.app.figure_style import LABELS
+
     head, data = read_csv(csv_path)
     cols = [i for i, h in enumerate(head) if h.startswith("thermal.T_ring[")]
     if not cols:
@@ -208,27 +259,27 @@ def plot_ring(csv_path: Path, out: Path, times: tuple[float, ...] = (60.0,)) -> 
             np.append(data[k, cols], data[k, cols[0]]),
             marker="o",
             ms=3,
-            label=f"t = {data[k, 0]:g} s",
+            label=f"$t$ = {data[k, 0]:g} s",
         )
-    ax.set_xlabel("circumferential angle phi from the +Y (sun) side [deg]")
-    ax.set_ylabel("wall temperature [K]")
+    ax.set_xlabel(LABELS["phi_deg"] + " from the +Y (sun) side")
+    ax.set_ylabel(LABELS["T_wall"])
     ax.set_title("Temperature around the mid-span section (cf. Ko & Kim Fig. 5c)")
-    ax.grid(alpha=0.3)
     ax.legend()
     return save_figure(fig, out)
 
 
 def plot_spin_sweep(mu: np.ndarray, ratio: np.ndarray, out: Path) -> Path:
     """Dimensionless rotating-frame frequencies against the dimensionless spin rate (cf. Ko & Kim Fig. 4)."""
+    from thermoflutter.app.figure_style import LABELS
+
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for k in range(ratio.shape[1]):
         ax.plot(mu, ratio[:, k], marker="o", ms=2, lw=1, label=f"mode {k + 1}")
-    ax.plot(mu, np.abs(1 - mu), "k:", lw=0.8, label="|1 - mu|, 1 + mu (axisymmetric beam)")
+    ax.plot(mu, np.abs(1 - mu), "k:", lw=0.8, label=r"$|1 - \mu|$, $1 + \mu$ (axisymmetric beam)")
     ax.plot(mu, 1 + mu, "k:", lw=0.8)
-    ax.set_xlabel("spin rate mu = Omega / omega_1")
-    ax.set_ylabel("omega / omega_1 (rotating frame)")
+    ax.set_xlabel(LABELS["mu"])
+    ax.set_ylabel(LABELS["frequency_ratio"])
     ax.set_title("Frequencies of the spinning beam (cf. Ko & Kim Fig. 4)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend()
     return save_figure(fig, out)

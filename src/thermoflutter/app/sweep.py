@@ -221,29 +221,171 @@ def _summary(points: list[dict], results: list[dict], t0: float, out: Path) -> d
     return summary
 
 
-def plot_sweep(csv_path: Path, out: Path, x: str, y: str | None, value: str) -> Path:
-    """A stability map of a sweep: colour = ``value`` (e.g. growth_rate_1_s) over one or two grid axes."""
+#: what a sweep's value column is, for the map's title
+VALUE_TITLES = {
+    "growth_rate_1_s": "growth rate of the full linear model",
+    "growth_rate_measured_1_s": "growth rate measured in the co-simulation",
+    "growth_rate_one_mode_1_s": "growth rate of the one-mode model",
+}
+
+
+def _axis(rows: list[dict], key: str, declared_unit: str) -> tuple[np.ndarray, str]:
+    """A grid axis's values in the unit the grid was given in (``40deg`` -> 40 deg; a plain number: the
+    parameter's declared SI unit), and that unit."""
+    pairs = [split_unit(r[key], key) for r in rows]
+    units = {u for _, u in pairs}
+    if len(units) == 1:
+        unit = units.pop()
+        return np.array([v for v, _ in pairs]), unit or declared_unit
+    return np.array([float(parse_value(r[key], key)) for r in rows]), declared_unit  # mixed units: SI
+
+
+def geometric(values: np.ndarray) -> bool:
+    """A grid that is geometric (constant ratio, all positive; or two values a decade or more apart): log axis."""
+    v = np.unique(values)
+    if v.size < 2 or np.any(v <= 0):
+        return False
+    if v.size == 2:
+        return bool(v[1] / v[0] >= 10.0)
+    ratios = v[1:] / v[:-1]
+    return bool(np.allclose(ratios, ratios[0], rtol=1e-6) and ratios[0] > 1.5)
+
+
+def _edges(centres: np.ndarray, log: bool) -> np.ndarray:
+    """Cell edges around the grid values: midpoints (geometric on a log axis), the end cells symmetric."""
+    c = np.log(centres) if log else centres.astype(float)
+    if c.size == 1:
+        e = np.array([c[0] - 0.5, c[0] + 0.5])
+    else:
+        mid = 0.5 * (c[1:] + c[:-1])
+        e = np.concatenate([[c[0] - (mid[0] - c[0])], mid, [c[-1] + (c[-1] - mid[-1])]])
+    return np.exp(e) if log else e
+
+
+def plot_sweep(
+    csv_path: Path,
+    out: Path,
+    x: str,
+    y: str | None,
+    value: str,
+    units: dict[str, str] | None = None,
+    boundary: tuple[np.ndarray, np.ndarray, str] | None = None,
+) -> Path:
+    """The stability map of a sweep: the growth rate ``value`` (1/s) over one grid axis (a line) or two (a heat map
+    on the grid's cells, a diverging scale centred on 0: red grows, blue decays). The axes are in the units the grid
+    was given in (``units``: the parameters' declared units for plain numbers), geometric grids on log axes; failed
+    points are marked; ``boundary`` = (x, y, label) is a curve drawn over the map, e.g. the one-mode critical damping
+    of eq. (15) against the solar incidence."""
+    from matplotlib.colors import CenteredNorm, TwoSlopeNorm
+    from matplotlib.lines import Line2D
+
+    from thermoflutter.app.figure_style import LABELS, axis_label
     from thermoflutter.app.plotting import pyplot, save_figure
 
+    units = units or {}
     with open(csv_path) as f:
-        rows = [r for r in csv.DictReader(f) if r["status"] == "ok"]
+        rows = list(csv.DictReader(f))
+    ok = np.array([r["status"] == "ok" for r in rows])
+    vs = np.array([float(r[value]) if ok[i] and r[value] not in ("", "nan") else np.nan for i, r in enumerate(rows)])
+    xs, x_unit = _axis(rows, x, units.get(x, ""))
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    xs = np.array([parse_value(r[x], x) for r in rows], dtype=float)
-    vs = np.array([float(r[value]) for r in rows])
+    fig, ax = plt.subplots(figsize=(7, 4.8))
     if y is None:
         order = np.argsort(xs)
-        ax.plot(xs[order], vs[order], "o-")
+        ax.plot(xs[order], vs[order], "o-", label=value)
         ax.axhline(0.0, color="k", lw=0.8)
-        ax.set_ylabel(value)
+        if np.any(~ok):
+            ax.plot(xs[~ok], np.zeros(int((~ok).sum())), "x", color="k", ms=7, mew=1.5, label="failed point")
+        ax.set_ylabel(LABELS["growth"])
+        ax.legend()
     else:
-        ys = np.array([parse_value(r[y], y) for r in rows], dtype=float)
-        sc = ax.scatter(xs, ys, c=np.sign(vs), cmap="coolwarm", vmin=-1, vmax=1, s=60)
-        fig.colorbar(sc, ax=ax, label=f"sign of {value} (red: unstable)")
-        ax.set_ylabel(y)
-        if np.all(ys > 0) and ys.max() / ys.min() > 20:
-            ax.set_yscale("log")
-    ax.set_xlabel(x)
-    ax.grid(alpha=0.3)
-    ax.set_title(f"Sweep: {value}")
+        ys, y_unit = _axis(rows, y, units.get(y, ""))
+        gx, gy = np.unique(xs), np.unique(ys)
+        grid = np.full((gy.size, gx.size), np.nan)
+        grid[np.searchsorted(gy, ys), np.searchsorted(gx, xs)] = vs
+        log_x, log_y = geometric(gx), geometric(gy)
+        cmap = plt.get_cmap("RdBu_r").with_extremes(bad="0.85")  # failed or missing points: grey cells
+        finite = grid[np.isfinite(grid)]
+        both = bool(finite.size and finite.min() < 0.0 < finite.max())
+        # centred on 0; with both signs each side spans its own range, so that the unstable side, often much
+        # smaller in magnitude than the damped one, still shows in full colour
+        norm = (
+            TwoSlopeNorm(vmin=float(finite.min()), vcenter=0.0, vmax=float(finite.max()))
+            if both
+            else CenteredNorm(vcenter=0.0, halfrange=float(np.max(np.abs(finite))) if np.any(finite) else 1.0)
+        )
+        mesh = ax.pcolormesh(
+            _edges(gx, log_x), _edges(gy, log_y), np.ma.masked_invalid(grid), cmap=cmap, norm=norm, shading="flat"
+        )
+        fig.colorbar(mesh, ax=ax, label=LABELS["growth"] + ": red grows, blue decays")
+        handles = []
+        if both and gx.size > 1 and gy.size > 1:
+            ax.contour(gx, gy, grid, levels=[0.0], colors="k", linewidths=1.0)  # where the growth rate is 0
+            handles.append(Line2D([], [], color="k", lw=1.0, label=r"$\sigma = 0$ between the points"))
+        if np.any(~ok):
+            handles += ax.plot(xs[~ok], ys[~ok], "x", color="k", ms=8, mew=1.8, label="failed point")
+        if boundary is not None:
+            handles += ax.plot(boundary[0], boundary[1], "--", color="k", lw=1.4, label=boundary[2])
+        if handles:
+            ax.legend(handles=handles, loc="best")
+        ax.set_xscale("log" if log_x else "linear")
+        ax.set_yscale("log" if log_y else "linear")
+        ax.set_ylabel(axis_label(y, y_unit))
+        ax.grid(False)
+    ax.set_xlabel(axis_label(x, x_unit))
+    n_failed = int((~ok).sum())
+    what = VALUE_TITLES.get(value, value)
+    ax.set_title(f"Stability map: {what} ({len(rows)} points" + (f", {n_failed} failed)" if n_failed else ")"))
     return save_figure(fig, out)
+
+
+def map_annotations(
+    ssp: str, base_sets: list[str], csv_path: Path, x: str, y: str | None, mode: str
+) -> tuple[dict[str, str], tuple[np.ndarray, np.ndarray, str] | None]:
+    """What the sweep map needs besides its CSV: the declared units of the axes' parameters (for values given as
+    plain numbers), and on a (beta, zeta) grid of a non-spinning boom the one-mode stability boundary of eq. (15),
+    zeta_cr(beta) = critical_damping(kappa, eta) at the grid's incidences (kappa and eta do not depend on zeta: in
+    criterion mode they are the CSV's, in cosim mode they are computed here)."""
+    from thermoflutter.analysis.stability import critical_damping, one_mode_stability
+    from thermoflutter.io.system import prepare
+
+    prepared = prepare(ssp, base_sets)
+    try:
+        units = {}
+        for key in (x, y):
+            if key is not None and "." in key:
+                comp, name = key.split(".", 1)
+                units[key] = prepared.unit(comp, name) if comp in prepared.variables else ""
+        spinning = prepared.beam_params().Omega != 0.0
+    finally:
+        prepared.close()
+    names = {key.rsplit(".", 1)[-1]: key for key in (x, y) if key is not None}
+    if spinning or set(names) != {"beta", "zeta"}:
+        return units, None
+    beta_key = names["beta"]
+    with open(csv_path) as f:
+        rows = [r for r in csv.DictReader(f) if r["status"] == "ok"]
+    by_beta: dict[str, float] = {}
+    for r in rows:
+        if r[beta_key] in by_beta:
+            continue
+        if mode == "criterion":
+            kappa, eta = float(r["kappa"]), float(r["eta"])
+        else:
+            point = prepare(ssp, list(base_sets) + [f"{beta_key}={r[beta_key]}"])
+            try:
+                one = one_mode_stability(point.thermal_params(), point.beam_params(), point.beam_section())
+            finally:
+                point.close()
+            kappa, eta = one.kappa, one.eta
+        by_beta[r[beta_key]] = critical_damping(kappa, eta)
+    if not by_beta:
+        return units, None
+    beta_rows = [{beta_key: b} for b in by_beta]
+    beta, _unit = _axis(beta_rows, beta_key, units.get(beta_key, ""))
+    zeta_cr = np.array(list(by_beta.values()))
+    order = np.argsort(beta)
+    beta, zeta_cr = beta[order], zeta_cr[order]
+    label = r"eq. (15): one-mode $\zeta_\mathrm{cr}(\beta)$"
+    curve = (beta, zeta_cr, label) if x == beta_key else (zeta_cr, beta, label)
+    return units, curve

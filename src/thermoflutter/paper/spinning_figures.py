@@ -141,7 +141,7 @@ def _plot(curves: dict[str, Any], title: str, out: Path) -> None:
     ax.set_ylim(-10.0, 10.0)
     ax.set_xlim(0.0, MU_MAX)
     ax.set_xlabel(_labels()["mu"])
-    ax.set_ylabel(r"$\eta$ at the stability boundary (shaded: stable)")
+    ax.set_ylabel(r"$\eta$ at the stability boundary (1; shaded: stable)")
     ax.set_title(title)
     ax.legend(handles=handles, loc="upper right", fontsize=7)
     save_figure(fig, out)

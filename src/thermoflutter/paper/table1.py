@@ -277,7 +277,7 @@ def plot(table: Table1, out) -> None:
         ax.plot(ANGLES, ours / ours[0], "-", color=f"C{i}", label=f"{PAPER_LABELS[key]}: ours")
         ax.plot(ANGLES, p / p[0], "o", color=f"C{i}", mfc="none", label="Ko & Kim")
     ax.set_xlabel(r"ply angle $\theta$ (deg, from the contour $s$)")
-    ax.set_ylabel(r"$\omega(\theta)\,/\,\omega(0^\circ)$")
+    ax.set_ylabel(r"$\omega(\theta)\,/\,\omega(0^\circ)$ (1)")
     ax.set_xticks(ANGLES)
     ax.set_title(f"Table 1, normalized: {table.box.name}", fontsize=10)
     ax.grid(alpha=0.3)
