@@ -405,6 +405,21 @@ EXPORT void fmi2FreeInstance(fmi2Component c) {
         return checked((instance *)c, stock.name args);                                                       \
     }
 
+/* pythonfmu's reset creates a new Python instance of the FMU class: the old table goes (its memory may go with
+ * the old instance), and the new instance shares its own while it is created, as in fmi2Instantiate */
+EXPORT fmi2Status fmi2Reset(fmi2Component c) {
+    if (!LOADED() || c == NULL) return NOT_LOADED;
+    instance *inst = (instance *)c;
+    inst->table = NULL;
+    pthread_mutex_lock(&load_lock);
+    pending = inst;
+    pending_thread = pthread_self();
+    fmi2Status status = stock.fmi2Reset(inst->stock);
+    pending = NULL;
+    pthread_mutex_unlock(&load_lock);
+    return checked(inst, status);
+}
+
 EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]) {
     if (!LOADED() || c == NULL) return NOT_LOADED;
     instance *inst = (instance *)c;
@@ -436,7 +451,6 @@ FORWARD(fmi2SetupExperiment,
 FORWARD(fmi2EnterInitializationMode, (fmi2Component c), (STOCK(c)))
 FORWARD(fmi2ExitInitializationMode, (fmi2Component c), (STOCK(c)))
 FORWARD(fmi2Terminate, (fmi2Component c), (STOCK(c)))
-FORWARD(fmi2Reset, (fmi2Component c), (STOCK(c)))
 FORWARD(fmi2GetInteger, (fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]),
         (STOCK(c), vr, n, v))
 FORWARD(fmi2GetBoolean, (fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean v[]),

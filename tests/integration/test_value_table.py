@@ -149,3 +149,34 @@ def test_parameters_and_unknown_references_keep_the_facade_behaviour(structure) 
     with pytest.raises(Exception, match="unknown value reference"):
         comp.get(np.array([len(slave._real) + 7]))
     assert gets.calls == 2
+
+
+def test_after_fmi2_reset_the_values_go_to_the_new_instance(dist: Path) -> None:
+    """pythonfmu's fmi2Reset creates a new Python instance of the FMU class: the loader drops the old instance's
+    table and takes the new one's, so that a reset FMU runs exactly as a freshly instantiated one."""
+    loads_name = "M_T_V[1]"
+
+    def run(comp: FmpyComponent) -> np.ndarray:
+        comp.set(_refs(comp, [loads_name]), np.array([7.5]))
+        for k in range(3):
+            comp.do_step(0.1 * k, 0.1)
+        return comp.get(_refs(comp, ["slope_V[31]", "tip_V"]))
+
+    fresh = FmpyComponent(_name("reset_fresh"), dist / "structure.fmu")
+    fresh.setup(0.0, {})
+    expected = run(fresh)
+    fresh.terminate()
+    name = _name("reset")
+    comp = FmpyComponent(name, dist / "structure.fmu")
+    comp.setup(0.0, {})
+    comp.set(_refs(comp, [loads_name]), np.array([-3.0]))
+    comp.do_step(0.0, 0.1)
+    comp.slave.reset()
+    comp.slave.setupExperiment(startTime=0.0)
+    comp.slave.enterInitializationMode()
+    comp.slave.exitInitializationMode()
+    new = [o for o in gc.get_objects() if type(o).__name__ == "ThermoflutterStructure" and o.instance_name == name]
+    live = [o for o in new if o.model is not None and o.model.t == 0.0]
+    assert len(live) == 1 and live[0]._table is not None and live[0]._table.enabled == 1
+    assert np.array_equal(run(comp), expected)
+    comp.terminate()
