@@ -14,12 +14,11 @@ from __future__ import annotations
 
 import argparse
 import cProfile
-import math
 import pstats
 import time
 from pathlib import Path
 
-import numpy as np
+from fe_floor import fe_floor_per_pass
 
 from thermoflutter.app.build import build_all
 
@@ -45,26 +44,7 @@ def layer_of(where: str) -> str:
 
 def fe_floor(passes: float) -> float:
     """Seconds per macro step of the FE work in process: thermal step + beam step, times the passes."""
-    from beam_fe import BeamModel, BeamParams
-    from thermal_fe import ThermalModel, ThermalParams
-
-    th = ThermalModel(ThermalParams(beta=math.radians(80.0)))
-    z = np.full(th.n_stations, 1e-3)
-    th.initialize(0.0, z, z)
-    beam = BeamModel(BeamParams())
-    loads = np.ones(3 * beam.n_stations)
-    beam.initialize(0.0, loads)
-    for _ in range(20):
-        th.step(0.1, z, z)
-        beam.step(0.1, loads)
-    best = math.inf
-    for _ in range(3):
-        t = time.perf_counter()
-        for _ in range(300):
-            th.step(0.1, z, z)
-            beam.step(0.1, loads)
-        best = min(best, (time.perf_counter() - t) / 300)
-    return passes * best
+    return passes * fe_floor_per_pass()
 
 
 def main() -> None:

@@ -568,35 +568,14 @@ class FacadeBase(Fmi2Slave):
         return {name: store[where].copy() for name, where in self._input_slices.items()}
 
     def _set_fmu_state(self, state: dict[str, Any]) -> None:
-        local = getattr(state, "local", None)
-        if local is not None and local[0] is self:  # taken here, from this store: nothing to validate
-            try:
+        try:
+            local = getattr(state, "local", None)
+            if local is not None and local[0] is self:  # taken here, from this store: nothing to validate
                 self.model.set_state(state["model"])
                 self._real[self._input_block[0]] = local[1]
                 self._real[self._output_block[0]] = local[2]
-                self._after_restore()
-                self._lazy_dirty = True
-                self.failed_message = ""
-                self._pending_error = ""
-            except Exception as exc:
-                self.failed_message = f"{self.MODEL_ID}: setFMUstate rejected the state: {exc}"
-                self.log(self.failed_message, Fmi2Status.error)
-            return
-        try:
-            if "__error__" in state:
-                raise ValueError(_untext(state["__error__"]))
-            if self.model is None:
-                raise RuntimeError("setFMUstate before initialization")
-            inputs = state["inputs"]
-            if inputs.keys() != self._inputs.keys():
-                raise ValueError(f"the state's inputs {sorted(inputs)} are not this FMU's {sorted(self._inputs)}")
-            for k, v in inputs.items():
-                if np.shape(v) != self._inputs[k].shape:  # no silent broadcasting of a forged state
-                    raise ValueError(f"the state's input {k} has shape {np.shape(v)}, expected {self._inputs[k].shape}")
-            self.model.set_state(state["model"])
-            for k, v in inputs.items():
-                self._inputs[k][:] = v
-            self._refresh_outputs()  # a deserialized state (or another instance's): outputs from the model state
+            else:  # a deserialized state (or another instance's): validated, outputs from the model state
+                self._restore_foreign(state)
             self._after_restore()
             self._lazy_dirty = True
             self.failed_message = ""
@@ -604,6 +583,24 @@ class FacadeBase(Fmi2Slave):
         except Exception as exc:
             self.failed_message = f"{self.MODEL_ID}: setFMUstate rejected the state: {exc}"
             self.log(self.failed_message, Fmi2Status.error)
+
+    def _restore_foreign(self, state: dict[str, Any]) -> None:
+        """Put back a state this instance did not take, after checking it field by field (a forged or damaged
+        state raises, naming what is wrong)."""
+        if "__error__" in state:
+            raise ValueError(_untext(state["__error__"]))
+        if self.model is None:
+            raise RuntimeError("setFMUstate before initialization")
+        inputs = state["inputs"]
+        if inputs.keys() != self._inputs.keys():
+            raise ValueError(f"the state's inputs {sorted(inputs)} are not this FMU's {sorted(self._inputs)}")
+        for k, v in inputs.items():
+            if np.shape(v) != self._inputs[k].shape:  # no silent broadcasting of a forged state
+                raise ValueError(f"the state's input {k} has shape {np.shape(v)}, expected {self._inputs[k].shape}")
+        self.model.set_state(state["model"])
+        for k, v in inputs.items():
+            self._inputs[k][:] = v
+        self._refresh_outputs()
 
     @classmethod
     def _fmu_state_to_bytes(cls, state: dict[str, Any]) -> bytes:
