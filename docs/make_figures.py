@@ -29,7 +29,7 @@ def main() -> None:
         a.annotate("", xy=(x0, 0.05), xytext=p0, arrowprops=dict(arrowstyle="->", color="orange", lw=1.5))
     a.text(*(np.array([4.5, 0.0]) + 2.7 * s[:2]), "sun rays", color="darkorange")
     a.plot([3.0, 3.0], [0, 2.4], "k:", lw=1)
-    a.text(2.75, 1.6, r"$\beta$", fontsize=13)
+    a.text(2.75, 1.6, r"$\beta$")
     a.annotate("", xy=(0.9, 0), xytext=(0, 0), arrowprops=dict(arrowstyle="->", lw=2))
     a.annotate("", xy=(0, 0.9), xytext=(0, 0), arrowprops=dict(arrowstyle="->", lw=2))
     a.text(0.95, -0.25, "X (root → tip)")
@@ -38,7 +38,7 @@ def main() -> None:
     t = np.array([1.0, np.gradient(v, x)[k]])
     t /= np.linalg.norm(t)
     a.annotate("", xy=(x[k] + t[0], v[k] + t[1]), xytext=(x[k], v[k]), arrowprops=dict(arrowstyle="->", color="C3"))
-    a.text(x[k] + 0.6, v[k] - 0.5, r"tangent $(1, \partial V/\partial x)$", color="C3", fontsize=8)
+    a.text(x[k] + 0.6, v[k] - 0.5, r"tangent $(1, \partial V/\partial x)$", color="C3")
     a.set_title(r"side view (XY plane): flux factor $\cos(\beta - \partial V/\partial x)$")
     a.set_aspect("equal")
     a.set_xlim(-0.8, 6.8)
@@ -58,7 +58,7 @@ def main() -> None:
     b.text(1.55, -0.18, "Z")
     ang = np.radians(50)
     b.plot([0, np.sin(ang)], [0, np.cos(ang)], "C0")
-    b.text(0.25, 0.55, r"$\phi$", fontsize=13, color="C0")
+    b.text(0.25, 0.55, r"$\phi$", color="C0")
     b.text(
         -1.9,
         -1.55,

@@ -232,6 +232,7 @@ def test_every_product_figure_module_draws_through_the_one_style() -> None:
         if path.name in ("plotting.py", "figure_style.py"):
             continue
         assert "matplotlib.use(" not in text and "rcParams" not in text, path
+        assert "fontsize=" not in text and "grid(alpha" not in text, path  # sizes and grids are the style's
         if "subplots(" in text:
             assert "pyplot()" in text, path
 

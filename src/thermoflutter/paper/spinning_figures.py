@@ -143,7 +143,7 @@ def _plot(curves: dict[str, Any], title: str, out: Path) -> None:
     ax.set_xlabel(_labels()["mu"])
     ax.set_ylabel(r"$\eta$ at the stability boundary (1; shaded: stable)")
     ax.set_title(title)
-    ax.legend(handles=handles, loc="upper right", fontsize=7)
+    ax.legend(handles=handles, loc="upper right")
     save_figure(fig, out)
 
 

@@ -67,7 +67,7 @@ def fig10(ctx: Context) -> ItemResult:
         ax.set_ylabel(_labels()["eta"])
         ax.set_xlim(1e-3, 1e2)
         ax.set_ylim(1e-4, 1e1)
-        ax.text(1.5e-3, 3.0, "unstable above a curve", fontsize=8)
+        ax.text(1.5e-3, 3.0, "unstable above a curve")
         ax.set_title("Fig. 10: stability boundaries of eq. (15)")
         ax.legend(loc="lower right")
         save_figure(fig, out)
@@ -129,7 +129,6 @@ def _plot_critical_damping(
             (case["beta_deg"], case["zeta"]),
             xytext=(-110, -16 if k == 0 else 10),
             textcoords="offset points",
-            fontsize=8,
             arrowprops={"arrowstyle": "-", "lw": 0.5},
         )
     ax.set_xlabel(_labels()["beta_deg"])
@@ -137,7 +136,7 @@ def _plot_critical_damping(
     ax.set_xlim(0, 90)
     ax.set_ylim(bottom=floor)
     ax.set_title(title)
-    ax.text(3, 1.6 * floor, r"unstable below a curve ($\zeta < \zeta_\mathrm{cr}$)", fontsize=8)
+    ax.text(3, 1.6 * floor, r"unstable below a curve ($\zeta < \zeta_\mathrm{cr}$)")
     ax.legend(loc="upper left")
     save_figure(fig, out)
 

@@ -279,9 +279,8 @@ def plot(table: Table1, out) -> None:
     ax.set_xlabel(r"ply angle $\theta$ (deg, from the contour $s$)")
     ax.set_ylabel(r"$\omega(\theta)\,/\,\omega(0^\circ)$ (1)")
     ax.set_xticks(ANGLES)
-    ax.set_title(f"Table 1, normalized: {table.box.name}", fontsize=10)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, ncol=2)
+    ax.set_title(f"Table 1, normalized: {table.box.name}")
+    ax.legend(ncol=2)
     save_figure(fig, out)
 
 
