@@ -21,6 +21,7 @@ from pathlib import Path
 from fe_floor import fe_floor_per_pass
 
 from thermoflutter.app.build import build_all
+from thermoflutter.app.runner import SETUP_ROW
 
 #: layers of a step, by where a function's own time is spent (its file, or for a built-in its name; first match)
 LAYERS = (
@@ -69,7 +70,7 @@ def main() -> None:
     summary = result.summary
     steps = summary["macro_steps"]
     passes = summary["iterations_total"] / steps
-    setup = summary["timing"]["setup (load, instantiate, initialize)"]["s"]
+    setup = summary["timing"][SETUP_ROW]["s"]
     stats = pstats.Stats(profiler)
     per_layer: dict[str, float] = {}
     total = 0.0

@@ -26,9 +26,10 @@ from thermoflutter.app.build import build_all
 RUN = """
 import json, sys
 from thermoflutter import simulate
+from thermoflutter.app.runner import SETUP_ROW
 r = simulate(sys.argv[1], float(sys.argv[2]), 0.1, parameters={"thermal.beta": "80deg"})
 t = r.summary["timing"]
-setup = t["setup (load, instantiate, initialize)"]["s"]
+setup = t[SETUP_ROW]["s"]
 print(json.dumps({"steps": r.summary["macro_steps"], "step_s": r.summary["wall_time_s"] - setup}))
 """
 _FRAME = re.compile(r"(.*) \((.*?):\d+\)")

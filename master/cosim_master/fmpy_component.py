@@ -44,6 +44,13 @@ _DOUBLE_P = ctypes.POINTER(ctypes.c_double)
 
 _EXTRACTED: dict[str, str] = {}
 
+#: the parts of a component's setup whose wall time it keeps (``FmpyComponent.setup_times``), and what each is
+SETUP_PARTS = {
+    "load": "load (model description, extraction)",
+    "instantiate": "instantiate (FMU classes, parameters)",
+    "initialize": "initialize (solver build)",
+}
+
 
 def _status_of(wrapper: Callable[..., object]) -> Callable[..., int]:
     """An fmpy wrapper (raises on a failed call) as a function returning the FMI status."""
@@ -240,9 +247,9 @@ class FmpyComponent:
         self._n_logged = 0
         self._n_errors = 0
         self._fatal = False
-        # wall time of the setup's parts [s]: reading the model description and extracting (load), instantiating
-        # with the parameters (instantiate: the FMU's Python class), initializing (the solver's build)
-        self.setup_times = {"load": time.perf_counter() - t0, "instantiate": 0.0, "initialize": 0.0}
+        # wall time of the setup's parts [s] (SETUP_PARTS); the load is done by now
+        self.setup_times = dict.fromkeys(SETUP_PARTS, 0.0)
+        self.setup_times["load"] = time.perf_counter() - t0
 
     # ----------------------------------------------------------------------------- logging
     def _log(

@@ -85,9 +85,6 @@ class ValueTable(ctypes.Structure):
         """Groups (indices, or a slice: all) of on-demand outputs are now current (``fresh``) or stale."""
         self._fresh[groups] = 1 if fresh else 0
 
-    def disable(self) -> None:
-        self.enabled = 0
-
 
 def loader_library(resources: str | None, model_identifier: str) -> Path | None:
     """The FMU's loader binary beside its resources (``binaries/linux64/<modelIdentifier>.so``), if there is one."""

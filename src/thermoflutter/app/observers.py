@@ -181,7 +181,10 @@ class _CsvLog(RunObserver):
         self._f.truncate()
         view = memoryview(block)
         while view:  # a regular file takes the whole block at once; a short write is continued
-            view = view[self._file.write(view) or 0 :]
+            written = self._file.write(view)
+            if not written:  # a blocking file never writes nothing: do not spin on it
+                raise OSError(f"{self.path}: the CSV block could not be written")
+            view = view[written:]
         self._flushed = time.monotonic()
 
     def close(self) -> None:

@@ -19,13 +19,15 @@ import numpy as np
 
 from cosim_master import CoSimulation, CouplingError, CouplingOptions, StepRecord, StepRejected, TimeGrid
 from cosim_master.component import reader
-from cosim_master.fmpy_component import FmpyComponent, FmuError
+from cosim_master.fmpy_component import SETUP_PARTS, FmpyComponent, FmuError
 from cosim_master.timegrid import grid_step
 from thermoflutter.app.extras import progress_bar
 from thermoflutter.app.observers import CsvWriter, RunObserver, RunStart
 from thermoflutter.io.system import InputError, PreparedSystem
 
 COUPLINGS = ("gauss-seidel", "jacobi", "monolithic")
+#: the timing table's row of the setup (loading, instantiating and initializing the FMUs), its parts as "setup: ..."
+SETUP_ROW = "setup (load, instantiate, initialize)"
 # the CouplingOptions fields that RunOptions sets from its own fields (coupling_options): a caller gives them there
 SET_BY_RUN = ("scheme", "iterative", "order", "integrator_order")
 
@@ -355,7 +357,7 @@ def timing_table(
     rows["acceleration"] = timers.acceleration
     rows["master bookkeeping"] = max(0.0, timers.total - sum(rows.values()))
     rows["sampling the outputs, CSV"] = max(0.0, wall - timers.total - setup)
-    rows["setup (load, instantiate, initialize)"] = setup
+    rows[SETUP_ROW] = setup
     for part, t in (setup_parts or {}).items():
         rows[f"setup: {part}"] = t
     return {
@@ -432,11 +434,7 @@ def _run_cosim(
         co.run(opts.start, opts.stop, opts.step, on_step=on_step)
     finally:
         if co is not None:
-            parts = {
-                "load (model description, extraction)": sum(c.setup_times["load"] for c in comps.values()),
-                "instantiate (FMU classes, parameters)": sum(c.setup_times["instantiate"] for c in comps.values()),
-                "initialize (solver build)": sum(c.setup_times["initialize"] for c in comps.values()),
-            }
+            parts = {label: sum(c.setup_times[part] for c in comps.values()) for part, label in SETUP_PARTS.items()}
             stats["timing"] = timing_table(co.timers, time.perf_counter() - t_start, stats["steps"], t_setup, parts)
         for c in comps.values():
             try:

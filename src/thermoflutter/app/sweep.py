@@ -100,7 +100,7 @@ def evaluate_point(
 def _cosim_growth(prepared, stop: float, step: float) -> dict[str, Any]:
     from thermoflutter.analysis.signals import measured_growth_rate
     from thermoflutter.app.observers import ArrayRecorder
-    from thermoflutter.app.runner import RunOptions, run
+    from thermoflutter.app.runner import SETUP_ROW, RunOptions, run
 
     recorder = ArrayRecorder()
     res = run(prepared, RunOptions(stop=stop, step=step, progress=False), [recorder])
@@ -108,7 +108,7 @@ def _cosim_growth(prepared, stop: float, step: float) -> dict[str, Any]:
         raise RuntimeError(res.summary.get("message", res.error))
     t, v = recorder.time, recorder.values[:, recorder.variables.index(("structure", "tip_V"))]
     growth, _period = measured_growth_rate(t, v)  # the run's own period (a sweep may change L or the section)
-    setup = res.summary["timing"]["setup (load, instantiate, initialize)"]["s"]
+    setup = res.summary["timing"][SETUP_ROW]["s"]
     return {
         "growth_rate_measured_1_s": growth,
         "tip_deflection_peak_m": res.summary["tip_deflection_peak_m"],
