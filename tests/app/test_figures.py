@@ -161,6 +161,7 @@ def test_the_coupling_history_shows_passes_residual_against_rtol_and_varying_ste
     _check_axes(fig)
     passes, residual = fig.axes
     assert passes.lines[0].get_ydata().tolist() == [2, 3, 2, 3, 2, 3]
+    assert all(float(tick).is_integer() for tick in passes.get_yticks())  # a count has whole-number ticks
     assert residual.get_yscale() == "log"
     assert np.allclose(residual.lines[0].get_ydata(), [1e-9, 1e-10, 1e-11] * 2)
     rtol_line = next(line for line in residual.lines if "rtol" in line.get_label())

@@ -42,8 +42,9 @@ def main(argv: list[str] | None = None) -> int:
         if t[-1] > 150:
             a1 = oscillation_amplitude(t, v, 120, 150, periods[label])
             a2 = oscillation_amplitude(t, v, t[-1] - 40, t[-1], periods[label])
+            name = label.replace("$", "")  # a legend label's mathtext, as text
             print(
-                f"{label}: oscillation amplitude about the quasi-static path {a1 * 100:.4f} cm (120-150 s), "
+                f"{name}: oscillation amplitude about the quasi-static path {a1 * 100:.4f} cm (120-150 s), "
                 f"{a2 * 100:.4f} cm (the last 40 s); period {periods[label]:.3f} s"
             )
     print(f"figure: {args.out}")

@@ -45,6 +45,7 @@ LABELS: dict[str, str] = {
     "T_mean": r"mean wall temperature $\bar T$ (K)",
     "T_pert": r"perturbation temperature $T_m$ (K)",
     "phi_deg": r"circumferential angle $\phi$ (deg)",
+    "phi_sun_deg": r"circumferential angle $\phi$ from the +Y (sun) side (deg)",
     "T_wall": r"wall temperature $T$ (K)",
     "frequency_ratio": r"$\omega/\omega_1$, rotating frame (1)",
     "tip_osc": r"$V(L) - \overline{V(L)}$ (cm)",

@@ -113,6 +113,8 @@ def plot_coupling_history(history: Any, out: Path, rtol: float | None = None) ->
     every macro step, the final fixed-point residual (the largest of the fed-back fields' relative residuals in the
     step's last pass) against the convergence tolerance ``rtol``, and, when the steps vary (adaptive, cut), the step
     size. ``history``: a :class:`thermoflutter.app.observers.CouplingHistory`."""
+    from matplotlib.ticker import MaxNLocator
+
     from thermoflutter.app.figure_style import LABELS
 
     plt = pyplot()
@@ -123,6 +125,7 @@ def plot_coupling_history(history: Any, out: Path, rtol: float | None = None) ->
     a_pass.step(t, history.passes, where="pre")
     a_pass.set_ylabel(LABELS["passes"])
     a_pass.set_ylim(0, max(2, int(np.max(history.passes))) + 0.5)
+    a_pass.yaxis.set_major_locator(MaxNLocator(integer=True))  # a count: whole-number ticks
     a_pass.set_title(f"Coupling history: {np.mean(history.passes):.2f} passes per step on average")
     residual = np.where(history.residual > 0, history.residual, np.nan)  # an exact fixed point: off the log axis
     a_res.semilogy(t, residual, ".", ms=2.5, label="final residual of the step")
@@ -261,7 +264,7 @@ def plot_ring(csv_path: Path, out: Path, times: tuple[float, ...] = (60.0,)) -> 
             ms=3,
             label=f"$t$ = {data[k, 0]:g} s",
         )
-    ax.set_xlabel(LABELS["phi_deg"] + " from the +Y (sun) side")
+    ax.set_xlabel(LABELS["phi_sun_deg"])
     ax.set_ylabel(LABELS["T_wall"])
     ax.set_title("Temperature around the mid-span section (cf. Ko & Kim Fig. 5c)")
     ax.legend()
