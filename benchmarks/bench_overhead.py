@@ -10,6 +10,9 @@ Prints, on the HST boom at beta = 80 deg (Gauss–Seidel, rtol 1e-8, 0.1 s macro
 * the in-process FE floor of the same passes: thermal step + beam step (thermal_fe, beam_fe), times the coupling
   passes per step, best of the repeats;
 * their ratio (issue 14: <= 1.5, goal 1.3);
+* the same two passes in process with nothing between the models (save both states, thermal step, its loads, beam
+  step, its slopes, restore, again: fe_floor.coupled_in_process_per_step), the least a co-simulation must do,
+  and its ratio to the floor;
 * a 100 s co-simulation, setup included, beside the 100 s monolithic Newton–Newmark run (issue 14: ratio <= 1.0),
   with the setup's parts from the run's own timing table.
 
@@ -29,7 +32,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from fe_floor import fe_floor_per_pass
+from fe_floor import coupled_in_process_per_step, fe_floor_per_pass
 
 from thermoflutter.app.build import build_all
 
@@ -63,7 +66,7 @@ def main() -> None:
     if not (dist / "hst_coupled.ssp").exists():
         build_all(dist, log=lambda m: None)
     ssp = dist / "hst_coupled.ssp"
-    t10, t100, tmono, floor = math.inf, math.inf, math.inf, math.inf
+    t10, t100, tmono, floor, coupled = math.inf, math.inf, math.inf, math.inf, math.inf
     summary: dict = {}
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)
@@ -74,6 +77,7 @@ def main() -> None:
                 t100, summary = wall, s
             tmono = min(tmono, whole_run(ssp, 100, "monolithic", out / "m100.csv")[0])
             floor = min(floor, fe_floor_per_pass())
+            coupled = min(coupled, coupled_in_process_per_step())
     passes = summary["iterations_total"] / summary["macro_steps"]
     per_step = (t100 - t10) / 900
     fe = passes * floor
@@ -83,6 +87,8 @@ def main() -> None:
     print(f"{'co-simulation per macro step (whole processes)':<52}{1e3 * per_step:>9.3f} ms")
     print(f"{'FE floor: thermal + beam step in process x passes':<52}{1e3 * fe:>9.3f} ms  ({passes:.2f} passes)")
     print(f"{'ratio (issue 14: <= 1.5, goal 1.3)':<52}{per_step / fe:>9.2f}")
+    print(f"{'two-pass Gauss-Seidel in process, nothing between':<52}{1e3 * coupled:>9.3f} ms  (fe_floor.py)")
+    print(f"{'  its ratio to the FE floor (no layer can go below)':<52}{coupled / fe:>9.2f}")
     print(f"{'100 s co-simulation, setup included':<52}{t100:>9.2f} s")
     print(f"{'100 s monolithic Newton-Newmark':<52}{tmono:>9.2f} s")
     print(f"{'ratio (issue 14: <= 1.0)':<52}{t100 / tmono:>9.2f}")

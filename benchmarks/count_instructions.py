@@ -18,6 +18,8 @@ Method (setup cancels in differences):
 * co-simulation: ``thermoflutter run`` of the HST boom at beta = 80 deg (Gauss–Seidel with IQN-ILS, rtol 1e-8,
   h = 0.1 s) to two stop times; instructions per step = (I_2 - I_1) / (n_2 - n_1), passes per step likewise from
   the runs' JSON summaries;
+* the same two passes in process with nothing between the models (fe_floor.coupled_in_process_per_step: states
+  saved and restored, the loads and slopes exchanged, no FMI, master or CSV), the least a co-simulation must do;
 * floor: ``thermal_fe.ThermalModel.step`` and ``beam_fe.BeamModel.step`` in process, as in fe_floor.py (the same
   models and inputs), each for two numbers of steps; the floor per macro step is the passes times the sum;
 * the excess by kind, from each function's own count (``callgrind_annotate``), per macro step.
@@ -60,7 +62,10 @@ beam.initialize(0.0, loads)
 for _ in range(20):
     th.step(0.1, z, z)
     beam.step(0.1, loads)
-for _ in range(n):
+if which == "coupled":
+    from fe_floor import coupled_in_process_per_step
+    coupled_in_process_per_step(n)  # 20 + 3 n macro steps
+for _ in range(n if which != "coupled" else 0):
     if which == "thermal":
         th.step(0.1, z, z)
     else:
@@ -139,6 +144,7 @@ def main() -> None:
     ap.add_argument("--dist", default="dist")
     ap.add_argument("--steps", type=int, nargs=2, default=(50, 150), help="macro steps of the two co-simulations")
     ap.add_argument("--floor-steps", type=int, nargs=2, default=(50, 250), help="steps of the two floor runs")
+    ap.add_argument("--coupled-steps", type=int, nargs=2, default=(20, 80), help="blocks of the in-process runs")
     args = ap.parse_args()
     if not (shutil.which("valgrind") and shutil.which("callgrind_annotate")):
         raise SystemExit("needs valgrind and callgrind_annotate (Debian: apt install valgrind)")
@@ -151,7 +157,7 @@ def main() -> None:
     # program alone
     env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "PYTHONHASHSEED": "0"}
     floor_env = dict(env)
-    floor_env["PYTHONPATH"] = os.pathsep.join(str(ROOT / p) for p in ("fmus/thermal", "fmus/structure"))
+    floor_env["PYTHONPATH"] = os.pathsep.join(str(ROOT / p) for p in ("fmus/thermal", "fmus/structure", "benchmarks"))
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
 
@@ -168,14 +174,17 @@ def main() -> None:
         with ThreadPoolExecutor(max_workers=2) as pool:
             jobs = [pool.submit(cosim, n) for n in args.steps]
             fjobs = {(w, n): pool.submit(floor, n, w) for w in ("thermal", "beam") for n in args.floor_steps}
+            cjobs = [pool.submit(floor, n, "coupled") for n in args.coupled_steps]
             (p1, s1), (p2, s2) = (j.result() for j in jobs)
             fl = {k: j.result() for k, j in fjobs.items()}
+            c1, c2 = (j.result() for j in cjobs)
         steps = s2["macro_steps"] - s1["macro_steps"]
         passes = (s2["iterations_total"] - s1["iterations_total"]) / steps
         cs_total, cs_kinds = per_unit(p1, p2, steps)
         dn = args.floor_steps[1] - args.floor_steps[0]
         th_total, th_kinds = per_unit(fl[("thermal", args.floor_steps[0])], fl[("thermal", args.floor_steps[1])], dn)
         bm_total, bm_kinds = per_unit(fl[("beam", args.floor_steps[0])], fl[("beam", args.floor_steps[1])], dn)
+        cp_total, _ = per_unit(c1, c2, 3 * (args.coupled_steps[1] - args.coupled_steps[0]))
     floor_total = passes * (th_total + bm_total)
     for name, total, kinds in (("co-simulation", cs_total, cs_kinds), ("thermal", th_total, th_kinds)):
         if abs(sum(kinds.values()) - total) > 0.01 * abs(total):  # the own counts must add up to the total
@@ -185,6 +194,8 @@ def main() -> None:
     print(f"{'thermal step (ThermalModel.step)':<52}{th_total / 1e6:9.3f} M")
     print(f"{'beam step (BeamModel.step)':<52}{bm_total / 1e6:9.3f} M")
     print(f"{'FE floor per macro step (passes x both)':<52}{floor_total / 1e6:9.3f} M")
+    cp_ratio = cp_total / floor_total
+    print(f"{'two-pass Gauss-Seidel in process, nothing between':<52}{cp_total / 1e6:9.3f} M  (ratio {cp_ratio:.2f})")
     print(f"{'co-simulation per macro step, through the FMUs':<52}{cs_total / 1e6:9.3f} M")
     print(f"{'ratio (instructions)':<52}{cs_total / floor_total:9.2f}")
     print("\nwhere the co-simulation's instructions go, beside the floor's (M per macro step):")

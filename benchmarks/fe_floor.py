@@ -33,3 +33,47 @@ def fe_floor_per_pass(steps: int = 300) -> float:
             beam.step(0.1, loads)
         best = min(best, (t1 - t0 + time.perf_counter() - t1) / steps)
     return best
+
+
+def coupled_in_process_per_step(steps: int = 300) -> float:
+    """Seconds per macro step of two-pass Gauss–Seidel done in process with nothing between the models: the least
+    any co-simulation of the same passes must do. Per step: save both states; pass 1: thermal step at the slopes
+    of the last step, its station loads, beam step under them, its slopes; restore both; pass 2 the same at the
+    slopes of pass 1 (no acceleration, no convergence test, no FMI, no CSV). Best of three blocks of ``steps``."""
+    from beam_fe import BeamModel, BeamParams
+    from thermal_fe import ThermalModel, ThermalParams
+    from thermal_fe.model import STATION_OUTPUTS
+
+    th = ThermalModel(ThermalParams(beta=math.radians(80.0)))
+    ns = th.n_stations
+    out = {name: np.empty(th.n_phi if name == "T_ring" else ns) for name in STATION_OUTPUTS}
+    slope_v = slope_w = np.zeros(ns)
+    th.initialize(0.0, slope_v, slope_w)
+    beam = BeamModel(BeamParams())
+    loads = np.zeros(3 * ns)
+    beam.initialize(0.0, loads)
+
+    def one_step(h: float = 0.1) -> None:
+        nonlocal slope_v, slope_w
+        saved_th, saved_beam = th.get_state(), beam.get_state()
+        sv, sw = slope_v, slope_w
+        for k in (1, 2):
+            if k == 2:
+                th.set_state(saved_th)
+                beam.set_state(saved_beam)
+            th.step(h, sv, sw)
+            th.station_outputs(out)
+            beam.step(h, np.concatenate([out["N_T"], out["M_T_V"], out["M_T_W"]]))
+            slopes = beam.outputs()
+            sv, sw = slopes["slope_V"], slopes["slope_W"]
+        slope_v, slope_w = sv, sw
+
+    for _ in range(20):
+        one_step()
+    best = math.inf
+    for _ in range(3):
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            one_step()
+        best = min(best, (time.perf_counter() - t0) / steps)
+    return best
