@@ -16,7 +16,6 @@ Needs libcosimpy (the ``test`` extra).
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import platform
 import subprocess
@@ -26,6 +25,7 @@ import time
 from pathlib import Path
 
 from thermoflutter.app.build import build_all
+from thermoflutter.app.plotting import column, read_csv
 
 TF = str(Path(sys.executable).with_name("thermoflutter"))  # the console script of this environment
 
@@ -64,13 +64,11 @@ def timed(cmd: list[str]) -> tuple[float, str]:
 
 
 def tip_from_csv(path: Path) -> dict[float, float]:
-    """structure.tip_V by time from our CSV (its header names carry the units: ``structure.tip_V [m]``)."""
-    with path.open() as fh:
-        rows = csv.reader(fh)
-        head = next(rows)
-        it = next(i for i, h in enumerate(head) if h.split(" ")[0] == "time")
-        iv = next(i for i, h in enumerate(head) if h.split(" ")[0] == "structure.tip_V")
-        return {round(float(r[it]), 9): float(r[iv]) for r in rows}
+    """structure.tip_V by time (rounded to 1e-9 s) from our CSV."""
+    head, data = read_csv(path)
+    tip, t = column(head, data, "structure.tip_V"), column(head, data, "time")
+    assert tip is not None and t is not None, f"{path} has no time or structure.tip_V column"
+    return {round(float(a), 9): float(b) for a, b in zip(t, tip, strict=True)}
 
 
 def main() -> None:

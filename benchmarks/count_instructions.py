@@ -48,28 +48,18 @@ TF = str(Path(sys.executable).with_name("thermoflutter"))
 ROOT = Path(__file__).resolve().parents[1]
 
 FLOOR = """
-import math, sys
-import numpy as np
-from beam_fe import BeamModel, BeamParams
-from thermal_fe import ThermalModel, ThermalParams
+import sys
+from fe_floor import coupled_in_process_per_step, floor_models
 n, which = int(sys.argv[1]), sys.argv[2]
-th = ThermalModel(ThermalParams(beta=math.radians(80.0)))
-z = np.full(th.n_stations, 1e-3)
-th.initialize(0.0, z, z)
-beam = BeamModel(BeamParams())
-loads = np.ones(3 * beam.n_stations)
-beam.initialize(0.0, loads)
-for _ in range(20):
-    th.step(0.1, z, z)
-    beam.step(0.1, loads)
 if which == "coupled":
-    from fe_floor import coupled_in_process_per_step
     coupled_in_process_per_step(n)  # 20 + 3 n macro steps
-for _ in range(n if which != "coupled" else 0):
-    if which == "thermal":
-        th.step(0.1, z, z)
-    else:
-        beam.step(0.1, loads)
+else:
+    th, z, beam, loads = floor_models()
+    for _ in range(n):
+        if which == "thermal":
+            th.step(0.1, z, z)
+        else:
+            beam.step(0.1, loads)
 """
 
 #: kinds of work by a function's own count: (kind, library substrings, function-name pattern); first match wins

@@ -5,12 +5,17 @@ from __future__ import annotations
 
 import math
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+if TYPE_CHECKING:
+    from beam_fe import BeamModel
+    from thermal_fe import ThermalModel
 
-def fe_floor_per_pass(steps: int = 300) -> float:
-    """Seconds of one thermal step + one beam step in process (best of three blocks of ``steps``)."""
+
+def floor_models() -> tuple[ThermalModel, np.ndarray, BeamModel, np.ndarray]:
+    """The floor's models after 20 steps of warm-up: (thermal model, its slope input, beam model, its loads)."""
     from beam_fe import BeamModel, BeamParams
     from thermal_fe import ThermalModel, ThermalParams
 
@@ -23,6 +28,12 @@ def fe_floor_per_pass(steps: int = 300) -> float:
     for _ in range(20):
         th.step(0.1, z, z)
         beam.step(0.1, loads)
+    return th, z, beam, loads
+
+
+def fe_floor_per_pass(steps: int = 300) -> float:
+    """Seconds of one thermal step + one beam step in process (best of three blocks of ``steps``)."""
+    th, z, beam, loads = floor_models()
     best = math.inf
     for _ in range(3):
         t0 = time.perf_counter()
