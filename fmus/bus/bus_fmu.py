@@ -63,9 +63,7 @@ class ThermoflutterBus(FacadeBase):
         self._start_time = float(start_time)
 
     def _loads(self):
-        import numpy as np
-
-        return np.array([self._inputs[name][0] for name in LOADS])
+        return self._input_values(LOADS)
 
     def _build_model(self, params: dict[str, Any]) -> BusModel:
         model = BusModel(BusParams(**params))

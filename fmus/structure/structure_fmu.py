@@ -79,6 +79,14 @@ ROOT_LOADS = (
 )
 
 
+# the inputs the model takes as one array each, in its order: the thermal loads concat(N_T, M_T_V, M_T_W), the base
+# motion, its rates and angles
+_LOAD_INPUTS = ("N_T", "M_T_V", "M_T_W")
+_BASE_NAMES = tuple(name for name, _u, _w in BASE_INPUTS)
+_RATE_NAMES = tuple(name for name, _u, _w in RATE_INPUTS)
+_ANGLE_NAMES = tuple(name for name, _u, _w in ANGLE_INPUTS)
+
+
 class ThermoflutterStructure(FacadeBase):
     """Clamped thin-walled beam with tip mass, Timoshenko-type FE, modal damping, Newmark integration."""
 
@@ -131,9 +139,7 @@ class ThermoflutterStructure(FacadeBase):
         self._start_time = float(start_time)
 
     def _loads(self):
-        import numpy as np
-
-        return np.concatenate([self._inputs["N_T"], self._inputs["M_T_V"], self._inputs["M_T_W"]])
+        return self._input_values(_LOAD_INPUTS)
 
     def _build_model(self, params: dict[str, Any]) -> BeamModel:
         params = dict(params)
@@ -151,12 +157,10 @@ class ThermoflutterStructure(FacadeBase):
         return model
 
     def _base(self):
-        import numpy as np
+        return self._input_values(_BASE_NAMES)
 
-        return np.array([self._inputs[name][0] for name, _u, _w in BASE_INPUTS])
-
-    def _rates(self) -> list[float]:
-        return [self._inputs[name][0] for name, _u, _w in RATE_INPUTS]
+    def _rates(self):
+        return self._input_values(_RATE_NAMES)
 
     def _step_model(self, dt: float) -> None:
         self.model.step(dt, self._loads(), self._base(), self._rates())
@@ -183,6 +187,6 @@ class ThermoflutterStructure(FacadeBase):
             root = self.model.root_loads(self._base(), base_rate=self._rates())
             out.update({name: root[name] for name, _u, _w in ROOT_LOADS})
         if "momentum" in groups:
-            angles = [self._inputs[name][0] for name, _u, _w in ANGLE_INPUTS]
+            angles = self._input_values(_ANGLE_NAMES)
             out.update(self.model.momentum(self._rates(), angles))
         return out

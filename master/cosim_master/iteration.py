@@ -51,6 +51,8 @@ from .options import CouplingOptions
 from .records import CouplingError, StepRecord, Timers
 from .topology import Field, FloatArray, Topology
 
+_SUM = np.add.reduce
+
 
 class CouplingIteration:
     """One macro step attempt at a time, from the state at t (components and master memory); the attempt
@@ -211,7 +213,9 @@ class CouplingIteration:
     def _get_finite(self, f: Field, t: float, k: int) -> FloatArray:
         """The outputs of field f; non-finite values are an error naming the component and the variables."""
         values: FloatArray = self.read[f.name]()
-        if not np.isfinite(values).all():
+        # the sum is finite iff every value is, unless it overflowed: one reduction, no temporary and no
+        # Python-level wrapper (ndarray.all is one); the full test only when the sum is not finite
+        if not math.isfinite(_SUM(values)) and not np.isfinite(values).all():
             bad = [f"{v} = {float(val)!r}" for v, val in zip(f.src_vars, values, strict=True) if not math.isfinite(val)]
             step = self.memory.step_index + 1
             raise CouplingError(

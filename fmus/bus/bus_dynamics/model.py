@@ -105,3 +105,8 @@ class BusModel:
             arrays[key] = a
         self.t = float(np.asarray(state["t"], dtype=float))
         self.theta, self.rate, self.acc = arrays["theta"], arrays["rate"], arrays["acc"]
+
+    def set_own_state(self, state: Mapping[str, npt.ArrayLike]) -> None:
+        """:meth:`set_state` of a state this model's :meth:`get_state` returned (the FMU's rollback path; the
+        checks of three 2-vectors cost nothing worth skipping)."""
+        self.set_state(state)

@@ -16,6 +16,7 @@ from __future__ import annotations
 import ctypes
 import json
 import math
+import operator
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +29,9 @@ from parameter_schema import ParameterError, ParameterSchema
 from . import value_table
 from .fmi_parameters import fmi_description, fmi_value, solver_values
 from .state_codec import decode_state, encode_state
+
+_INF = math.inf
+_SUM = np.add.reduce  # the finiteness test of a block: its sum is finite iff every value is (or it overflowed)
 
 
 def read_build_config(script_file: str, name: str, resources: str | None = None) -> dict[str, Any]:
@@ -207,9 +211,18 @@ class FacadeBase(Fmi2Slave):
 
     @_lazy_dirty.setter
     def _lazy_dirty(self, stale: bool) -> None:
-        self._stale_groups = set(self._all_groups) if stale else set()
+        if stale:
+            self._mark_all_stale()
+            return
+        self._stale_groups = set()
         if self._table is not None and self._real is not None:
-            self._table.mark(slice(None), not stale)
+            self._table.mark(slice(None), True)
+
+    def _mark_all_stale(self) -> None:
+        """Every on-demand group is stale (after a step, a restore or a feedthrough input)."""
+        self._stale_groups = set(self._all_groups)
+        if self._table is not None and self._real is not None:
+            self._table.mark(slice(None), False)
 
     def _scalar_output(self, name: str, unit: str, description: str, group: str = "outputs") -> None:
         """A scalar output computed on demand by :meth:`_lazy_scalars`, with the others of its ``group``."""
@@ -244,6 +257,7 @@ class FacadeBase(Fmi2Slave):
         self._scalar_vr: dict[str, int] = {}
         by_name = {v.name: vr for vr, v in self.vars.items()}
         self._input_slices: dict[str, slice] = {}
+        self._gathers: dict[tuple[str, ...], Any] = {}
         for store, settable in ((self._inputs, True), (self._outputs, False)):
             for name, arr in list(store.items()):
                 vr0 = by_name[self._variable_names[name][0]]
@@ -267,11 +281,16 @@ class FacadeBase(Fmi2Slave):
             self._lazy_mask[vr] = True
             self._group_of[vr] = self._groups.index(self._scalar_group[name])
         # each group's scalar outputs: their value references and names, for writing them into the store
-        self._group_members: dict[str, tuple[list[int], list[str]]] = {g: ([], []) for g in self._groups}
+        members: dict[str, tuple[list[int], list[str]]] = {g: ([], []) for g in self._groups}
         for name, vr in self._scalar_vr.items():
-            members = self._group_members[self._scalar_group[name]]
-            members[0].append(vr)
-            members[1].append(name)
+            members[self._scalar_group[name]][0].append(vr)
+            members[self._scalar_group[name]][1].append(name)
+        # per group: its value references, and a getter of its values from the outputs by name (a tuple, or the
+        # one value)
+        self._group_members: dict[str, tuple[list[int], Any]] = {
+            g: (vrs, operator.itemgetter(*names)) for g, (vrs, names) in members.items() if names
+        }
+        self._group_index = {g: i for i, g in enumerate(self._groups)}
         self._input_block = self._block([by_name[v] for n in self._inputs for v in self._variable_names[n]])
         self._output_block = self._block([by_name[v] for n in self._outputs for v in self._variable_names[n]])
         if self._table is not None:
@@ -295,6 +314,19 @@ class FacadeBase(Fmi2Slave):
         if vrs_arr.size and vrs_arr[-1] - vrs_arr[0] + 1 == vrs_arr.size:
             return slice(int(vrs_arr[0]), int(vrs_arr[-1]) + 1), vrs_arr
         return vrs_arr, vrs_arr
+
+    def _input_values(self, names: tuple[str, ...]) -> np.ndarray:
+        """The present values of the inputs ``names`` (arrays and scalars, in this order) as one new array: one
+        gather from the value store, through an index kept per ``names`` (a slice when they are consecutive)."""
+        if self._real is None:
+            return np.concatenate([self._inputs[name] for name in names])
+        index = self._gathers.get(names)
+        if index is None:
+            vrs = np.concatenate([np.arange(self._input_slices[n].start, self._input_slices[n].stop) for n in names])
+            consecutive = bool(np.all(np.diff(vrs) == 1))
+            index = self._gathers[names] = slice(int(vrs[0]), int(vrs[-1]) + 1) if consecutive else vrs
+        values: np.ndarray = self._real[index]
+        return values.copy() if isinstance(index, slice) else values
 
     def _first_nonfinite(self, block: tuple[Any, np.ndarray]) -> str | None:
         """``name = value`` of the first non-finite variable of a block, or None when all are finite."""
@@ -442,10 +474,10 @@ class FacadeBase(Fmi2Slave):
         if self._real is not None:
             values = self._scalar_outputs
             for group in wanted:
-                vrs, names = self._group_members[group]
-                self._real[vrs] = [values[name] for name in names]
+                vrs, of_group = self._group_members[group]
+                self._real[vrs] = of_group(values)
             if self._table is not None:  # the values are in the store before the loader may serve them
-                self._table.mark([self._groups.index(g) for g in wanted], True)
+                self._table.mark([self._group_index[g] for g in wanted], True)
 
     def _scalar(self, name: str) -> float:
         group = self._scalar_group.get(name)
@@ -507,46 +539,62 @@ class FacadeBase(Fmi2Slave):
             self.failed_message = f"{self.MODEL_ID}: initialization failed: {exc}{self._changed_parameters(exc)}"
             self.log(self.failed_message, Fmi2Status.error)
 
+    def _step_refusal(self, current_time: float, step_size: float) -> str | None:
+        """Why a doStep at ``current_time`` by ``step_size`` is refused (None: it is not); builds the value store on
+        the first step. An earlier callback error is reported once, then cleared."""
+        if self._pending_error:
+            msg, self._pending_error = self._pending_error, ""
+            return f"doStep refused after an earlier error: {msg}"
+        if self.failed_message:
+            return f"doStep refused: {self.failed_message}"
+        if self.model is None:
+            return "doStep called before initialization"
+        if not (math.isfinite(step_size) and step_size > 0):
+            return f"communication step size {step_size!r} must be > 0"
+        tol = 1e-9 * max(1.0, abs(current_time))
+        if not (math.isfinite(current_time) and abs(current_time - self.model.t) <= tol):
+            return (
+                f"doStep at t = {current_time!r} s but the model is at t = {self.model.t!r} s "
+                "(restore a state to go back in time)"
+            )
+        if self._real is None:
+            self._build_fast_path()
+        return None
+
     def do_step(self, current_time: float, step_size: float) -> bool:
         try:
-            if self._pending_error:
-                msg, self._pending_error = self._pending_error, ""
-                self.log(f"{self.MODEL_ID}: doStep refused after an earlier error: {msg}", Fmi2Status.error)
-                return False
-            if self.failed_message:
-                self.log(f"{self.MODEL_ID}: doStep refused: {self.failed_message}", Fmi2Status.error)
-                return False
-            if self.model is None:
-                self.log(f"{self.MODEL_ID}: doStep called before initialization", Fmi2Status.error)
-                return False
-            if not (math.isfinite(step_size) and step_size > 0):
-                self.log(f"{self.MODEL_ID}: communication step size {step_size!r} must be > 0", Fmi2Status.error)
-                return False
-            tol = 1e-9 * max(1.0, abs(current_time))
-            if not (math.isfinite(current_time) and abs(current_time - self.model.t) <= tol):
-                self.log(
-                    f"{self.MODEL_ID}: doStep at t = {current_time!r} s but the model is at t = {self.model.t!r} s "
-                    "(restore a state to go back in time)",
-                    Fmi2Status.error,
-                )
-                return False
-            if self._real is None:
-                self._build_fast_path()
-            bad = self._first_nonfinite(self._input_block)  # one vectorized check of every input
-            if bad:
-                self.log(f"{self.MODEL_ID}: input {bad} is not finite at t = {current_time} s", Fmi2Status.error)
-                return False
+            model = self.model
+            if not (
+                model is not None
+                and self._real is not None
+                and not self._pending_error
+                and not self.failed_message
+                and 0.0 < step_size < _INF
+                and -_INF < current_time < _INF
+                and abs(current_time - model.t) <= 1e-9 * max(1.0, abs(current_time))
+            ):
+                refusal = self._step_refusal(current_time, step_size)
+                if refusal:
+                    self.log(f"{self.MODEL_ID}: {refusal}", Fmi2Status.error)
+                    return False
+            real = self._real
+            if not math.isfinite(_SUM(real[self._input_block[0]])):  # one pass over every input, no temporary
+                bad = self._first_nonfinite(self._input_block)
+                if bad:
+                    self.log(f"{self.MODEL_ID}: input {bad} is not finite at t = {current_time} s", Fmi2Status.error)
+                    return False
             self._step_model(step_size)
             self._refresh_outputs()
-            self._lazy_dirty = True
-            bad = self._first_nonfinite(self._output_block)
-            if bad:
-                self.log(
-                    f"{self.MODEL_ID}: the step from t = {current_time} s by {step_size} s gave the non-finite "
-                    f"output {bad} (restore a state before stepping again)",
-                    Fmi2Status.error,
-                )
-                return False
+            self._mark_all_stale()
+            if not math.isfinite(_SUM(real[self._output_block[0]])):
+                bad = self._first_nonfinite(self._output_block)
+                if bad:
+                    self.log(
+                        f"{self.MODEL_ID}: the step from t = {current_time} s by {step_size} s gave the non-finite "
+                        f"output {bad} (restore a state before stepping again)",
+                        Fmi2Status.error,
+                    )
+                    return False
             return True
         except Exception as exc:  # never let an exception through: it is fatal in pythonfmu
             self.log(f"{self.MODEL_ID}: doStep failed at t = {current_time} s: {exc}", Fmi2Status.error)
@@ -571,13 +619,13 @@ class FacadeBase(Fmi2Slave):
         try:
             local = getattr(state, "local", None)
             if local is not None and local[0] is self:  # taken here, from this store: nothing to validate
-                self.model.set_state(state["model"])
+                self.model.set_own_state(state["model"])
                 self._real[self._input_block[0]] = local[1]
                 self._real[self._output_block[0]] = local[2]
             else:  # a deserialized state (or another instance's): validated, outputs from the model state
                 self._restore_foreign(state)
             self._after_restore()
-            self._lazy_dirty = True
+            self._mark_all_stale()
             self.failed_message = ""
             self._pending_error = ""
         except Exception as exc:

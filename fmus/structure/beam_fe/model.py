@@ -30,7 +30,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Mapping
-from typing import Literal, TypeAlias
+from typing import Any, Literal, TypeAlias
 
 import numpy as np
 import numpy.typing as npt
@@ -313,6 +313,7 @@ class BeamModel:
             row[position[N_FIELDS * tip_node + f]] = 1.0
             self.tip[name] = row
         self.tip_index = {name: int(np.argmax(row)) for name, row in self.tip.items()}
+        self._tip_names, self._tip_dofs = tuple(self.tip_index), np.array(list(self.tip_index.values()), dtype=np.intp)
 
         self._massive: BoolArray = np.any(self.M != 0.0, axis=1)
         self._eig: tuple[FloatArray, FloatArray] | None = None  # (omega, Phi), lowest modes
@@ -378,7 +379,7 @@ class BeamModel:
         slopes: FloatArray = self._S_op @ self.u
         ns = self.n_stations
         slope_v, slope_w = slopes[:ns].copy(), slopes[ns:].copy()
-        tips = {name: float(self.u[i]) for name, i in self.tip_index.items()}
+        tips: dict[str, float] = dict(zip(self._tip_names, self.u[self._tip_dofs].tolist(), strict=True))
         out: dict[str, FloatArray | float] = {"slope_V": slope_v, "slope_W": slope_w, **tips}
         if self.Omega != 0.0:
             angle = self.Omega * self.t
@@ -824,6 +825,13 @@ class BeamModel:
         self.t = float(np.asarray(state["t"], dtype=float))
         self.u, self.v, self.a = arrays["u"], arrays["v"], arrays["a"]
         self.loads, self.base, self.base_rate = loads, base, rate
+
+    def set_own_state(self, state: Mapping[str, Any]) -> None:
+        """:meth:`set_state` of a state that :meth:`get_state` of this model returned, without the checks (its
+        fields have the right types and shapes): copies of its arrays, bit-exact."""
+        self.t = state["t"]
+        self.u, self.v, self.a = state["u"].copy(), state["v"].copy(), state["a"].copy()
+        self.loads, self.base, self.base_rate = state["loads"].copy(), state["base"].copy(), state["base_rate"].copy()
 
     # ------------------------------------------------------------------ modal analysis
     def eigensolution(self, count: int | None = None) -> tuple[FloatArray, FloatArray]:

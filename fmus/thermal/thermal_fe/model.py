@@ -477,7 +477,26 @@ class ThermalModel:
         T, sV, sW, T_lin = arr("T"), arr("slope_V_prev"), arr("slope_W_prev"), arr("T_lin")
         fdt = float(np.asarray(state["fact_dt"]))
         fth = float(np.asarray(state["fact_theta"]))
-        self.t = float(np.asarray(state["t"]))
+        self._install(float(np.asarray(state["t"])), T, sV, sW, T_lin, fdt, fth)
+
+    def set_own_state(self, state: ThermalState) -> None:
+        """:meth:`set_state` of a state that :meth:`get_state` of this model returned, without the checks (its
+        fields have the right types and shapes): copies of its arrays, bit-exact."""
+        self._install(
+            state["t"],
+            state["T"].copy(),
+            state["slope_V_prev"].copy(),
+            state["slope_W_prev"].copy(),
+            state["T_lin"].copy(),
+            state["fact_dt"],
+            state["fact_theta"],
+        )
+
+    def _install(
+        self, t: float, T: FloatArray, sV: FloatArray, sW: FloatArray, T_lin: FloatArray, fdt: float, fth: float
+    ) -> None:
+        """Take the fields of a state (owned arrays); refactorize iff (T_lin, dt, theta) differ bit-wise."""
+        self.t = t
         self.T, self.slope_V_prev, self.slope_W_prev = T, sV, sW
         if math.isnan(fdt):
             self._lu = None
