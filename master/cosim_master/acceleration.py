@@ -34,6 +34,8 @@ from typing import Any, cast
 import numpy as np
 import numpy.typing as npt
 
+_ALL = np.logical_and.reduce  # ndarray.all without its Python wrapper
+
 ACCELERATIONS = ("none", "constant", "aitken", "iqn-ils")
 # relaxation when none is given: constant and Aitken start from 0.5 (preCICE's usual choice); IQN-ILS takes
 # the plain fixed-point update in the first pass without columns (w0 = 1), so that a step whose prediction
@@ -168,7 +170,7 @@ class IQNILS(Acceleration):
         return x_tilde if self.w0 == 1.0 else x + self.w0 * r
 
     def _weights(self, x_tilde: FloatArray) -> FloatArray:
-        w = np.ones_like(x_tilde)
+        w = np.ones(x_tilde.shape)  # (np.ones_like: two Python-level calls)
         for s in self.slices:
             n = math.sqrt(float(x_tilde[s] @ x_tilde[s]))
             w[s] = 1.0 / n if n > 0.0 and math.isfinite(n) else 1.0
@@ -211,22 +213,24 @@ class IQNILS(Acceleration):
         same R up to signs; m <= 50 columns, so this is one small matmul instead of a QR of the n x m matrix):
         the filter bounds the condition number of the kept columns, so squaring it costs no accuracy that a
         quasi-Newton update needs (the convergence test is on the next pass's residual)."""
+        # (ndarray methods and ufunc reductions rather than np.diagonal, np.flatnonzero and ndarray.all, whose
+        # Python wrappers cost more than these small arrays' arithmetic; the same values)
         vs = d[:, None] * v
         gram = vs.T @ vs
-        norms = np.sqrt(np.diagonal(gram))
-        kept = np.flatnonzero((norms > 0.0) & np.isfinite(norms))[: vs.shape[0]]
+        norms = np.sqrt(gram.diagonal())
+        kept = ((norms > 0.0) & np.isfinite(norms)).nonzero()[0][: vs.shape[0]]
         rhs_all = -(vs.T @ (d * r))
         while len(kept):
             g = gram if len(kept) == len(gram) else gram[np.ix_(kept, kept)]
             try:
                 chol = np.linalg.cholesky(g)
-                ok = np.diagonal(chol) >= self.filter_limit * norms[kept]
+                ok = chol.diagonal() >= self.filter_limit * norms[kept]
             except np.linalg.LinAlgError:  # numerically dependent columns: drop the worst by pivoted QR
                 _, upper = np.linalg.qr(vs[:, kept])
-                ok = np.abs(np.diagonal(upper)) >= self.filter_limit * norms[kept]
-                if ok.all():
+                ok = np.abs(upper.diagonal()) >= self.filter_limit * norms[kept]
+                if _ALL(ok):
                     ok[-1] = False
-            if ok.all():
+            if _ALL(ok):
                 return np.linalg.solve(g, rhs_all[kept]), kept
             kept = kept[ok]
         return np.zeros(0), kept

@@ -104,7 +104,8 @@ class FacadeBase(Fmi2Slave):
         self._scalar_outputs: dict[str, float] = {}
         self._scalar_group: dict[str, str] = {}  # scalar output -> its group, computed together on demand
         self._all_groups: frozenset[str] = frozenset()
-        self._stale_groups: set[str] = set()  # groups whose values predate the state or the feedthrough inputs
+        # groups whose values predate the state or the feedthrough inputs (immutable: rebound, never changed)
+        self._stale_groups: frozenset[str] = frozenset()
         self._param_names: list[str] = []
         self._param_defaults: dict[str, Any] = {}
         self._schema = ParameterSchema(self.MODEL_ID, ())
@@ -214,22 +215,22 @@ class FacadeBase(Fmi2Slave):
         if stale:
             self._mark_all_stale()
             return
-        self._stale_groups = set()
+        self._stale_groups = frozenset()
         if self._table is not None and self._real is not None:
             self._table.mark(slice(None), True)
 
     def _mark_all_stale(self) -> None:
         """Every on-demand group is stale (after a step, a restore or a feedthrough input)."""
-        self._stale_groups = set(self._all_groups)
+        self._stale_groups = self._all_groups
         if self._table is not None and self._real is not None:
-            self._table.mark(slice(None), False)
+            self._table.mark_all_stale()
 
     def _scalar_output(self, name: str, unit: str, description: str, group: str = "outputs") -> None:
         """A scalar output computed on demand by :meth:`_lazy_scalars`, with the others of its ``group``."""
         self._scalar_outputs[name] = 0.0
         self._scalar_group[name] = group
         self._all_groups = frozenset(self._scalar_group.values())
-        self._stale_groups.add(group)
+        self._stale_groups = self._stale_groups | {group}
         self.register_variable(
             Real(
                 name,

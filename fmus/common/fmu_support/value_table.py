@@ -85,6 +85,10 @@ class ValueTable(ctypes.Structure):
         """Groups (indices, or a slice: all) of on-demand outputs are now current (``fresh``) or stale."""
         self._fresh[groups] = 1 if fresh else 0
 
+    def mark_all_stale(self) -> None:
+        """Every group of on-demand outputs is stale (after a step or a restore)."""
+        self._fresh.fill(0)
+
 
 def loader_library(resources: str | None, model_identifier: str) -> Path | None:
     """The FMU's loader binary beside its resources (``binaries/linux64/<modelIdentifier>.so``), if there is one."""
