@@ -120,8 +120,11 @@ def main() -> None:
             cmd += ["--set", "thermal.beta=80deg", "--out", str(work / f"c{n}.csv")]
             return cachegrind(cmd, work / f"cosim{n}.out", env)
 
+        script = work / "floor.py"  # a file: a -c program's newlines would break the profile's "cmd:" line
+        script.write_text(FLOOR)
+
         def floor(n: int) -> Path:
-            return cachegrind([sys.executable, "-c", FLOOR, str(n)], work / f"floor{n}.out", floor_env)
+            return cachegrind([sys.executable, str(script), str(n)], work / f"floor{n}.out", floor_env)
 
         with ThreadPoolExecutor(max_workers=2) as pool:
             c1, c2 = (pool.submit(cosim, n) for n in args.steps)
