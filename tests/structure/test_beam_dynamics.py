@@ -165,3 +165,30 @@ def test_an_overflow_of_valid_parameters_is_an_error_naming_them():
     model = BeamModel(BeamParams(rho=1e308))
     with pytest.raises(ParameterError, match=r"modal analysis overflows.*rho = 1e\+308"):
         model.frequencies_hz(6)
+
+
+def test_own_state_restores_like_set_state_and_keeps_the_state_intact():
+    """set_own_state (the FMU's rollback of a state it took: no checks) continues exactly like set_state, and takes
+    copies: the state restores again after the steps."""
+    model = BeamModel(BeamParams(zeta=0.01))
+    rng = np.random.default_rng(5)
+    loads = [rng.normal(size=3 * model.n_stations) for _ in range(6)]
+    base = np.array([0.0, 1e-3, -2e-3, 1e-4, 0.0])
+    model.initialize(0.0, loads[0])
+    model.step(0.1, loads[0], base, base)
+    state = model.get_state()
+
+    def run() -> list[bytes]:
+        out = []
+        for ld in loads[1:]:
+            model.step(0.1, ld, base, base)
+            out.append(model.u.tobytes() + model.v.tobytes() + model.a.tobytes())
+        return out
+
+    ref = run()
+    for _ in range(2):
+        model.set_own_state(state)
+        assert model.t == state["t"] and model.base.tobytes() == state["base"].tobytes()
+        assert run() == ref
+    model.set_state(state)
+    assert run() == ref

@@ -82,3 +82,20 @@ def test_nan_input_raises():
         m.step(-0.1, np.zeros(m.n_stations), np.zeros(m.n_stations))
     with pytest.raises(ValueError):
         m.step(0.1, np.zeros(m.n_stations + 1), np.zeros(m.n_stations))
+
+
+def test_own_state_restores_like_set_state_and_keeps_the_state_intact():
+    """set_own_state (the FMU's rollback of a state it took: no checks) gives the path set_state gives, bit for bit,
+    across refactorizations; the model takes copies, so the state restores again after the steps."""
+    m = _model()
+    s = np.linspace(0, 0.01, m.n_stations)
+    m.step(0.1, s, s)
+    st = m.get_state()
+    dts = (0.1, 0.25, 0.1)
+    Ta = _steps(m, dts, s)
+    for _ in range(2):  # twice from the same state: the first restore's steps must not have changed it
+        m.set_own_state(st)
+        assert m.t == st["t"] and m.T.tobytes() == st["T"].tobytes()
+        assert _steps(m, dts, s).tobytes() == Ta.tobytes()
+    m.set_state(st)
+    assert _steps(m, dts, s).tobytes() == Ta.tobytes()
