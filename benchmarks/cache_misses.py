@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import argparse
 import collections
-import os
 import re
 import shutil
 import subprocess
@@ -26,10 +25,8 @@ import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from thermoflutter.app.build import build_all
+from valgrind_runs import cosim_command, counting_environments, hst_system
 
-TF = str(Path(sys.executable).with_name("thermoflutter"))
-ROOT = Path(__file__).resolve().parents[1]
 FLOOR = """
 import sys
 from fe_floor import floor_models
@@ -105,20 +102,13 @@ def main() -> None:
     args = ap.parse_args()
     if not all(shutil.which(t) for t in ("valgrind", "cg_diff", "cg_annotate")):
         raise SystemExit("needs valgrind with cg_diff and cg_annotate (Debian: apt install valgrind)")
-    dist = Path(args.dist)
-    ssp = dist / "hst_coupled.ssp"
-    if not ssp.exists():
-        build_all(dist, log=lambda m: None)
-    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "PYTHONHASHSEED": "0"}
-    floor_env = dict(env)
-    floor_env["PYTHONPATH"] = os.pathsep.join(str(ROOT / p) for p in ("fmus/thermal", "fmus/structure", "benchmarks"))
+    ssp = hst_system(Path(args.dist))
+    env, floor_env = counting_environments()
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
 
         def cosim(n: int) -> Path:
-            cmd = [TF, "run", str(ssp), "--stop", f"{n * 0.1:g}", "--step", "0.1", "--rtol", "1e-8"]
-            cmd += ["--set", "thermal.beta=80deg", "--out", str(work / f"c{n}.csv")]
-            return cachegrind(cmd, work / f"cosim{n}.out", env)
+            return cachegrind(cosim_command(ssp, n, work / f"c{n}.csv"), work / f"cosim{n}.out", env)
 
         script = work / "floor.py"  # a file: a -c program's newlines would break the profile's "cmd:" line
         script.write_text(FLOOR)

@@ -33,7 +33,6 @@ from __future__ import annotations
 import argparse
 import collections
 import json
-import os
 import re
 import shutil
 import subprocess
@@ -42,10 +41,7 @@ import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from thermoflutter.app.build import build_all
-
-TF = str(Path(sys.executable).with_name("thermoflutter"))
-ROOT = Path(__file__).resolve().parents[1]
+from valgrind_runs import cosim_command, counting_environments, hst_system
 
 FLOOR = """
 import sys
@@ -138,22 +134,13 @@ def main() -> None:
     args = ap.parse_args()
     if not (shutil.which("valgrind") and shutil.which("callgrind_annotate")):
         raise SystemExit("needs valgrind and callgrind_annotate (Debian: apt install valgrind)")
-    dist = Path(args.dist)
-    ssp = dist / "hst_coupled.ssp"
-    if not ssp.exists():
-        build_all(dist, log=lambda m: None)
-    # one BLAS thread: OpenBLAS's worker threads spin while they wait, and callgrind counts their spinning, which
-    # depends on timing; single-threaded, and with a fixed string hash seed, the count is a function of the
-    # program alone
-    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "PYTHONHASHSEED": "0"}
-    floor_env = dict(env)
-    floor_env["PYTHONPATH"] = os.pathsep.join(str(ROOT / p) for p in ("fmus/thermal", "fmus/structure", "benchmarks"))
+    ssp = hst_system(Path(args.dist))
+    env, floor_env = counting_environments()
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
 
         def cosim(n: int) -> tuple[Path, dict]:
-            cmd = [TF, "run", str(ssp), "--stop", f"{n * 0.1:g}", "--step", "0.1", "--rtol", "1e-8"]
-            cmd += ["--set", "thermal.beta=80deg", "--out", str(work / f"c{n}.csv"), "--json"]
+            cmd = [*cosim_command(ssp, n, work / f"c{n}.csv"), "--json"]
             prof = callgrind(cmd, work / f"cosim{n}.cg", env)
             text = (work / f"cosim{n}.cg.stdout").read_text()
             return prof, json.loads(text[text.index("{") :])
