@@ -5,27 +5,14 @@ crashed), so a failure is logged as an error, the outputs read NaN and the next 
 from __future__ import annotations
 
 import math
-import sys
 from pathlib import Path
 
 import pytest
-
-ROOT = Path(__file__).resolve().parents[2]
+from in_process_facade import initialized
 
 
 def _initialized(folder: str, module: str, cls: str, tmp_path: Path):
-    """An FMU facade class of fmus/<folder>/<module>.py instantiated in this process and initialized at t = 0."""
-    import importlib
-
-    sys.path[:0] = [str(ROOT / "fmus" / folder), str(ROOT / "fmus" / "common")]
-    try:
-        slave = getattr(importlib.import_module(module), cls)(instance_name=folder, resources=str(tmp_path))
-    finally:
-        del sys.path[:2]
-    slave.setup_experiment(0.0, None, None)
-    slave.enter_initialization_mode()
-    slave.exit_initialization_mode()
-    return slave
+    return initialized(folder, module, cls, tmp_path)
 
 
 @pytest.fixture

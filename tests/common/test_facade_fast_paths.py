@@ -5,26 +5,15 @@ for a state the instance took itself) against one restored with them (set_state)
 from __future__ import annotations
 
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
-
-ROOT = Path(__file__).resolve().parents[2]
+from in_process_facade import initialized
 
 
 def _structure(tmp_path: Path):
-    sys.path[:0] = [str(ROOT / "fmus" / "structure"), str(ROOT / "fmus" / "common")]
-    try:
-        from structure_fmu import ThermoflutterStructure
-    finally:
-        del sys.path[:2]
-    slave = ThermoflutterStructure(instance_name="fast", resources=str(tmp_path))
-    slave.setup_experiment(0.0, None, None)
-    slave.enter_initialization_mode()
-    slave.exit_initialization_mode()
-    return slave
+    return initialized("structure", "structure_fmu", "ThermoflutterStructure", tmp_path)
 
 
 def _set(slave, values: dict[str, float]) -> None:

@@ -4,26 +4,14 @@ powers, and the station outputs written straight into the store equal the model'
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
-
-ROOT = Path(__file__).resolve().parents[2]
+from in_process_facade import initialized
 
 
 def _thermal(tmp_path: Path):
-    sys.path[:0] = [str(ROOT / "fmus" / "thermal"), str(ROOT / "fmus" / "common")]
-    try:
-        from thermal_fmu import ThermoflutterThermal
-    finally:
-        del sys.path[:2]
-    slave = ThermoflutterThermal(instance_name="groups", resources=str(tmp_path))
-    slave.setup_experiment(0.0, None, None)
-    slave.enter_initialization_mode()
-    slave.beta = 1.3
-    slave.exit_initialization_mode()
-    return slave
+    return initialized("thermal", "thermal_fmu", "ThermoflutterThermal", tmp_path, beta=1.3)
 
 
 def _refs(slave, names: list[str]) -> list[int]:
