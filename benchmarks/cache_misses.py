@@ -25,7 +25,7 @@ import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from valgrind_runs import cosim_command, counting_environments, hst_system
+from counted_runs import cosim_command, counting_environments, hst_system
 
 FLOOR = """
 import sys

@@ -23,9 +23,8 @@ from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+from counted_runs import hst_system  # noqa: E402
 from fe_floor import floor_models  # noqa: E402
-
-from thermoflutter.app.build import build_all  # noqa: E402
 
 Key = tuple[str, str]
 WARM_STEPS = 50
@@ -104,11 +103,8 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=100)
     ap.add_argument("--rows", type=int, default=40)
     args = ap.parse_args()
-    dist = Path(args.dist)
-    if not (dist / "hst_coupled.ssp").exists():
-        build_all(dist, log=lambda m: None)
     n = args.steps
-    cosim = count_cosim(str(dist / "hst_coupled.ssp"), n)
+    cosim = count_cosim(str(hst_system(Path(args.dist))), n)
     floor = count_floor(n)
     total_c, total_f = sum(cosim.ops.values()) / n, sum(floor.ops.values()) / n
     calls_c, calls_f = sum(cosim.calls.values()) / n, sum(floor.calls.values()) / n

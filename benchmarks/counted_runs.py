@@ -1,5 +1,6 @@
-"""What the valgrind benchmarks (count_instructions.py, cache_misses.py) run, in one place: the HST system, the
-co-simulation's command for n macro steps, and the environment that makes a count a function of the program alone."""
+"""What the counting benchmarks (count_instructions.py, cache_misses.py, count_bytecodes.py) run, in one place: the
+HST system, the co-simulation's command for n macro steps, and the environment that makes a valgrind count a
+function of the program alone."""
 
 from __future__ import annotations
 
