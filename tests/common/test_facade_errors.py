@@ -35,14 +35,14 @@ def test_an_output_that_cannot_be_computed_is_an_error_not_an_exception(bus_slav
         raise RuntimeError("the model cannot give its outputs")
 
     monkeypatch.setattr(bus_slave.model, "outputs", broken)
-    bus_slave._lazy_dirty = True
+    bus_slave._mark_all_stale()
     values = bus_slave.get_real([_reference(bus_slave, "attitude_V")])  # must not raise
     assert math.isnan(values[0])
     assert any("cannot be computed: the model cannot give its outputs" in m for m in _messages(bus_slave))
     assert not bus_slave.do_step(0.1, 0.1)  # refused, with the message
     assert any("doStep refused after an earlier error" in m for m in _messages(bus_slave))
     monkeypatch.undo()
-    bus_slave._lazy_dirty = True
+    bus_slave._mark_all_stale()
     assert bus_slave.do_step(0.1, 0.1)  # the error was reported once; the instance steps again
     assert math.isfinite(bus_slave.get_real([_reference(bus_slave, "attitude_V")])[0])
 

@@ -1,5 +1,5 @@
 """The facades' per-step fast paths give what the plain paths give, bit for bit (issue 14): the model's input arrays
-gathered from the value store, the doStep guards, and a state restored without the model's checks (set_own_state,
+gathered from the value store, the doStep checks, and a state restored without the model's checks (set_own_state,
 for a state the instance took itself) against one restored with them (set_state)."""
 
 from __future__ import annotations
@@ -51,8 +51,8 @@ def test_gathered_inputs_are_the_named_inputs_bit_for_bit_and_copies(tmp_path: P
 
 
 def test_a_step_through_the_facade_is_the_models_step_bit_for_bit(tmp_path: Path) -> None:
-    """The facade's doStep (gathered inputs, one-test guards, finiteness by one reduction) against the model stepped
-    directly with the same inputs as plain lists."""
+    """The facade's doStep (gathered inputs, the checks in _step_refusal, finiteness by one reduction) against the
+    model stepped directly with the same inputs as plain lists."""
     slave = _structure(tmp_path)
     twin = _structure(tmp_path / "twin")
     rng = np.random.default_rng(2)
@@ -79,7 +79,7 @@ def test_a_step_through_the_facade_is_the_models_step_bit_for_bit(tmp_path: Path
     ("t", "h"),
     [(0.0, 0.0), (0.0, -0.1), (0.0, math.inf), (0.0, math.nan), (5.0, 0.1), (math.inf, 0.1), (math.nan, 0.1)],
 )
-def test_the_one_test_guard_refuses_what_the_checks_refuse(tmp_path: Path, t: float, h: float) -> None:
+def test_a_refused_step_steps_nothing_and_leaves_the_instance_usable(tmp_path: Path, t: float, h: float) -> None:
     slave = _structure(tmp_path)
     assert not slave.do_step(t, h)
     assert slave.model.t == 0.0  # nothing stepped
@@ -96,7 +96,7 @@ def test_a_non_finite_input_is_refused_by_name(tmp_path: Path) -> None:
 def test_large_finite_inputs_whose_sum_overflows_are_not_refused(tmp_path: Path) -> None:
     """The finiteness test by a sum falls back to the full test when the sum overflows."""
     slave = _structure(tmp_path)
-    _set(slave, {"base_angle_V": 1.5e308, "base_angle_W": 1.5e308})  # angles enter no step: only the guard sees them
+    _set(slave, {"base_angle_V": 1.5e308, "base_angle_W": 1.5e308})  # angles enter no step: only the check sees them
     assert slave.do_step(0.0, 0.1)
 
 

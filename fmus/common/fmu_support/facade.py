@@ -30,9 +30,6 @@ from . import value_table
 from .fmi_parameters import fmi_description, fmi_value, solver_values
 from .state_codec import decode_state, encode_state
 
-_INF = math.inf
-_SUM = np.add.reduce  # the finiteness test of a block: its sum is finite iff every value is (or it overflowed)
-
 
 def read_build_config(script_file: str, name: str, resources: str | None = None) -> dict[str, Any]:
     """Read the build-time configuration (mesh sizes) that the build writes into the FMU's resources.
@@ -114,7 +111,7 @@ class FacadeBase(Fmi2Slave):
         # the store shared with the FMU's native loader, which then serves plain gets and sets itself (None: no
         # loader, every call comes here; fmu_support.value_table)
         self._table = value_table.share(getattr(self, "resources", None), type(self).__name__)
-        self._lazy_dirty = True
+        self._mark_all_stale()
         self._mode = "instantiated"  # -> "initialization" -> "step"
         # an error in a callback that cannot return a status (pythonfmu signals errors only by exceptions,
         # which are fatal): logged at once, and the next doStep is discarded with it
@@ -204,23 +201,9 @@ class FacadeBase(Fmi2Slave):
                 nested=False,
             )
 
-    @property
-    def _lazy_dirty(self) -> bool:
-        """Some on-demand scalar outputs are stale (set True: all of them, after a step, a restore or a feedthrough
-        input; each group is recomputed when one of its outputs is read, :meth:`_update_lazy`)."""
-        return bool(self._stale_groups)
-
-    @_lazy_dirty.setter
-    def _lazy_dirty(self, stale: bool) -> None:
-        if stale:
-            self._mark_all_stale()
-            return
-        self._stale_groups = frozenset()
-        if self._table is not None and self._real is not None:
-            self._table.mark(slice(None), True)
-
     def _mark_all_stale(self) -> None:
-        """Every on-demand group is stale (after a step, a restore or a feedthrough input)."""
+        """Every on-demand group is stale (after a step, a restore or a feedthrough input): each is recomputed
+        when one of its outputs is read (:meth:`_update_lazy`)."""
         self._stale_groups = self._all_groups
         if self._table is not None and self._real is not None:
             self._table.mark_all_stale()
@@ -258,7 +241,7 @@ class FacadeBase(Fmi2Slave):
         self._scalar_vr: dict[str, int] = {}
         by_name = {v.name: vr for vr, v in self.vars.items()}
         self._input_slices: dict[str, slice] = {}
-        self._gathers: dict[tuple[str, ...], Any] = {}
+        self._gathers: dict[tuple[str, ...], np.ndarray] = {}
         for store, settable in ((self._inputs, True), (self._outputs, False)):
             for name, arr in list(store.items()):
                 vr0 = by_name[self._variable_names[name][0]]
@@ -289,7 +272,7 @@ class FacadeBase(Fmi2Slave):
         # per group: its value references, and a getter of its values from the outputs by name (a tuple, or the
         # one value)
         self._group_members: dict[str, tuple[list[int], Any]] = {
-            g: (vrs, operator.itemgetter(*names)) for g, (vrs, names) in members.items() if names
+            g: (vrs, operator.itemgetter(*names)) for g, (vrs, names) in members.items()
         }
         self._group_index = {g: i for i, g in enumerate(self._groups)}
         self._input_block = self._block([by_name[v] for n in self._inputs for v in self._variable_names[n]])
@@ -318,16 +301,15 @@ class FacadeBase(Fmi2Slave):
 
     def _input_values(self, names: tuple[str, ...]) -> np.ndarray:
         """The present values of the inputs ``names`` (arrays and scalars, in this order) as one new array: one
-        gather from the value store, through an index kept per ``names`` (a slice when they are consecutive)."""
+        gather from the value store, through the value references kept per ``names``."""
         if self._real is None:
             return np.concatenate([self._inputs[name] for name in names])
         index = self._gathers.get(names)
         if index is None:
-            vrs = np.concatenate([np.arange(self._input_slices[n].start, self._input_slices[n].stop) for n in names])
-            consecutive = bool(np.all(np.diff(vrs) == 1))
-            index = self._gathers[names] = slice(int(vrs[0]), int(vrs[-1]) + 1) if consecutive else vrs
-        values: np.ndarray = self._real[index]
-        return values.copy() if isinstance(index, slice) else values
+            slices = [self._input_slices[n] for n in names]
+            index = self._gathers[names] = np.concatenate([np.arange(s.start, s.stop) for s in slices])
+        values: np.ndarray = self._real[index]  # a gather: a copy
+        return values
 
     def _first_nonfinite(self, block: tuple[Any, np.ndarray]) -> str | None:
         """``name = value`` of the first non-finite variable of a block, or None when all are finite."""
@@ -386,7 +368,7 @@ class FacadeBase(Fmi2Slave):
             return
         self._real[plan[0]] = values
         if plan[1]:
-            self._lazy_dirty = True
+            self._mark_all_stale()
 
     def get_integer(self, vrs: list[int]) -> list[int]:
         return self._slow_get(vrs, Integer, int, 0)
@@ -453,7 +435,7 @@ class FacadeBase(Fmi2Slave):
                     )
                 var.setter(value)
                 if var.name in self._feedthrough_inputs:
-                    self._lazy_dirty = True
+                    self._mark_all_stale()
             except Exception as exc:
                 self._callback_error(f"set{kind.__name__}: {exc}")
 
@@ -533,7 +515,7 @@ class FacadeBase(Fmi2Slave):
             bad = self._first_nonfinite(self._output_block)
             if bad:
                 raise ValueError(f"initial output {bad} is not finite (check the parameters)")
-            self._lazy_dirty = True
+            self._mark_all_stale()
             self.failed_message = ""
         except Exception as exc:
             self.model = None
@@ -564,38 +546,25 @@ class FacadeBase(Fmi2Slave):
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         try:
-            model = self.model
-            if not (
-                model is not None
-                and self._real is not None
-                and not self._pending_error
-                and not self.failed_message
-                and 0.0 < step_size < _INF
-                and -_INF < current_time < _INF
-                and abs(current_time - model.t) <= 1e-9 * max(1.0, abs(current_time))
-            ):
-                refusal = self._step_refusal(current_time, step_size)
-                if refusal:
-                    self.log(f"{self.MODEL_ID}: {refusal}", Fmi2Status.error)
-                    return False
-            real = self._real
-            if not math.isfinite(_SUM(real[self._input_block[0]])):  # one pass over every input, no temporary
-                bad = self._first_nonfinite(self._input_block)
-                if bad:
-                    self.log(f"{self.MODEL_ID}: input {bad} is not finite at t = {current_time} s", Fmi2Status.error)
-                    return False
+            refusal = self._step_refusal(current_time, step_size)
+            if refusal:
+                self.log(f"{self.MODEL_ID}: {refusal}", Fmi2Status.error)
+                return False
+            bad = self._first_nonfinite(self._input_block)  # one vectorized check of every input
+            if bad:
+                self.log(f"{self.MODEL_ID}: input {bad} is not finite at t = {current_time} s", Fmi2Status.error)
+                return False
             self._step_model(step_size)
             self._refresh_outputs()
             self._mark_all_stale()
-            if not math.isfinite(_SUM(real[self._output_block[0]])):
-                bad = self._first_nonfinite(self._output_block)
-                if bad:
-                    self.log(
-                        f"{self.MODEL_ID}: the step from t = {current_time} s by {step_size} s gave the non-finite "
-                        f"output {bad} (restore a state before stepping again)",
-                        Fmi2Status.error,
-                    )
-                    return False
+            bad = self._first_nonfinite(self._output_block)
+            if bad:
+                self.log(
+                    f"{self.MODEL_ID}: the step from t = {current_time} s by {step_size} s gave the non-finite "
+                    f"output {bad} (restore a state before stepping again)",
+                    Fmi2Status.error,
+                )
+                return False
             return True
         except Exception as exc:  # never let an exception through: it is fatal in pythonfmu
             self.log(f"{self.MODEL_ID}: doStep failed at t = {current_time} s: {exc}", Fmi2Status.error)
