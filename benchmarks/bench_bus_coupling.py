@@ -19,15 +19,14 @@ from __future__ import annotations
 import argparse
 import math
 import time
-from pathlib import Path
 
 import numpy as np
+from built_systems import built_system
 
 from beam_fe import BeamModel, BeamParams
 from bus_dynamics import BusModel, BusParams
 from thermoflutter import simulate
 from thermoflutter.analysis.bus_coupling import explicit_amplification, gauss_seidel_contraction
-from thermoflutter.app.build import build_all
 
 RATIOS = (0.002, 0.005, 0.01, 0.1, 0.5, 1.0, 2.0, 5.0, 10.0, 30.0)
 STEP = 0.1
@@ -65,9 +64,7 @@ def main() -> None:
     ap.add_argument("--zeta", type=float, default=0.005, help="the boom's modal damping ratio")
     ap.add_argument("--ratios", type=str, default=",".join(str(r) for r in RATIOS))
     args = ap.parse_args()
-    dist = Path(args.dist)
-    if not (dist / "hst_spacecraft.ssp").exists():
-        build_all(dist, log=lambda m: None)
+    dist = built_system(args.dist, "hst_spacecraft.ssp").parent
     beam = BeamModel(BeamParams(zeta=args.zeta))
     inertia = float(beam.rigid_mass[3, 3])
 

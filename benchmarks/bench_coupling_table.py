@@ -11,9 +11,9 @@ import time
 from pathlib import Path
 
 import numpy as np
+from built_systems import built_system
 
 from thermoflutter import simulate
-from thermoflutter.app.build import build_all
 
 CASES = {  # name -> (ssp, --set, macro step [s])
     "HST, beta = 80 deg, h = 0.1 s": ("hst_coupled.ssp", ["thermal.beta=80deg"], 0.1),
@@ -41,9 +41,7 @@ def main() -> None:
     ap.add_argument("--hst-stop", type=float, default=100.0)
     ap.add_argument("--strong-stop", type=float, default=400.0)
     args = ap.parse_args()
-    dist = Path(args.dist)
-    if not (dist / "strong_coupling.ssp").exists():
-        build_all(dist, log=lambda m: None)
+    dist = built_system(args.dist, "strong_coupling.ssp").parent
     print(f"{'case':<32}{'acceleration':<14}{'passes/step':>12}{'max':>6}{'wall [s]':>10}{'max|dV|/peak vs mono':>22}")
     for case, (ssp, sets, h) in CASES.items():
         stop = args.hst_stop if ssp.startswith("hst") else args.strong_stop

@@ -21,6 +21,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from built_systems import built_system
 
 from cosim_master import CouplingOptions
 from thermoflutter.app.build import build_all
@@ -95,9 +96,7 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="100 s, no mesh table")
     args = ap.parse_args()
     stop = 100.0 if args.quick else args.stop
-    dist = Path(args.dist)
-    if not (dist / "hst_coupled.ssp").exists():
-        build_all(dist, log=lambda m: None)
+    dist = built_system(args.dist).parent
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
 

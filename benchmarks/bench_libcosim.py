@@ -24,7 +24,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from thermoflutter.app.build import build_all
+from built_systems import built_system
+
 from thermoflutter.app.plotting import column, read_csv
 
 TF = str(Path(sys.executable).with_name("thermoflutter"))  # the console script of this environment
@@ -77,10 +78,7 @@ def main() -> None:
     ap.add_argument("--stop", type=float, default=300.0)
     ap.add_argument("--repeats", type=int, default=3)
     args = ap.parse_args()
-    dist = Path(args.dist)
-    ssp = dist / "hst_coupled.ssp"
-    if not ssp.exists():
-        build_all(dist, log=lambda m: None)
+    ssp = built_system(args.dist)
     ours, theirs = float("inf"), float("inf")
     lc: dict = {}
     with tempfile.TemporaryDirectory() as tmp:

@@ -32,9 +32,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from built_systems import built_system
 from fe_floor import coupled_in_process_per_step, fe_floor_per_pass
-
-from thermoflutter.app.build import build_all
 
 TF = [str(Path(sys.executable).with_name("thermoflutter"))]  # the console script of this environment
 
@@ -62,10 +61,7 @@ def main() -> None:
     ap.add_argument("--dist", default="dist")
     ap.add_argument("--repeats", type=int, default=3)
     args = ap.parse_args()
-    dist = Path(args.dist)
-    if not (dist / "hst_coupled.ssp").exists():
-        build_all(dist, log=lambda m: None)
-    ssp = dist / "hst_coupled.ssp"
+    ssp = built_system(args.dist)
     t10, t100, tmono, floor, coupled = math.inf, math.inf, math.inf, math.inf, math.inf
     summary: dict = {}
     with tempfile.TemporaryDirectory() as tmp:

@@ -25,7 +25,8 @@ import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from counted_runs import cosim_command, counting_environments, hst_system
+from built_systems import built_system
+from counted_runs import cosim_command, counting_environments
 
 FLOOR = """
 import sys
@@ -102,7 +103,7 @@ def main() -> None:
     args = ap.parse_args()
     if not all(shutil.which(t) for t in ("valgrind", "cg_diff", "cg_annotate")):
         raise SystemExit("needs valgrind with cg_diff and cg_annotate (Debian: apt install valgrind)")
-    ssp = hst_system(Path(args.dist))
+    ssp = built_system(args.dist)
     env, floor_env = counting_environments()
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)

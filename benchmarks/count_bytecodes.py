@@ -23,7 +23,7 @@ from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from counted_runs import hst_system  # noqa: E402
+from built_systems import built_system  # noqa: E402
 from fe_floor import floor_models  # noqa: E402
 
 Key = tuple[str, str]
@@ -104,7 +104,7 @@ def main() -> None:
     ap.add_argument("--rows", type=int, default=40)
     args = ap.parse_args()
     n = args.steps
-    cosim = count_cosim(str(hst_system(Path(args.dist))), n)
+    cosim = count_cosim(str(built_system(args.dist)), n)
     floor = count_floor(n)
     total_c, total_f = sum(cosim.ops.values()) / n, sum(floor.ops.values()) / n
     calls_c, calls_f = sum(cosim.calls.values()) / n, sum(floor.calls.values()) / n

@@ -41,7 +41,8 @@ import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from counted_runs import cosim_command, counting_environments, hst_system
+from built_systems import built_system
+from counted_runs import cosim_command, counting_environments
 
 FLOOR = """
 import sys
@@ -134,7 +135,7 @@ def main() -> None:
     args = ap.parse_args()
     if not (shutil.which("valgrind") and shutil.which("callgrind_annotate")):
         raise SystemExit("needs valgrind and callgrind_annotate (Debian: apt install valgrind)")
-    ssp = hst_system(Path(args.dist))
+    ssp = built_system(args.dist)
     env, floor_env = counting_environments()
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)

@@ -1,6 +1,5 @@
-"""What the counting benchmarks (count_instructions.py, cache_misses.py, count_bytecodes.py) run, in one place: the
-HST system, the co-simulation's command for n macro steps, and the environment that makes a valgrind count a
-function of the program alone."""
+"""What the valgrind benchmarks (count_instructions.py, cache_misses.py) run, in one place: the co-simulation's
+command for n macro steps, and the environment that makes a count a function of the program alone."""
 
 from __future__ import annotations
 
@@ -8,18 +7,8 @@ import os
 import sys
 from pathlib import Path
 
-from thermoflutter.app.build import build_all
-
 TF = str(Path(sys.executable).with_name("thermoflutter"))
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def hst_system(dist: Path) -> Path:
-    """``dist/hst_coupled.ssp``, built first if it is not there."""
-    ssp = dist / "hst_coupled.ssp"
-    if not ssp.exists():
-        build_all(dist, log=lambda m: None)
-    return ssp
 
 
 def cosim_command(ssp: Path, steps: int, csv: Path) -> list[str]:

@@ -69,9 +69,9 @@ def coupled_in_process_per_step(steps: int = 300) -> float:
         saved_th, saved_beam = th.get_state(), beam.get_state()
         sv, sw = slope_v, slope_w
         for k in (1, 2):
-            if k == 2:
-                th.set_state(saved_th)
-                beam.set_state(saved_beam)
+            if k == 2:  # as the FMUs put back a state they took (set_own_state)
+                th.set_own_state(saved_th)
+                beam.set_own_state(saved_beam)
             th.step(h, sv, sw)
             th.station_outputs(out)
             beam.step(h, np.concatenate([out["N_T"], out["M_T_V"], out["M_T_W"]]))

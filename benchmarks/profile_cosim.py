@@ -16,11 +16,10 @@ import argparse
 import cProfile
 import pstats
 import time
-from pathlib import Path
 
+from built_systems import built_system
 from fe_floor import fe_floor_per_pass
 
-from thermoflutter.app.build import build_all
 from thermoflutter.app.runner import SETUP_ROW
 
 #: layers of a step, by where a function's own time is spent (its file, or for a built-in its name; first match)
@@ -54,9 +53,7 @@ def main() -> None:
     ap.add_argument("--stop", type=float, default=300.0)
     ap.add_argument("--out", default="cosim.prof")
     args = ap.parse_args()
-    dist = Path(args.dist)
-    if not (dist / "hst_coupled.ssp").exists():
-        build_all(dist, log=lambda m: None)
+    dist = built_system(args.dist).parent
     from thermoflutter import simulate
 
     simulate(dist / "hst_coupled.ssp", 2.0, 0.1, parameters={"thermal.beta": "80deg"})  # imports, caches

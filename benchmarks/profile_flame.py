@@ -21,7 +21,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from thermoflutter.app.build import build_all
+from built_systems import built_system
 
 RUN = """
 import json, sys
@@ -73,10 +73,7 @@ def main() -> None:
     spy = shutil.which("py-spy") or str(Path(sys.executable).with_name("py-spy"))
     if not Path(spy).exists():
         raise SystemExit("py-spy is not installed: pip install py-spy (or the project's [bench] extra)")
-    dist = Path(args.dist)
-    if not (dist / "hst_coupled.ssp").exists():
-        build_all(dist, log=lambda m: None)
-    ssp, stop = str(dist / "hst_coupled.ssp"), str(args.stop)
+    ssp, stop = str(built_system(args.dist)), str(args.stop)
     with tempfile.TemporaryDirectory() as tmp:
         script = Path(tmp) / "run.py"
         script.write_text(RUN)
