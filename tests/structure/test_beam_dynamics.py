@@ -192,3 +192,52 @@ def test_own_state_restores_like_set_state_and_keeps_the_state_intact():
         assert run() == ref
     model.set_state(state)
     assert run() == ref
+
+
+class _CountingOperator:
+    """A matrix that counts its products (to see which parts of a step are computed)."""
+
+    def __init__(self, matrix):
+        self.matrix, self.products = matrix, 0
+
+    def __matmul__(self, x):
+        self.products += 1
+        return self.matrix @ x
+
+
+def test_a_restep_from_the_same_state_reuses_the_predictor_and_equals_a_fresh_step():
+    """The passes of an implicitly coupled step restart from one state with new loads: the state part of the
+    Newmark right-hand side, M (4/h^2 u + 4/h v + a) + C (2/h u + v), is computed once for the bits of (u, v, a, h)
+    and reused. The re-step equals, bit for bit, the same step of a model that never saw that state; a changed
+    state (even in place) or step size is computed anew, and callers get copies."""
+    model = BeamModel(BeamParams(zeta=0.01))
+    rng = np.random.default_rng(11)
+    first, second = (rng.normal(size=3 * model.n_stations) for _ in range(2))
+    model.initialize(0.0, first)
+    model.step(0.1, first)
+    state = model.get_state()
+    fresh = BeamModel(BeamParams(zeta=0.01))
+    fresh.initialize(0.0, first)
+    fresh.set_state(state)
+    fresh.step(0.1, second)  # never saw a step from this state before: no reuse
+
+    m_op, c_op = _CountingOperator(model._M_op), _CountingOperator(model._C_op)
+    model._M_op, model._C_op = m_op, c_op
+    model.step(0.1, first)  # pass 1: the predictor is computed
+    computed = (m_op.products, c_op.products)
+    model.set_own_state(state)
+    model.step(0.1, second)  # pass 2, from the same state: reused
+    again = (m_op.products - computed[0], c_op.products - computed[1])
+    assert computed == (1, 2) and again == (0, 1)  # the predictor's M and C products; the refinement's C one
+    assert model.u.tobytes() == fresh.u.tobytes() and model.a.tobytes() == fresh.a.tobytes()
+
+    def direct(h: float) -> np.ndarray:
+        b = m_op.matrix @ ((4.0 / h**2) * model.u + (4.0 / h) * model.v + model.a)
+        return b + c_op.matrix @ ((2.0 / h) * model.u + model.v)
+
+    b = model.predictor_rhs(0.1)
+    b[:] = np.nan  # a copy: the kept one is untouched
+    assert np.array_equal(model.predictor_rhs(0.1), direct(0.1))
+    model.u[3] += 1e-6  # changed in place
+    assert np.array_equal(model.predictor_rhs(0.1), direct(0.1))
+    assert np.array_equal(model.predictor_rhs(0.05), direct(0.05))

@@ -341,6 +341,9 @@ class BeamModel:
         self._km_nz: tuple[IntArray, IntArray, RealArray, RealArray] | None = None
         #: mixed-precision refinement steps in :meth:`effective_solve` (0 = plain Cholesky solve)
         self.refine_solves = 1
+        # predictor_rhs of the last state it was asked for, by the bits of (u, v, a) and dt
+        self._predictor: FloatArray = np.empty(0)
+        self._predictor_key: tuple[bytes, bytes, bytes, float] | None = None
 
         self.t = 0.0
         self.u: FloatArray = np.zeros(self.n_free)
@@ -700,12 +703,18 @@ class BeamModel:
         return x
 
     def predictor_rhs(self, dt: float) -> FloatArray:
-        """``b`` such that the new displacement solves ``K_eff u1 = b + f1`` (``f1 = G @ loads1``)."""
+        """``b`` such that the new displacement solves ``K_eff u1 = b + f1`` (``f1 = G @ loads1``): the part of the
+        average-acceleration step that depends on the present state only, ``b = M (4/dt^2 u + 4/dt v + a)
+        + C (2/dt u + v)``. It is kept for the bits of (u, v, a, dt), so that the passes of an implicitly coupled
+        step that restart from the same state (rollback) reuse it; a fresh copy is returned."""
         dt = self._check_dt(dt)
-        b: FloatArray = self._M_op @ ((4.0 / dt**2) * self.u + (4.0 / dt) * self.v + self.a)
-        if self._damped:
-            b += self._C_op @ ((2.0 / dt) * self.u + self.v)
-        return b
+        key = (self.u.tobytes(), self.v.tobytes(), self.a.tobytes(), dt)
+        if key != self._predictor_key:
+            b: FloatArray = self._M_op @ ((4.0 / dt**2) * self.u + (4.0 / dt) * self.v + self.a)
+            if self._damped:
+                b += self._C_op @ ((2.0 / dt) * self.u + self.v)
+            self._predictor, self._predictor_key = b, key
+        return self._predictor.copy()
 
     def commit(self, u1: npt.ArrayLike, dt: float, loads1: npt.ArrayLike | None = None) -> None:
         """Accept ``u1`` as the displacement at ``t + dt``; update ``v``, ``a`` by the Newmark relations.
