@@ -59,9 +59,10 @@ def test_paper_fig6_case_is_unstable_and_1e3_damping_is_enough() -> None:
 
 def test_one_mode_growth_rate_matches_the_coupled_fe_time_history() -> None:
     """The coupled FE simulation (tests/integration/test_coupled_physics.py) grows at 6.79e-4 1/s over
-    120-340 s (beta = 80 deg, zeta = 0, mean wall temperature ~340 K there): the one-mode growth rate
-    linearized at 340 K within 5 %."""
-    r = one_mode_stability(ThermalParams(beta=math.radians(80)), BeamParams(zeta=0.0), T_mean=340.0)
+    120-340 s (beta = 80 deg, zeta = 0; its mean wall temperature over 120-300 s is 284-288 K): the one-mode
+    growth rate linearized at 286 K within 5 % (it moves by 5e-5 relative between 267 K, the steady state, and
+    340 K)."""
+    r = one_mode_stability(ThermalParams(beta=math.radians(80)), BeamParams(zeta=0.0), T_mean=286.0)
     assert r.growth_rate_one_mode_1_s == pytest.approx(6.79e-4, rel=0.05)
 
 
@@ -179,3 +180,60 @@ def test_time_domain_growth_through_the_fmus_matches_the_full_model_eigenvalue(d
         rates.append(measured)
         assert measured == pytest.approx(predicted, rel=0.05)
     assert rates[0] > 0 > rates[1]
+
+
+def test_verdicts_call_round_off_neutral_and_nothing_else() -> None:
+    """A growth rate within NEUTRAL_GROWTH_PER_RADIAN of the frequency is neutral (round-off of the eigenvalue
+    solvers: |sigma|/omega of 1e-15 to 4e-15 on neutral systems); the smallest physical rates the project reports
+    (4.5e-6 1/s at 1.19 rad/s) are not. eq. (15)'s boundary eta = eta_crit is neutral."""
+    from thermoflutter.analysis.stability import NEUTRAL_GROWTH_PER_RADIAN, growth_verdict, margin_verdict
+
+    w = 1.194
+    assert growth_verdict(3.8e-15, w) == growth_verdict(-3.4e-15, w) == "neutral"
+    assert growth_verdict(4.5e-6, w) == "unstable" and growth_verdict(-9.0e-5, w) == "stable"
+    assert growth_verdict(0.999 * NEUTRAL_GROWTH_PER_RADIAN * w, w) == "neutral"
+    assert growth_verdict(1.001 * NEUTRAL_GROWTH_PER_RADIAN * w, w) == "unstable"
+    assert growth_verdict(math.nan, w) == "unstable"
+    assert margin_verdict(0.0, 0.0) == "neutral"
+    assert margin_verdict(0.0338, 0.0) == "unstable" and margin_verdict(0.0338, 0.05) == "stable"
+    ec = eta_critical(0.0337, 1e-4)
+    assert margin_verdict(ec, ec) == "neutral" and margin_verdict(-1.0, 1.0) == "unstable"
+
+
+def test_an_uncoupled_thermal_model_has_no_feedback() -> None:
+    """The uncoupled thermal model heats with cos(beta) whatever the slope: eta = 0, neutral undamped and stable
+    damped, where the coupled one at beta = 80 deg is unstable."""
+    beta = math.radians(80)
+    free = one_mode_stability(ThermalParams(beta=beta, coupled=False), BeamParams(zeta=0.0))
+    assert free.eta == 0.0 and free.verdict == "neutral" and free.growth_rate_one_mode_1_s <= 1e-12
+    damped = one_mode_stability(ThermalParams(beta=beta, coupled=False), BeamParams(zeta=1e-4))
+    assert damped.verdict == "stable" and damped.stable
+    coupled = one_mode_stability(ThermalParams(beta=beta), BeamParams(zeta=0.0))
+    assert coupled.eta > 0.03 and coupled.verdict == "unstable"
+
+
+def _stability(dist: Path, ssp: str, *extra: str) -> subprocess.CompletedProcess[str]:
+    cmd = [sys.executable, "-m", "thermoflutter.app.cli", "stability", str(dist / ssp), *extra]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+
+
+def test_stability_command_verdicts_on_neutral_and_bus_systems(dist: Path) -> None:
+    """The uncoupled system is neutral in both models (not flutter); on the spacecraft the final line gives the
+    full model's verdict (stable: the bus's damping) beside the one-mode criterion's (the clamped boom at
+    beta = 0: neutral)."""
+    p = _stability(dist, "hst_uncoupled.ssp", "--set", "thermal.beta=80deg", "--set", "structure.zeta=0", "--json")
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    assert d["eta"] == 0.0 and d["verdict"] == "neutral"
+    assert d["full_model_verdict"] == "neutral" and d["full_model_stable"] is True
+    p = _stability(dist, "hst_spacecraft.ssp")
+    assert p.returncode == 0, p.stderr
+    last = [line for line in p.stdout.splitlines() if line.strip().startswith("->")][-1]
+    assert "full linear model stable" in last and "one-mode criterion (eq. (15)) neutral" in last, last
+
+
+@pytest.mark.parametrize("value", ["-5", "0", "nan", "inf"])
+def test_stability_refuses_a_mean_temperature_out_of_range(dist: Path, value: str) -> None:
+    p = _stability(dist, "hst_coupled.ssp", "--T-mean", value)
+    assert p.returncode == 2 and "--T-mean" in p.stderr and "finite and > 0 K" in p.stderr, p.stderr
+    assert "Traceback" not in p.stderr

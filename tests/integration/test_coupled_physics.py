@@ -75,7 +75,7 @@ def test_coupled_response_grows_at_the_one_mode_thermal_flutter_rate(runs) -> No
     a2 = oscillation_amplitude(t, v, 290, 340, 1 / 0.19)
     assert a2 > 1.05 * a1
     sigma_measured = math.log(a2 / a1) / 170.0
-    m = _one_mode(340.0, math.radians(80))  # the mean temperature in the window is ~330-350 K
+    m = _one_mode(286.0, math.radians(80))  # the mean wall temperature over 120-300 s of this run: 284-288 K
     sigma_one_mode = m["omega1"] * m["kappa"] * m["eta"] / (2 * (1 + m["kappa"] ** 2))
     assert sigma_measured == pytest.approx(sigma_one_mode, rel=0.15)
 

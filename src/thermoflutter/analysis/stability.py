@@ -54,6 +54,37 @@ def critical_damping(kappa: float, eta: float) -> float:
     return (-(kappa**2 + 1) + math.sqrt((kappa**2 + 1) ** 2 + 4 * eta * kappa**2)) / (4 * kappa)
 
 
+#: growth rates within this fraction of the oscillation frequency (1/s per rad/s) are neutral: a growth that
+#: e-folds in more than 1e9 radians (1.6e8 periods). It is some six orders above the round-off of the eigenvalue
+#: solvers on these models (|sigma| / omega of 1e-15 to 4e-15 seen on neutral systems: undamped, uncoupled or
+#: beta = 0) and three below the smallest physical rates the project reports (4.5e-6 1/s at 1.2 rad/s)
+NEUTRAL_GROWTH_PER_RADIAN = 1e-9
+#: the same for the one-mode criterion's margin eta_crit - eta, relative to |eta| + |eta_crit| (closed forms:
+#: a few roundings each)
+NEUTRAL_MARGIN = 64 * np.finfo(float).eps
+
+
+def growth_verdict(growth_rate_1_s: float, omega_rad_s: float) -> str:
+    """``"unstable"``, ``"neutral"`` or ``"stable"`` for an eigenvalue's growth rate at its frequency, with
+    :data:`NEUTRAL_GROWTH_PER_RADIAN` (a non-oscillating eigenvalue: against 1 rad/s)."""
+    if not math.isfinite(growth_rate_1_s):
+        return "unstable"
+    if abs(growth_rate_1_s) <= NEUTRAL_GROWTH_PER_RADIAN * max(abs(omega_rad_s), 1.0):
+        return "neutral"
+    return "unstable" if growth_rate_1_s > 0 else "stable"
+
+
+def margin_verdict(eta: float, eta_critical: float) -> str:
+    """The verdict of eq. (15): ``"stable"`` for -1 < eta < eta_crit, ``"neutral"`` on the boundary (within
+    :data:`NEUTRAL_MARGIN`; eta = eta_crit = 0 is the undamped boom without feedback), else ``"unstable"``."""
+    if eta <= -1.0:
+        return "unstable"
+    margin = eta_critical - eta
+    if abs(margin) <= NEUTRAL_MARGIN * (abs(eta) + abs(eta_critical)):
+        return "neutral"
+    return "stable" if margin > 0 else "unstable"
+
+
 @dataclass
 class OneModeStability:
     omega1_rad_s: float
@@ -66,6 +97,7 @@ class OneModeStability:
     eta_critical: float
     margin: float
     stable: bool
+    verdict: str
     zeta: float
     zeta_critical: float
     flutter_frequency_rad_s: float
@@ -77,8 +109,11 @@ class OneModeStability:
 
 def one_mode_stability(thermal_params, beam_params, section=None, T_mean: float | None = None) -> OneModeStability:
     """The eq. (15) criterion for the boom described by the solver parameters (ThermalParams, BeamParams and
-    an optional composite CrossSection). ``T_mean``: the mean wall temperature of the linearization (default:
-    the steady mean temperature of the thermal FE model at the given beta)."""
+    an optional composite CrossSection). ``T_mean``: the mean wall temperature of the linearization [K], finite
+    and > 0 (default: the steady mean temperature of the thermal FE model at the given beta). An uncoupled thermal
+    model (``coupled = False``: the heating does not see the slope) has no feedback: eta = 0."""
+    if T_mean is not None and not (math.isfinite(T_mean) and T_mean > 0.0):
+        raise ValueError(f"T_mean = {T_mean!r} K is out of range: the mean wall temperature must be finite and > 0 K")
     from beam_fe import BeamModel
 
     beam = BeamModel(beam_params, section=section)
@@ -99,7 +134,8 @@ def one_mode_stability(thermal_params, beam_params, section=None, T_mean: float 
     theta_star = p.alpha_s * p.S0 / (2 * cond)
     n_T = p.E * p.alpha_T * p.h if p.n_T is None else p.n_T
     curvature_per_K = n_T * math.pi * p.R**2 / a22  # thermal curvature per kelvin of T_c (alpha_T/R isotropic)
-    eta = curvature_per_K * theta_star * B * math.sin(p.beta)
+    # the slope feedback of the heating: none when the thermal model heats with cos(beta) whatever the slope
+    eta = curvature_per_K * theta_star * B * math.sin(p.beta) if p.coupled else 0.0
     kappa = 1.0 / (omega1 * tau)
     zeta = float(beam_params.zeta)
     eta_c = eta_critical(kappa, zeta)
@@ -115,6 +151,7 @@ def one_mode_stability(thermal_params, beam_params, section=None, T_mean: float 
         eta_critical=eta_c,
         margin=eta_c - eta,
         stable=bool(-1.0 < eta < eta_c),
+        verdict=margin_verdict(eta, eta_c),
         zeta=zeta,
         zeta_critical=critical_damping(kappa, eta),
         flutter_frequency_rad_s=omega1 * math.sqrt(1 + 2 * zeta * kappa),

@@ -453,9 +453,12 @@ def _spin_sweep(args: argparse.Namespace, params, section) -> int:
 
 # ------------------------------------------------------------------------------------------- stability
 def cmd_stability(args: argparse.Namespace) -> int:
-    from thermoflutter.analysis.stability import one_mode_stability
+    from thermoflutter.analysis.stability import NEUTRAL_GROWTH_PER_RADIAN, growth_verdict, one_mode_stability
     from thermoflutter.io.system import InputError, prepare
 
+    if args.T_mean is not None and not (math.isfinite(args.T_mean) and args.T_mean > 0.0):
+        _err(f"--T-mean = {args.T_mean!r} K is out of range: the mean wall temperature must be finite and > 0 K")
+        return 2
     try:
         prepared = prepare(args.ssp, args.set)
     except InputError as exc:
@@ -493,8 +496,9 @@ def cmd_stability(args: argparse.Namespace) -> int:
             growth_rate_1_s=full.growth_rate_1_s,
             full_model_frequency_rad_s=full.frequency_rad_s,
             full_model_T_mean_K=full.T_mean_K,
-            full_model_stable=bool(full.growth_rate_1_s <= 0.0),
+            full_model_verdict=growth_verdict(full.growth_rate_1_s, full.frequency_rad_s),
         )
+        d["full_model_stable"] = d["full_model_verdict"] != "unstable"  # bounded: stable or neutral
     if bus is not None:
         d["bus"] = dataclasses.asdict(bus)  # the one-mode criterion above is the clamped boom's
         if clamped is not None:
@@ -517,7 +521,23 @@ def cmd_stability(args: argparse.Namespace) -> int:
                 f"Kd {bus.Kd:g} N m s/rad): the full model's growth rate is the boom + bus system's; the one-mode "
                 "criterion is the clamped boom's"
             )
-        print(f"  -> {'stable' if r.stable else 'UNSTABLE'}: eta = {r.eta:.4g} against eta_crit = {r.eta_critical:.4g}")
+
+        def said(verdict: str) -> str:
+            return verdict.upper() if verdict == "unstable" else verdict
+
+        eta_text = f"eta = {r.eta:.4g} against eta_crit = {r.eta_critical:.4g}"
+        one_mode = f"one-mode criterion (eq. (15)) {said(r.verdict)}: {eta_text}"
+        if full is None:
+            print(f"  -> {one_mode}")
+        else:
+            print(
+                f"  -> full linear model {said(d['full_model_verdict'])}: growth rate {full.growth_rate_1_s:.4g} 1/s "
+                f"at {full.frequency_rad_s:.4g} rad/s; {one_mode}"
+            )
+            print(
+                f"     (neutral: a growth rate within {NEUTRAL_GROWTH_PER_RADIAN:g} of the frequency, or on the "
+                "boundary of eq. (15))"
+            )
     return 0
 
 
@@ -716,7 +736,8 @@ def build_parser() -> argparse.ArgumentParser:
         dest="T_mean",
         type=float,
         default=None,
-        help="mean wall temperature of the linearization [K] (default: steady state at beta)",
+        help="mean wall temperature of the one-mode criterion's linearization [K], > 0 (default: the steady state at "
+        "beta); the full linear model always linearizes about its own steady state",
     )
     st.add_argument(
         "--one-mode-only",
