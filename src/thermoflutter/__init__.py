@@ -12,13 +12,18 @@ Layout: ``thermoflutter.io`` (SSP archives, prepared systems, sections, composit
 from typing import Any
 
 __version__ = "0.1.0"
-__all__ = ["SimulationError", "SimulationResult", "__version__", "simulate"]
+__all__ = ["InputError", "SimulationError", "SimulationResult", "__version__", "simulate"]
 
 
 def __getattr__(name: str) -> Any:
-    """``simulate`` and its result types, imported on first use (the command line starts without them)."""
+    """``simulate``, its result types and the error of bad input, imported on first use (the command line starts
+    without them)."""
     if name in ("simulate", "SimulationResult", "SimulationError"):
         from thermoflutter.app import simulation
 
         return getattr(simulation, name)
+    if name == "InputError":
+        from thermoflutter.io.system import InputError
+
+        return InputError
     raise AttributeError(f"module 'thermoflutter' has no attribute {name!r}")

@@ -65,8 +65,12 @@ def test_validate_exit_code_is_the_number_of_problems(dist: Path, tmp_path: Path
     assert "0 problem(s) in 14 file(s)" in p.stdout  # 4 FMUs, 10 SSPs
     bad = tmp_path / "bad.fmu"
     bad.write_bytes(b"not a zip")
-    p = tf("validate", str(bad))
-    assert p.returncode >= 1
+    empty = tmp_path / "empty.fmu"
+    with zipfile.ZipFile(empty, "w") as z:
+        z.writestr("readme.txt", "no model description")
+    p = tf("validate", str(bad), str(empty))
+    assert p.returncode == 2 and "Traceback" not in p.stderr, p.stdout + p.stderr
+    assert "not an FMU (not a ZIP archive)" in p.stdout and "modelDescription.xml" in p.stdout
 
 
 @pytest.mark.parametrize(
@@ -92,6 +96,11 @@ def test_validate_exit_code_is_the_number_of_problems(dist: Path, tmp_path: Path
         (["--step", "0"], "step"),
         (["--rtol", "-1"], "rtol"),
         (["--rtol", "1e-13"], "newton_tol"),
+        (["--stop", "inf"], "stop = inf s is out of range: the stop time must be finite"),
+        (["--stop", "nan"], "stop = nan s is out of range: the stop time must be finite"),
+        (["--order", "structur,thermal"], "'structur' is not a component of this system"),
+        (["--order", "thermal,thermal"], "names 'thermal' twice"),
+        (["--explicit", "--coupling", "monolithic"], "the monolithic reference has no coupling passes"),
     ],
 )
 def test_bad_input_is_rejected_before_work_with_the_culprit_named(

@@ -130,9 +130,16 @@ def test_parameters_take_numbers_and_unit_strings(dist: Path) -> None:
         ({"rtool": 1e-8}, "unknown option.*rtool"),
         ({"rtol": -1.0}, "rtol = -1.0"),
         ({"step": 0.0}, "step = 0.0"),
+        ({"order": "foo,bar"}, "'foo' is not a component"),
+        ({"order": ("structure", "structure")}, "names 'structure' twice"),
+        ({"stop": float("inf")}, "must be finite"),
     ],
 )
 def test_bad_input_is_an_input_error_before_work(dist: Path, kw: dict, culprit: str) -> None:
+    """(InputError is also ``thermoflutter.InputError``, as the README says.)"""
+    import thermoflutter
+
+    assert thermoflutter.InputError is InputError
     args = {"stop": 1.0, "step": 0.1, **kw}
     with pytest.raises(InputError, match=culprit):
         simulate(dist / "hst_coupled.ssp", **args)

@@ -117,3 +117,31 @@ def test_killing_a_worker_mid_sweep_loses_no_finished_point(dist: Path, tmp_path
     assert killed and s["points"] == 6 and s["failed"] == 0
     rows = _rows(tmp_path / "k.csv")
     assert len(rows) == 6 and all(r["status"] == "ok" for r in rows.values())
+
+
+@pytest.mark.parametrize(
+    ("args", "culprit"),
+    [
+        (["--workers", "-1"], "workers = -1 is out of range: an integer >= 0"),
+        (["--mode", "cosim", "--step", "-1", "--workers", "0"], "step = -1.0 s is out of range"),
+        (["--mode", "cosim", "--stop", "inf", "--workers", "0"], "stop time must be finite"),
+    ],
+)
+def test_bad_sweep_options_are_refused_before_any_point(
+    dist: Path, tmp_path: Path, args: list[str], culprit: str
+) -> None:
+    """(--workers -1 hung a local cluster without a word; a bad step failed every point and exited 0.)"""
+    out = tmp_path / "s.csv"
+    cmd = [sys.executable, "-m", "thermoflutter.app.cli", "sweep", str(dist / "hst_coupled.ssp")]
+    cmd += ["--grid", "thermal.beta=80deg", "--out", str(out), *args]
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and culprit in p.stderr and "Traceback" not in p.stderr, p.stderr
+    assert not out.exists()
+
+
+def test_a_sweep_whose_every_point_failed_exits_1(dist: Path, tmp_path: Path) -> None:
+    cmd = [sys.executable, "-m", "thermoflutter.app.cli", "sweep", str(dist / "hst_coupled.ssp")]
+    cmd += ["--grid", "thermal.beta=70deg,80deg", "--mode", "cosim", "--stop", "20", "--workers", "0"]
+    p = subprocess.run([*cmd, "--out", str(tmp_path / "s.csv")], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 1 and "2 points, 2 failed" in p.stdout, p.stdout + p.stderr
+    assert "fewer than 6 periods" in p.stdout  # 20 s is too short to measure a growth rate at either point

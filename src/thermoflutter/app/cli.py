@@ -90,7 +90,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
         if not p.exists():
             report[str(p)] = [f"{p} does not exist"]
         elif p.suffix == ".fmu":
-            report[str(p)] = list(validate_fmu(str(p)))
+            report[str(p)] = _validate_fmu(p, validate_fmu)
             if not report[str(p)]:  # a readable FMU: which linux64 binary it carries
                 binaries[str(p)], loader_problems = inspect_binary(p)
                 report[str(p)] += loader_problems
@@ -112,6 +112,19 @@ def cmd_validate(args: argparse.Namespace) -> int:
                 print(f"  - {msg}")
         print(f"{problems} problem(s) in {len(report)} file(s)")
     return min(problems, 125)
+
+
+def _validate_fmu(path: Path, validate_fmu: Any) -> list[str]:
+    """fmpy's problems with an FMU's model description, or why it cannot be read at all (not a ZIP archive, no
+    modelDescription.xml, a damaged archive): never a traceback."""
+    import zipfile
+
+    if not zipfile.is_zipfile(path):
+        return [f"not an FMU (not a ZIP archive): {path}"]
+    try:
+        return list(validate_fmu(str(path)))
+    except Exception as exc:  # fmpy reads the archive: a damaged one raises KeyError, BadZipFile, XML errors
+        return [f"the FMU cannot be read: {type(exc).__name__}: {exc}"]
 
 
 def validate_ssv_files(paths: list[Path]) -> list[str]:
@@ -617,7 +630,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             )
         for f in summary["failures"]:
             print(f"  failed: {f}")
-    return 0
+    return 1 if summary["points"] and summary["failed"] == summary["points"] else 0
 
 
 # --------------------------------------------------------------------------------------------- section
@@ -758,7 +771,10 @@ def build_parser() -> argparse.ArgumentParser:
     pp.add_argument("--json", action="store_true", help="table1 alone: its rows; otherwise the items' summaries")
     pp.set_defaults(func=cmd_paper)
 
-    sw = sub.add_parser("sweep", help="parameter grids on Dask (criterion or co-simulation per point)")
+    sw = sub.add_parser(
+        "sweep",
+        help="parameter grids on Dask (criterion or co-simulation per point); exit 1 if every point failed",
+    )
     sw.add_argument("ssp")
     sw.add_argument(
         "--grid",
@@ -769,8 +785,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sw.add_argument("--set", action="append", default=[], metavar="COMPONENT.PARAMETER=VALUE")
     sw.add_argument("--mode", default="criterion", choices=["criterion", "cosim"])
-    sw.add_argument("--stop", type=float, default=300.0, help="cosim: stop time [s]")
-    sw.add_argument("--step", type=float, default=0.1, help="cosim: macro step [s]")
+    sw.add_argument("--stop", type=float, default=300.0, help="cosim: stop time [s] (default 300)")
+    sw.add_argument("--step", type=float, default=0.1, help="cosim: macro step [s] (default 0.1)")
     sw.add_argument("--scheduler", help="address of a Dask scheduler (default: a local cluster)")
     sw.add_argument(
         "--workers", type=int, default=2, help="local cluster worker processes (default 2; 0 = serial in this process)"

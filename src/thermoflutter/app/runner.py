@@ -58,13 +58,20 @@ class RunOptions:
             raise InputError(f"step = {self.step!r} s is out of range: the macro step must be > 0")
         if not math.isfinite(self.start):
             raise InputError(f"start = {self.start!r} s must be finite")
-        if not (math.isfinite(self.stop) and self.stop > self.start):
+        if not math.isfinite(self.stop):
+            raise InputError(f"stop = {self.stop!r} s is out of range: the stop time must be finite")
+        if not (self.stop > self.start):
             raise InputError(
                 f"stop = {self.stop!r} s is out of range: the stop time must be greater than the "
                 f"start time {self.start!r} s"
             )
         if self.coupling not in COUPLINGS:
             raise InputError(f"coupling = {self.coupling!r} is not one of {', '.join(COUPLINGS)}")
+        if self.coupling == "monolithic" and self.explicit:
+            raise InputError(
+                "explicit (one pass per step) is an option of the co-simulation; the monolithic reference has no "
+                "coupling passes (drop --explicit or use --coupling gauss-seidel or jacobi)"
+            )
         if self.coupling == "monolithic" and (self.settings.adaptive or self.settings.step_cut):
             raise InputError(
                 "adaptive steps and step cuts are options of the co-simulation master; the monolithic "
@@ -125,6 +132,20 @@ def recorded_variables(prepared: PreparedSystem, mode: str) -> list[tuple[str, s
             if comp in names and v in names[comp]:
                 out.append((comp, v))
     return out
+
+
+def check_order(prepared: PreparedSystem, opts: RunOptions) -> None:
+    """The Gauss–Seidel order names components of the system, each at most once (those it leaves out step after
+    them, in the system's order)."""
+    components = list(prepared.system.components)
+    for k, name in enumerate(opts.order):
+        if name not in components:
+            raise InputError(
+                f"order = {','.join(opts.order)!r}: {name!r} is not a component of this system (its components: "
+                f"{', '.join(components)})"
+            )
+        if name in opts.order[:k]:
+            raise InputError(f"order = {','.join(opts.order)!r} names {name!r} twice: name each component once")
 
 
 def check_inner_tolerance(prepared: PreparedSystem, opts: RunOptions) -> None:
@@ -196,6 +217,7 @@ def run(prepared: PreparedSystem, opts: RunOptions, observers: Sequence[RunObser
     The summary has a ``timing`` table (where the time went); ``results_csv`` names the first
     :class:`CsvWriter`."""
     opts.validate()
+    check_order(prepared, opts)
     check_inner_tolerance(prepared, opts)
     settings = opts.settings
     dt_allowed = check_common_spin(

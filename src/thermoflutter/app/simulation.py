@@ -134,8 +134,9 @@ def simulate(
     run_kw = {k: v for k, v in options.items() if k in _RUN_FIELDS}
     settings = CouplingOptions(**{k: v for k, v in options.items() if k in _COUPLING_FIELDS})
     run_kw.setdefault("progress", False)
-    if "order" in run_kw:
-        run_kw["order"] = tuple(run_kw["order"])
+    if "order" in run_kw:  # "thermal,structure" as on the command line, or a sequence of names
+        order = run_kw["order"]
+        run_kw["order"] = tuple(order.split(",")) if isinstance(order, str) else tuple(order)
     opts = RunOptions(stop=stop, step=step, start=start, settings=settings, **run_kw)
     opts.validate()
     prepared = prepare(ssp, parameter_settings(parameters))

@@ -136,6 +136,12 @@ def run_sweep(
     client)`` is called after each point (tests use it to kill a worker mid-sweep)."""
     if mode not in MODES:
         raise InputError(f"mode = {mode!r} is not one of {', '.join(MODES)}")
+    if not (isinstance(workers, int) and workers >= 0):
+        raise InputError(f"workers = {workers!r} is out of range: an integer >= 0 (0: serially in this process)")
+    if mode == "cosim":  # the points' run options, checked once here rather than failing every point
+        from thermoflutter.app.runner import RunOptions
+
+        RunOptions(stop=stop, step=step).validate()
     points = grid_points(grids)
     if not points:
         raise InputError("the grid is empty: give at least one --grid")
