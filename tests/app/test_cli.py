@@ -132,6 +132,16 @@ def test_a_unit_of_the_right_dimension_is_converted_to_si(dist: Path) -> None:
     assert first_frequency("structure.L=590cm") == first_frequency("structure.L=5.9") != first_frequency()
 
 
+def test_an_fmu_or_a_non_zip_given_to_run_is_named_once(dist: Path, tmp_path: Path) -> None:
+    p = tf("run", str(dist / "thermal_uncoupled.fmu"), "--stop", "1", "--step", "0.1")
+    assert p.returncode == 2 and p.stderr.count("thermal_uncoupled.fmu") == 1, p.stderr
+    assert "give the .ssp system" in p.stderr
+    bad = tmp_path / "bad.ssp"
+    bad.write_bytes(b"garbage")
+    p = tf("run", str(bad), "--stop", "1", "--step", "0.1")
+    assert p.returncode == 2 and p.stderr.count("bad.ssp") == 1 and "not a ZIP file" in p.stderr, p.stderr
+
+
 def test_missing_file_and_zero_elements(tmp_path: Path) -> None:
     p = tf("run", str(tmp_path / "nope.ssp"), "--stop", "1", "--step", "0.1")
     assert p.returncode == 2 and "nope.ssp" in p.stderr
@@ -325,3 +335,11 @@ def test_modes_table_prints_no_negative_zero(dist: Path) -> None:
     assert p.returncode == 0, p.stderr
     rows = [line.split() for line in p.stdout.splitlines()[1:] if line.strip()]
     assert len(rows) == 4 and all(r[3] == "0" for r in rows), p.stdout
+
+
+@pytest.mark.parametrize(
+    ("args", "culprit"), [(["--spin-sweep", "-1"], "spin-sweep = -1.0"), (["--count", "0"], "count = 0")]
+)
+def test_modes_refuses_bad_counts_and_spin_sweeps(dist: Path, args: list[str], culprit: str) -> None:
+    p = tf("modes", str(dist / "hst_coupled.ssp"), *args)
+    assert p.returncode == 2 and culprit in p.stderr and "Traceback" not in p.stderr, p.stderr

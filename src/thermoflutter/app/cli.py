@@ -1,4 +1,4 @@
-"""The ``thermoflutter`` command line: build, validate, run, modes.
+"""The thermoflutter command line: build, validate, run, modes, stability, sweep, paper, section.
 
 Exit codes: 0 success; 1 a run or build that failed (results so far are kept); 2 bad input (the
 message names the culprit); for ``validate`` the number of problems found.
@@ -320,6 +320,10 @@ def cmd_modes(args: argparse.Namespace) -> int:
     try:
         if args.count < 1:
             raise InputError(f"count = {args.count} is out of range: must be >= 1")
+        if args.spin_sweep is not None and not (math.isfinite(args.spin_sweep) and args.spin_sweep > 0):
+            raise InputError(f"spin-sweep = {args.spin_sweep!r} is out of range: mu_max must be finite and > 0")
+        if args.spin_sweep is not None and args.points < 2:
+            raise InputError(f"points = {args.points} is out of range: a spin sweep needs >= 2 spin rates")
         prepared = prepare(args.ssp, args.set)
     except InputError as exc:
         _err(str(exc))
@@ -700,7 +704,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     v = sub.add_parser("validate", help="validate FMUs (fmpy) and SSPs (SSP 1.0 schema); exit code = problems")
     v.add_argument("paths", nargs="*", help=".fmu or .ssp files (default: everything in dist/)")
-    v.add_argument("--dist", default="dist")
+    v.add_argument(
+        "--dist", default="dist", help="folder whose .fmu and .ssp files are checked when no paths are given"
+    )
     v.add_argument("--json", action="store_true")
     v.set_defaults(func=cmd_validate)
 
@@ -743,7 +749,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     st = sub.add_parser("stability", help="one-mode thermal-flutter criterion (eq. (15)) from the FE models")
     st.add_argument("ssp")
-    st.add_argument("--set", action="append", default=[], metavar="COMPONENT.PARAMETER=VALUE")
+    st.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="COMPONENT.PARAMETER=VALUE",
+        help="a parameter of a component, with a unit or in SI (thermal.beta=80deg); repeatable",
+    )
     st.add_argument(
         "--T-mean",
         dest="T_mean",
@@ -783,7 +795,13 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="COMPONENT.PARAMETER=a,b,c|start:stop:n",
         help="a grid axis, e.g. --grid thermal.beta=10deg:80deg:8 --grid structure.zeta=1e-4,1e-3",
     )
-    sw.add_argument("--set", action="append", default=[], metavar="COMPONENT.PARAMETER=VALUE")
+    sw.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="COMPONENT.PARAMETER=VALUE",
+        help="a parameter of a component, with a unit or in SI (thermal.beta=80deg); repeatable",
+    )
     sw.add_argument("--mode", default="criterion", choices=["criterion", "cosim"])
     sw.add_argument("--stop", type=float, default=300.0, help="cosim: stop time [s] (default 300)")
     sw.add_argument("--step", type=float, default=0.1, help="cosim: macro step [s] (default 0.1)")
@@ -803,8 +821,14 @@ def build_parser() -> argparse.ArgumentParser:
 
     m = sub.add_parser("modes", help="natural frequencies and mode types of the structure of an SSP system")
     m.add_argument("ssp")
-    m.add_argument("--set", action="append", default=[], metavar="COMPONENT.PARAMETER=VALUE")
-    m.add_argument("--count", type=int, default=6)
+    m.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="COMPONENT.PARAMETER=VALUE",
+        help="a parameter of a component, with a unit or in SI (thermal.beta=80deg); repeatable",
+    )
+    m.add_argument("--count", type=int, default=6, help="modes listed, lowest first (default 6)")
     m.add_argument("--section", help="use this TOML cross section (examples/sections/) instead of the SSP's")
     m.add_argument(
         "--spin-sweep",

@@ -123,7 +123,10 @@ def prepare(ssp_path: str | Path, sets: list[str] | None = None) -> PreparedSyst
     except FileNotFoundError as exc:
         raise InputError(str(exc)) from None
     except (SSPError, zipfile.BadZipFile) as exc:
-        raise InputError(f"{ssp_path}: {exc}") from None
+        msg = str(exc) if str(exc).startswith(str(ssp_path)) else f"{ssp_path}: {exc}"
+        if Path(ssp_path).suffix.lower() == ".fmu":
+            msg += " (an FMU is one component: give the .ssp system that holds it, such as dist/hst_coupled.ssp)"
+        raise InputError(msg) from None
     model_names: dict[str, str] = {}
     build_config: dict[str, dict[str, Any]] = {}
     variables: dict[str, dict[str, Any]] = {}
