@@ -216,7 +216,9 @@ def test_the_comparison_modes_and_spin_charts(drawn, run_csv: Path, tmp_path: Pa
     plotting.plot_modes(rows, tmp_path / "modes.png")
     fig = drawn[-1]
     _check_axes(fig)
-    assert [p.get_height() for p in fig.axes[0].patches] == [0.19, 0.19, 2.9] and fig.axes[0].get_yscale() == "log"
+    ax = fig.axes[0]
+    assert [line.get_ydata()[0] for line in ax.lines] == [0.19, 0.19, 2.9] and ax.get_yscale() == "log"
+    assert [text.get_text() for text in ax.texts] == ["0.19 Hz", "0.19 Hz", "2.9 Hz"]  # markers with their values
     mu = np.linspace(0, 1, 5)
     plotting.plot_spin_sweep(mu, np.column_stack([np.abs(1 - mu), 1 + mu]), tmp_path / "spin.png")
     fig = drawn[-1]
@@ -248,3 +250,13 @@ def test_the_papers_figures_have_units_on_every_axis_in_the_one_style(drawn, tmp
     assert summary["status"] != "failed" and drawn, summary
     for fig in drawn:
         _check_axes(fig)
+
+
+def test_a_history_of_exact_fixed_points_says_so_on_its_empty_log_axis(drawn, tmp_path: Path) -> None:
+    """An uncoupled system: every final residual is exactly 0, which a log axis cannot show."""
+    history = CouplingHistory()
+    for k in range(4):
+        history.step(StepRecord(k, 0.1 * (k + 1), 0.1, 1, True, [{"a->b": 0.0}]), {})
+    plotting.plot_coupling_history(history, tmp_path / "exact.png", rtol=1e-8)
+    residual = drawn[-1].axes[1]
+    assert any("exactly 0" in text.get_text() for text in residual.texts)

@@ -129,6 +129,15 @@ def plot_coupling_history(history: Any, out: Path, rtol: float | None = None) ->
     a_pass.set_title(f"Coupling history: {np.mean(history.passes):.2f} passes per step on average")
     residual = np.where(history.residual > 0, history.residual, np.nan)  # an exact fixed point: off the log axis
     a_res.semilogy(t, residual, ".", ms=2.5, label="final residual of the step")
+    if np.all(np.isnan(residual)):  # every step an exact fixed point: nothing fed back (an uncoupled system)
+        a_res.text(
+            0.5,
+            0.5,
+            "every final residual is exactly 0 (no fed-back field changed)",
+            transform=a_res.transAxes,
+            ha="center",
+            va="center",
+        )
     if rtol is not None:
         a_res.axhline(rtol, color="C3", ls="--", lw=1.0, label=f"rtol = {rtol:g}")
     unconverged = ~history.converged
@@ -225,14 +234,19 @@ def plot_comparison(runs: dict[str, Path], out: Path, title: str, periods: dict[
 
 
 def plot_modes(rows: list[dict], out: Path) -> Path:
-    """The natural frequencies (Hz, log scale) of the modes in ``rows`` (``thermoflutter modes``), coloured by type."""
+    """The natural frequencies (Hz, log scale: markers, each with its value) of the modes in ``rows``
+    (``thermoflutter modes``), coloured by type."""
     from thermoflutter.app.figure_style import LABELS
 
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 4))
     colors = {"lateral": "C0", "transverse": "C1", "torsion": "C2", "extension": "C3"}
     for r in rows:
-        ax.bar(r["index"], r["frequency_hz"], color=colors.get(r["type"], "C7"), label=r["type"])
+        f = r["frequency_hz"]
+        ax.plot(r["index"], f, "o", ms=7, color=colors.get(r["type"], "C7"), label=r["type"])
+        ax.annotate(f"{f:.4g} Hz", (r["index"], f), textcoords="offset points", xytext=(6, 4), fontsize=8)
+    ax.set_xticks([r["index"] for r in rows])
+    ax.set_xlim(0.5, max(r["index"] for r in rows) + 0.9)
     handles, labels = ax.get_legend_handles_labels()
     uniq = dict(zip(labels, handles, strict=False))
     ax.legend(uniq.values(), uniq.keys())
