@@ -75,6 +75,7 @@ def test_jitter_figure_draws_the_attitude_in_arcsec_and_its_spectrum(tmp_path: P
     assert "arcsec" in time_ax.get_ylabel() and "arcsec" in spec_ax.get_ylabel() and "Hz" in spec_ax.get_xlabel()
     attitude = time_ax.lines[0].get_ydata()
     assert np.max(np.abs(attitude)) == pytest.approx(0.4, rel=1e-3)
+    assert "(s)" in time_ax.get_xlabel() and time_ax.lines[0].get_xdata()[-1] == pytest.approx(599.8)  # 10 min: s
     f, amp = spec_ax.lines[0].get_xdata(), spec_ax.lines[0].get_ydata()
     k = int(np.argmax(amp))
     assert f[k] == pytest.approx(0.19, abs=1.0 / 600.0)

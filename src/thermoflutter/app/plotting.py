@@ -171,10 +171,11 @@ def plot_jitter(
     t = data[:, 0]
     plt = pyplot()
     fig, (a_time, a_jit, a_spec) = plt.subplots(3, 1, figsize=(7.0, 8.0))
-    a_time.plot(t / 3600.0, theta_v * ARCSEC_PER_RAD, label=r"$\theta_V$ (sun plane)")
+    scale, unit = (3600.0, "h") if t[-1] - t[0] > 7200.0 else (60.0, "min") if t[-1] - t[0] > 600.0 else (1.0, "s")
+    a_time.plot(t / scale, theta_v * ARCSEC_PER_RAD, label=r"$\theta_V$ (sun plane)")
     if theta_w is not None and np.any(theta_w):
-        a_time.plot(t / 3600.0, theta_w * ARCSEC_PER_RAD, label=r"$\theta_W$", lw=0.8)
-    a_time.set_xlabel(r"time $t$ (h)")
+        a_time.plot(t / scale, theta_w * ARCSEC_PER_RAD, label=r"$\theta_W$", lw=0.8)
+    a_time.set_xlabel(rf"time $t$ ({unit})")
     a_time.set_ylabel(r"attitude $\theta_\mathrm{bus}$ (arcsec)")
     a_time.set_title("Pointing of the spacecraft")
     a_time.legend()
