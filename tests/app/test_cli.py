@@ -101,6 +101,7 @@ def test_validate_exit_code_is_the_number_of_problems(dist: Path, tmp_path: Path
         (["--order", "structur,thermal"], "'structur' is not a component of this system"),
         (["--order", "thermal,thermal"], "names 'thermal' twice"),
         (["--explicit", "--coupling", "monolithic"], "the monolithic reference has no coupling passes"),
+        (["--step-cut", "--min-step", "1"], "min_step = 1.0 s is out of range"),
     ],
 )
 def test_bad_input_is_rejected_before_work_with_the_culprit_named(
@@ -343,3 +344,15 @@ def test_modes_table_prints_no_negative_zero(dist: Path) -> None:
 def test_modes_refuses_bad_counts_and_spin_sweeps(dist: Path, args: list[str], culprit: str) -> None:
     p = tf("modes", str(dist / "hst_coupled.ssp"), *args)
     assert p.returncode == 2 and culprit in p.stderr and "Traceback" not in p.stderr, p.stderr
+
+
+def test_a_span_that_is_not_whole_steps_says_its_last_step(dist: Path, tmp_path: Path) -> None:
+    """10 s in 3 s steps: 3, 6, 9 and a last step of 1 s, said on stderr and in the summary; the summary also gives
+    the time per step without the setup."""
+    p = tf("run", str(dist / "hst_coupled.ssp"), "--stop", "10", "--step", "3", "--out", str(tmp_path / "r.csv"))
+    assert p.returncode == 0, p.stderr
+    assert "the last step was 1 s" in p.stderr and "without the setup" in p.stdout
+    p = tf("run", str(dist / "hst_coupled.ssp"), "--stop", "10", "--step", "3", "--json")
+    s = json.loads(p.stdout[p.stdout.index("{") :])
+    assert s["last_step_s"] == pytest.approx(1.0, abs=1e-12) and s["macro_steps"] == 4
+    assert 0 < s["time_per_step_without_setup_ms"] < s["time_per_step_ms"]

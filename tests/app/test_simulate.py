@@ -133,6 +133,8 @@ def test_parameters_take_numbers_and_unit_strings(dist: Path) -> None:
         ({"order": "foo,bar"}, "'foo' is not a component"),
         ({"order": ("structure", "structure")}, "names 'structure' twice"),
         ({"stop": float("inf")}, "must be finite"),
+        ({"observers": "x.csv"}, "a sequence of thermoflutter.app.observers.RunObserver"),
+        ({"step_cut": True, "min_step": 1.0}, "min_step = 1.0 s is out of range"),
     ],
 )
 def test_bad_input_is_an_input_error_before_work(dist: Path, kw: dict, culprit: str) -> None:

@@ -232,6 +232,7 @@ def cmd_run(args: argparse.Namespace) -> int:
                     ("reached time", s["reached_time_s"], "s"),
                     ("wall time", s["wall_time_s"], "s"),
                     ("wall time per step", s["time_per_step_ms"], "ms"),
+                    ("wall time per step without the setup", s["time_per_step_without_setup_ms"], "ms"),
                     ("iterations (coupling passes)", s["iterations_total"], "-"),
                     ("iterations per step", s["iterations_per_step"], "1"),
                     ("most iterations in a step", s["iterations_max"], "-"),
@@ -239,6 +240,12 @@ def cmd_run(args: argparse.Namespace) -> int:
                 ]
             )
         )
+        if not s["adaptive"] and s["last_step_s"] != s["step_s"] and s["status"] == "completed":
+            print(
+                f"thermoflutter: note: stop - start = {s['stop_s'] - s['start_s']:g} s is not a whole number of "
+                f"{s['step_s']:g} s steps: the last step was {s['last_step_s']:.6g} s",
+                file=sys.stderr,
+            )
         if s.get("nonconverged_steps"):
             print(
                 f"thermoflutter: warning: {s['nonconverged_steps']} macro step(s) accepted without coupling "

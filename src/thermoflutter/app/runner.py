@@ -77,6 +77,12 @@ class RunOptions:
                 "adaptive steps and step cuts are options of the co-simulation master; the monolithic "
                 "reference runs fixed steps (drop --adaptive/--step-cut or use --coupling gauss-seidel)"
             )
+        min_step = self.settings.min_step
+        if (self.settings.step_cut or self.settings.adaptive) and min_step is not None and min_step > self.step:
+            raise InputError(
+                f"min_step = {min_step!r} s is out of range: the smallest step must not exceed the macro step "
+                f"{self.step!r} s"
+            )
         if self.output_interval < 1:
             raise InputError(f"output interval = {self.output_interval} is out of range: must be >= 1 step")
         try:
@@ -311,6 +317,13 @@ def run(prepared: PreparedSystem, opts: RunOptions, observers: Sequence[RunObser
         "wall_time_s": wall,
         "macro_steps": steps,
         "time_per_step_ms": 1e3 * wall / steps if steps else math.nan,
+        "time_per_step_without_setup_ms": 1e3 * (wall - stats["timing"].get(SETUP_ROW, {}).get("s", 0.0)) / steps
+        if steps
+        else math.nan,
+        # a span that is not a whole number of steps ends with the shorter remainder
+        "last_step_s": opts.step
+        if whole_span or settings.adaptive
+        else opts.stop - TimeGrid(opts.start, opts.step)(n_steps - 1),
         "iterations_total": stats["iterations_total"],
         "iterations_per_step": stats["iterations_total"] / steps if steps else math.nan,
         "iterations_max": stats["iterations_max"],

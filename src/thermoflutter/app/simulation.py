@@ -125,6 +125,11 @@ def simulate(
     :class:`SimulationError` with the result computed so far (or, with ``raise_on_failure=False``, returns
     it with ``ok`` False).
     """
+    if isinstance(observers, (str, bytes)) or not all(isinstance(o, RunObserver) for o in observers):
+        raise InputError(
+            f"observers = {observers!r}: a sequence of thermoflutter.app.observers.RunObserver (CsvWriter, StepLog, "
+            "IterationLog, ...)"
+        )
     unknown = sorted(set(options) - _RUN_FIELDS - _COUPLING_FIELDS)
     if unknown:
         raise InputError(
