@@ -47,7 +47,9 @@ def test_the_stability_summary_is_a_table_with_units_and_the_json_keeps_every_di
     assert len(ends) == 1  # the values right-aligned in one column
     values = {r[0]: r for r in rows}
     assert values["tau_s"][2] == "s" and values["growth_rate_1_s"][2] == "1/s" and values["kappa"][2] == "1"
-    assert all(len(r[1].replace("-", "").replace(".", "").lstrip("0").split("e")[0]) <= 5 for r in rows)
+    numbers = [r[1] for r in rows if r[1] not in ("yes", "no", "stable", "neutral", "unstable")]
+    assert all(len(v.replace("-", "").replace(".", "").lstrip("0").split("e")[0]) <= 5 for v in numbers)
+    assert values["verdict"][1] == values["full_model_verdict"][1] == "unstable"
     full = json.loads(_tf("stability", ssp, "--set", "thermal.beta=80deg", "--json").stdout)
     assert len(repr(full["tau_s"])) > 12  # every digit
     assert abs(float(values["tau_s"][1]) / full["tau_s"] - 1) < 5e-5
@@ -58,8 +60,9 @@ def test_the_run_summary_is_a_table_with_units(dist: Path, tmp_path: Path) -> No
     assert p.returncode == 0, p.stderr
     lines = p.stdout.splitlines()
     assert lines[0].startswith("completed: gauss-seidel coupling; results in")
-    table_rows = {line[:32].strip(): line.split()[-2:] for line in lines[1:9]}
+    table_rows = {" ".join(line.split()[:-2]): line.split()[-2:] for line in lines[1:10]}
     assert table_rows["macro steps"] == ["5", "-"] and table_rows["reached time"] == ["0.5", "s"]
+    assert table_rows["wall time per step without the setup"][1] == "ms"
     assert table_rows["peak |tip_V|"][1] == "m"
     timing = next(i for i, line in enumerate(lines) if line.startswith("where the time went"))
     assert "time (s)" in lines[timing] and "per step (ms)" in lines[timing] and "share (%)" in lines[timing]

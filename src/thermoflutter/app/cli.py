@@ -559,8 +559,8 @@ def cmd_stability(args: argparse.Namespace) -> int:
                 f"at {full.frequency_rad_s:.4g} rad/s; {one_mode}"
             )
             print(
-                f"     (neutral: a growth rate within {NEUTRAL_GROWTH_PER_RADIAN:g} of the frequency, or on the "
-                "boundary of eq. (15))"
+                f"neutral: a growth rate within {NEUTRAL_GROWTH_PER_RADIAN:g} of the frequency, or on the "
+                "boundary of eq. (15)"
             )
     return 0
 
