@@ -225,7 +225,7 @@ def test_stability_command_verdicts_on_neutral_and_bus_systems(dist: Path) -> No
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
     assert d["eta"] == 0.0 and d["verdict"] == "neutral"
-    assert d["full_model_verdict"] == "neutral" and d["full_model_stable"] is True
+    assert d["full_model_verdict"] == "neutral" and d["full_model_stable"] is False  # strictly, as "stable"
     p = _stability(dist, "hst_spacecraft.ssp")
     assert p.returncode == 0, p.stderr
     last = [line for line in p.stdout.splitlines() if line.strip().startswith("->")][-1]

@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from thermoflutter.app.observers import FLUSH_INTERVAL_S, CsvWriter, RunStart
 
@@ -42,3 +43,15 @@ def test_rows_reach_the_file_within_the_flush_interval_and_whole(tmp_path: Path)
     assert _rows_on_disk(path) == k == writer.rows
     last = path.read_text().splitlines()[-1].split(",")
     assert float(last[1]) == np.pi * (k - 1) and float(last[2]) == -1.0 / k  # repr: the same doubles back
+
+
+def test_a_row_of_the_wrong_length_is_refused(tmp_path: Path) -> None:
+    """(One value would otherwise broadcast into every column.)"""
+    writer = CsvWriter(tmp_path / "r.csv")
+    writer.start(RunStart([("c", "x"), ("c", "y")], ["time [s]", "c.x [m]", "c.y [m]"], ["m", "m"], None))
+    for values in ([7.0], [1.0, 2.0, 3.0]):
+        with pytest.raises(ValueError, match="recorded variables"):
+            writer.sample(0.0, np.array(values))
+    writer.sample(0.0, np.array([1.0, 2.0]))
+    writer.close()
+    assert (tmp_path / "r.csv").read_text().splitlines()[1:] == ["0.0,1.0,2.0"]

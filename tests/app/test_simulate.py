@@ -133,7 +133,7 @@ def test_parameters_take_numbers_and_unit_strings(dist: Path) -> None:
         ({"order": "foo,bar"}, "'foo' is not a component"),
         ({"order": ("structure", "structure")}, "names 'structure' twice"),
         ({"stop": float("inf")}, "must be finite"),
-        ({"observers": "x.csv"}, "a sequence of thermoflutter.app.observers.RunObserver"),
+        ({"observers": "x.csv"}, "a sequence of run observers"),
         ({"step_cut": True, "min_step": 1.0}, "min_step = 1.0 s is out of range"),
     ],
 )
@@ -178,3 +178,31 @@ def test_to_dataframe_and_unknown_names() -> None:
     df = r.to_dataframe()
     assert isinstance(df, pd.DataFrame) and list(df.columns) == ["structure.tip_V [m]"]
     assert df.index.name == "time [s]" and df.iloc[1, 0] == 2.0
+
+
+def test_observers_may_come_from_a_generator(dist: Path, tmp_path: Path) -> None:
+    """A generator of observers is taken once (checking it must not consume it)."""
+    simulate(dist / "hst_coupled.ssp", 0.3, 0.1, observers=(CsvWriter(tmp_path / f"{k}.csv") for k in range(2)))
+    assert all((tmp_path / f"{k}.csv").read_text().count("\n") == 5 for k in range(2))  # header, t = 0 to 0.3 s
+
+
+def test_the_default_order_needs_no_thermal_component_and_a_named_one_must_exist() -> None:
+    """A system without a thermal FMU runs with the default order; an order that names a component the system
+    lacks is refused."""
+    from types import SimpleNamespace
+
+    from thermoflutter.app.runner import RunOptions, check_order
+
+    structure_only = SimpleNamespace(system=SimpleNamespace(components={"structure": None}))
+    check_order(structure_only, RunOptions(stop=1.0, step=0.1))  # the default: nothing to check
+    with pytest.raises(InputError, match="'thermal' is not a component"):
+        check_order(structure_only, RunOptions(stop=1.0, step=0.1, order=("thermal", "structure")))
+
+
+def test_min_step_is_checked_after_its_type_and_only_for_step_cuts() -> None:
+    from cosim_master import CouplingOptions
+    from thermoflutter.app.runner import RunOptions
+
+    with pytest.raises(InputError, match="min_step"):  # a string: the options' own message, not a TypeError
+        RunOptions(stop=1.0, step=0.1, settings=CouplingOptions(step_cut=True, min_step="0.001")).validate()
+    RunOptions(stop=1.0, step=0.1, settings=CouplingOptions(adaptive=True, min_step=0.2)).validate()  # allowed

@@ -56,8 +56,9 @@ def critical_damping(kappa: float, eta: float) -> float:
 
 #: growth rates within this fraction of the oscillation frequency (1/s per rad/s) are neutral: a growth that
 #: e-folds in more than 1e9 radians (1.6e8 periods). It is some six orders above the round-off of the eigenvalue
-#: solvers on these models (|sigma| / omega of 1e-15 to 4e-15 seen on neutral systems: undamped, uncoupled or
-#: beta = 0) and three below the smallest physical rates the project reports (4.5e-6 1/s at 1.2 rad/s)
+#: solvers on these models (|sigma| / omega of 1e-15 to 4e-15 on the undamped uncoupled system, which has no
+#: feedback; the coupled boom at beta = 0 is not neutral, its static slope gives a small physical feedback) and
+#: three below the smallest physical rates the project reports (4.5e-6 1/s at 1.2 rad/s)
 NEUTRAL_GROWTH_PER_RADIAN = 1e-9
 #: the same for the one-mode criterion's margin eta_crit - eta, relative to |eta| + |eta_crit| (closed forms:
 #: a few roundings each)

@@ -183,7 +183,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         start=args.start,
         coupling=args.coupling,
         explicit=args.explicit,
-        order=tuple(args.order.split(",")),
+        order=tuple(args.order.split(",")) if args.order else None,
         record=args.record,
         output_interval=args.output_interval,
         progress=False if args.json else None,
@@ -240,7 +240,7 @@ def cmd_run(args: argparse.Namespace) -> int:
                 ]
             )
         )
-        if not s["adaptive"] and s["last_step_s"] != s["step_s"] and s["status"] == "completed":
+        if s["last_step_s"] is not None and s["last_step_s"] != s["step_s"] and s["status"] == "completed":
             print(
                 f"thermoflutter: note: stop - start = {s['stop_s'] - s['start_s']:g} s is not a whole number of "
                 f"{s['step_s']:g} s steps: the last step was {s['last_step_s']:.6g} s",
@@ -522,7 +522,7 @@ def cmd_stability(args: argparse.Namespace) -> int:
             full_model_T_mean_K=full.T_mean_K,
             full_model_verdict=growth_verdict(full.growth_rate_1_s, full.frequency_rad_s),
         )
-        d["full_model_stable"] = d["full_model_verdict"] != "unstable"  # bounded: stable or neutral
+        d["full_model_stable"] = d["full_model_verdict"] == "stable"  # strictly, as the one-mode "stable"
     if bus is not None:
         d["bus"] = dataclasses.asdict(bus)  # the one-mode criterion above is the clamped boom's
         if clamped is not None:
@@ -737,7 +737,12 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="accept a step that did not converge, with a warning (default: error)",
     )
-    r.add_argument("--order", default="thermal,structure", help="Gauss-Seidel order (default thermal,structure)")
+    r.add_argument(
+        "--order",
+        default=None,
+        help="Gauss-Seidel order, components separated by commas; those it leaves out follow (default "
+        "thermal,structure)",
+    )
     r.add_argument(
         "--set",
         action="append",

@@ -226,6 +226,8 @@ class CsvWriter(_CsvLog):
     def sample(self, t: float, values: np.ndarray) -> None:
         if self._f is not None:
             row = self._block[self._pending]
+            if len(values) != len(row) - 1:  # (one value would broadcast into every column)
+                raise ValueError(f"a row of {len(values)} values for {len(row) - 1} recorded variables")
             row[0] = t
             row[1:] = values
             self._pending += 1

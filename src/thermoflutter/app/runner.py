@@ -29,6 +29,8 @@ COUPLINGS = ("gauss-seidel", "jacobi", "monolithic")
 #: the timing table's row of the setup (loading, instantiating and initializing the FMUs), its parts as "setup: ..."
 SETUP_ROW = "setup (load, instantiate, initialize)"
 # the CouplingOptions fields that RunOptions sets from its own fields (coupling_options): a caller gives them there
+#: the Gauss–Seidel order when a run names none: the thermal FMU first (of the components a system has)
+DEFAULT_ORDER = ("thermal", "structure")
 SET_BY_RUN = ("scheme", "iterative", "order", "integrator_order")
 
 
@@ -46,7 +48,7 @@ class RunOptions:
     start: float = 0.0
     coupling: str = "gauss-seidel"
     explicit: bool = False
-    order: tuple[str, ...] = ("thermal", "structure")
+    order: tuple[str, ...] | None = None  # None: DEFAULT_ORDER, the components it does not name after it
     record: str = "default"
     output_interval: int = 1
     progress: bool | None = None
@@ -77,18 +79,18 @@ class RunOptions:
                 "adaptive steps and step cuts are options of the co-simulation master; the monolithic "
                 "reference runs fixed steps (drop --adaptive/--step-cut or use --coupling gauss-seidel)"
             )
-        min_step = self.settings.min_step
-        if (self.settings.step_cut or self.settings.adaptive) and min_step is not None and min_step > self.step:
-            raise InputError(
-                f"min_step = {min_step!r} s is out of range: the smallest step must not exceed the macro step "
-                f"{self.step!r} s"
-            )
         if self.output_interval < 1:
             raise InputError(f"output interval = {self.output_interval} is out of range: must be >= 1 step")
         try:
             self.coupling_options().validate()
         except ValueError as exc:
             raise InputError(str(exc)) from None
+        min_step = self.settings.min_step
+        if self.settings.step_cut and not self.settings.adaptive and min_step is not None and min_step > self.step:
+            raise InputError(
+                f"min_step = {min_step!r} s is out of range: step cuts go down from the macro step {self.step!r} s, "
+                "so the smallest step must not exceed it"
+            )
 
     def coupling_options(self) -> CouplingOptions:
         """The master's options of this run: ``settings`` with the scheme, iteration, order and integrator
@@ -98,7 +100,7 @@ class RunOptions:
             self.settings,
             scheme=scheme,
             iterative=not self.explicit,
-            order=self.order,
+            order=self.order or DEFAULT_ORDER,
             integrator_order=self.integrator_order or self.settings.integrator_order,
         )
 
@@ -141,8 +143,10 @@ def recorded_variables(prepared: PreparedSystem, mode: str) -> list[tuple[str, s
 
 
 def check_order(prepared: PreparedSystem, opts: RunOptions) -> None:
-    """The Gauss–Seidel order names components of the system, each at most once (those it leaves out step after
-    them, in the system's order)."""
+    """A Gauss–Seidel order the run names (None: :data:`DEFAULT_ORDER`) names components of the system, each at
+    most once (those it leaves out step after them, in the system's order)."""
+    if opts.order is None:
+        return
     components = list(prepared.system.components)
     for k, name in enumerate(opts.order):
         if name not in components:
@@ -321,8 +325,10 @@ def run(prepared: PreparedSystem, opts: RunOptions, observers: Sequence[RunObser
         if steps
         else math.nan,
         # a span that is not a whole number of steps ends with the shorter remainder
-        "last_step_s": opts.step
-        if whole_span or settings.adaptive
+        "last_step_s": None  # the planned last step of a fixed-step run (adaptive: None)
+        if settings.adaptive
+        else opts.step
+        if whole_span
         else opts.stop - TimeGrid(opts.start, opts.step)(n_steps - 1),
         "iterations_total": stats["iterations_total"],
         "iterations_per_step": stats["iterations_total"] / steps if steps else math.nan,
@@ -422,7 +428,8 @@ def _run_cosim(
     try:
         for name in prepared.system.components:
             comps[name] = FmpyComponent(name, prepared.ssp.fmu_path(name))
-        order = tuple(n for n in opts.order if n in comps) + tuple(n for n in comps if n not in opts.order)
+        given = opts.order if opts.order is not None else DEFAULT_ORDER
+        order = tuple(n for n in given if n in comps) + tuple(n for n in comps if n not in given)
         co = CoSimulation(comps, prepared.system.connections, replace(opts.coupling_options(), order=order))
         if co.fixed_step_components and not opts.settings.adaptive and not whole_span:
             raise InputError(

@@ -125,10 +125,16 @@ def simulate(
     :class:`SimulationError` with the result computed so far (or, with ``raise_on_failure=False``, returns
     it with ``ok`` False).
     """
-    if isinstance(observers, (str, bytes)) or not all(isinstance(o, RunObserver) for o in observers):
+    hooks = ("start", "sample", "step", "close")
+    given = observers
+    try:  # once: a generator is consumed
+        observers = None if isinstance(given, (str, bytes)) else list(given)
+    except TypeError:  # not iterable
+        observers = None
+    if observers is None or not all(hasattr(o, h) for o in observers for h in hooks):
         raise InputError(
-            f"observers = {observers!r}: a sequence of thermoflutter.app.observers.RunObserver (CsvWriter, StepLog, "
-            "IterationLog, ...)"
+            f"observers = {given!r}: a sequence of run observers, objects with start, sample, step and close "
+            "(thermoflutter.app.observers: CsvWriter, StepLog, IterationLog, ...)"
         )
     unknown = sorted(set(options) - _RUN_FIELDS - _COUPLING_FIELDS)
     if unknown:
