@@ -47,6 +47,7 @@ def test_criterion_sweep_with_a_failing_point(dist: Path, tmp_path: Path) -> Non
         unstable = float(r["structure.zeta"]) < 5e-4
         assert (r["stable"] == "False") == unstable
         assert (float(r["growth_rate_1_s"]) > 0) == unstable
+        assert r["verdict"] == r["full_model_verdict"] == ("unstable" if unstable else "stable")
     assert png.stat().st_size > 1000
 
 

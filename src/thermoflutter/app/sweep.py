@@ -24,7 +24,16 @@ from thermoflutter.io.units import parse_value, split_unit
 
 MODES = ("criterion", "cosim")
 RESULT_FIELDS = {
-    "criterion": ["kappa", "eta", "eta_critical", "stable", "growth_rate_one_mode_1_s", "growth_rate_1_s"],
+    "criterion": [
+        "kappa",
+        "eta",
+        "eta_critical",
+        "stable",
+        "verdict",
+        "growth_rate_one_mode_1_s",
+        "growth_rate_1_s",
+        "full_model_verdict",
+    ],
     "cosim": ["growth_rate_measured_1_s", "tip_deflection_peak_m", "iterations_per_step", "setup_s", "steps_s"],
 }
 
@@ -74,7 +83,7 @@ def evaluate_point(
         try:
             if mode == "criterion":
                 from thermoflutter.analysis.linear_stability import linear_stability
-                from thermoflutter.analysis.stability import one_mode_stability
+                from thermoflutter.analysis.stability import growth_verdict, one_mode_stability
 
                 one = one_mode_stability(prepared.thermal_params(), prepared.beam_params(), prepared.beam_section())
                 full = linear_stability(prepared.thermal_params(), prepared.beam_params(), prepared.beam_section())
@@ -83,8 +92,10 @@ def evaluate_point(
                     eta=one.eta,
                     eta_critical=one.eta_critical,
                     stable=one.stable,
+                    verdict=one.verdict,
                     growth_rate_one_mode_1_s=one.growth_rate_one_mode_1_s,
                     growth_rate_1_s=full.growth_rate_1_s,
+                    full_model_verdict=growth_verdict(full.growth_rate_1_s, full.frequency_rad_s),
                 )
             else:
                 row.update(_cosim_growth(prepared, stop, step))
