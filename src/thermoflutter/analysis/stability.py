@@ -108,13 +108,19 @@ class OneModeStability:
         return dict(self.__dict__)
 
 
+def check_mean_temperature(T_mean: float, name: str = "T_mean") -> None:
+    """A mean wall temperature of the linearization must be finite and > 0 K (ValueError naming ``name``)."""
+    if not (math.isfinite(T_mean) and T_mean > 0.0):
+        raise ValueError(f"{name} = {T_mean!r} K is out of range: the mean wall temperature must be finite and > 0 K")
+
+
 def one_mode_stability(thermal_params, beam_params, section=None, T_mean: float | None = None) -> OneModeStability:
     """The eq. (15) criterion for the boom described by the solver parameters (ThermalParams, BeamParams and
     an optional composite CrossSection). ``T_mean``: the mean wall temperature of the linearization [K], finite
     and > 0 (default: the steady mean temperature of the thermal FE model at the given beta). An uncoupled thermal
     model (``coupled = False``: the heating does not see the slope) has no feedback: eta = 0."""
-    if T_mean is not None and not (math.isfinite(T_mean) and T_mean > 0.0):
-        raise ValueError(f"T_mean = {T_mean!r} K is out of range: the mean wall temperature must be finite and > 0 K")
+    if T_mean is not None:
+        check_mean_temperature(T_mean)
     from beam_fe import BeamModel
 
     beam = BeamModel(beam_params, section=section)

@@ -477,12 +477,20 @@ def _spin_sweep(args: argparse.Namespace, params, section) -> int:
 
 # ------------------------------------------------------------------------------------------- stability
 def cmd_stability(args: argparse.Namespace) -> int:
-    from thermoflutter.analysis.stability import NEUTRAL_GROWTH_PER_RADIAN, growth_verdict, one_mode_stability
+    from thermoflutter.analysis.stability import (
+        NEUTRAL_GROWTH_PER_RADIAN,
+        check_mean_temperature,
+        growth_verdict,
+        one_mode_stability,
+    )
     from thermoflutter.io.system import InputError, prepare
 
-    if args.T_mean is not None and not (math.isfinite(args.T_mean) and args.T_mean > 0.0):
-        _err(f"--T-mean = {args.T_mean!r} K is out of range: the mean wall temperature must be finite and > 0 K")
-        return 2
+    if args.T_mean is not None:
+        try:
+            check_mean_temperature(args.T_mean, "--T-mean")
+        except ValueError as exc:
+            _err(str(exc))
+            return 2
     try:
         prepared = prepare(args.ssp, args.set)
     except InputError as exc:

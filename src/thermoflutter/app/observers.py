@@ -30,6 +30,7 @@ from thermoflutter.io.csv_text import rows_text
 __all__ = [
     "BLOCK_VALUES",
     "FLUSH_INTERVAL_S",
+    "OBSERVER_HOOKS",
     "ArrayRecorder",
     "CouplingHistory",
     "CsvWriter",
@@ -71,6 +72,10 @@ class RunObserver:
 
     def close(self) -> None:
         """The run ends, completed or not (also after an error)."""
+
+
+#: the hooks a run calls on its observers (any object with these methods is one)
+OBSERVER_HOOKS = tuple(name for name, hook in vars(RunObserver).items() if callable(hook) and name[0] != "_")
 
 
 class ArrayRecorder(RunObserver):

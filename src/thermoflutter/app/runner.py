@@ -92,6 +92,12 @@ class RunOptions:
                 "so the smallest step must not exceed it"
             )
 
+    @property
+    def named_order(self) -> tuple[str, ...]:
+        """The Gauss–Seidel order the run names, or :data:`DEFAULT_ORDER` (a system's components it leaves out
+        step after them)."""
+        return self.order if self.order is not None else DEFAULT_ORDER
+
     def coupling_options(self) -> CouplingOptions:
         """The master's options of this run: ``settings`` with the scheme, iteration, order and integrator
         order of the run."""
@@ -100,7 +106,7 @@ class RunOptions:
             self.settings,
             scheme=scheme,
             iterative=not self.explicit,
-            order=self.order or DEFAULT_ORDER,
+            order=self.named_order,
             integrator_order=self.integrator_order or self.settings.integrator_order,
         )
 
@@ -428,7 +434,7 @@ def _run_cosim(
     try:
         for name in prepared.system.components:
             comps[name] = FmpyComponent(name, prepared.ssp.fmu_path(name))
-        given = opts.order if opts.order is not None else DEFAULT_ORDER
+        given = opts.named_order
         order = tuple(n for n in given if n in comps) + tuple(n for n in comps if n not in given)
         co = CoSimulation(comps, prepared.system.connections, replace(opts.coupling_options(), order=order))
         if co.fixed_step_components and not opts.settings.adaptive and not whole_span:

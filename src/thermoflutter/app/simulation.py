@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from cosim_master import CouplingOptions
-from thermoflutter.app.observers import ArrayRecorder, RunObserver
+from thermoflutter.app.observers import OBSERVER_HOOKS, ArrayRecorder, RunObserver
 from thermoflutter.app.runner import SET_BY_RUN, RunOptions, run
 from thermoflutter.io.system import InputError, prepare
 
@@ -125,13 +125,12 @@ def simulate(
     :class:`SimulationError` with the result computed so far (or, with ``raise_on_failure=False``, returns
     it with ``ok`` False).
     """
-    hooks = ("start", "sample", "step", "close")
     given = observers
     try:  # once: a generator is consumed
         observers = None if isinstance(given, (str, bytes)) else list(given)
     except TypeError:  # not iterable
         observers = None
-    if observers is None or not all(hasattr(o, h) for o in observers for h in hooks):
+    if observers is None or not all(hasattr(o, h) for o in observers for h in OBSERVER_HOOKS):
         raise InputError(
             f"observers = {given!r}: a sequence of run observers, objects with start, sample, step and close "
             "(thermoflutter.app.observers: CsvWriter, StepLog, IterationLog, ...)"
