@@ -87,3 +87,12 @@ def test_the_csv_writer_writes_a_full_block_at_once(tmp_path: Path, monkeypatch:
         assert on_disk == (16 if k >= 15 else 0)
     writer.close()
     assert path.read_bytes() == b"time [s],c.x [m],c.y [m]\n" + repr_rows_text(rows)
+
+
+def test_an_orjson_that_writes_otherwise_leaves_every_block_to_repr(monkeypatch: pytest.MonkeyPatch) -> None:
+    """(orjson before 3.11.7 writes positive exponents without a sign, 1e16: the probe then sends every block to
+    repr; pyproject excludes those releases.)"""
+    monkeypatch.setattr(csv_text, "ORJSON_WRITES_REPR", False)
+    monkeypatch.setattr(csv_text, "_orjson_rows_text", lambda b: pytest.fail("orjson used"))
+    block = np.array([[1e16, 1.5e-05, 0.1]])
+    assert rows_text(block) == b"1e+16,1.5e-05,0.1\n"

@@ -84,5 +84,6 @@ PROBES = (
     100.000015,
 )
 
-#: whether this orjson writes the probes as repr does (checked once per process; if not, repr writes every row)
+#: whether this orjson writes the probes as repr does (checked once per process; if not, repr writes every row).
+#: Releases before 3.11.7, which pyproject excludes, do not: they write positive exponents without a sign (1e16)
 ORJSON_WRITES_REPR = _orjson_rows_text(np.array([PROBES])) == repr_rows_text(np.array([PROBES]))
