@@ -88,3 +88,50 @@ def coupled_in_process_per_step(steps: int = 300) -> float:
             one_step()
         best = min(best, (time.perf_counter() - t0) / steps)
     return best
+
+
+def fe_steps_inside_cosim(ssp: str, stop: float = 30.0, warm_up: int = 20) -> tuple[float, float]:
+    """Seconds of one thermal step + one beam step inside an in-process HST co-simulation (beta = 80 deg, 0.1 s,
+    results CSV to a temporary file), after ``warm_up`` macro steps as the floor's, and the run's passes per
+    step. ``ThermalModel.step`` and ``BeamModel.step`` are timed by a wrapper around the class methods, which the
+    FMUs' facades call in this process (the call count is checked: one of each per pass). This is what the
+    floor's same calls (:func:`fe_floor_per_pass`) cost between the layers of a co-simulation; the wrapper adds
+    two clock reads per call (< 0.1 %)."""
+    import tempfile
+    from pathlib import Path
+
+    from beam_fe import BeamModel
+    from thermal_fe import ThermalModel
+    from thermoflutter import simulate
+    from thermoflutter.app.observers import CsvWriter
+
+    spent = [0.0]
+    calls = [0]
+    skip = 2 * 2 * warm_up  # two passes per step, two models per pass
+    originals = {cls: cls.step for cls in (ThermalModel, BeamModel)}
+
+    def timed(step):  # noqa: ANN001, ANN202 - a method wrapper
+        def wrapper(self, *args, **kwargs):  # noqa: ANN001, ANN002, ANN003, ANN202
+            t0 = time.perf_counter()
+            try:
+                return step(self, *args, **kwargs)
+            finally:
+                calls[0] += 1
+                if calls[0] > skip:
+                    spent[0] += time.perf_counter() - t0
+
+        return wrapper
+
+    try:
+        for cls, step in originals.items():
+            cls.step = timed(step)
+        with tempfile.TemporaryDirectory() as tmp:
+            csv = CsvWriter(Path(tmp) / "run.csv")
+            r = simulate(ssp, stop, 0.1, parameters={"thermal.beta": "80deg"}, observers=[csv])
+    finally:
+        for cls, step in originals.items():
+            cls.step = step
+    passes = r.summary["iterations_total"]
+    if calls[0] != 2 * passes or calls[0] <= skip:
+        raise RuntimeError(f"{calls[0]} FE steps timed for {passes} passes: the FMUs do not call these classes")
+    return spent[0] / ((calls[0] - skip) / 2), passes / r.summary["macro_steps"]
