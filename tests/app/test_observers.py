@@ -1,16 +1,21 @@
 """The CSV files of a run are written in blocks of whole rows (thermoflutter.app.observers): a row reaches the
-file at most FLUSH_INTERVAL_S of wall time after it was written, every row on disk is complete, and closing the log
-(the end of a run, an error, Ctrl-C) writes the rest."""
+file at most FLUSH_INTERVAL_S of wall time after it was written, also when no row follows (the flush thread),
+every row on disk is complete, and closing the log (the end of a run, an error, Ctrl-C) writes the rest."""
 
 from __future__ import annotations
 
+import signal
+import subprocess
+import sys
+import threading
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from thermoflutter.app.observers import FLUSH_INTERVAL_S, CsvWriter, RunStart
+from cosim_master import StepRecord
+from thermoflutter.app.observers import FLUSH_INTERVAL_S, CsvWriter, IterationLog, RunStart, StepLog
 
 
 def _rows_on_disk(path: Path) -> int:
@@ -55,3 +60,87 @@ def test_a_row_of_the_wrong_length_is_refused(tmp_path: Path) -> None:
     writer.sample(0.0, np.array([1.0, 2.0]))
     writer.close()
     assert (tmp_path / "r.csv").read_text().splitlines()[1:] == ["0.0,1.0,2.0"]
+
+
+def _start_writer(path: Path) -> CsvWriter:
+    writer = CsvWriter(path)
+    writer.start(RunStart([("c", "x")], ["time [s]", "c.x [m]"], ["m"], None))
+    return writer
+
+
+def test_a_row_reaches_the_file_when_no_more_rows_come(tmp_path: Path) -> None:
+    """A run that stalls after a row (a long step) still has it on disk FLUSH_INTERVAL_S later: the flush thread
+    writes rows that wait, not only the next row's arrival. Also the per-step and per-pass logs."""
+    path = tmp_path / "r.csv"
+    writer = _start_writer(path)
+    writer.sample(0.1, np.array([2.5]))
+    handed_over = time.monotonic()
+    assert _rows_on_disk(path) == 0  # in memory: written together with later rows, if they come in time
+    step_log, iteration_log = StepLog(tmp_path / "steps.csv"), IterationLog(tmp_path / "iterations.csv")
+    record = StepRecord(0, 0.1, 0.1, 2, True, residuals=[{"f": 1e-3}, {"f": 1e-9}], pass_times_s=[1e-3, 1e-3])
+    for log in (step_log, iteration_log):
+        log.step(record, {"thermal": 1e-3})
+    time.sleep(max(0.0, handed_over + FLUSH_INTERVAL_S - time.monotonic()))
+    assert path.read_text() == "time [s],c.x [m]\n0.1,2.5\n"
+    assert _rows_on_disk(tmp_path / "steps.csv") == 1
+    assert (tmp_path / "iterations.csv").read_text().count("\n") == 3  # the header and the two passes
+    for log in (writer, step_log, iteration_log):
+        log.close()
+
+
+def test_the_flush_thread_ends_when_no_log_is_open(tmp_path: Path) -> None:
+    """No thread is left behind in a notebook's process once its runs' logs are closed."""
+    writer = _start_writer(tmp_path / "r.csv")
+    assert any(t.name == "thermoflutter-csv-flush" for t in threading.enumerate())
+    writer.close()
+    deadline = time.monotonic() + 2.0
+    while time.monotonic() < deadline and any(t.name == "thermoflutter-csv-flush" for t in threading.enumerate()):
+        time.sleep(0.01)
+    assert not any(t.name == "thermoflutter-csv-flush" for t in threading.enumerate())
+    _start_writer(tmp_path / "s.csv").close()  # and a new log starts it again
+
+
+def test_a_failed_background_write_is_raised_in_the_run(tmp_path: Path) -> None:
+    """A disk that refuses the flush thread's write stops the run at its next row, with the OS's error."""
+
+    class FullDisk:
+        def write(self, data: object) -> int:
+            raise OSError(28, "No space left on device")
+
+        def close(self) -> None:
+            pass
+
+    writer = _start_writer(tmp_path / "r.csv")
+    disk, writer._file = writer._file, FullDisk()  # type: ignore[assignment]
+    writer.sample(0.1, np.array([1.0]))
+    time.sleep(FLUSH_INTERVAL_S)  # the flush thread tries, and keeps the error
+    with pytest.raises(OSError, match="No space left"):
+        writer.sample(0.2, np.array([2.0]))
+    with pytest.raises(OSError, match="No space left"):  # the last row cannot be written either
+        writer.close()
+    assert disk is not None
+    disk.close()
+
+
+def test_a_run_killed_while_it_stalls_leaves_its_rows(tmp_path: Path) -> None:
+    """SIGKILL FLUSH_INTERVAL_S after the last rows of a process that then hands over nothing (a long step): the
+    rows are in the file, complete."""
+    path = tmp_path / "r.csv"
+    script = (
+        "import sys, time, numpy as np\n"
+        "from thermoflutter.app.observers import CsvWriter, RunStart\n"
+        "w = CsvWriter(sys.argv[1])\n"
+        "w.start(RunStart([('c', 'x')], ['time [s]', 'c.x [m]'], ['m'], None))\n"
+        "for k in range(3):\n"
+        "    w.sample(0.1 * k, np.array([float(k)]))\n"
+        "print('ready', flush=True)\n"
+        "time.sleep(60)\n"
+    )
+    proc = subprocess.Popen([sys.executable, "-c", script, str(path)], stdout=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout is not None and proc.stdout.readline().strip() == "ready"
+        time.sleep(FLUSH_INTERVAL_S)
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=30)
+    assert path.read_text() == "time [s],c.x [m]\n0.0,0.0\n0.1,1.0\n0.2,2.0\n"

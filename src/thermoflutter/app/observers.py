@@ -3,8 +3,8 @@ start, for every recorded row, for every macro step of the co-simulation and at 
 
 * :class:`ArrayRecorder`: the recorded rows in memory (numpy arrays; :func:`thermoflutter.simulate`);
 * :class:`CsvWriter`: the results CSV (``time [s]``, then ``component.variable [unit]``), written in blocks of
-  whole rows at least every :data:`FLUSH_INTERVAL_S` of wall time, so that a run that is killed leaves complete
-  rows up to a step at most that long before the kill;
+  whole rows, so that a run that is killed leaves every row handed over more than :data:`FLUSH_INTERVAL_S` of
+  wall time before the kill, also when the run stalled after it (a long step), complete;
 * :class:`IterationLog`: one row per coupling pass (residual of every fed-back field, pass wall time);
 * :class:`StepLog`: one row per macro step (step size, passes, sub-steps, rejected attempts, error estimate,
   IQN-ILS columns, wall time and each component's doStep time).
@@ -17,7 +17,10 @@ from __future__ import annotations
 import csv
 import io
 import math
+import os
+import threading
 import time
+import weakref
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
@@ -43,6 +46,11 @@ __all__ = [
 #: the longest wall time a written row waits in memory before it reaches its CSV file: a run killed even by SIGKILL
 #: leaves every row written up to this long before the kill, and only whole rows
 FLUSH_INTERVAL_S = 0.25
+#: the age of its oldest waiting row at which a log is written by the run's thread (at the next row), and by the
+#: flush thread when no row comes, as fractions of FLUSH_INTERVAL_S; the rest of the interval (0.1 s) is the
+#: flush thread's time to wake and to get the GIL
+_RUN_FLUSH_AGE = 0.5
+_THREAD_FLUSH_AGE = 0.6
 #: the most values the results CSV keeps in memory before they go to the file (512 kB of doubles)
 BLOCK_VALUES = 65536
 
@@ -153,20 +161,94 @@ class CouplingHistory(RunObserver):
         return self._column(4, bool)
 
 
+class _FlushThread:
+    """The one daemon thread of a process that sends an open log's waiting rows to its file when the run hands
+    over no more rows (a long step, a stalled component). It sleeps until the oldest waiting row of any log
+    reaches ``_THREAD_FLUSH_AGE`` of :data:`FLUSH_INTERVAL_S` and writes that log if its rows still wait; with
+    nothing waiting it sleeps until a log's first waiting row wakes it. In a steady run the run's thread writes
+    first (at ``_RUN_FLUSH_AGE``), so this thread wakes about once per block. It ends when no log is open and
+    starts again with the next; a forked child starts its own."""
+
+    IDLE_S = 1.0  # the longest sleep with nothing waiting (a log dropped without close is noticed then)
+    RETRY_S = 0.01  # a log that the run's thread held at the deadline is looked at again this soon
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._logs: weakref.WeakSet[_CsvLog] = weakref.WeakSet()
+        self._thread: threading.Thread | None = None
+        self._wake = threading.Event()
+        self._deadline = math.inf  # when the thread wakes next (inf: when it is woken); a row due earlier wakes it
+
+    def watch(self, log: _CsvLog) -> None:
+        with self._lock:
+            self._logs.add(log)
+            if self._thread is None:
+                self._thread = threading.Thread(target=self._run, name="thermoflutter-csv-flush", daemon=True)
+                self._thread.start()
+
+    def forget(self, log: _CsvLog) -> None:
+        with self._lock:
+            self._logs.discard(log)
+        self._wake.set()
+
+    def rows_waiting(self, since: float) -> None:
+        """A log's first row since its last write, handed over at ``since``: wake the thread if it would sleep past
+        the row's due time. (Called after the log has noted ``since``, while the thread sets its deadline before
+        it scans the logs: one of the two sees the other's change, so the row is never missed.)"""
+        if since + _THREAD_FLUSH_AGE * FLUSH_INTERVAL_S < self._deadline:
+            self._wake.set()
+
+    def _run(self) -> None:
+        while True:
+            self._wake.clear()
+            self._deadline = math.inf  # before the scan (see rows_waiting)
+            with self._lock:
+                logs = list(self._logs)
+                if not logs:
+                    self._thread = None
+                    return
+            deadline = math.inf
+            for log in logs:
+                since = log._waiting_since
+                if since is None:
+                    continue
+                due = since + _THREAD_FLUSH_AGE * FLUSH_INTERVAL_S
+                now = time.monotonic()
+                if now < due:
+                    deadline = min(deadline, due)
+                elif not log._flush_if_waiting():
+                    deadline = min(deadline, now + self.RETRY_S)
+            self._deadline = deadline
+            self._wake.wait(max(0.0, deadline - time.monotonic()) if deadline < math.inf else self.IDLE_S)
+
+    def after_fork_in_child(self) -> None:
+        self.__init__()  # the parent's thread is not in the child
+
+
+_FLUSH_THREAD = _FlushThread()
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_FLUSH_THREAD.after_fork_in_child)
+
+
 class _CsvLog(RunObserver):
     """A CSV file written in blocks of whole rows: the rows gather in memory and go to the file in one ``write``
-    of an unbuffered file at least every :data:`FLUSH_INTERVAL_S` seconds of wall time (checked at every row),
-    and when the log is closed (the end of a run, an error, Ctrl-C). A run that is killed, even by SIGKILL,
-    leaves complete rows up to at most :data:`FLUSH_INTERVAL_S` before the kill, never a partial row. (One
-    ``write`` per row, as a line-buffered file makes, cost more than the row's formatting.) Opened at the first
-    row (a log's columns depend on the first record)."""
+    of an unbuffered file once the oldest of them has waited half of :data:`FLUSH_INTERVAL_S` (checked at every
+    row, and by a background thread when no row comes after it), and when the log is closed (the end of a run,
+    an error, Ctrl-C). A run that is killed, even by SIGKILL, leaves every row handed over more than
+    :data:`FLUSH_INTERVAL_S` before the kill, also when it stalled after the row, and never a partial row; the
+    one exception is a process that holds Python's GIL in one C call for longer than 0.1 s just then, which
+    delays the background write by that call. (One ``write`` per row, as a line-buffered file makes, cost
+    more than the row's formatting.) Opened at the first row (a log's columns depend on the first record)."""
 
     def __init__(self, path: Path | str) -> None:
         self.path = Path(path)
         self._f: IO[str] | None = None  # the rows not yet in the file
         self._file: IO[bytes] | None = None
         self._w: Any = None
-        self._flushed = 0.0
+        self._waiting_since: float | None = None  # when the oldest row not yet in the file was handed over
+        # the rows in memory are touched by the run's thread and the flush thread: one at a time
+        self._lock = threading.Lock()
+        self._failure: OSError | None = None  # a background write that failed, raised in the run's thread
 
     def _open(self, header: list[str], lineterminator: str = "\r\n") -> Any:
         self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -175,12 +257,37 @@ class _CsvLog(RunObserver):
         self._w = csv.writer(self._f, lineterminator=lineterminator)
         self._w.writerow(header)
         self._flush()
+        _FLUSH_THREAD.watch(self)
         return self._w
 
     def _row_written(self) -> None:
-        """After every row: the block goes to the file once it is :data:`FLUSH_INTERVAL_S` old."""
-        if time.monotonic() - self._flushed >= FLUSH_INTERVAL_S:
+        """After every row (under the lock): the rows go to the file once the oldest has waited
+        ``_RUN_FLUSH_AGE`` of :data:`FLUSH_INTERVAL_S`; a failed background write is raised here."""
+        if self._failure is not None:
+            failure, self._failure = self._failure, None
+            raise failure
+        now = time.monotonic()
+        since = self._waiting_since
+        if since is None:
+            self._waiting_since = now
+            _FLUSH_THREAD.rows_waiting(now)
+        elif now - since >= _RUN_FLUSH_AGE * FLUSH_INTERVAL_S:
             self._flush()
+
+    def _flush_if_waiting(self) -> bool:
+        """The flush thread's write of the waiting rows; False if the run's thread holds the log just now (it
+        is writing a row, and checks the age itself). A failed write is kept for the run's thread."""
+        if not self._lock.acquire(blocking=False):
+            return False
+        try:
+            if self._file is not None and self._waiting_since is not None:
+                self._flush()
+        except OSError as exc:
+            self._failure = exc
+            self._waiting_since = None
+        finally:
+            self._lock.release()
+        return True
 
     def _pending_rows(self) -> bytes:
         """The text of rows a subclass keeps in memory other than in the text buffer (none here)."""
@@ -198,16 +305,21 @@ class _CsvLog(RunObserver):
             if not written:  # a blocking file never writes nothing: do not spin on it
                 raise OSError(f"{self.path}: the CSV block could not be written")
             view = view[written:]
-        self._flushed = time.monotonic()
+        self._waiting_since = None
 
     def close(self) -> None:
-        if self._file is not None:
-            try:
-                self._flush()
-            finally:
-                self._file.close()
-                self._file = None
-                self._f = None
+        _FLUSH_THREAD.forget(self)
+        with self._lock:
+            if self._file is not None:
+                try:
+                    self._flush()
+                finally:
+                    self._file.close()
+                    self._file = None
+                    self._f = None
+            failure, self._failure = self._failure, None
+        if failure is not None:  # a background write failed after the last row
+            raise failure
 
 
 class CsvWriter(_CsvLog):
@@ -224,23 +336,25 @@ class CsvWriter(_CsvLog):
         self._pending = 0  # rows of the block not yet in the file
 
     def start(self, run: RunStart) -> None:
-        self._block = np.empty((max(16, BLOCK_VALUES // len(run.columns)), len(run.columns)))
-        self._pending = 0
+        with self._lock:
+            self._block = np.empty((max(16, BLOCK_VALUES // len(run.columns)), len(run.columns)))
+            self._pending = 0
         self._open(run.columns, lineterminator="\n")
 
     def sample(self, t: float, values: np.ndarray) -> None:
         if self._f is not None:
-            row = self._block[self._pending]
-            if len(values) != len(row) - 1:  # (one value would broadcast into every column)
-                raise ValueError(f"a row of {len(values)} values for {len(row) - 1} recorded variables")
-            row[0] = t
-            row[1:] = values
-            self._pending += 1
-            self.rows += 1
-            if self._pending == len(self._block):
-                self._flush()
-            else:
-                self._row_written()
+            with self._lock:
+                row = self._block[self._pending]
+                if len(values) != len(row) - 1:  # (one value would broadcast into every column)
+                    raise ValueError(f"a row of {len(values)} values for {len(row) - 1} recorded variables")
+                row[0] = t
+                row[1:] = values
+                self._pending += 1
+                self.rows += 1
+                if self._pending == len(self._block):
+                    self._flush()
+                else:
+                    self._row_written()
 
     def _pending_rows(self) -> bytes:
         text = rows_text(self._block[: self._pending])
@@ -276,10 +390,11 @@ class IterationLog(_CsvLog):
         times = rec.pass_times_s or [math.nan] * len(rec.residuals)
         segments = rec.segments or [(len(rec.residuals), rec.converged)]
         passes = iter(zip(rec.residuals, times, strict=False))
+        rows = []
         for attempt, (n, converged) in enumerate(segments, start=1):
             for i in range(1, n + 1):
                 res, pt = next(passes, ({}, math.nan))
-                self._w.writerow(
+                rows.append(
                     [
                         rec.step + 1,
                         repr(rec.time),
@@ -291,7 +406,9 @@ class IterationLog(_CsvLog):
                         *[repr(res.get(k, math.nan)) for k in self._fields],
                     ]
                 )
-        self._row_written()
+        with self._lock:
+            self._w.writerows(rows)
+            self._row_written()
 
 
 class StepLog(_CsvLog):
@@ -326,22 +443,22 @@ class StepLog(_CsvLog):
                 ]
             )
         final = max(rec.residuals[-1].values(), default=0.0) if rec.residuals else math.nan
-        self._w.writerow(
-            [
-                rec.step + 1,
-                repr(rec.time),
-                repr(rec.h),
-                rec.iterations,
-                int(rec.converged),
-                rec.substeps,
-                len(rec.attempts),
-                repr(rec.error),
-                rec.qn.columns,
-                rec.qn.deleted_columns,
-                repr(final),
-                f"{rec.wall_time_s:.6e}",
-                *[f"{do_step_times.get(c, 0.0):.6e}" for c in self._components],
-                " ".join(repr(x) for x in rec.substep_sizes) if rec.substeps > 1 else "",
-            ]
-        )
-        self._row_written()
+        row = [
+            rec.step + 1,
+            repr(rec.time),
+            repr(rec.h),
+            rec.iterations,
+            int(rec.converged),
+            rec.substeps,
+            len(rec.attempts),
+            repr(rec.error),
+            rec.qn.columns,
+            rec.qn.deleted_columns,
+            repr(final),
+            f"{rec.wall_time_s:.6e}",
+            *[f"{do_step_times.get(c, 0.0):.6e}" for c in self._components],
+            " ".join(repr(x) for x in rec.substep_sizes) if rec.substeps > 1 else "",
+        ]
+        with self._lock:
+            self._w.writerow(row)
+            self._row_written()
