@@ -147,6 +147,22 @@ def test_bad_input_is_an_input_error_before_work(dist: Path, kw: dict, culprit: 
         simulate(dist / "hst_coupled.ssp", **args)
 
 
+@pytest.mark.parametrize(
+    ("parameters", "message"),
+    [
+        ({"thermal.bta": "80deg"}, "parameters['thermal.bta'] = '80deg': component 'thermal' has no parameter 'bta'"),
+        ({"thermel.beta": 1.0}, "parameters['thermel.beta'] = '1.0': no component 'thermel'"),
+        ({"Omeg": 1.0}, "parameters['Omeg'] = '1.0': no component has a parameter 'Omeg'"),
+        ({"thermal.beta": "abc"}, "parameters: thermal.beta = 'abc' is not a number"),
+    ],
+)
+def test_the_api_names_a_bad_parameter_as_it_was_given(dist: Path, parameters: dict, message: str) -> None:
+    """simulate(parameters=...) errors name the mapping's key, not the command line's --set."""
+    with pytest.raises(InputError) as err:
+        simulate(dist / "hst_coupled.ssp", 1.0, 0.1, parameters=parameters)
+    assert str(err.value).startswith(message) and "--set" not in str(err.value)
+
+
 def test_a_failed_run_raises_with_what_it_computed(dist: Path) -> None:
     """thermal.max_newton = 2 makes the thermal FMU reject 20 s steps: SimulationError, its result holding the
     initial row; with raise_on_failure=False the same result is returned with ok False."""

@@ -149,7 +149,7 @@ def simulate(
         run_kw["order"] = tuple(order.split(",")) if isinstance(order, str) else tuple(order)
     opts = RunOptions(stop=stop, step=step, start=start, settings=settings, **run_kw)
     opts.validate()
-    prepared = prepare(ssp, parameter_settings(parameters))
+    prepared = prepare(ssp, parameter_settings(parameters), origin="parameters")
     recorder = ArrayRecorder()
     try:
         outcome = run(prepared, opts, [recorder, *observers])

@@ -116,8 +116,9 @@ def _fmu_build_config(fmu: Path) -> dict[str, Any]:
     return {}
 
 
-def prepare(ssp_path: str | Path, sets: list[str] | None = None) -> PreparedSystem:
-    """Open the SSP, merge ``component.parameter=value`` overrides, validate everything."""
+def prepare(ssp_path: str | Path, sets: list[str] | None = None, origin: str = "--set") -> PreparedSystem:
+    """Open the SSP, merge ``component.parameter=value`` overrides, validate everything. ``origin`` is how the
+    errors name the overrides: ``--set`` (the command line) or ``parameters`` (:func:`thermoflutter.simulate`)."""
     try:
         opened = open_ssp(ssp_path)
     except FileNotFoundError as exc:
@@ -155,12 +156,12 @@ def prepare(ssp_path: str | Path, sets: list[str] | None = None) -> PreparedSyst
             # NAME=value without a component: every component that has the parameter (e.g. Omega)
             owners = [c for c, v in variables.items() if key in v and v[key].causality == "parameter"]
             if not owners:
-                raise InputError(f"--set {item!r}: no component has a parameter {key!r}")
+                raise InputError(f"{_named(item, origin)}: no component has a parameter {key!r}")
             for comp in owners:
-                _, pname, value = _parse_set(f"{comp}.{item}", variables)
+                _, pname, value = _parse_set(f"{comp}.{item}", variables, origin)
                 params.setdefault(comp, {})[pname] = value
             continue
-        comp, pname, value = _parse_set(item, variables)
+        comp, pname, value = _parse_set(item, variables, origin)
         params.setdefault(comp, {})[pname] = value
     # connections must name existing variables
     for c in opened.system.connections:
@@ -180,35 +181,47 @@ def prepare(ssp_path: str | Path, sets: list[str] | None = None) -> PreparedSyst
     return prepared
 
 
-def _parse_set(item: str, variables: dict[str, dict[str, Any]]) -> tuple[str, str, Any]:
+def _named(item: str, origin: str) -> str:
+    """An override as its errors name it: ``--set 'thermal.beta=80deg'`` on the command line,
+    ``parameters['thermal.beta'] = '80deg'`` from :func:`thermoflutter.simulate`."""
+    if origin == "--set" or "=" not in item:
+        return f"{origin} {item!r}"
+    key, raw = item.split("=", 1)
+    return f"{origin}[{key!r}] = {raw!r}"
+
+
+def _parse_set(item: str, variables: dict[str, dict[str, Any]], origin: str = "--set") -> tuple[str, str, Any]:
     if "=" not in item or "." not in item.split("=", 1)[0]:
-        raise InputError(
-            f"--set {item!r}: expected component.parameter=value (e.g. thermal.beta=80deg) or "
-            "parameter=value for every component that has it (e.g. Omega=0.3)"
-        )
+        if origin == "--set":
+            expected = "component.parameter=value (e.g. thermal.beta=80deg) or parameter=value for every component"
+            expected += " that has it (e.g. Omega=0.3)"
+        else:
+            expected = "the key 'component.parameter' (e.g. 'thermal.beta') or 'parameter' for every component"
+            expected += " that has it (e.g. 'Omega')"
+        raise InputError(f"{_named(item, origin)}: expected {expected}")
     key, raw = item.split("=", 1)
     comp, pname = key.strip().split(".", 1)
     if comp not in variables:
-        raise InputError(f"--set {item!r}: no component {comp!r} (components: {', '.join(variables)})")
+        raise InputError(f"{_named(item, origin)}: no component {comp!r} (components: {', '.join(variables)})")
     var = variables[comp].get(pname)
     if var is None or var.causality != "parameter":
         names = sorted(n for n, v in variables[comp].items() if v.causality == "parameter")
         raise InputError(
-            f"--set {item!r}: component {comp!r} has no parameter {pname!r} (parameters: {', '.join(names)})"
+            f"{_named(item, origin)}: component {comp!r} has no parameter {pname!r} (parameters: {', '.join(names)})"
         )
     try:
         value = parse_value(raw, f"{comp}.{pname}", getattr(var, "unit", None) or "1")
     except ValueError as exc:
-        raise InputError(f"--set: {exc}") from None
+        raise InputError(f"{origin}: {exc}") from None
     if var.type == "Integer":
         if isinstance(value, bool) or not float(value).is_integer():
-            raise InputError(f"--set: {comp}.{pname} = {raw!r} must be an integer")
+            raise InputError(f"{origin}: {comp}.{pname} = {raw!r} must be an integer")
         value = int(value)
     elif var.type == "Boolean":
         if not isinstance(value, bool):
             value = bool(value)
     elif isinstance(value, bool):
-        raise InputError(f"--set: {comp}.{pname} = {raw!r} must be a number")
+        raise InputError(f"{origin}: {comp}.{pname} = {raw!r} must be a number")
     return comp, pname, value
 
 
