@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -44,11 +45,32 @@ def test_criterion_sweep_with_a_failing_point(dist: Path, tmp_path: Path) -> Non
     ok = [r for r in rows if r["status"] == "ok"]
     # zeta = 1e-4 flutters at both angles, 1e-3 is stable (eq. (15); the full model agrees in sign)
     for r in ok:
+        # the grid as given ("40.0deg") beside its SI value with its unit (the conversion: a few roundings)
+        beta_deg = float(r["thermal.beta"].removesuffix("deg"))
+        assert float(r["thermal.beta [rad]"]) == pytest.approx(math.radians(beta_deg), rel=1e-14)
+        assert float(r["structure.zeta [1]"]) == float(r["structure.zeta"])
         unstable = float(r["structure.zeta"]) < 5e-4
         assert (r["stable"] == "False") == unstable
         assert (float(r["growth_rate_1_s"]) > 0) == unstable
         assert r["verdict"] == r["full_model_verdict"] == ("unstable" if unstable else "stable")
     assert png.stat().st_size > 1000
+
+
+def test_grid_values_given_with_units_are_also_written_in_si(dist: Path, tmp_path: Path) -> None:
+    """--grid thermal.beta=80deg,40deg echoes "80deg" and writes thermal.beta [rad] = 1.396...; a key without a
+    component (Omega, in both FMUs) is read from the first that has it, in its unit."""
+    from thermoflutter.app.sweep import run_sweep
+
+    out = tmp_path / "s.csv"
+    s = run_sweep(
+        str(dist / "hst_coupled.ssp"), ["thermal.beta=80deg,40deg", "Omega=0"], [], "criterion", out, workers=0
+    )
+    assert s["failed"] == 0
+    rows = list(csv.DictReader(open(out)))
+    assert [r["thermal.beta"] for r in rows] == ["80deg", "40deg"]
+    beta_rad = [float(r["thermal.beta [rad]"]) for r in rows]
+    assert beta_rad == pytest.approx([math.radians(80.0), math.radians(40.0)], rel=1e-14)  # a few roundings
+    assert [float(r["Omega [rad/s]"]) for r in rows] == [0.0, 0.0]
 
 
 def test_cosim_sweep_point_measures_a_growth_rate(dist: Path, tmp_path: Path) -> None:

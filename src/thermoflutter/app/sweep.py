@@ -69,6 +69,21 @@ def grid_points(grids: list[str]) -> list[dict[str, str]]:
     return [dict(zip([k for k, _ in axes], combo, strict=True)) for combo in itertools.product(*[v for _, v in axes])]
 
 
+def grid_values_si(prepared: Any, point: dict[str, str]) -> dict[str, float]:
+    """The grid point's values as the FMUs take them, in SI units, one column per grid key named with its unit
+    (``thermal.beta`` = "80deg" -> ``thermal.beta [rad]`` = 1.396...), beside the columns that echo the grid as
+    given. A key without a component (``Omega``) is read from the first component that has it."""
+    values: dict[str, float] = {}
+    for key in point:
+        if "." in key:
+            comp, name = key.split(".", 1)
+        else:
+            comp = next(c for c, p in prepared.parameters.items() if key in p)
+            name = key
+        values[f"{key} [{prepared.unit(comp, name)}]"] = float(prepared.parameters[comp][name])
+    return values
+
+
 def evaluate_point(
     ssp: str, base_sets: list[str], point: dict[str, str], mode: str, stop: float, step: float
 ) -> dict[str, Any]:
@@ -81,6 +96,7 @@ def evaluate_point(
         sets = list(base_sets) + [f"{k}={v}" for k, v in point.items()]
         prepared = prepare(ssp, sets)
         try:
+            row.update(grid_values_si(prepared, point))
             if mode == "criterion":
                 from thermoflutter.analysis.linear_stability import linear_stability
                 from thermoflutter.analysis.stability import growth_verdict, one_mode_stability
@@ -158,11 +174,15 @@ def run_sweep(
         raise InputError("the grid is empty: give at least one --grid")
     from thermoflutter.io.system import prepare  # validate the first point before starting workers
 
-    prepare(ssp, list(base_sets) + [f"{k}={v}" for k, v in points[0].items()]).close()
+    first = prepare(ssp, list(base_sets) + [f"{k}={v}" for k, v in points[0].items()])
+    try:
+        si_fields = list(grid_values_si(first, points[0]))
+    finally:
+        first.close()
     require_extra("sweep", "dask", "threadpoolctl")
 
     out.parent.mkdir(parents=True, exist_ok=True)
-    fields = list(points[0]) + RESULT_FIELDS[mode] + ["status", "wall_time_s"]
+    fields = list(points[0]) + si_fields + RESULT_FIELDS[mode] + ["status", "wall_time_s"]
     if workers == 0 and not scheduler:
         # one BLAS thread, like the Dask workers (distributed sets OMP/OPENBLAS/MKL_NUM_THREADS = 1), so that
         # the dense LAPACK calls sum in the same order and the serial run equals the parallel one to the bit
