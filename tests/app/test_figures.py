@@ -260,3 +260,31 @@ def test_a_history_of_exact_fixed_points_says_so_on_its_empty_log_axis(drawn, tm
     plotting.plot_coupling_history(history, tmp_path / "exact.png", rtol=1e-8)
     residual = drawn[-1].axes[1]
     assert any("exactly 0" in text.get_text() for text in residual.texts)
+
+
+def test_coincident_curves_are_one_line_that_names_them_all() -> None:
+    """(An uncoupled boom heats its stations alike: three lines drawn on top of each other hid two of them.)"""
+    t = np.linspace(0.0, 1.0, 50)
+    base = 280.0 + 5.0 * np.sin(t)
+    curves = [("1", base), ("6", base + 1e-6), ("11", base.copy()), ("16", base + 0.5)]
+    groups = plotting.coincident_curves(curves)
+    assert [labels for labels, _ in groups] == [["1", "6", "11"], ["16"]]
+    assert groups[0][1] is base and groups[1][1] is curves[3][1]
+    assert plotting.coincident_curves([("1", base), ("6", base + 5.0 * 2e-4)])[1][0] == ["6"]  # 2.4e-4 of the span
+    assert plotting.coincident_curves([]) == []
+
+
+def test_the_temperature_plot_names_coincident_stations_once(drawn, tmp_path: Path) -> None:
+    t = np.arange(0.0, 20.0, 0.1)
+    heads = ["time [s]", "thermal.T_mean[1] [K]", "thermal.T_mean[6] [K]", "thermal.T_pert[1] [K]"]
+    heads += ["thermal.T_pert[6] [K]"]
+    rows = np.column_stack([t, 290 + np.sin(t), 290 + np.sin(t), np.cos(t), 2 * np.cos(t)])
+    path = tmp_path / "u.csv"
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(heads)
+        w.writerows(rows.tolist())
+    plotting.plot_run(path, tmp_path / "u")
+    mean_ax, pert_ax = drawn[0].axes
+    assert [line.get_label() for line in mean_ax.lines] == [r"$\bar T$, stations 1, 6 (coincide)"]
+    assert [line.get_label() for line in pert_ax.lines] == ["$T_m$, station 1", "$T_m$, station 6"]

@@ -54,6 +54,25 @@ def column(head: list[str], data: np.ndarray, prefix: str) -> np.ndarray | None:
     return None
 
 
+def coincident_curves(curves: list[tuple[str, np.ndarray]]) -> list[tuple[list[str], np.ndarray]]:
+    """Curves ``(label, values)`` grouped where they coincide on a plot: ``([labels], values)`` per group, in order.
+    Two curves coincide when they differ by at most 1e-4 of the span of all the values (well below a line's
+    width at any figure size)."""
+    if not curves:
+        return []
+    finite = np.concatenate([v[np.isfinite(v)] for _, v in curves])
+    span = float(finite.max() - finite.min()) if finite.size else 0.0
+    groups: list[tuple[list[str], np.ndarray]] = []
+    for label, values in curves:
+        for labels, first in groups:
+            if first.shape == values.shape and bool(np.all(np.abs(first - values) <= 1e-4 * span)):
+                labels.append(label)
+                break
+        else:
+            groups.append(([label], values))
+    return groups
+
+
 def plot_run(
     csv_path: Path,
     stem: Path,
@@ -82,11 +101,15 @@ def plot_run(
     tcols = [(i, h) for i, h in enumerate(head) if h.startswith("thermal.T_mean") or h.startswith("thermal.T_pert")]
     if tcols:
         fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
-        for i, h in tcols:
-            name = h.split(" [")[0].split(".")[1]  # T_mean[k]
-            station = name[name.index("[") + 1 : -1]
-            symbol = r"\bar T" if name.startswith("T_mean") else "T_m"
-            (a1 if name.startswith("T_mean") else a2).plot(t, data[:, i], label=f"${symbol}$, station {station}")
+        for axis, prefix, symbol in ((a1, "thermal.T_mean", r"\bar T"), (a2, "thermal.T_pert", "T_m")):
+            curves = [
+                (h.split(" [")[0].split("[")[1].rstrip("]"), data[:, i]) for i, h in tcols if h.startswith(prefix)
+            ]
+            for stations, values in coincident_curves(curves):
+                label = f"${symbol}$, station {stations[0]}"
+                if len(stations) > 1:  # (an uncoupled boom heats its stations alike: one line, not hidden ones)
+                    label = f"${symbol}$, stations {', '.join(stations)} (coincide)"
+                axis.plot(t, values, label=label)
         a1.set_ylabel(LABELS["T_mean"])
         a2.set_ylabel(LABELS["T_pert"])
         for a in (a1, a2):
