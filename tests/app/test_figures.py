@@ -288,3 +288,13 @@ def test_the_temperature_plot_names_coincident_stations_once(drawn, tmp_path: Pa
     mean_ax, pert_ax = drawn[0].axes
     assert [line.get_label() for line in mean_ax.lines] == [r"$\bar T$, stations 1, 6 (coincide)"]
     assert [line.get_label() for line in pert_ax.lines] == ["$T_m$, station 1", "$T_m$, station 6"]
+
+
+def test_a_partial_last_row_is_dropped_when_a_run_csv_is_read(tmp_path: Path) -> None:
+    """(A SIGKILL inside a block's write can cut the file at a page boundary, in the middle of a row.)"""
+    path = tmp_path / "cut.csv"
+    path.write_text("time [s],c.x [m]\n0.0,1.5\n0.1,2.5\n0.2,3")
+    head, data = plotting.read_csv(path)
+    assert head == ["time [s]", "c.x [m]"] and data.tolist() == [[0.0, 1.5], [0.1, 2.5]]
+    path.write_text("time [s],c.x [m]\n0.0,1.5\n")
+    assert plotting.read_csv(path)[1].tolist() == [[0.0, 1.5]]

@@ -144,3 +144,60 @@ def test_a_run_killed_while_it_stalls_leaves_its_rows(tmp_path: Path) -> None:
         proc.send_signal(signal.SIGKILL)
         proc.wait(timeout=30)
     assert path.read_text() == "time [s],c.x [m]\n0.0,0.0\n0.1,1.0\n0.2,2.0\n"
+
+
+class _RefusingFile:
+    """A file whose writes raise ``error`` (a full disk, a file closed under the log)."""
+
+    def __init__(self, error: Exception) -> None:
+        self.error = error
+
+    def write(self, data: object) -> int:
+        raise self.error
+
+    def close(self) -> None:
+        pass
+
+
+@pytest.mark.parametrize("error", [OSError(28, "No space left on device"), ValueError("write to closed file")])
+def test_a_background_failure_after_the_last_row_is_raised_at_close(
+    tmp_path: Path, error: Exception, capfd: pytest.CaptureFixture[str]
+) -> None:
+    """Also when the disk has recovered by then, and for any exception: the thread never dies of it (nothing on
+    stderr) and still serves the next log."""
+    path = tmp_path / "r.csv"
+    writer = _start_writer(path)
+    disk, writer._file = writer._file, _RefusingFile(error)  # type: ignore[assignment]
+    writer.sample(0.1, np.array([1.0]))
+    time.sleep(FLUSH_INTERVAL_S)  # the thread's write fails and is kept
+    writer._file = disk  # the disk recovers: close writes nothing new, and says what was lost
+    with pytest.raises(type(error), match=str(error.args[-1])):
+        writer.close()
+    assert "Exception in thread" not in capfd.readouterr().err
+    nxt = _start_writer(tmp_path / "s.csv")
+    nxt.sample(0.1, np.array([2.0]))
+    time.sleep(FLUSH_INTERVAL_S)
+    assert _rows_on_disk(tmp_path / "s.csv") == 1
+    nxt.close()
+
+
+def test_a_log_dropped_without_close_leaves_the_flush_thread(tmp_path: Path) -> None:
+    """The thread holds no reference to a log while it sleeps: a log that is dropped is collected (its file
+    closed) and the thread ends."""
+    import gc
+    import weakref
+
+    writer = _start_writer(tmp_path / "r.csv")
+    writer.sample(0.1, np.array([1.0]))
+    time.sleep(FLUSH_INTERVAL_S)  # the thread has written it and sleeps
+    ref = weakref.ref(writer)
+    del writer
+    deadline = time.monotonic() + 3.0
+    while time.monotonic() < deadline and (ref() is not None or _flush_thread_running()):
+        gc.collect()
+        time.sleep(0.05)
+    assert ref() is None and not _flush_thread_running()
+
+
+def _flush_thread_running() -> bool:
+    return any(t.name == "thermoflutter-csv-flush" for t in threading.enumerate())

@@ -44,7 +44,8 @@ __all__ = [
 ]
 
 #: the longest wall time a written row waits in memory before it reaches its CSV file: a run killed even by SIGKILL
-#: leaves every row written up to this long before the kill, and only whole rows
+#: leaves every row written up to this long before the kill (whole rows, unless the kill lands inside a write:
+#: see _CsvLog)
 FLUSH_INTERVAL_S = 0.25
 #: the age of its oldest waiting row at which a log is written by the run's thread (at the next row), and by the
 #: flush thread when no row comes, as fractions of FLUSH_INTERVAL_S; the rest of the interval (0.1 s) is the
@@ -199,30 +200,49 @@ class _FlushThread:
             self._wake.set()
 
     def _run(self) -> None:
-        while True:
-            self._wake.clear()
-            self._deadline = math.inf  # before the scan (see rows_waiting)
-            with self._lock:
-                logs = list(self._logs)
-                if not logs:
-                    self._thread = None
+        try:
+            while True:
+                deadline = self._scan()
+                if deadline is None:
                     return
-            deadline = math.inf
-            for log in logs:
-                since = log._waiting_since
-                if since is None:
-                    continue
-                due = since + _THREAD_FLUSH_AGE * FLUSH_INTERVAL_S
-                now = time.monotonic()
-                if now < due:
-                    deadline = min(deadline, due)
-                elif not log._flush_if_waiting():
-                    deadline = min(deadline, now + self.RETRY_S)
-            self._deadline = deadline
-            self._wake.wait(max(0.0, deadline - time.monotonic()) if deadline < math.inf else self.IDLE_S)
+                self._wake.wait(max(0.0, deadline - time.monotonic()) if deadline < math.inf else self.IDLE_S)
+        finally:  # also if the scan failed: the next log starts a new thread
+            with self._lock:
+                if self._thread is threading.current_thread():
+                    self._thread = None
+
+    def _scan(self) -> float | None:
+        """Write every log whose oldest row is due; the time of the next due row (inf: none waits), or None when
+        no log is open. (A function of its own so that its references to the logs end before the thread sleeps:
+        a log dropped without close leaves the set.)"""
+        self._wake.clear()
+        self._deadline = math.inf  # before the scan (see rows_waiting)
+        with self._lock:
+            logs = list(self._logs)
+            if not logs:
+                self._thread = None
+                return None
+        deadline = math.inf
+        for log in logs:
+            since = log._waiting_since
+            if since is None:
+                continue
+            due = since + _THREAD_FLUSH_AGE * FLUSH_INTERVAL_S
+            now = time.monotonic()
+            if now < due:
+                deadline = min(deadline, due)
+            elif not log._flush_if_waiting():
+                deadline = min(deadline, now + self.RETRY_S)
+        self._deadline = deadline
+        return deadline
 
     def after_fork_in_child(self) -> None:
-        self.__init__()  # the parent's thread is not in the child
+        """A forked child has no flush thread: it starts its own with its first log. The logs it inherited are
+        not watched (their waiting rows are the parent's to write, as with any buffered file), and their locks
+        are new ones (the parent's thread may have held one at the fork)."""
+        for log in list(self._logs):
+            log._lock = threading.Lock()
+        self.__init__()
 
 
 _FLUSH_THREAD = _FlushThread()
@@ -235,10 +255,12 @@ class _CsvLog(RunObserver):
     of an unbuffered file once the oldest of them has waited half of :data:`FLUSH_INTERVAL_S` (checked at every
     row, and by a background thread when no row comes after it), and when the log is closed (the end of a run,
     an error, Ctrl-C). A run that is killed, even by SIGKILL, leaves every row handed over more than
-    :data:`FLUSH_INTERVAL_S` before the kill, also when it stalled after the row, and never a partial row; the
-    one exception is a process that holds Python's GIL in one C call for longer than 0.1 s just then, which
-    delays the background write by that call. (One ``write`` per row, as a line-buffered file makes, cost
-    more than the row's formatting.) Opened at the first row (a log's columns depend on the first record)."""
+    :data:`FLUSH_INTERVAL_S` before the kill, also when it stalled after the row. Two exceptions: while the
+    run's thread holds Python's GIL (C calls that do not release it) for more than about 0.1 s in all during
+    the background write, the write waits for it; and a SIGKILL that lands during the ``write`` of a block
+    larger than a page can cut the file at a page boundary (Linux stops a write between pages for a fatal
+    signal), leaving the last row partial. (One ``write`` per row, as a line-buffered file makes, cost more
+    than the row's formatting.) Opened at the first row (a log's columns depend on the first record)."""
 
     def __init__(self, path: Path | str) -> None:
         self.path = Path(path)
@@ -248,7 +270,7 @@ class _CsvLog(RunObserver):
         self._waiting_since: float | None = None  # when the oldest row not yet in the file was handed over
         # the rows in memory are touched by the run's thread and the flush thread: one at a time
         self._lock = threading.Lock()
-        self._failure: OSError | None = None  # a background write that failed, raised in the run's thread
+        self._failure: Exception | None = None  # a background write that failed, raised in the run's thread
 
     def _open(self, header: list[str], lineterminator: str = "\r\n") -> Any:
         self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -276,13 +298,14 @@ class _CsvLog(RunObserver):
 
     def _flush_if_waiting(self) -> bool:
         """The flush thread's write of the waiting rows; False if the run's thread holds the log just now (it
-        is writing a row, and checks the age itself). A failed write is kept for the run's thread."""
+        is writing a row, and checks the age itself). A failed write (any exception) is kept for the run's
+        thread, which raises it at its next row or at close."""
         if not self._lock.acquire(blocking=False):
             return False
         try:
             if self._file is not None and self._waiting_since is not None:
                 self._flush()
-        except OSError as exc:
+        except Exception as exc:  # (a full disk, a file closed under the log, no memory for the text)
             self._failure = exc
             self._waiting_since = None
         finally:

@@ -40,8 +40,13 @@ def save_figure(fig: Any, out: Path) -> Path:
 
 
 def read_csv(path: Path) -> tuple[list[str], np.ndarray]:
+    """(header, rows) of a results CSV. A last line without its newline is dropped: a run killed inside a block's
+    write can leave one partial row at the end (observers._CsvLog)."""
     with open(path) as f:
-        rows = list(csv.reader(f))
+        text = f.read()
+    if text and not text.endswith("\n"):
+        text = text[: text.rfind("\n") + 1]
+    rows = list(csv.reader(text.splitlines()))
     head = rows[0]
     data = np.array([[float(x) for x in r] for r in rows[1:] if r], dtype=float)
     return head, data.reshape(-1, len(head))
