@@ -163,6 +163,42 @@ def test_the_api_names_a_bad_parameter_as_it_was_given(dist: Path, parameters: d
     assert str(err.value).startswith(message) and "--set" not in str(err.value)
 
 
+def test_an_output_that_cannot_be_written_fails_the_run_and_every_observer_is_closed(dist: Path) -> None:
+    """A full disk (/dev/full) or an observer failing in its rows or at close ends the run as failed with the
+    error and the rows so far; every other observer is still closed (each keeps its rows)."""
+    from thermoflutter.app.observers import ArrayRecorder, CsvWriter, RunObserver
+
+    class Failing(RunObserver):
+        def __init__(self, at_row: int | None) -> None:
+            self.rows, self.at_row = 0, at_row
+
+        def sample(self, t: float, values: np.ndarray) -> None:
+            self.rows += 1
+            if self.rows == self.at_row:
+                raise OSError(28, "No space left on device (a test)")
+
+        def close(self) -> None:
+            raise OSError(5, "close failed (a test)")
+
+    class Closed(ArrayRecorder):
+        closed = False
+
+        def close(self) -> None:
+            self.closed = True
+
+    if Path("/dev/full").exists():
+        r = simulate(dist / "hst_coupled.ssp", 1.0, 0.1, observers=[CsvWriter("/dev/full")], raise_on_failure=False)
+        assert not r.ok and "writing /dev/full failed: No space left on device" in r.summary["message"]
+    for at_row, culprit in ((5, "No space left on device (a test)"), (None, "close failed (a test)")):
+        first, last = Closed(), Closed()
+        r = simulate(
+            dist / "hst_coupled.ssp", 1.0, 0.1, observers=[first, Failing(at_row), last], raise_on_failure=False
+        )
+        assert not r.ok and culprit in r.summary["message"], r.summary["message"]
+        assert first.closed and last.closed
+        assert len(r.time) == (5 if at_row else 11)  # the rows up to the failure
+
+
 def test_a_failed_run_raises_with_what_it_computed(dist: Path) -> None:
     """thermal.max_newton = 2 makes the thermal FMU reject 20 s steps: SimulationError, its result holding the
     initial row; with raise_on_failure=False the same result is returned with ok False."""

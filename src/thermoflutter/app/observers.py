@@ -324,7 +324,10 @@ class _CsvLog(RunObserver):
         self._f.truncate()
         view = memoryview(block)
         while view:  # a regular file takes the whole block at once; a short write is continued
-            written = self._file.write(view)
+            try:
+                written = self._file.write(view)
+            except OSError as exc:  # (a full disk): the error names the file
+                raise OSError(exc.errno, f"writing {self.path} failed: {exc.strerror or exc}") from exc
             if not written:  # a blocking file never writes nothing: do not spin on it
                 raise OSError(f"{self.path}: the CSV block could not be written")
             view = view[written:]

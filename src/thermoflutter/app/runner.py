@@ -309,10 +309,16 @@ def run(prepared: PreparedSystem, opts: RunOptions, observers: Sequence[RunObser
         error = str(exc)
     except KeyboardInterrupt:
         error = "interrupted (Ctrl-C)"
+    except OSError as exc:  # an output file that cannot be written (a full disk): the run stops, says so
+        error = str(exc)
     finally:
         bar.close()
-        for o in started:
-            o.close()
+        for o in started:  # every one, also after one fails: each keeps its rows
+            try:
+                o.close()
+            except Exception as exc:  # (a CSV whose last block cannot be written)
+                if str(exc) not in error:
+                    error = f"{error}; {exc}" if error else str(exc)
     wall = time.perf_counter() - t_wall
     steps = stats["steps"]
     summary: dict[str, Any] = {
