@@ -271,11 +271,11 @@ static int load_stock(const fmi2CallbackFunctions *functions, fmi2String instanc
 }
 
 /* ------------------------------------------------------------------ the value table shared by the facade
- * Layout (ABI 1) mirrored by fmu_support.value_table.ValueTable. The facade owns the memory; it fills the
+ * Layout (ABI 2) mirrored by fmu_support.value_table.ValueTable. The facade owns the memory; it fills the
  * pointers and sets `enabled` once its store exists, and keeps `fresh` up to date as its on-demand outputs go
  * stale and are recomputed. All FMI calls on one instance come from one thread at a time (FMI 2.0 §2.1.5), and
  * the facade changes the table only inside such calls: no locking is needed. */
-#define VALUE_TABLE_ABI 1
+#define VALUE_TABLE_ABI 2
 enum { KIND_PYTHON = 0, KIND_CURRENT = 1, KIND_GROUP = 2 }; /* get_kind: KIND_GROUP + g for group g */
 
 typedef struct {
@@ -287,6 +287,7 @@ typedef struct {
     const uint8_t *get_kind;  /* KIND_PYTHON, KIND_CURRENT or KIND_GROUP + g (current while fresh[g] != 0) */
     const uint8_t *set_plain; /* 1: an input the loader may write (setting it has no side effect in Python) */
     const uint8_t *fresh;     /* fresh[g] != 0: the values of group g are current */
+    uint64_t call_status;     /* the worst fmi2Status the facade logged in the present call (reset before it) */
 } value_table;
 
 /* the component the host holds */
@@ -332,8 +333,25 @@ static int all_plain(const value_table *t, const fmi2ValueReference vr[], size_t
 /* a forwarded call's status; after fmi2Fatal the stock library may have released the Python instance, and with
  * it the table's memory: the table is dropped */
 static fmi2Status checked(instance *inst, fmi2Status status) {
-    if (status == fmi2Fatal) inst->table = NULL;
+    if (status == fmi2Fatal) {
+        inst->table = NULL;
+        return status;
+    }
+    /* pythonfmu returns fmi2OK from setters, initialization and the state calls, and fmi2Discard from every
+       refused doStep, whatever the facade logged: the call returns the worst status the facade reported in it
+       (a refused parameter, call or state is fmi2Error at that call; a step the solver could not take stays
+       fmi2Discard) */
+    value_table *t = inst->table;
+    if (t != NULL && t->call_status > (uint64_t)status && t->call_status <= (uint64_t)fmi2Error)
+        status = (fmi2Status)t->call_status;
     return status;
+}
+
+/* before a call goes to the stock library: no status reported yet */
+static instance *calling(fmi2Component c) {
+    instance *inst = (instance *)c;
+    if (inst->table != NULL) inst->table->call_status = fmi2OK;
+    return inst;
 }
 
 static const int KEPT_SIGNALS[] = {SIGINT, SIGPIPE, SIGXFSZ};
@@ -402,7 +420,9 @@ EXPORT void fmi2FreeInstance(fmi2Component c) {
 #define FORWARD(name, params, args)                                                                           \
     EXPORT fmi2Status name params {                                                                           \
         if (!LOADED() || c == NULL) return NOT_LOADED;                                                        \
-        return checked((instance *)c, stock.name args);                                                       \
+        instance *inst = calling(c); /* before the call: the order of a call's arguments is unspecified */    \
+        fmi2Status status = stock.name args;                                                                  \
+        return checked(inst, status);                                                                         \
     }
 
 /* pythonfmu's reset creates a new Python instance of the FMU class: the old table goes (its memory may go with
@@ -428,7 +448,9 @@ EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], si
         for (size_t i = 0; i < n; i++) v[i] = t->values[vr[i]];
         return fmi2OK;
     }
-    return checked(inst, stock.fmi2GetReal(inst->stock, vr, n, v));
+    calling(c);
+    fmi2Status status = stock.fmi2GetReal(inst->stock, vr, n, v);
+    return checked(inst, status);
 }
 
 EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real v[]) {
@@ -439,7 +461,9 @@ EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], si
         for (size_t i = 0; i < n; i++) t->values[vr[i]] = v[i];
         return fmi2OK;
     }
-    return checked(inst, stock.fmi2SetReal(inst->stock, vr, n, v));
+    calling(c);
+    fmi2Status status = stock.fmi2SetReal(inst->stock, vr, n, v);
+    return checked(inst, status);
 }
 
 FORWARD(fmi2SetDebugLogging, (fmi2Component c, fmi2Boolean on, size_t n, const fmi2String categories[]),

@@ -164,8 +164,6 @@ def test_unknown_value_references_are_errors_not_fatal(stepped: dict[str, Steppe
     assert info.value.component == s.comp.name
     with pytest.raises(FmuError, match=f"unknown value reference {vr}"):
         s.comp.set(np.array([vr]), np.array([1.0]))
-    with pytest.raises(FmuStepRejected, match="earlier error"):  # the refused set is reported at doStep too
-        s.comp.do_step(s.t, 0.1)
     assert not s.comp._fatal
     s.check_still_works()
 
@@ -178,15 +176,11 @@ def _fresh(dist: Path, fmu: str = "thermal") -> FmpyComponent:
 
 
 def _expect_error(comp: FmpyComponent, call: Callable[[], object], *words: str) -> str:
-    """``call`` must fail (FMI status above warning, or an error logged by a call without one) with a logged
-    message containing every word."""
-    n, errors = comp._n_logged, comp._n_errors
-    try:
+    """``call`` must return fmi2Error (fmpy raises; the FMU's native loader returns the status the facade logged,
+    also for the calls that pythonfmu itself answers fmi2OK) with a logged message containing every word."""
+    n = comp._n_logged
+    with pytest.raises(Exception, match=r"failed with status 3 \(error\)"):
         call()
-    except Exception:
-        pass
-    else:
-        assert comp._n_errors > errors, "the call was accepted silently"
     logged = " ".join(_logged_since(comp, n))
     for w in words:
         assert w in logged, (w, logged)
@@ -196,7 +190,8 @@ def _expect_error(comp: FmpyComponent, call: Callable[[], object], *words: str) 
 
 def test_calls_in_the_wrong_order_are_errors_and_the_host_survives(dist: Path) -> None:
     """pythonfmu callbacks other than doStep cannot return an error status without an exception (which is
-    fmi2Fatal): the FMU logs the error at once and discards the next doStep with it."""
+    fmi2Fatal): the facade logs the error and the FMU's native loader returns fmi2Error from the call itself;
+    the instance then goes on as if the call had not been made (no later doStep is refused for it)."""
     comp = _fresh(dist)
     s = comp.slave
     beta = comp.reference("beta")
@@ -205,7 +200,7 @@ def test_calls_in_the_wrong_order_are_errors_and_the_host_survives(dist: Path) -
     _expect_error(comp, lambda: s.doStep(0.0, 0.1), "before initialization")
     _expect_error(comp, lambda: states.append(s.getFMUstate()), "before initialization")
     _expect_error(comp, lambda: s.exitInitializationMode(), "exitInitializationMode", "instantiated mode")
-    _expect_error(comp, lambda: s.doStep(0.0, 0.1), "earlier error", "exitInitializationMode")
+    _expect_error(comp, lambda: s.doStep(0.0, 0.1), "before initialization")
     s.setupExperiment(startTime=0.0)
     s.enterInitializationMode()
     _expect_error(comp, lambda: s.doStep(0.0, 0.1), "before initialization")
@@ -214,12 +209,10 @@ def test_calls_in_the_wrong_order_are_errors_and_the_host_survives(dist: Path) -
     _expect_error(comp, lambda: s.getInteger([beta]), "beta", "not of type Integer")
     _expect_error(comp, lambda: s.setBoolean([beta], [True]), "beta", "not of type Boolean")
     s.exitInitializationMode()
-    _expect_error(comp, lambda: s.doStep(0.0, 0.1), "earlier error", "T_mean[1]")  # the first one is reported
     _expect_error(comp, lambda: s.setReal([beta], [0.5]), "beta = 0.5", "after initialization")
-    _expect_error(comp, lambda: s.doStep(0.0, 0.1), "earlier error", "beta = 0.5")
     _expect_error(comp, lambda: s.enterInitializationMode(), "enterInitializationMode", "step mode")
-    _expect_error(comp, lambda: s.doStep(0.0, 0.1), "earlier error", "enterInitializationMode")
-    comp.do_step(0.0, 0.1)  # once reported, the instance steps again: the refused calls changed nothing
+    _expect_error(comp, lambda: s.doStep(0.0, 0.0), "step size")
+    comp.do_step(0.0, 0.1)  # each refusal was its call's error: the instance steps, the refused calls changed nothing
     assert s.getReal([beta])[0] == beta0
     for st_ in states:
         comp.free_state(st_)
@@ -227,8 +220,13 @@ def test_calls_in_the_wrong_order_are_errors_and_the_host_survives(dist: Path) -
 
 
 def test_restoring_a_state_taken_before_initialization_is_refused(dist: Path) -> None:
+    import ctypes
+
+    from fmpy.fmi2 import fmi2FMUstate
+
     comp = _fresh(dist, "structure")
-    empty = comp.slave.getFMUstate()  # logged as an error: the state is empty
+    empty = fmi2FMUstate()  # a host that ignores fmi2Error from getFMUstate keeps an empty state
+    assert comp._raw["fmi2GetFMUstate"](comp._c, ctypes.byref(empty)) == 3
     comp.slave.setupExperiment(startTime=0.0)
     comp.slave.enterInitializationMode()
     comp.slave.exitInitializationMode()

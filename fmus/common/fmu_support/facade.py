@@ -6,7 +6,10 @@ Design rules (see docs/theory.md §F1):
   and of the inputs, ``_set_fmu_state`` copies them back (one state may be restored many times);
 * serialized states use :mod:`fmu_support.state_codec` (npz + checksum, never pickle);
 * a Python exception inside a pythonfmu callback is fatal for the instance, so ``do_step`` catches every
-  error, logs it with ``Fmi2Status.error`` and returns ``False`` (fmi2Discard);
+  error, logs it and returns ``False``; with the FMU's native loader each FMI call returns the worst status the
+  facade logged in it (:meth:`FacadeBase.log`): a refused call, parameter or state is fmi2Error, a step the
+  solver could not take (an exception in the model's step, non-finite outputs) fmi2Discard (a smaller step may
+  do); pythonfmu's own binary returns fmi2OK or fmi2Discard whatever is logged;
 * units go into the descriptions as a trailing ``[unit]``; ``thermoflutter build`` turns them into FMI
   ``unit`` attributes and ``UnitDefinitions``.
 """
@@ -116,6 +119,14 @@ class FacadeBase(Fmi2Slave):
         # an error in a callback that cannot return a status (pythonfmu signals errors only by exceptions,
         # which are fatal): logged at once, and the next doStep is discarded with it
         self._pending_error = ""
+
+    def log(self, msg: str, status: Fmi2Status = Fmi2Status.ok, category: str | None = None, debug: Any = None) -> None:
+        """pythonfmu's log, and the status kept for the FMI call that logs it: the native loader returns the worst
+        status (discard or above) that the facade logged in a call (``value_table.ValueTable.report``)."""
+        super().log(msg, status, category)
+        table = getattr(self, "_table", None)
+        if table is not None and status.value >= Fmi2Status.discard.value:
+            table.report(status.value)
 
     # ----------------------------------------------------------------------------- registration helpers
     def _param(self, name: str, value: Any, unit: str, description: str) -> None:
@@ -389,10 +400,13 @@ class FacadeBase(Fmi2Slave):
         self._slow_set(vrs, values, String)
 
     def _callback_error(self, message: str) -> None:
-        """Log an error of a callback that has no error status in pythonfmu; the next doStep reports it."""
+        """Log an error of a callback that has no error status in pythonfmu: the native loader returns it as the
+        call's fmi2Error; without the loader the next doStep reports it."""
         msg = f"{self.MODEL_ID}: {message}"
         self.log(msg, Fmi2Status.error)
-        if not self._pending_error:
+        # through the native loader the call itself returns fmi2Error (log): only pythonfmu's own binary, which
+        # returns fmi2OK, needs the next doStep to report it
+        if not self._pending_error and self._table is None:
             self._pending_error = msg
 
     def _slow_get(self, vrs: list[int], kind: type, cast: Any, invalid: Any) -> list[Any]:
@@ -562,12 +576,13 @@ class FacadeBase(Fmi2Slave):
                 self.log(
                     f"{self.MODEL_ID}: the step from t = {current_time} s by {step_size} s gave the non-finite "
                     f"output {bad} (restore a state before stepping again)",
-                    Fmi2Status.error,
+                    Fmi2Status.discard,
                 )
                 return False
             return True
         except Exception as exc:  # never let an exception through: it is fatal in pythonfmu
-            self.log(f"{self.MODEL_ID}: doStep failed at t = {current_time} s: {exc}", Fmi2Status.error)
+            # the solver could not take this step (e.g. Newton did not converge): fmi2Discard, a smaller one may
+            self.log(f"{self.MODEL_ID}: doStep failed at t = {current_time} s: {exc}", Fmi2Status.discard)
             return False
 
     # ----------------------------------------------------------------------------- state handling

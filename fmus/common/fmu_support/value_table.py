@@ -11,7 +11,7 @@ are plain copies itself, in well under a microsecond:
 
 Anything else (parameters, constants, stale on-demand outputs, feedthrough inputs, unknown references, non-Real
 types) goes to pythonfmu and the facade exactly as before, so an importer sees the same doubles and the same
-statuses either way. The layout below is the C struct ``value_table`` of ABI 1; this module and the loader are its
+statuses either way. The layout below is the C struct ``value_table`` of ABI 2; this module and the loader are its
 only two places.
 
 The facade hands the table over while pythonfmu instantiates it (the loader takes it only then, on the
@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-ABI = 1
+ABI = 2
 KIND_PYTHON = 0  # get: the facade answers
 KIND_CURRENT = 1  # get: the stored value is current
 KIND_GROUP = 2  # get: KIND_GROUP + g, current while group g is fresh
@@ -39,7 +39,7 @@ _U8P = ctypes.POINTER(ctypes.c_uint8)
 
 
 class ValueTable(ctypes.Structure):
-    """The C ``value_table`` (ABI 1). The numpy arrays it points into are kept here, so that they live as long as
+    """The C ``value_table`` (ABI 2). The numpy arrays it points into are kept here, so that they live as long as
     the table."""
 
     _fields_ = [
@@ -51,12 +51,21 @@ class ValueTable(ctypes.Structure):
         ("get_kind", _U8P),
         ("set_plain", _U8P),
         ("fresh", _U8P),
+        ("call_status", ctypes.c_uint64),
     ]
 
     def __init__(self) -> None:
         super().__init__(abi=ABI, enabled=0)
         self._arrays: tuple[np.ndarray, ...] = ()
         self._fresh = np.zeros(0, dtype=np.uint8)
+
+    def report(self, status: int) -> None:
+        """The facade logged a message of FMI status ``status`` in the present FMI call: the loader, which resets
+        ``call_status`` before each call it forwards, returns the worst status reported (pythonfmu returns
+        fmi2OK from setters, initialization and state calls whatever the facade logs, and fmi2Discard for every
+        refused doStep)."""
+        if status > self.call_status:
+            self.call_status = status
 
     def bind(self, values: np.ndarray, get_kind: np.ndarray, set_plain: np.ndarray, n_groups: int) -> None:
         """Point the table at the store ``values`` (float64, by value reference) with the kinds of its entries
