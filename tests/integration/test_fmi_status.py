@@ -83,3 +83,31 @@ def test_simulate_fmu_with_a_bad_start_value_fails_instead_of_returning_two_rows
     t = 0, the message only in a debug log.)"""
     with pytest.raises(Exception, match="fmi2ExitInitializationMode failed with status 3"):
         simulate_fmu(str(dist / "thermal.fmu"), stop_time=1.0, start_values={"L": -1.0})
+
+
+@pytest.mark.parametrize("fmu", ["thermal", "structure"])
+def test_after_terminate_values_are_read_but_not_set_or_stepped_until_reset(dist: Path, fmu: str) -> None:
+    """FMI 2.0's state "terminated": gets are allowed, sets and doStep are errors (they were accepted, and the
+    model stepped on); fmi2Reset makes the instance usable again."""
+    messages: list[str] = []
+    s, vr = _slave(dist, fmu, messages)
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    s.doStep(0.0, 0.1)
+    first_input = next(name for name in vr if name.startswith(("slope_V[", "N_T[")))
+    out = next(name for name in vr if name.startswith(("T_mean[", "slope_V[")) and name != first_input)
+    before = s.getReal([vr[out]])[0]
+    s.terminate()
+    assert s.getReal([vr[out]])[0] == before
+    assert _status(lambda: s.setReal([vr[first_input]], [1e-3])) == 3
+    assert _status(lambda: s.doStep(0.1, 0.1)) == 3
+    assert any("after fmi2Terminate" in m for m in messages)
+    assert s.getReal([vr[out]])[0] == before  # nothing moved
+    s.reset()
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    assert _status(lambda: s.doStep(0.0, 0.1)) == 0
+    s.terminate()
+    s.freeInstance()

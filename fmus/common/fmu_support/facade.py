@@ -370,7 +370,17 @@ class FacadeBase(Fmi2Slave):
             self._update_lazy(groups & self._stale_groups)
         return self._real[index].tolist()
 
+    def terminate(self) -> None:
+        """fmi2Terminate: the instance's values may still be read (FMI 2.0 state "terminated"), but no more set or
+        stepped until fmi2Reset; the loader's table stops serving sets (every call then comes here)."""
+        self._mode = "terminated"
+        if self._table is not None:
+            self._table.enabled = 0
+
     def set_real(self, vrs: list[int], values: list[float]) -> None:
+        if self._mode == "terminated":
+            self._callback_error(f"setReal after fmi2Terminate (value references {list(vrs)[:5]}): ignored")
+            return
         if self._real is None:
             self._build_fast_path()
         plan = self._plan(vrs, self._set_mask)
@@ -431,6 +441,9 @@ class FacadeBase(Fmi2Slave):
         """Per-variable set with the FMI rules checked: unknown references, type mismatches, outputs and
         constants, and fixed parameters after initialization are refused with a logged error naming the
         variable and the value (the value is not applied; the next doStep is discarded with the reason)."""
+        if self._mode == "terminated":
+            self._callback_error(f"set{kind.__name__} after fmi2Terminate (value references {list(vrs)[:5]}): ignored")
+            return
         for vr, value in zip(vrs, values, strict=False):
             var = self.vars.get(vr)
             try:
@@ -544,6 +557,8 @@ class FacadeBase(Fmi2Slave):
             return f"doStep refused after an earlier error: {msg}"
         if self.failed_message:
             return f"doStep refused: {self.failed_message}"
+        if self._mode == "terminated":
+            return "doStep after fmi2Terminate (reset the instance, or instantiate a new one, to step again)"
         if self.model is None:
             return "doStep called before initialization"
         if not (math.isfinite(step_size) and step_size > 0):
