@@ -115,9 +115,10 @@ class FacadeBase(Fmi2Slave):
         # loader, every call comes here; fmu_support.value_table)
         self._table = value_table.share(getattr(self, "resources", None), type(self).__name__)
         self._mark_all_stale()
-        self._mode = "instantiated"  # -> "initialization" -> "step"
+        self._mode = "instantiated"  # -> "initialization" -> "step" -> "terminated" (fmi2Reset: a new instance)
         # an error in a callback that cannot return a status (pythonfmu signals errors only by exceptions,
-        # which are fatal): logged at once, and the next doStep is discarded with it
+        # which are fatal): logged at once; the native loader returns it as the call's fmi2Error, and without the
+        # loader the next doStep is discarded with it (_callback_error)
         self._pending_error = ""
 
     def log(self, msg: str, status: Fmi2Status = Fmi2Status.ok, category: str | None = None, debug: Any = None) -> None:
@@ -377,9 +378,15 @@ class FacadeBase(Fmi2Slave):
         if self._table is not None:
             self._table.enabled = 0
 
+    def _refused_after_terminate(self, kind: type, vrs: list[int]) -> bool:
+        """Whether a set of ``kind`` is refused because the instance is terminated (logged as the call's error)."""
+        if self._mode != "terminated":
+            return False
+        self._callback_error(f"set{kind.__name__} after fmi2Terminate (value references {list(vrs)[:5]}): ignored")
+        return True
+
     def set_real(self, vrs: list[int], values: list[float]) -> None:
-        if self._mode == "terminated":
-            self._callback_error(f"setReal after fmi2Terminate (value references {list(vrs)[:5]}): ignored")
+        if self._refused_after_terminate(Real, vrs):
             return
         if self._real is None:
             self._build_fast_path()
@@ -440,9 +447,8 @@ class FacadeBase(Fmi2Slave):
     def _slow_set(self, vrs: list[int], values: list[Any], kind: type) -> None:
         """Per-variable set with the FMI rules checked: unknown references, type mismatches, outputs and
         constants, and fixed parameters after initialization are refused with a logged error naming the
-        variable and the value (the value is not applied; the next doStep is discarded with the reason)."""
-        if self._mode == "terminated":
-            self._callback_error(f"set{kind.__name__} after fmi2Terminate (value references {list(vrs)[:5]}): ignored")
+        variable and the value (the value is not applied; :meth:`_callback_error` reports it)."""
+        if self._refused_after_terminate(kind, vrs):
             return
         for vr, value in zip(vrs, values, strict=False):
             var = self.vars.get(vr)
