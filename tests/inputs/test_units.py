@@ -98,3 +98,22 @@ def test_every_unit_the_fmus_declare_has_its_base_unit_definition(dist) -> None:
             assert "factor" not in base.attrib
             seen += 1
     assert seen >= 20
+
+
+def test_every_fmu_states_the_package_version_as_its_model_version(dist) -> None:
+    """An importer tells builds apart by the model description's ``version``: the package's, which is also the
+    one pyproject.toml declares (one version, stated twice only here)."""
+    import tomllib
+    import zipfile
+    from pathlib import Path
+    from xml.etree import ElementTree as ET
+
+    from thermoflutter import __version__
+
+    pyproject = tomllib.loads((Path(__file__).parents[2] / "pyproject.toml").read_text())
+    assert pyproject["project"]["version"] == __version__
+    fmus = sorted(dist.glob("*.fmu"))
+    assert len(fmus) >= 4
+    for fmu in fmus:
+        md = ET.fromstring(zipfile.ZipFile(fmu).read("modelDescription.xml"))
+        assert md.get("version") == __version__, fmu.name

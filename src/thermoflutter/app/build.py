@@ -31,6 +31,7 @@ from xml.etree import ElementTree as ET
 
 from cosim_master import Connection
 from parameter_schema import Parameter, ParameterSchema
+from thermoflutter import __version__
 from thermoflutter.app import native_loader
 from thermoflutter.io.ssp import ComponentSpec, Connector, SystemSpec, pack_ssp, params_to_ssv, system_to_ssd
 from thermoflutter.io.units import fmi_base_unit
@@ -263,13 +264,14 @@ def _bounds(p: Parameter) -> dict[str, str]:
 def postprocess_model_description(
     fmu: Path, schema: ParameterSchema | None = None, feedthrough: tuple[tuple[str, str], ...] = ()
 ) -> None:
-    """Add units, the declared parameters' ``min``/``max``, output dependencies and InitialUnknowns to a
-    pythonfmu model description. Outputs have no direct feedthrough (``dependencies=""``: in co-simulation an
-    output changes only in doStep) except where ``feedthrough`` pairs an output name prefix with the prefix of
-    the inputs it depends on at the same instant."""
+    """Add the model's ``version`` (the package's), units, the declared parameters' ``min``/``max``, output
+    dependencies and InitialUnknowns to a pythonfmu model description. Outputs have no direct feedthrough
+    (``dependencies=""``: in co-simulation an output changes only in doStep) except where ``feedthrough`` pairs an
+    output name prefix with the prefix of the inputs it depends on at the same instant."""
     with zipfile.ZipFile(fmu) as zf:
         members = {i.filename: zf.read(i.filename) for i in zf.infolist()}
     root = ET.fromstring(members["modelDescription.xml"])
+    root.set("version", __version__)  # the model's version: the package's, so an importer can tell builds apart
     units_used: set[str] = set()
     outputs: list[int] = []
     initial_unknowns: list[int] = []
