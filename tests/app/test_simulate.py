@@ -135,6 +135,12 @@ def test_parameters_take_numbers_and_unit_strings(dist: Path) -> None:
         ({"stop": float("inf")}, "must be finite"),
         ({"observers": "x.csv"}, "a sequence of run observers"),
         ({"step_cut": True, "min_step": 1.0}, "min_step = 1.0 s is out of range"),
+        ({"stop": "10"}, "stop = '10' must be a number of seconds, not str"),
+        ({"start": None}, "start = None must be a number of seconds, not NoneType"),
+        ({"step": True}, "step = True must be a number of seconds, not bool"),
+        ({"record": "everything"}, "record = 'everything' is not one of default, all"),
+        ({"output_interval": 2.5}, r"output interval = 2.5 must be a whole number of steps \(>= 1\), not float"),
+        ({"output_interval": 0}, "output interval = 0 is out of range"),
     ],
 )
 def test_bad_input_is_an_input_error_before_work(dist: Path, kw: dict, culprit: str) -> None:
@@ -145,6 +151,19 @@ def test_bad_input_is_an_input_error_before_work(dist: Path, kw: dict, culprit: 
     args = {"stop": 1.0, "step": 0.1, **kw}
     with pytest.raises(InputError, match=culprit):
         simulate(dist / "hst_coupled.ssp", **args)
+
+
+def test_numpy_times_are_read_as_the_decimals_they_print_as(dist: Path) -> None:
+    """A notebook's numpy scalars are times like any other: np.float32(0.3) and np.float32(0.1) are the 0.3 s and
+    0.1 s they print as (three steps, ending at 0.3 exactly, as with Python floats), not 0.30000001192092896 s
+    (which would add a fourth step of 1.2e-8 s), and an integer output interval may be a numpy integer. The
+    result is the Python floats' bit for bit."""
+    ref = simulate(dist / "hst_coupled.ssp", stop=0.3, step=0.1)
+    r = simulate(dist / "hst_coupled.ssp", stop=np.float32(0.3), step=np.float32(0.1), start=np.int64(0))
+    assert r.summary["macro_steps"] == 3 and r.time[-1] == 0.3
+    assert np.array_equal(r.values, ref.values) and np.array_equal(r.time, ref.time)
+    thinned = simulate(dist / "hst_coupled.ssp", stop=0.3, step=0.1, output_interval=np.int64(3))
+    assert list(thinned.time) == [0.0, 0.3]
 
 
 @pytest.mark.parametrize(

@@ -26,12 +26,26 @@ from thermoflutter.app.observers import CsvWriter, RunObserver, RunStart
 from thermoflutter.io.system import InputError, PreparedSystem
 
 COUPLINGS = ("gauss-seidel", "jacobi", "monolithic")
+#: what a run records: the default outputs, or every output of every component
+RECORDS = ("default", "all")
 #: the timing table's row of the setup (loading, instantiating and initializing the FMUs), its parts as "setup: ..."
 SETUP_ROW = "setup (load, instantiate, initialize)"
 # the CouplingOptions fields that RunOptions sets from its own fields (coupling_options): a caller gives them there
 #: the Gauss–Seidel order when a run names none: the thermal FMU first (of the components a system has)
 DEFAULT_ORDER = ("thermal", "structure")
 SET_BY_RUN = ("scheme", "iterative", "order", "integrator_order")
+
+
+def seconds(name: str, value: Any) -> float:
+    """``value`` as a time in seconds: any real number (Python's, numpy's; not bool). A numpy scalar narrower
+    than a double is read as the decimal it prints as (``np.float32(0.3)`` is 0.3 s, not 0.30000001192092896
+    s: the value the user meant, as the time grid reads every time, :mod:`cosim_master.timegrid`). Anything
+    else is an :class:`InputError` naming the option and the type."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InputError(f"{name} = {value!r} must be a number of seconds, not {type(value).__name__}")
+    if isinstance(value, np.floating) and value.dtype.itemsize < 8:
+        return float(str(value))
+    return float(value)
 
 
 @dataclass
@@ -56,7 +70,10 @@ class RunOptions:
     settings: CouplingOptions = field(default_factory=CouplingOptions)
 
     def validate(self) -> None:
-        if not (isinstance(self.step, (int, float)) and math.isfinite(self.step) and self.step > 0):
+        """Refuse options that cannot make a run, naming the option, its value and the valid range; the times
+        are read as numbers of seconds first (:func:`seconds`)."""
+        self.start, self.stop, self.step = (seconds(n, getattr(self, n)) for n in ("start", "stop", "step"))
+        if not (math.isfinite(self.step) and self.step > 0):
             raise InputError(f"step = {self.step!r} s is out of range: the macro step must be > 0")
         if not math.isfinite(self.start):
             raise InputError(f"start = {self.start!r} s must be finite")
@@ -79,6 +96,14 @@ class RunOptions:
                 "adaptive steps and step cuts are options of the co-simulation master; the monolithic "
                 "reference runs fixed steps (drop --adaptive/--step-cut or use --coupling gauss-seidel)"
             )
+        if self.record not in RECORDS:
+            raise InputError(f"record = {self.record!r} is not one of {', '.join(RECORDS)}")
+        if isinstance(self.output_interval, bool) or not isinstance(self.output_interval, (int, np.integer)):
+            raise InputError(
+                f"output interval = {self.output_interval!r} must be a whole number of steps (>= 1), "
+                f"not {type(self.output_interval).__name__}"
+            )
+        self.output_interval = int(self.output_interval)
         if self.output_interval < 1:
             raise InputError(f"output interval = {self.output_interval} is out of range: must be >= 1 step")
         try:
