@@ -14,7 +14,15 @@ import pytest
 
 from beam_fe import BeamParams
 from thermal_fe import ThermalParams
-from thermoflutter.analysis.stability import critical_damping, cubic_roots, eta_critical, one_mode_stability
+from thermoflutter.analysis.stability import (
+    SteadyStateError,
+    critical_damping,
+    cubic_roots,
+    eta_critical,
+    one_mode_stability,
+    steady_mean_temperature,
+    steady_temperature,
+)
 
 
 @pytest.mark.parametrize("kappa", [0.0353, 0.3, 1.0, 3.0])
@@ -64,6 +72,95 @@ def test_one_mode_growth_rate_matches_the_coupled_fe_time_history() -> None:
     340 K)."""
     r = one_mode_stability(ThermalParams(beta=math.radians(80)), BeamParams(zeta=0.0), T_mean=286.0)
     assert r.growth_rate_one_mode_1_s == pytest.approx(6.79e-4, rel=0.05)
+
+
+@pytest.mark.parametrize("beta_deg", [0.0, 45.0, 80.0, 89.0])
+def test_the_steady_state_balances_the_absorbed_and_radiated_power(beta_deg: float) -> None:
+    """The undeformed boom's steady state (Newton on the backward-Euler residual with an infinite step) absorbs
+    what it radiates: the FE model's two powers agree to the Newton tolerance's share of either. Its mean
+    temperature sits just below the ring's radiation balance T_b^4 = alpha_s S0 cos(beta) / (pi sigma eps)
+    (an isothermal ring's): for T = T_mean + d(phi), <T^4> = T_b^4 gives T_mean / T_b - 1 = -(3/4) (T_pert /
+    T_mean)^2 to first order in the ring's cos(phi) part; the lit half-cosine's higher harmonics add to it, so the
+    bound is twice that."""
+    from thermal_fe import ThermalModel
+
+    p = ThermalParams(beta=math.radians(beta_deg), n_x=1, coupled=False, theta=1.0, newton_tol=1e-8)
+    m = ThermalModel(p)
+    m.T = steady_temperature(m)
+    out = m.outputs()
+    powers = m.powers()
+    assert powers["absorbed_power"] == pytest.approx(powers["emitted_power"], rel=1e-8)
+    T_mean, T_pert = float(np.mean(out["T_mean"])), float(np.mean(out["T_pert"]))
+    balance = (p.alpha_s * p.S0 * math.cos(p.beta) / (math.pi * p.sigma * p.epsilon)) ** 0.25
+    assert T_mean <= balance and 1 - T_mean / balance <= 1.5 * (T_pert / T_mean) ** 2
+    assert steady_mean_temperature(ThermalParams(beta=p.beta)) == pytest.approx(T_mean, rel=1e-12)
+
+
+def test_the_criterion_linearizes_about_the_sunlit_steady_state_whatever_the_eclipse() -> None:
+    """An eclipse in the orbit leaves the one-mode criterion and the full model as they are without it (eq. (15):
+    the steady-state perturbation temperature of the sunlit boom); before, the thermal march ended wherever the
+    orbit's phase left it (252.5 K instead of 266.7 K on the spacecraft system)."""
+    from thermoflutter.analysis.linear_stability import linear_stability
+
+    beta = math.radians(80)
+    eclipsed = ThermalParams(beta=beta, orbit_period=6000.0, eclipse_start=1000.0, eclipse_end=5000.0, penumbra=10.0)
+    sunlit = ThermalParams(beta=beta)
+    assert one_mode_stability(eclipsed, BeamParams()) == one_mode_stability(sunlit, BeamParams())
+    assert (
+        linear_stability(eclipsed, BeamParams()).growth_rate_1_s
+        == linear_stability(sunlit, BeamParams()).growth_rate_1_s
+    )
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"beta": math.radians(90)}, r"beta = 1.5707963267948966 rad \(90 deg\) is out of range.*sun grazes"),
+        ({"beta": -math.pi / 2}, r"beta = -1.5707963267948966 rad \(-90 deg\) is out of range"),
+        ({"S0": 0.0}, r"alpha_s S0 = .* x 0.0 W/m\^2 is out of range"),
+        ({"epsilon": 0.0}, r"epsilon = 0.0 is out of range.*does not radiate"),
+    ],
+    ids=["grazing", "grazing below", "no sun", "no radiation"],
+)
+def test_a_boom_without_a_heated_steady_state_is_refused_before_any_work(change: dict, message: str) -> None:
+    """Without sunlight on the boom its steady mean temperature is 0 K, without radiation there is none: the
+    criterion and the full model have nothing to linearize about and say so up front (they used to print a
+    verdict about wherever a march had ended, or raise a RuntimeError)."""
+    from thermoflutter.analysis.linear_stability import linear_stability
+
+    with pytest.raises(ValueError, match=message):
+        one_mode_stability(ThermalParams(**change), BeamParams())
+    with pytest.raises(ValueError, match=message):
+        linear_stability(ThermalParams(**change), BeamParams())
+    # a given linearization temperature needs no steady state
+    assert one_mode_stability(ThermalParams(**change), BeamParams(), T_mean=266.7).T_mean_K == 266.7
+
+
+def test_newton_that_does_not_converge_says_where_it_stopped() -> None:
+    """The steady-state Newton iterations: an error with the iteration, the last correction and the mean
+    temperature, not a number (here a limit of 2 iterations from a march that is not yet steady)."""
+    from thermal_fe import ThermalModel
+
+    m = ThermalModel(ThermalParams(beta=math.radians(80), n_x=1, coupled=False, theta=1.0, newton_tol=1e-8))
+    with pytest.raises(SteadyStateError, match=r"iteration 2 of 2 with max \|dT\| = .* K .*mean wall temperature"):
+        steady_temperature(m, tol=1e-300, max_iterations=2)
+
+
+@pytest.mark.parametrize(
+    ("settings", "code", "message"),
+    [
+        (["thermal.beta=90deg"], 2, "stability: beta = 1.5707963267948966 rad (90 deg) is out of range"),
+        (["thermal.Omega=0.6"], 2, "thermal.Omega = 0.6 rad/s, structure.Omega = 0.0 rad/s"),
+    ],
+)
+def test_the_stability_command_refuses_what_it_cannot_linearize(
+    dist: Path, settings: list[str], code: int, message: str
+) -> None:
+    cmd = [sys.executable, "-m", "thermoflutter.app.cli", "stability", str(dist / "hst_coupled.ssp")]
+    for s in settings:
+        cmd += ["--set", s]
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert p.returncode == code and message in p.stderr and "Traceback" not in p.stderr, p.stderr
 
 
 def test_stability_command_json(dist: Path) -> None:

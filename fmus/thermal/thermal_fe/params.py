@@ -106,6 +106,13 @@ class ThermalParams(DeclaredParameters):
             )
         return self
 
+    def sunlit(self) -> ThermalParams:
+        """These parameters without the eclipse (the sun always on): the heating of the steady state about which
+        the stability analyses linearize (Ko & Kim eq. (15): the steady-state perturbation temperature)."""
+        import dataclasses
+
+        return dataclasses.replace(self, eclipse_start=0.0, eclipse_end=0.0, penumbra=0.0)
+
     def sun_fraction(self, t: float) -> float:
         """The fraction of the solar flux at time ``t`` (thermal_fe.eclipse.sun_fraction)."""
         return sun_fraction(t, self.eclipse_start, self.eclipse_end, self.orbit_period, self.penumbra)

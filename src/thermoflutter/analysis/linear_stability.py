@@ -20,7 +20,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-BIG_DT = 1e15
+from thermoflutter.analysis.stability import BIG_DT, check_heated, steady_temperature
 
 
 @dataclasses.dataclass
@@ -43,30 +43,19 @@ class LinearStability:
 
 def coupled_steady_state(thermal, beam, tol: float = 1e-9, max_iterations: int = 40):
     """(T*, u*) of the coupled steady problem: the structure is linear and static, u = K^-1 G (L T + l0), so
-    Newton runs on T alone with the exact Jacobian J_T + J_s S_V K^-1 G L (dense, n_T x n_T)."""
+    Newton runs on T alone with the exact Jacobian J_T + J_s S_V K^-1 G L (dense, n_T x n_T;
+    :func:`~thermoflutter.analysis.stability.steady_temperature`, whose SteadyStateError it raises)."""
     import scipy.linalg as sla
 
-    from thermoflutter.analysis.stability import march_to_steady
-
     n_st = beam.n_stations
-    march_to_steady(thermal)
     L, l0 = thermal.load_operator()
     L = np.asarray(L.toarray())
     S_V = np.asarray(beam.S)[:n_st]
     kf = sla.cho_factor(beam.K)
     P = sla.cho_solve(kf, beam.G @ L)  # u = P T + p0
     p0 = sla.cho_solve(kf, beam.G @ l0)
-    Q, q0 = S_V @ P, S_V @ p0  # slopes = Q T + q0
-    T = thermal.T.copy()
-    for _ in range(max_iterations):
-        sV = Q @ T + q0
-        r = thermal.residual(T, sV, BIG_DT)
-        J = thermal.jacobian_T(T, BIG_DT).toarray() + thermal.jacobian_slope(sV, BIG_DT).toarray() @ Q
-        dT = np.linalg.solve(J, r)
-        T -= dT
-        if np.max(np.abs(dT)) < tol:
-            return T, P @ T + p0
-    raise RuntimeError(f"coupled steady state did not converge in {max_iterations} Newton iterations")
+    T = steady_temperature(thermal, (S_V @ P, S_V @ p0), tol, max_iterations)  # slopes = Q T + q0
+    return T, P @ T + p0
 
 
 def linear_stability(thermal_params, beam_params, section=None, n_modes: int = 40, bus_params=None) -> LinearStability:
@@ -89,10 +78,16 @@ class LinearModel:
         from beam_fe import BeamModel
         from thermal_fe import ThermalModel
 
-        th = ThermalModel(dataclasses.replace(thermal_params, theta=1.0, newton_tol=1e-8))
+        if thermal_params.Omega != 0.0 or beam_params.Omega != 0.0:
+            raise ValueError(
+                f"linear_stability is for the non-spinning boom: thermal Omega = {thermal_params.Omega!r} rad/s, "
+                f"structure Omega = {beam_params.Omega!r} rad/s (both must be 0; a spinning boom: Floquet, "
+                "thermoflutter paper fig15/fig16)"
+            )
+        check_heated(thermal_params)
+        # linearized about the sunlit steady state (the eclipse off), as eq. (15)
+        th = ThermalModel(dataclasses.replace(thermal_params.sunlit(), theta=1.0, newton_tol=1e-8))
         beam = BeamModel(beam_params, section=section)
-        if beam.Omega != 0.0:
-            raise ValueError("linear_stability is for the non-spinning boom (Omega = 0)")
         T, u = coupled_steady_state(th, beam)
         n_st = beam.n_stations
         L, _l0 = th.load_operator()

@@ -121,6 +121,8 @@ def one_mode_stability(thermal_params, beam_params, section=None, T_mean: float 
     model (``coupled = False``: the heating does not see the slope) has no feedback: eta = 0."""
     if T_mean is not None:
         check_mean_temperature(T_mean)
+    else:
+        check_heated(thermal_params)  # before any work: the default linearizes about the heated steady state
     from beam_fe import BeamModel
 
     beam = BeamModel(beam_params, section=section)
@@ -166,23 +168,92 @@ def one_mode_stability(thermal_params, beam_params, section=None, T_mean: float 
     )
 
 
+class SteadyStateError(RuntimeError):
+    """The thermal model has no steady state that Newton finds: the boom absorbs no sunlight (alpha_s S0 cos(beta)
+    = 0, the mean temperature falls to 0 K) or does not radiate (epsilon = 0, it heats without bound)."""
+
+
+#: the step of the backward-Euler residual whose zero is the steady state (C / dt is 1e-15 of C per second)
+BIG_DT = 1e15
+
+
+def check_heated(thermal_params) -> None:
+    """A steady state to linearize about needs sunlight on the boom and radiation from it: ValueError naming the
+    parameter otherwise (before any work). beta counts as grazing when cos(beta) <= 1e-15, i.e. |beta| is 90 deg
+    to double precision (cos of the double nearest pi/2 is 6.1e-17, of its neighbours a few 1e-16)."""
+    p = thermal_params
+    if not p.alpha_s * p.S0 > 0.0:
+        raise ValueError(
+            f"alpha_s S0 = {p.alpha_s!r} x {p.S0!r} W/m^2 is out of range for the stability analysis: a boom that "
+            "absorbs no sunlight has no heated steady state (both must be > 0)"
+        )
+    if not math.cos(p.beta) > 1e-15:
+        raise ValueError(
+            f"beta = {p.beta!r} rad ({math.degrees(p.beta):.6g} deg) is out of range for the stability analysis: the "
+            f"sun grazes the boom (cos(beta) = {math.cos(p.beta):.2g}), which has no heated steady state; |beta| "
+            "must be below 90 deg"
+        )
+    if not p.epsilon > 0.0:
+        raise ValueError(
+            f"epsilon = {p.epsilon!r} is out of range for the stability analysis: a boom that does not radiate has "
+            "no steady state (epsilon > 0)"
+        )
+
+
+def steady_temperature(thermal, slope_map=None, tol: float = 1e-9, max_iterations: int = 40) -> np.ndarray:
+    """T* of the steady problem K_T T + F_rad(T) = F_sol(V') (eq. (1) with dT/dt = 0): ``thermal`` (theta = 1,
+    no spin, the eclipse off) marched towards it (:func:`march_to_steady`), then Newton on its backward-Euler
+    residual with an infinite step. ``slope_map`` (Q, q0): the slopes of the coupled static boom, V' = Q T + q0,
+    with the exact Jacobian J_T + J_s Q; None: the undeformed boom (V' = 0). :class:`SteadyStateError` with the
+    iteration, the last correction and the mean temperature when Newton does not converge in
+    ``max_iterations``."""
+    march_to_steady(thermal)
+    T = thermal.T.copy()
+    zero = np.zeros(thermal.n_stations)
+    step, iteration = math.inf, 0
+    while iteration < max_iterations:
+        iteration += 1
+        sV = zero if slope_map is None else slope_map[0] @ T + slope_map[1]
+        r = thermal.residual(T, sV, BIG_DT)
+        J = thermal.jacobian_T(T, BIG_DT).toarray()
+        if slope_map is not None:
+            J = J + thermal.jacobian_slope(sV, BIG_DT).toarray() @ slope_map[0]
+        try:
+            dT = np.linalg.solve(J, r)
+        except np.linalg.LinAlgError:
+            dT = np.full_like(T, np.nan)
+        T -= dT
+        step = float(np.max(np.abs(dT)))
+        if not np.isfinite(step):
+            break
+        if step < tol:
+            return T
+    raise SteadyStateError(
+        f"no steady state of the heated boom: Newton stopped at iteration {iteration} of {max_iterations} with "
+        f"max |dT| = {step:.3g} K (tolerance {tol:g} K), mean wall temperature {float(np.mean(T)):.4g} K; a steady "
+        "state needs sunlight on the boom and radiation from it (alpha_s S0 cos(beta) > 0, epsilon > 0)"
+    )
+
+
 def steady_mean_temperature(thermal_params) -> float:
-    """Steady circumferential-mean wall temperature of the thermal FE model (uncoupled, undeformed boom), by
-    implicit steps of growing length."""
+    """Steady circumferential-mean wall temperature of the thermal FE model of the uncoupled, undeformed boom in
+    full sunlight (the eclipse off: eq. (15) linearizes about the sunlit steady state), by
+    :func:`steady_temperature`."""
     import dataclasses
 
     from thermal_fe import ThermalModel
 
-    p = dataclasses.replace(thermal_params, n_x=1, Omega=0.0, coupled=False, newton_tol=1e-8)
+    p = dataclasses.replace(thermal_params.sunlit(), n_x=1, Omega=0.0, coupled=False, theta=1.0, newton_tol=1e-8)
     m = ThermalModel(p)
-    march_to_steady(m)
+    m.T = steady_temperature(m)
     return float(np.mean(m.outputs()["T_mean"]))
 
 
 def march_to_steady(thermal) -> None:
-    """Drive a thermal model from its initial condition to the steady state of the undeformed boom (zero
+    """Drive a thermal model from its initial condition towards the steady state of the undeformed boom (zero
     slopes) by implicit steps of growing length (1 s to 1000 s, ~2.3e4 s in all, many times the
-    mean-temperature time constant of ~400 s)."""
+    mean-temperature time constant of ~400 s at the HST's temperatures): the starting point of
+    :func:`steady_temperature`'s Newton iterations."""
     z = np.zeros(thermal.n_stations)
     thermal.initialize(0.0, z, z)
     for dt in [1.0] * 20 + [10.0] * 50 + [100.0] * 50 + [1000.0] * 20:

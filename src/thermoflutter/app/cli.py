@@ -479,6 +479,7 @@ def _spin_sweep(args: argparse.Namespace, params, section) -> int:
 def cmd_stability(args: argparse.Namespace) -> int:
     from thermoflutter.analysis.stability import (
         NEUTRAL_GROWTH_PER_RADIAN,
+        SteadyStateError,
         check_mean_temperature,
         growth_verdict,
         one_mode_stability,
@@ -497,8 +498,13 @@ def cmd_stability(args: argparse.Namespace) -> int:
         _err(str(exc))
         return 2
     try:
-        if prepared.parameters.get("structure", {}).get("Omega", 0.0):
-            _err("the one-mode criterion of eq. (15) is for the non-spinning boom (structure.Omega = 0)")
+        spins = {c: prepared.parameters.get(c, {}).get("Omega", 0.0) for c in ("thermal", "structure")}
+        if any(spins.values()):
+            _err(
+                "the one-mode criterion of eq. (15) and the full linear model are for the non-spinning boom: "
+                + ", ".join(f"{c}.Omega = {w!r} rad/s" for c, w in spins.items())
+                + " (both must be 0; a spinning boom's stability: thermoflutter paper fig15, fig16, by Floquet)"
+            )
             return 2
         r = one_mode_stability(
             prepared.thermal_params(), prepared.beam_params(), prepared.beam_section(), T_mean=args.T_mean
@@ -520,6 +526,12 @@ def cmd_stability(args: argparse.Namespace) -> int:
                     "zeta_critical_full_model": on_bus.critical_damping(),
                     "clamped_zeta_critical_full_model": on_clamp.critical_damping(),
                 }
+    except SteadyStateError as exc:  # Newton found no state to linearize about: say so, no traceback
+        _err(f"stability: {exc}")
+        return 1
+    except ValueError as exc:  # a system the analyses cannot take (check_heated): bad input
+        _err(f"stability: {exc}")
+        return 2
     finally:
         prepared.close()
     d = r.as_dict()
