@@ -33,7 +33,9 @@ ZETAS_FIG15 = (2e-3, 1e-3, 5e-4)  # the paper's text
 ZETA_FIG16 = 1e-3
 MU_MAX = 1.5
 KAPPA_BETA_DEG = 0.0  # the linearization point of the paper's kappa values (module docstring)
-PAPER_KAPPA_HST = 0.0353  # stated in the paper's text (for comparison only)
+# not stated in the paper: derived from its Table 2 data at beta = 0 (reference thermal-notes section 1.4,
+# docs/theory.md), for comparison only
+DERIVED_KAPPA_HST = 0.0353
 PAPER_KAPPA_FIG16 = {"[60/-60]s": 0.0532, "[45/-45]s": 0.0964}  # stated in the paper's text (for comparison only)
 
 
@@ -185,7 +187,8 @@ def fig15(ctx: Context) -> ItemResult:
     )
     f0 = next(iter(facts.values()))
     verdict = (
-        f"reproduced: HST kappa = {kappa:.4f} (computed; the paper: {PAPER_KAPPA_HST}); the stable band starts at "
+        f"reproduced: HST kappa = {kappa:.4f} (computed; derived by hand from the paper's Table 2 data: "
+        f"{DERIVED_KAPPA_HST}); the stable band starts at "
         "eq. (15) for mu = 0, narrows as mu "
         f"grows and at mu = 1 keeps only 0 < eta < {f0['sliver_over_eq15']:.1e} x eq. (15) (zeta = "
         f"{ZETAS_FIG15[0]:g}); it closes completely at mu = omega_f / omega_1 = {f0['pinch_mu']:.6f}: unconditionally "
