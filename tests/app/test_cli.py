@@ -10,6 +10,7 @@ import shutil
 import subprocess
 import sys
 import zipfile
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -73,6 +74,59 @@ def test_validate_exit_code_is_the_number_of_problems(dist: Path, tmp_path: Path
     assert "not an FMU (not a ZIP archive)" in p.stdout and "modelDescription.xml" in p.stdout
 
 
+def _edited_ssp(src: Path, dst: Path, edits: dict[str, Callable[[bytes], bytes]]) -> Path:
+    """A copy of the archive ``src`` with members rewritten by ``edits`` (member name -> bytes -> bytes)."""
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
+        for info in zin.infolist():
+            data = zin.read(info.filename)
+            zout.writestr(info, edits.get(info.filename, lambda b: b)(data))
+    return dst
+
+
+def test_validate_counts_each_problem_of_an_ssp_once(dist: Path, tmp_path: Path) -> None:
+    """Every bad parameter value (not the first alone), an unreadable archive once (not twice), an invalid FMU
+    inside by fmpy's count (not once more as the system's error); and a run of that system is refused with the
+    component named, not a traceback."""
+    ssp = dist / "hst_coupled.ssp"
+
+    def two_bad_values(b: bytes) -> bytes:
+        text = b.decode()
+        text = text.replace('<ssv:Real value="1.734" unit="kg" />', '<ssv:Real value="-1.0" unit="kg" />')
+        return text.replace(
+            '"zeta">\n      <ssv:Real value="0.0" />', '"zeta">\n      <ssv:Real value="-3.0" />'
+        ).encode()
+
+    two = _edited_ssp(ssp, tmp_path / "two.ssp", {"resources/hst_structure.ssv": two_bad_values})
+    assert b'value="-3.0"' in zipfile.ZipFile(two).read("resources/hst_structure.ssv")
+    p = tf("validate", str(two))
+    assert p.returncode == 2, p.stdout + p.stderr
+    assert "tip_mass = -1.0 kg is out of range" in p.stdout and "zeta = -3.0 is out of range" in p.stdout
+
+    junk = tmp_path / "junk.ssp"
+    junk.write_bytes(b"not a zip")
+    p = tf("validate", str(junk))
+    assert p.returncode == 1 and "not a readable SSP archive" in p.stdout, p.stdout + p.stderr
+
+    def duplicate_name(fmu: bytes) -> bytes:
+        import io
+
+        out = io.BytesIO()
+        with zipfile.ZipFile(io.BytesIO(fmu)) as zin, zipfile.ZipFile(out, "w") as zout:
+            for info in zin.infolist():
+                data = zin.read(info.filename)
+                if info.filename == "modelDescription.xml":
+                    data = data.replace(b'name="n_phi"', b'name="n_x"', 1)
+                zout.writestr(info, data)
+        return out.getvalue()
+
+    bad_fmu = _edited_ssp(ssp, tmp_path / "bad_fmu.ssp", {"resources/thermal.fmu": duplicate_name})
+    p = tf("validate", str(bad_fmu))
+    assert p.returncode == 1 and p.stdout.count("is not unique") == 1, p.stdout + p.stderr  # one duplicate name
+    p = tf("run", str(bad_fmu), "--stop", "0.2", "--step", "0.1", "--out", str(tmp_path / "never.csv"))
+    assert p.returncode == 2 and "Traceback" not in p.stderr, p.stderr
+    assert "component 'thermal' (resources/thermal.fmu) is not a valid FMU" in p.stderr and "not unique" in p.stderr
+
+
 @pytest.mark.parametrize(
     "args, culprit",
     [
@@ -81,6 +135,8 @@ def test_validate_exit_code_is_the_number_of_problems(dist: Path, tmp_path: Path
         (["--set", "thermal.epsilon=1.3"], "epsilon"),
         (["--set", "thermal.beta=nan"], "beta"),
         (["--set", "thermal.no_such_parameter=1"], "no_such_parameter"),
+        (["--set", "structure.rotary_inertia=2"], "structure.rotary_inertia = '2' must be true or false (or 1 or 0)"),
+        (["--set", "structure.rotary_inertia=yes"], "rotary_inertia = 'yes' must be true or false (or 1 or 0)"),
         (["--set", "thermal.beta=80furlongs"], "furlongs"),
         (
             ["--set", "structure.L=3kg"],

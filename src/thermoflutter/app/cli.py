@@ -145,30 +145,42 @@ def validate_ssv_files(paths: list[Path]) -> list[str]:
 
 
 def _validate_ssp(path: Path) -> list[str]:
+    """The problems of an SSP archive, each counted once: an archive that cannot be opened is one problem; else
+    the SSD's schema, the parameter sets' files and each FMU (fmpy's validation), then, when those hold, the
+    system as a run sees it (names, connections) and every parameter value (each naming component, parameter,
+    value and valid range)."""
     import tempfile
 
     from fmpy.ssp.ssd import read_ssd
     from fmpy.validation import validate_fmu
 
-    from thermoflutter.io.system import InputError, prepare
+    from thermoflutter.io.system import InputError, assemble, parameter_problems
 
     probs: list[str] = []
-    try:
-        with tempfile.TemporaryDirectory() as tmp:
-            from cosim_master.archive import safe_extract
+    with tempfile.TemporaryDirectory() as tmp:
+        from cosim_master.archive import safe_extract
 
+        try:
             folder = safe_extract(path, tmp)  # refuses path traversal before fmpy opens the archive
+        except Exception as exc:
+            return [f"not a readable SSP archive: {exc}"]
+        try:
             read_ssd(str(path), validate=True)
-            probs += validate_ssv_files(sorted((folder / "resources").glob("*.ssv")))
-            for fmu in sorted((folder / "resources").glob("*.fmu")):
-                probs += [f"{fmu.name}: {m}" for m in validate_fmu(str(fmu))]
-    except Exception as exc:
-        probs.append(f"SSD schema validation failed: {exc}")
+        except Exception as exc:
+            probs.append(f"SSD schema validation failed: {exc}")
+        probs += validate_ssv_files(sorted((folder / "resources").glob("*.ssv")))
+        for fmu in sorted((folder / "resources").glob("*.fmu")):
+            probs += [f"{fmu.name}: {m}" for m in validate_fmu(str(fmu))]
+    if probs:
+        return probs  # the system cannot be read as a run reads it: its problems would be these again
     try:
-        prepare(path).close()
+        prepared = assemble(path)
     except InputError as exc:
-        probs.append(str(exc))
-    return probs
+        return [str(exc)]
+    try:
+        return parameter_problems(prepared)
+    finally:
+        prepared.close()
 
 
 # ------------------------------------------------------------------------------------------------- run

@@ -119,6 +119,19 @@ def _fmu_build_config(fmu: Path) -> dict[str, Any]:
 def prepare(ssp_path: str | Path, sets: list[str] | None = None, origin: str = "--set") -> PreparedSystem:
     """Open the SSP, merge ``component.parameter=value`` overrides, validate everything. ``origin`` is how the
     errors name the overrides: ``--set`` (the command line) or ``parameters`` (:func:`thermoflutter.simulate`)."""
+    prepared = assemble(ssp_path, sets, origin)
+    try:
+        validate(prepared)
+    except InputError:
+        prepared.close()
+        raise
+    return prepared
+
+
+def assemble(ssp_path: str | Path, sets: list[str] | None = None, origin: str = "--set") -> PreparedSystem:
+    """:func:`prepare` without the solvers' parameter validation: the archive opened, its components' model
+    descriptions read, the overrides merged and the names checked (:class:`InputError` at the first problem of
+    these); the parameter values are then checked by :func:`validate` or listed by :func:`parameter_problems`."""
     try:
         opened = open_ssp(ssp_path)
     except FileNotFoundError as exc:
@@ -128,6 +141,15 @@ def prepare(ssp_path: str | Path, sets: list[str] | None = None, origin: str = "
         if Path(ssp_path).suffix.lower() == ".fmu":
             msg += " (an FMU is one component: give the .ssp system that holds it, such as dist/hst_coupled.ssp)"
         raise InputError(msg) from None
+    try:
+        return _assemble_opened(opened, ssp_path, sets, origin)
+    except BaseException:
+        opened.close()
+        raise
+
+
+def _assemble_opened(opened: OpenedSSP, ssp_path: str | Path, sets: list[str] | None, origin: str) -> PreparedSystem:
+    """:func:`assemble` after the archive is open."""
     model_names: dict[str, str] = {}
     build_config: dict[str, dict[str, Any]] = {}
     variables: dict[str, dict[str, Any]] = {}
@@ -138,7 +160,14 @@ def prepare(ssp_path: str | Path, sets: list[str] | None = None, origin: str = "
                 f"{ssp_path}: component {name!r} refers to {opened.system.components[name].source!r}, "
                 "which is not in the archive"
             )
-        md = read_model_description(str(fmu))
+        try:
+            md = read_model_description(str(fmu))
+        except Exception as exc:  # fmpy's ValidationError (its problems), a damaged archive or XML
+            problems = getattr(exc, "problems", None)
+            detail = "; ".join(str(p) for p in problems) if problems else f"{type(exc).__name__}: {exc}"
+            raise InputError(
+                f"{ssp_path}: component {name!r} ({opened.system.components[name].source}) is not a valid FMU: {detail}"
+            ) from None
         model_names[name] = md.modelName
         build_config[name] = _fmu_build_config(fmu)
         variables[name] = {v.name: v for v in md.modelVariables}
@@ -176,9 +205,7 @@ def prepare(ssp_path: str | Path, sets: list[str] | None = None, origin: str = "
                     f"{ssp_path}: connection {c.src}.{c.src_var} -> {c.dst}.{c.dst_var}: "
                     f"component {comp!r} has no variable {var!r}"
                 )
-    prepared = PreparedSystem(opened, params, model_names, build_config, variables)
-    validate(prepared)
-    return prepared
+    return PreparedSystem(opened, params, model_names, build_config, variables)
 
 
 def _named(item: str, origin: str) -> str:
@@ -212,6 +239,8 @@ def _parse_set(item: str, variables: dict[str, dict[str, Any]], origin: str = "-
     try:
         value = parse_value(raw, f"{comp}.{pname}", getattr(var, "unit", None) or "1")
     except ValueError as exc:
+        if var.type == "Boolean":
+            raise InputError(f"{origin}: {comp}.{pname} = {raw!r} must be true or false (or 1 or 0)") from None
         raise InputError(f"{origin}: {exc}") from None
     if var.type == "Integer":
         if isinstance(value, bool) or not float(value).is_integer():
@@ -219,6 +248,8 @@ def _parse_set(item: str, variables: dict[str, dict[str, Any]], origin: str = "-
         value = int(value)
     elif var.type == "Boolean":
         if not isinstance(value, bool):
+            if value not in (0, 1):
+                raise InputError(f"{origin}: {comp}.{pname} = {raw!r} must be true or false (or 1 or 0)")
             value = bool(value)
     elif isinstance(value, bool):
         raise InputError(f"{origin}: {comp}.{pname} = {raw!r} must be a number")
@@ -226,19 +257,52 @@ def _parse_set(item: str, variables: dict[str, dict[str, Any]], origin: str = "-
 
 
 def validate(prepared: PreparedSystem) -> None:
-    """Run the solvers' own parameter validation (names parameter, value and valid range)."""
+    """Run the solvers' own parameter validation (names parameter, value and valid range): an
+    :class:`InputError` with the first problem of :func:`parameter_problems`."""
+    problems = parameter_problems(prepared, first_only=True)
+    if problems:
+        raise InputError(problems[0])
+
+
+def parameter_problems(prepared: PreparedSystem, first_only: bool = False) -> list[str]:
+    """Every parameter problem of the system (each naming the component, the parameter, its value and the valid
+    range), component by component in declaration order: each declared value on its own, then, where those are
+    valid, the checks across values (the eclipse window, the section coefficients). ``first_only``: stop at
+    the first."""
+    problems: list[str] = []
     for comp, model in prepared.model_names.items():
+        if model in THERMAL_MODELS:
+            params: Any = prepared.thermal_params
+        elif model in STRUCTURE_MODELS:
+            params = prepared.beam_params
+        elif model in BUS_MODELS:
+            params = prepared.bus_params
+        else:
+            problems += [
+                f"component {comp!r}: {comp}.{pname} = {value!r} is not finite"
+                for pname, value in prepared.parameters.get(comp, {}).items()
+                if isinstance(value, float) and not math.isfinite(value)
+            ]
+            if first_only and problems:
+                return problems[:1]
+            continue
         try:
-            if model in THERMAL_MODELS:
-                prepared.thermal_params(comp).validate()
-            elif model in STRUCTURE_MODELS:
-                prepared.beam_params(comp).validate()
-                prepared.beam_section(comp)
-            elif model in BUS_MODELS:
-                prepared.bus_params(comp).validate()
-            else:
-                for pname, value in prepared.parameters.get(comp, {}).items():
-                    if isinstance(value, float) and not math.isfinite(value):
-                        raise InputError(f"{comp}.{pname} = {value!r} is not finite")
+            values = params(comp)
+            each = []
+            for declared in values.schema():
+                try:
+                    declared.check(getattr(values, declared.name))
+                except (ParameterError, TypeError, ValueError) as exc:
+                    each.append(f"component {comp!r}: {exc}")
+                    if first_only:
+                        return [*problems, *each][:1]
+            problems += each
+            if not each:
+                values.validate()
+                if model in STRUCTURE_MODELS:
+                    prepared.beam_section(comp)
         except (ParameterError, TypeError, ValueError) as exc:
-            raise InputError(f"component {comp!r}: {exc}") from None
+            problems.append(f"component {comp!r}: {exc}")
+        if first_only and problems:
+            return problems[:1]
+    return problems
