@@ -137,6 +137,7 @@ def test_validate_counts_each_problem_of_an_ssp_once(dist: Path, tmp_path: Path)
         (["--set", "thermal.no_such_parameter=1"], "no_such_parameter"),
         (["--set", "structure.rotary_inertia=2"], "structure.rotary_inertia = '2' must be true or false (or 1 or 0)"),
         (["--set", "structure.rotary_inertia=yes"], "rotary_inertia = 'yes' must be true or false (or 1 or 0)"),
+        (["--log-steps", "/proc/steps.csv"], "cannot write the step log /proc/steps.csv"),
         (["--set", "thermal.beta=80furlongs"], "furlongs"),
         (
             ["--set", "structure.L=3kg"],
@@ -173,6 +174,12 @@ def test_bad_input_is_rejected_before_work_with_the_culprit_named(
     assert p.returncode == 2, p.stdout + p.stderr
     assert culprit in p.stderr and "Traceback" not in p.stderr
     assert not out.exists()
+
+
+def test_plot_without_a_results_csv_is_refused(dist: Path) -> None:
+    """--plot draws from the results CSV: without --out it used to draw nothing and say nothing."""
+    p = tf("run", str(dist / "hst_coupled.ssp"), "--stop", "1", "--step", "0.1", "--plot")
+    assert p.returncode == 2 and "--plot draws the plots from the results CSV: give --out" in p.stderr, p.stderr
 
 
 def test_a_unit_of_the_right_dimension_is_converted_to_si(dist: Path) -> None:

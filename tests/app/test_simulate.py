@@ -182,6 +182,35 @@ def test_the_api_names_a_bad_parameter_as_it_was_given(dist: Path, parameters: d
     assert str(err.value).startswith(message) and "--set" not in str(err.value)
 
 
+def test_an_output_that_cannot_be_created_is_refused_before_any_work(
+    dist: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A results CSV or log that cannot be created (no such folder to make, a directory) is an InputError
+    naming the file before any FMU is loaded (it used to fail after setup and the first step, saying that the
+    0 rows so far were in a file that did not exist); a writable one that the check created is removed again,
+    and one that existed is left as it was."""
+    from thermoflutter.app import runner
+
+    def no_fmu(*args: object, **kwargs: object) -> None:
+        pytest.fail("an FMU was loaded before the outputs were checked")
+
+    monkeypatch.setattr(runner, "FmpyComponent", no_fmu)
+    for observer, message in (
+        (CsvWriter("/proc/no/such.csv"), "cannot write the results CSV /proc/no/such.csv: "),
+        (IterationLog(tmp_path), f"cannot write the iteration log {tmp_path}: it is a directory"),
+        (StepLog("/proc/steps.csv"), "cannot write the step log /proc/steps.csv: "),
+    ):
+        with pytest.raises(InputError, match=message):
+            simulate(dist / "hst_coupled.ssp", 1.0, 0.1, observers=[observer])
+    fresh = tmp_path / "fresh" / "run.csv"
+    CsvWriter(fresh).check_writable()
+    assert not fresh.exists() and fresh.parent.is_dir()
+    kept = tmp_path / "kept.csv"
+    kept.write_bytes(b"a,b\r\n")
+    CsvWriter(kept).check_writable()
+    assert kept.read_bytes() == b"a,b\r\n"
+
+
 def test_an_output_that_cannot_be_written_fails_the_run_and_every_observer_is_closed(dist: Path) -> None:
     """A full disk (/dev/full) or an observer failing in its rows or at close ends the run as failed with the
     error and the rows so far; every other observer is still closed (each keeps its rows)."""

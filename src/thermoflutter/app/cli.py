@@ -202,6 +202,9 @@ def cmd_run(args: argparse.Namespace) -> int:
         integrator_order=args.integrator_order,
         settings=coupling_settings(args),
     )
+    if args.plot and not args.out:
+        _err("--plot draws the plots from the results CSV: give --out FILE.csv as well")
+        return 2
     try:
         opts.validate()
         prepared = prepare(args.ssp, args.set)

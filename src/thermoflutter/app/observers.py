@@ -272,6 +272,26 @@ class _CsvLog(RunObserver):
         self._lock = threading.Lock()
         self._failure: Exception | None = None  # a background write that failed, raised in the run's thread
 
+    #: what the file is, in the error of :meth:`check_writable`
+    WHAT = "the log"
+
+    def check_writable(self) -> None:
+        """The preflight before a run does any work: ``ValueError`` naming the file and why
+        when it cannot be created or written (its folder made as the first row would make it; a file this check
+        created is removed again)."""
+        existed = self.path.exists()
+        try:
+            if self.path.is_dir():
+                raise IsADirectoryError(21, "it is a directory")
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            with open(self.path, "ab"):
+                pass
+        except OSError as exc:
+            raise ValueError(f"cannot write {self.WHAT} {self.path}: {exc.strerror or exc}") from None
+        finally:
+            if not existed and self.path.is_file():
+                self.path.unlink()
+
     def _open(self, header: list[str], lineterminator: str = "\r\n") -> Any:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._file = open(self.path, "wb", buffering=0)
@@ -355,6 +375,8 @@ class CsvWriter(_CsvLog):
     (:func:`thermoflutter.io.csv_text.rows_text`, 4–6 times faster than ``repr`` row by row): at least every
     :data:`FLUSH_INTERVAL_S`, and whenever the block is full."""
 
+    WHAT = "the results CSV"
+
     def __init__(self, path: Path | str) -> None:
         super().__init__(path)
         self.rows = 0
@@ -392,6 +414,8 @@ class IterationLog(_CsvLog):
     """One row per coupling pass: step, time, h, attempt (the rejected tries, sub-steps and step-doubling parts
     of a step, each numbered from pass 1), pass, converged (the last pass of an attempt that converged), pass
     wall time and the relative fixed-point residual of every fed-back field."""
+
+    WHAT = "the iteration log"
 
     def __init__(self, path: Path | str) -> None:
         super().__init__(path)
@@ -441,6 +465,8 @@ class StepLog(_CsvLog):
     """One row per macro step: step, time, h, passes, converged, sub-steps, rejected attempts, error estimate,
     IQN-ILS columns (used, deleted), final residual, wall time, each component's doStep time and the sizes of
     the sub-steps."""
+
+    WHAT = "the step log"
 
     def __init__(self, path: Path | str) -> None:
         super().__init__(path)

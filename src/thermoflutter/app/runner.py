@@ -258,6 +258,13 @@ def run(prepared: PreparedSystem, opts: RunOptions, observers: Sequence[RunObser
     The summary has a ``timing`` table (where the time went); ``results_csv`` names the first
     :class:`CsvWriter`."""
     opts.validate()
+    for observer in observers:  # an output that cannot be written is found before the FMUs are loaded
+        check = getattr(observer, "check_writable", None)
+        if check is not None:
+            try:
+                check()
+            except ValueError as exc:
+                raise InputError(str(exc)) from None
     check_order(prepared, opts)
     check_inner_tolerance(prepared, opts)
     settings = opts.settings
