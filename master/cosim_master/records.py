@@ -45,7 +45,10 @@ class StepRecord:
 
 
 class CouplingError(RuntimeError):
-    """The coupling iterations did not converge (or a component failed) in a macro step."""
+    """The coupling iterations did not converge (or a component failed) in a macro step: ``time`` the end of the
+    step tried [s], ``step`` its number (from 1), ``iterations`` the passes of the last attempt, ``residuals``
+    the relative fixed-point residuals of the passes made (one dict per pass), ``component``/``variable`` the
+    culprit where one is known."""
 
     def __init__(
         self,
@@ -56,12 +59,16 @@ class CouplingError(RuntimeError):
         residuals: list[dict[str, float]] | None = None,
         component: str | None = None,
         variable: str | None = None,
+        segments: list[tuple[int, bool]] | None = None,
     ) -> None:
         super().__init__(message)
         self.time = time
         self.step = step
         self.iterations = iterations
         self.residuals = residuals or []
+        # (passes, converged) of each attempt whose passes are in ``residuals`` (a step cut's tries), as
+        # StepRecord.segments; empty: one attempt
+        self.segments = segments or []
         self.component = component  # the component (and variable) at fault, where one is known
         self.variable = variable
 

@@ -180,9 +180,10 @@ class TimeControl:
                         t + hk,
                         memory.step_index + 1,
                         0,
-                        [],
+                        residuals,
                         getattr(exc, "component", None),
                         getattr(exc, "variable", None),
+                        segments,
                     ) from exc
                 continue
             checkpoint.free()

@@ -260,6 +260,35 @@ def test_a_failed_run_raises_with_what_it_computed(dist: Path) -> None:
     assert not again.ok and np.array_equal(again.values, r.values)
 
 
+def test_the_step_that_fails_is_in_the_logs_with_its_passes(dist: Path, tmp_path: Path) -> None:
+    """The passes of a step that does not converge are the ones a user needs: they go to the iteration log
+    (converged 0) and the step to the step log, also when the first step fails (no log was written at all), and
+    a step cut's every failed try is there as its own attempt."""
+    it, st = tmp_path / "it.csv", tmp_path / "st.csv"
+    with pytest.raises(SimulationError, match="coupling did not converge at t = 100 s"):
+        simulate(
+            dist / "strong_coupling.ssp", 100.0, 50.0, acceleration="aitken", max_iterations=22,
+            observers=[IterationLog(it), StepLog(st)],
+        )  # fmt: skip
+    header, rows = _csv(it)
+    assert header[:6] == ["step", "time [s]", "h [s]", "attempt", "iteration", "converged"]
+    failed = rows[rows[:, 0] == 2]
+    assert len(failed) == 22 and list(failed[:, 4]) == list(range(1, 23)) and not failed[:, 5].any()
+    assert failed[0, 1] == 100.0 and failed[0, 2] == 50.0 and rows[rows[:, 0] == 1][-1, 5] == 1
+    steps = st.read_text().splitlines()
+    assert len(steps) == 3 and steps[2].startswith("2,100.0,50.0,22,0,")
+
+    it2, st2 = tmp_path / "it2.csv", tmp_path / "st2.csv"
+    with pytest.raises(SimulationError, match="step cut failed at t = 0 s"):
+        simulate(
+            dist / "strong_coupling.ssp", 100.0, 50.0, acceleration="aitken", max_iterations=3, step_cut=True,
+            min_step=10.0, observers=[IterationLog(it2), StepLog(st2)],
+        )  # fmt: skip
+    _, rows = _csv(it2)
+    assert list(rows[:, 3]) == [1, 1, 1, 2, 2, 2, 3, 3, 3] and not rows[:, 5].any()  # h, h/2, h/5: 3 passes each
+    assert len(st2.read_text().splitlines()) == 2
+
+
 def test_the_array_recorder_grows_past_its_capacity() -> None:
     rec = ArrayRecorder(capacity=2)
     rec.start(RunStart([("a", "x"), ("b", "y")], ["time [s]", "a.x [m]", "b.y [m]"], ["m", "m"], None))

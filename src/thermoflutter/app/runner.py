@@ -502,22 +502,42 @@ def _run_cosim(
         steppers = [o for o in observers if type(o).step is not RunObserver.step]
         last_times = dict(co.timers.do_step)  # doStep times so far, for the per-step times of the step log
         done = 0
+        t_accepted = opts.start
+
+        def to_steppers(rec: StepRecord) -> None:
+            nonlocal last_times
+            now = co.timers.do_step
+            times = {c: now.get(c, 0.0) - last_times.get(c, 0.0) for c in comps}
+            for o in steppers:
+                o.step(rec, times)
+            last_times = dict(now)
 
         def on_step(t: float, rec: StepRecord) -> None:
-            nonlocal last_times, done
+            nonlocal done, t_accepted
             if steppers:
-                now = co.timers.do_step
-                times = {c: now.get(c, 0.0) - last_times.get(c, 0.0) for c in comps}
-                for o in steppers:
-                    o.step(rec, times)
-                last_times = dict(now)
+                to_steppers(rec)
+            t_accepted = t
             if not rec.converged and co.options.iterative:
                 stats["nonconverged"] += 1
             stats["rejected"] += len(rec.attempts)
             done += 1
             record(t, sample(), done, rec.iterations, last=co.reached(opts.stop))
 
-        co.run(opts.start, opts.stop, opts.step, on_step=on_step)
+        try:
+            co.run(opts.start, opts.stop, opts.step, on_step=on_step)
+        except CouplingError as exc:
+            if steppers:  # the step that failed goes to the logs too (converged 0), with the passes it made
+                failed = StepRecord(
+                    exc.step - 1,
+                    exc.time,
+                    exc.time - t_accepted,
+                    exc.iterations or len(exc.residuals),
+                    False,
+                    list(exc.residuals),
+                    segments=list(exc.segments),
+                )
+                to_steppers(failed)
+            raise
     finally:
         if co is not None:
             parts = {label: sum(c.setup_times[part] for c in comps.values()) for part, label in SETUP_PARTS.items()}
