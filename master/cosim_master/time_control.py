@@ -50,11 +50,12 @@ def cut_divisor(n: int) -> int:
 
 
 def _attempt_list(attempts: list[tuple[float, str]], width: int = 160) -> str:
-    """'h = ... s: reason' for every failed attempt; all but the last reason shortened to ``width`` characters."""
+    """'h = ... s: reason' for every failed attempt; all but the last reason shortened to about ``width``
+    characters by cutting out their middle (the start says what failed, the end its last residual)."""
     parts = []
     for i, (h, why) in enumerate(attempts):
         if i < len(attempts) - 1 and len(why) > width:
-            why = why[: width - 3] + "..."
+            why = why[: width // 2 - 3] + " ... " + why[-(width // 2 - 2) :]
         parts.append(f"h = {h:g} s: {why}")
     return "; ".join(parts)
 

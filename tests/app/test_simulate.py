@@ -265,11 +265,18 @@ def test_the_step_that_fails_is_in_the_logs_with_its_passes(dist: Path, tmp_path
     (converged 0) and the step to the step log, also when the first step fails (no log was written at all), and
     a step cut's every failed try is there as its own attempt."""
     it, st = tmp_path / "it.csv", tmp_path / "st.csv"
-    with pytest.raises(SimulationError, match="coupling did not converge at t = 100 s"):
+    with pytest.raises(SimulationError, match="coupling did not converge at t = 100 s") as err:
         simulate(
             dist / "strong_coupling.ssp", 100.0, 50.0, acceleration="aitken", max_iterations=22,
             observers=[IterationLog(it), StepLog(st)],
         )  # fmt: skip
+    # and on the error, for a script: where (the end of the step tried), the passes and their residuals
+    e = err.value
+    assert (e.time, e.step, e.iterations, len(e.residuals)) == (100.0, 2, 22, 22)
+    assert type(e.__cause__).__name__ == "CouplingError" and e.residuals[-1]["structure->thermal"] > 1e-8
+    failure = e.result.summary["failure"]
+    assert (failure["time_s"], failure["step"], failure["iterations"]) == (100.0, 2, 22)
+    assert failure["last_residuals"] == e.residuals[-1]
     header, rows = _csv(it)
     assert header[:6] == ["step", "time [s]", "h [s]", "attempt", "iteration", "converged"]
     failed = rows[rows[:, 0] == 2]

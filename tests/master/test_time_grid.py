@@ -243,3 +243,17 @@ def test_an_adaptive_run_ends_exactly_at_the_stop_time(estimate: str) -> None:
     recs = co.run(0.0, 5.3, 1e-3)
     assert co.t == 5.3 and recs[-1].time == 5.3
     assert len({r.h for r in recs}) > 3  # the steps did vary
+
+
+def test_a_step_cut_failure_keeps_each_attempts_last_residual() -> None:
+    """The attempts of a failed step cut are listed with their reasons, the earlier ones shortened by cutting
+    out their middle: what failed (the start) and the last pass's residual (the end) both stay."""
+    from cosim_master.time_control import _attempt_list
+
+    history = "; ".join(f"pass {k}: structure->thermal {1.0 / k:.3e}" for k in range(1, 12))
+    why = f"coupling did not converge at t = 50 s (step 1, h = 50 s) within 11 iterations; residual history: {history}"
+    text = _attempt_list([(50.0, why), (25.0, "the last reason, whole")])
+    first = text.split("; h = 25 s: ")[0]
+    assert first.startswith("h = 50 s: coupling did not converge at t = 50 s") and " ... " in first
+    assert first.endswith("pass 11: structure->thermal 9.091e-02") and len(first) <= len("h = 50 s: ") + 160
+    assert text.endswith("h = 25 s: the last reason, whole")

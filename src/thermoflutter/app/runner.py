@@ -145,6 +145,7 @@ class RunResult:
     ok: bool
     error: str = ""
     columns: list[str] = field(default_factory=list)
+    cause: BaseException | None = None  # the exception that ended a failed run (a CouplingError: where, how)
 
 
 def recorded_variables(prepared: PreparedSystem, mode: str) -> list[tuple[str, str]]:
@@ -301,6 +302,7 @@ def run(prepared: PreparedSystem, opts: RunOptions, observers: Sequence[RunObser
     bar = progress_bar(total=None if settings.adaptive else n_steps, unit="step", enabled=opts.progress, min_total=200)
     t_wall = time.perf_counter()
     error = ""
+    cause: BaseException | None = None
     interrupt = {"requested": False}
     quarter = max(1, n_steps // 4)
     marks = {1, 1 + quarter, n_steps - quarter, n_steps} if not settings.adaptive and n_steps >= 8 else set()
@@ -338,11 +340,11 @@ def run(prepared: PreparedSystem, opts: RunOptions, observers: Sequence[RunObser
     except InputError:
         raise  # bad input found while setting up: exit code 2, nothing was computed
     except (CouplingError, StepRejected, FmuError, RuntimeError, ValueError) as exc:
-        error = str(exc)
-    except KeyboardInterrupt:
-        error = "interrupted (Ctrl-C)"
+        error, cause = str(exc), exc
+    except KeyboardInterrupt as exc:
+        error, cause = "interrupted (Ctrl-C)", exc
     except OSError as exc:  # an output file that cannot be written (a full disk): the run stops, says so
-        error = str(exc)
+        error, cause = str(exc), exc
     finally:
         bar.close()
         for o in started:  # every one, also after one fails: each keeps its rows
@@ -392,7 +394,16 @@ def run(prepared: PreparedSystem, opts: RunOptions, observers: Sequence[RunObser
             f"run stopped at t = {stats['t']:g} s after {steps} of {n_steps} macro steps: {error}; "
             f"the {stats['rows']} rows computed so far are in " + (str(csv_out.path) if csv_out else "the result")
         )
-    return RunResult(summary, not error, error, columns)
+        if isinstance(cause, CouplingError):  # where and how, for a script (the message says it for a reader)
+            summary["failure"] = {
+                "time_s": cause.time,
+                "step": cause.step,
+                "iterations": cause.iterations,
+                "last_residuals": dict(cause.residuals[-1]) if cause.residuals else {},
+                "component": cause.component,
+                "variable": cause.variable,
+            }
+    return RunResult(summary, not error, error, columns, cause)
 
 
 @contextmanager

@@ -30,11 +30,18 @@ __all__ = ["SimulationError", "SimulationResult", "simulate"]
 
 
 class SimulationError(RuntimeError):
-    """A run that did not complete; ``result`` holds what it computed up to the failure."""
+    """A run that did not complete; ``result`` holds what it computed up to the failure. Where the coupling
+    failed (``__cause__`` a :class:`cosim_master.CouplingError`): ``time`` the end of the step tried [s],
+    ``step`` its number (from 1), ``iterations`` its passes and ``residuals`` their relative fixed-point
+    residuals (one dict per pass, field -> value); None otherwise (``__cause__`` says what ended the run)."""
 
-    def __init__(self, message: str, result: SimulationResult) -> None:
+    def __init__(self, message: str, result: SimulationResult, cause: BaseException | None = None) -> None:
         super().__init__(message)
         self.result = result
+        self.time: float | None = getattr(cause, "time", None)
+        self.step: int | None = getattr(cause, "step", None)
+        self.iterations: int | None = getattr(cause, "iterations", None)
+        self.residuals: list[dict[str, float]] | None = getattr(cause, "residuals", None)
 
 
 @dataclass
@@ -166,5 +173,5 @@ def simulate(
         outcome.error,
     )
     if not outcome.ok and raise_on_failure:
-        raise SimulationError(outcome.summary.get("message", outcome.error), result)
+        raise SimulationError(outcome.summary.get("message", outcome.error), result, outcome.cause) from outcome.cause
     return result
