@@ -342,3 +342,18 @@ def test_min_step_is_checked_after_its_type_and_only_for_step_cuts() -> None:
     with pytest.raises(InputError, match="min_step"):  # a string: the options' own message, not a TypeError
         RunOptions(stop=1.0, step=0.1, settings=CouplingOptions(step_cut=True, min_step="0.001")).validate()
     RunOptions(stop=1.0, step=0.1, settings=CouplingOptions(adaptive=True, min_step=0.2)).validate()  # allowed
+
+
+def test_steps_accepted_without_convergence_are_reported_once(dist: Path) -> None:
+    """on_nonconvergence='warn': one RuntimeWarning for the run with the count and the first step's time (the
+    master's warning of each step used to reach the user, one per step), and the summary says both."""
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        r = simulate(dist / "strong_coupling.ssp", 500.0, 50.0, max_iterations=3, on_nonconvergence="warn")
+    runtime = [w for w in caught if issubclass(w.category, RuntimeWarning)]
+    assert r.summary["nonconverged_steps"] == 10 and r.summary["first_nonconverged_time_s"] == 50.0
+    assert len(runtime) == 1, [str(w.message) for w in runtime]
+    assert "10 macro step(s) accepted without coupling convergence" in str(runtime[0].message)
+    assert "the first ending at t = 50 s" in str(runtime[0].message)

@@ -264,7 +264,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         if s.get("nonconverged_steps"):
             print(
                 f"thermoflutter: warning: {s['nonconverged_steps']} macro step(s) accepted without coupling "
-                "convergence (--accept-nonconverged)",
+                f"convergence (--accept-nonconverged), the first ending at t = {s['first_nonconverged_time_s']:g} s",
                 file=sys.stderr,
             )
         if s.get("timing"):

@@ -10,6 +10,7 @@ import signal
 import sys
 import threading
 import time
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
@@ -293,6 +294,7 @@ def run(prepared: PreparedSystem, opts: RunOptions, observers: Sequence[RunObser
         "t": opts.start,
         "steps": 0,
         "nonconverged": 0,
+        "nonconverged_first_t": None,  # the end of the first step accepted without convergence
         "rejected": 0,
         "timing": {},
         "marks": {},  # wall clock at the quarter marks
@@ -381,6 +383,7 @@ def run(prepared: PreparedSystem, opts: RunOptions, observers: Sequence[RunObser
         "iterations_max": stats["iterations_max"],
         "rejected_attempts": stats["rejected"],
         "nonconverged_steps": stats["nonconverged"],
+        "first_nonconverged_time_s": stats["nonconverged_first_t"],
         "ms_per_step_first_last_quarter": _quarters(stats["marks"], marks, quarter),
         "tip_deflection_peak_m": stats["peak"],
         "tip_W_peak_m": stats["peak_W"],
@@ -530,12 +533,18 @@ def _run_cosim(
             t_accepted = t
             if not rec.converged and co.options.iterative:
                 stats["nonconverged"] += 1
+                if stats["nonconverged_first_t"] is None:
+                    stats["nonconverged_first_t"] = t
             stats["rejected"] += len(rec.attempts)
             done += 1
             record(t, sample(), done, rec.iterations, last=co.reached(opts.stop))
 
         try:
-            co.run(opts.start, opts.stop, opts.step, on_step=on_step)
+            with warnings.catch_warnings():
+                # the master warns of each step accepted without convergence (on_nonconvergence="warn"); the
+                # run counts them and says so once, with the first (thousands of lines in a long run, before)
+                warnings.filterwarnings("ignore", message="coupling did not converge", category=RuntimeWarning)
+                co.run(opts.start, opts.stop, opts.step, on_step=on_step)
         except CouplingError as exc:
             if steppers:  # the step that failed goes to the logs too (converged 0), with the passes it made
                 failed = StepRecord(

@@ -14,6 +14,7 @@ the iteration and step logs): the numbers are the same, bit for bit.
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -172,6 +173,13 @@ def simulate(
         outcome.ok,
         outcome.error,
     )
+    if outcome.summary.get("nonconverged_steps"):  # once for the run, not once per step
+        warnings.warn(
+            f"{outcome.summary['nonconverged_steps']} macro step(s) accepted without coupling convergence "
+            f"(on_nonconvergence='warn'), the first ending at t = {outcome.summary['first_nonconverged_time_s']:g} s",
+            RuntimeWarning,
+            stacklevel=2,
+        )
     if not outcome.ok and raise_on_failure:
         raise SimulationError(outcome.summary.get("message", outcome.error), result, outcome.cause) from outcome.cause
     return result
