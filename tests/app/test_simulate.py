@@ -357,3 +357,14 @@ def test_steps_accepted_without_convergence_are_reported_once(dist: Path) -> Non
     assert len(runtime) == 1, [str(w.message) for w in runtime]
     assert "10 macro step(s) accepted without coupling convergence" in str(runtime[0].message)
     assert "the first ending at t = 50 s" in str(runtime[0].message)
+
+
+def test_a_deflection_beyond_the_small_deflection_model_is_a_warning(dist: Path) -> None:
+    """A run whose tip deflection exceeds 0.1 L completes but says that the linear beam does not describe it:
+    the explicit Jacobi coupling of the strongly coupled case at 50 s steps reaches about 3 L (it diverges; the
+    iterated coupling stays near 0.1 L), while the HST boom's 5 cm on 5.9 m says nothing."""
+    with pytest.warns(RuntimeWarning, match=r"is \d+(\.\d+)? L \(L = 20 m.*explicit coupling that diverged"):
+        r = simulate(dist / "strong_coupling.ssp", 2000.0, 50.0, explicit=True, coupling="jacobi")
+    assert r.ok and r.summary["tip_deflection_peak_m"] > 1.0 * 20.0 and len(r.summary["warnings"]) == 1
+    hst = simulate(dist / "hst_coupled.ssp", 10.0, 0.1, parameters={"thermal.beta": "80deg"})
+    assert hst.summary["warnings"] == [] and 0 < hst.summary["tip_deflection_peak_m"] < 0.1 * 5.91

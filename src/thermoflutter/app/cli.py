@@ -261,6 +261,8 @@ def cmd_run(args: argparse.Namespace) -> int:
                 f"{s['step_s']:g} s steps: the last step was {s['last_step_s']:.6g} s",
                 file=sys.stderr,
             )
+        for warning in s.get("warnings", []):
+            print(f"thermoflutter: warning: {warning}", file=sys.stderr)
         if s.get("nonconverged_steps"):
             print(
                 f"thermoflutter: warning: {s['nonconverged_steps']} macro step(s) accepted without coupling "

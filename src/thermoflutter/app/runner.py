@@ -24,7 +24,7 @@ from cosim_master.fmpy_component import SETUP_PARTS, FmpyComponent, FmuError
 from cosim_master.timegrid import grid_step
 from thermoflutter.app.extras import progress_bar
 from thermoflutter.app.observers import CsvWriter, RunObserver, RunStart
-from thermoflutter.io.system import InputError, PreparedSystem
+from thermoflutter.io.system import STRUCTURE_MODELS, InputError, PreparedSystem
 
 COUPLINGS = ("gauss-seidel", "jacobi", "monolithic")
 #: what a run records: the default outputs, or every output of every component
@@ -147,6 +147,37 @@ class RunResult:
     error: str = ""
     columns: list[str] = field(default_factory=list)
     cause: BaseException | None = None  # the exception that ended a failed run (a CouplingError: where, how)
+
+
+#: the tip deflection, as a fraction of the boom's length, beyond which the linear (small-deflection) beam
+#: model of the structural FMU is no longer a description of the boom: at V = 0.1 L a cantilever's tip slope is
+#: about 0.15 rad, where the neglected rotation terms reach a per cent
+SMALL_DEFLECTION_LIMIT = 0.1
+
+
+def model_validity_warnings(prepared: PreparedSystem, peak_V: float, peak_W: float, explicit: bool) -> list[str]:
+    """What the run's results say about the models' validity: a peak tip deflection beyond
+    :data:`SMALL_DEFLECTION_LIMIT` of the boom's length, where the linear beam no longer describes the boom
+    (loads outside its range, or a coupling that diverged: ``explicit`` adds that hint)."""
+    out = []
+    for comp, model in prepared.model_names.items():
+        if model not in STRUCTURE_MODELS:
+            continue
+        length = float(prepared.beam_params(comp).L)
+        peak = max(peak_V, peak_W)
+        if math.isfinite(peak) and peak > SMALL_DEFLECTION_LIMIT * length:
+            hint = (
+                "; an explicit coupling that diverged does this: compare with --coupling gauss-seidel or a shorter "
+                "--step"
+                if explicit
+                else ""
+            )
+            out.append(
+                f"the peak tip deflection {peak:.4g} m is {peak / length:.3g} L (L = {length:g} m, the boom's "
+                f"length): beyond {SMALL_DEFLECTION_LIMIT:g} L the small-deflection beam model does not describe "
+                f"the boom{hint}"
+            )
+    return out
 
 
 def recorded_variables(prepared: PreparedSystem, mode: str) -> list[tuple[str, str]]:
@@ -391,6 +422,9 @@ def run(prepared: PreparedSystem, opts: RunOptions, observers: Sequence[RunObser
         "rows_written": stats["rows"],
         "timing": stats["timing"],
     }
+    summary["warnings"] = model_validity_warnings(
+        prepared, stats["peak"], stats["peak_W"], opts.explicit and opts.coupling != "monolithic"
+    )
     if error:
         summary["error"] = error
         summary["message"] = (

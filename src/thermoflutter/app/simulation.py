@@ -173,6 +173,8 @@ def simulate(
         outcome.ok,
         outcome.error,
     )
+    for warning in outcome.summary.get("warnings", []):
+        warnings.warn(warning, RuntimeWarning, stacklevel=2)
     if outcome.summary.get("nonconverged_steps"):  # once for the run, not once per step
         warnings.warn(
             f"{outcome.summary['nonconverged_steps']} macro step(s) accepted without coupling convergence "
