@@ -23,9 +23,9 @@ def test_criterion_sweep_with_a_failing_point(dist: Path, tmp_path: Path) -> Non
             "sweep",
             str(dist / "hst_coupled.ssp"),
             "--grid",
-            "thermal.beta=40deg:80deg:2",
+            "thermal.beta=50deg:90deg:3",
             "--grid",
-            "structure.zeta=1e-4,1e-3,-1",
+            "structure.zeta=1e-4,1e-3",
             "--out",
             str(out),
             "--plot",
@@ -39,7 +39,8 @@ def test_criterion_sweep_with_a_failing_point(dist: Path, tmp_path: Path) -> Non
     assert p.returncode == 0, p.stderr[-2000:]
     s = json.loads(p.stdout)
     assert s["points"] == 6 and s["failed"] == 2
-    assert all("zeta = -1" in f["status"] for f in s["failures"])
+    # beta = 90 deg is a valid parameter value, but the sun grazes the boom: no steady state to linearize about
+    assert all("the sun grazes the boom" in f["status"] for f in s["failures"])
     rows = list(csv.DictReader(open(out)))
     assert len(rows) == 6
     ok = [r for r in rows if r["status"] == "ok"]
@@ -148,6 +149,14 @@ def test_killing_a_worker_mid_sweep_loses_no_finished_point(dist: Path, tmp_path
         (["--workers", "-1"], "workers = -1 is out of range: an integer >= 0"),
         (["--mode", "cosim", "--step", "-1", "--workers", "0"], "step = -1.0 s is out of range"),
         (["--mode", "cosim", "--stop", "inf", "--workers", "0"], "stop time must be finite"),
+        # every point's values are checked before any point runs (only the first was, before)
+        (
+            ["--grid", "structure.zeta=1e-4,-1,2"],
+            "2 of 3 grid points are invalid: point 2 (thermal.beta=80deg, structure.zeta=-1): component "
+            "'structure': zeta = -1.0 is out of range",
+        ),
+        (["--grid", "structure.zeta=0:1e-3:2.5"], "count = '2.5' must be an integer >= 1"),
+        (["--grid", "structure.L=5:6m:2"], "one end of the range has a unit ('m') and the other none"),
     ],
 )
 def test_bad_sweep_options_are_refused_before_any_point(

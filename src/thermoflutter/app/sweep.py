@@ -49,11 +49,19 @@ def parse_grid(spec: str) -> tuple[str, list[str]]:
             raise InputError(f"--grid {spec!r}: a range is start:stop:count")
         try:
             (a, unit_a), (b, unit_b) = split_unit(parts[0], key), split_unit(parts[1], key)
-            n = int(parts[2])
         except ValueError as exc:
             raise InputError(f"--grid {spec!r}: {exc}") from None
+        try:
+            n = int(parts[2])
+        except ValueError:
+            raise InputError(f"--grid {spec!r}: count = {parts[2]!r} must be an integer >= 1") from None
         if n < 1:
-            raise InputError(f"--grid {spec!r}: count = {n} must be >= 1")
+            raise InputError(f"--grid {spec!r}: count = {n} must be an integer >= 1")
+        if bool(unit_a) != bool(unit_b):  # 10deg:80 would read 80 in the parameter's SI unit (rad)
+            raise InputError(
+                f"--grid {spec!r}: one end of the range has a unit ({unit_a or unit_b!r}) and the other none: give "
+                "both ends a unit, or neither (the parameter's SI unit)"
+            )
         if unit_a == unit_b:  # the points keep the unit, checked against the parameter's like any --set value
             return key, [repr(float(x)) + unit_a for x in np.linspace(a, b, n)]
         try:  # two different units: both endpoints in SI base units
@@ -67,6 +75,32 @@ def parse_grid(spec: str) -> tuple[str, list[str]]:
 def grid_points(grids: list[str]) -> list[dict[str, str]]:
     axes = [parse_grid(g) for g in grids]
     return [dict(zip([k for k, _ in axes], combo, strict=True)) for combo in itertools.product(*[v for _, v in axes])]
+
+
+def grid_values_si_checked(ssp: str, base_sets: list[str], points: list[dict[str, str]]) -> dict[str, float]:
+    """Every grid point's parameters checked before any work (names, units, ranges: an :class:`InputError`
+    listing the points that are invalid, at most five of them shown), then the first point's values in SI
+    (:func:`grid_values_si`)."""
+    from thermoflutter.io.system import assemble, parameter_problems, validate
+
+    base = assemble(ssp, list(base_sets))
+    try:
+        validate(base)
+        bad = []
+        for i, point in enumerate(points, start=1):
+            sets = [f"{k}={v}" for k, v in point.items()]
+            try:
+                problems = parameter_problems(base.with_sets(sets), first_only=True)
+            except InputError as exc:
+                problems = [str(exc)]
+            if problems:
+                bad.append(f"point {i} ({', '.join(sets)}): {problems[0]}")
+        if bad:
+            shown = "; ".join(bad[:5]) + (f"; and {len(bad) - 5} more" if len(bad) > 5 else "")
+            raise InputError(f"{len(bad)} of {len(points)} grid points are invalid: {shown}")
+        return grid_values_si(base.with_sets([f"{k}={v}" for k, v in points[0].items()]), points[0])
+    finally:
+        base.close()
 
 
 def grid_values_si(prepared: Any, point: dict[str, str]) -> dict[str, float]:
@@ -172,13 +206,7 @@ def run_sweep(
     points = grid_points(grids)
     if not points:
         raise InputError("the grid is empty: give at least one --grid")
-    from thermoflutter.io.system import prepare  # validate the first point before starting workers
-
-    first = prepare(ssp, list(base_sets) + [f"{k}={v}" for k, v in points[0].items()])
-    try:
-        si_fields = list(grid_values_si(first, points[0]))
-    finally:
-        first.close()
+    si_fields = list(grid_values_si_checked(ssp, base_sets, points))
     require_extra("sweep", "dask", "threadpoolctl")
 
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -81,6 +81,13 @@ class PreparedSystem:
         """The name of the spacecraft bus component (ThermoflutterBus), or None."""
         return next((c for c, m in self.model_names.items() if m in BUS_MODELS), None)
 
+    def with_sets(self, sets: list[str], origin: str = "--set") -> PreparedSystem:
+        """This system with more overrides (names and values parsed, not yet validated: :func:`validate`),
+        sharing its opened archive (close this one, not the copy)."""
+        params = {k: dict(v) for k, v in self.parameters.items()}
+        _apply_sets(params, sets, self.variables, origin)
+        return PreparedSystem(self.ssp, params, self.model_names, self.build_config, self.variables)
+
     def close(self) -> None:
         self.ssp.close()
 
@@ -179,19 +186,7 @@ def _assemble_opened(opened: OpenedSSP, ssp_path: str | Path, sets: list[str] | 
                     f"{ssp_path}: the parameter set of {comp!r} names {pname!r}, "
                     f"which is not a parameter of {model_names[comp]}"
                 )
-    for item in sets or []:
-        key = item.split("=", 1)[0].strip()
-        if "=" in item and "." not in key:
-            # NAME=value without a component: every component that has the parameter (e.g. Omega)
-            owners = [c for c, v in variables.items() if key in v and v[key].causality == "parameter"]
-            if not owners:
-                raise InputError(f"{_named(item, origin)}: no component has a parameter {key!r}")
-            for comp in owners:
-                _, pname, value = _parse_set(f"{comp}.{item}", variables, origin)
-                params.setdefault(comp, {})[pname] = value
-            continue
-        comp, pname, value = _parse_set(item, variables, origin)
-        params.setdefault(comp, {})[pname] = value
+    _apply_sets(params, sets or [], variables, origin)
     # connections must name existing variables
     for c in opened.system.connections:
         for comp, var in ((c.src, c.src_var), (c.dst, c.dst_var)):
@@ -206,6 +201,26 @@ def _assemble_opened(opened: OpenedSSP, ssp_path: str | Path, sets: list[str] | 
                     f"component {comp!r} has no variable {var!r}"
                 )
     return PreparedSystem(opened, params, model_names, build_config, variables)
+
+
+def _apply_sets(
+    params: dict[str, dict[str, Any]], sets: list[str], variables: dict[str, dict[str, Any]], origin: str
+) -> None:
+    """Merge ``component.parameter=value`` overrides into ``params`` (``parameter=value``: every component that
+    has it), each parsed against its variable (:class:`InputError` at the first bad one)."""
+    for item in sets:
+        key = item.split("=", 1)[0].strip()
+        if "=" in item and "." not in key:
+            # NAME=value without a component: every component that has the parameter (e.g. Omega)
+            owners = [c for c, v in variables.items() if key in v and v[key].causality == "parameter"]
+            if not owners:
+                raise InputError(f"{_named(item, origin)}: no component has a parameter {key!r}")
+            for comp in owners:
+                _, pname, value = _parse_set(f"{comp}.{item}", variables, origin)
+                params.setdefault(comp, {})[pname] = value
+            continue
+        comp, pname, value = _parse_set(item, variables, origin)
+        params.setdefault(comp, {})[pname] = value
 
 
 def _named(item: str, origin: str) -> str:
