@@ -227,6 +227,25 @@ def test_full_model_growth_rate_agrees_with_the_one_mode_estimate() -> None:
     assert full.frequency_rad_s == pytest.approx(one.omega1_rad_s, rel=1e-3)
 
 
+def test_the_full_model_names_the_plane_of_its_mode_and_gives_the_lateral_one() -> None:
+    """At beta = -80 deg (eta < 0: the heating damps the lateral mode) the least stable mode near omega_1 is the
+    transverse one, which the heating does not feed: its rate is the structural damping alone, -zeta omega_1
+    (to the eigensolver's round-off on this 1e-3 real part); the lateral mode, the one eq. (15) describes, is
+    reported beside it and agrees with the one-mode cubic as at +80 deg (2 %). At +80 deg the least stable
+    mode is the lateral one."""
+    from thermoflutter.analysis.linear_stability import linear_stability
+
+    zeta = 1e-3
+    down = linear_stability(ThermalParams(beta=math.radians(-80)), BeamParams(zeta=zeta))
+    assert down.plane == "transverse"
+    assert down.growth_rate_1_s == pytest.approx(-zeta * down.frequency_rad_s, rel=1e-6)
+    one = one_mode_stability(ThermalParams(beta=math.radians(-80)), BeamParams(zeta=zeta), T_mean=down.T_mean_K)
+    assert one.growth_rate_one_mode_1_s < down.growth_rate_1_s
+    assert down.lateral_eigenvalue.real == pytest.approx(one.growth_rate_one_mode_1_s, rel=0.02)
+    up = linear_stability(ThermalParams(beta=math.radians(80)), BeamParams(zeta=zeta))
+    assert up.plane == "lateral" and up.lateral_eigenvalue == up.eigenvalue
+
+
 def test_full_model_boundary_is_at_the_one_mode_critical_damping() -> None:
     from thermoflutter.analysis.linear_stability import linear_stability
 

@@ -22,6 +22,9 @@ import scipy.sparse.linalg as spla
 
 from thermoflutter.analysis.stability import BIG_DT, check_heated, steady_temperature
 
+#: the boom's two bending planes and the tip displacement of each (beam_fe: V lateral, W transverse)
+PLANES = {"lateral": "V", "transverse": "W"}
+
 
 @dataclasses.dataclass
 class LinearStability:
@@ -31,6 +34,11 @@ class LinearStability:
     T_mean_K: float
     tip_V_m: float
     eigenvalues: np.ndarray
+    # the bending plane of the least stable mode near omega_1 (that of ``eigenvalue``): "lateral" (V, the plane
+    # of the solar heating's slope feedback, eq. (15)'s mode) or "transverse" (W, no feedback: -zeta omega)
+    plane: str = "lateral"
+    # the least stable lateral mode near omega_1, the one eq. (15) describes (``eigenvalue`` when it is lateral)
+    lateral_eigenvalue: complex | None = None
 
     def as_dict(self) -> dict:
         return {
@@ -38,6 +46,8 @@ class LinearStability:
             "frequency_rad_s": self.frequency_rad_s,
             "T_mean_K": self.T_mean_K,
             "steady_tip_V_m": self.tip_V_m,
+            "plane": self.plane,
+            "lateral_growth_rate_1_s": None if self.lateral_eigenvalue is None else self.lateral_eigenvalue.real,
         }
 
 
@@ -126,6 +136,10 @@ class LinearModel:
         self.omega_ref = omega_ref
         self.T_mean = float(np.mean(T))
         self.tip = float(beam.tip["tip_V"] @ u)
+        # the tip's motion in each plane per modal coordinate: which plane an eigenvector bends in
+        n_beam = beam.tip["tip_V"].size
+        self._tip_per_mode = {plane: beam.tip[f"tip_{c}"] @ phi[:n_beam] for plane, c in PLANES.items()}
+        self._n_T, self._m = nT, m
 
     def _damping_at(self, zeta: float) -> np.ndarray:
         """The projected damping at another zeta: the part without modal damping (the controller's Kd with a bus)
@@ -181,10 +195,29 @@ class LinearModel:
         lam = np.linalg.eigvals(A)
         w = self.omega_ref
         near = lam[np.abs(np.abs(lam.imag) - w) < 0.05 * w]
-        k = int(np.argmax(near.real))
+        order = np.argsort(-near.real, kind="stable")
+        top = complex(near[order[0]])
+        plane = self._plane(A, top)
+        lateral = top if plane == "lateral" else None
+        for j in order[1:]:
+            if lateral is not None:
+                break
+            if self._plane(A, complex(near[j])) == "lateral":
+                lateral = complex(near[j])
         return LinearStability(
-            complex(near[k]), float(near[k].real), float(abs(near[k].imag)), self.T_mean, self.tip, lam
+            top, top.real, abs(top.imag), self.T_mean, self.tip, lam, plane=plane, lateral_eigenvalue=lateral
         )
+
+    def _plane(self, A: np.ndarray, eigenvalue: complex) -> str:
+        """The bending plane of the eigenvector of ``eigenvalue`` (one step of inverse iteration, which gives
+        the eigenvector's direction to round-off for a simple eigenvalue): the plane whose tip motion is the
+        larger."""
+        n = A.shape[0]
+        shift = eigenvalue + 1e-9 * abs(eigenvalue) * (1 + 1j)  # off the eigenvalue by far less than its neighbours
+        v = np.linalg.solve(A - shift * np.eye(n), np.ones(n))
+        q = v[self._n_T : self._n_T + self._m]
+        amplitude = {plane: abs(row @ q) for plane, row in self._tip_per_mode.items()}
+        return max(amplitude, key=amplitude.get)
 
 
 def critical_modal_damping(thermal_params, beam_params, section=None, bus_params=None) -> float:

@@ -558,7 +558,12 @@ def cmd_stability(args: argparse.Namespace) -> int:
             full_model_frequency_rad_s=full.frequency_rad_s,
             full_model_T_mean_K=full.T_mean_K,
             full_model_verdict=growth_verdict(full.growth_rate_1_s, full.frequency_rad_s),
+            # which mode that is: the lateral (V) one of eq. (15), or the transverse (W), which the heating does
+            # not feed (then the lateral mode's own rate, the one to compare with the one-mode estimate)
+            full_model_plane=full.plane,
         )
+        if full.plane != "lateral" and full.lateral_eigenvalue is not None:
+            d["full_model_lateral_growth_rate_1_s"] = full.lateral_eigenvalue.real
         d["full_model_stable"] = d["full_model_verdict"] == "stable"  # strictly, as the one-mode "stable"
     if bus is not None:
         d["bus"] = dataclasses.asdict(bus)  # the one-mode criterion above is the clamped boom's
@@ -591,9 +596,16 @@ def cmd_stability(args: argparse.Namespace) -> int:
         if full is None:
             print(f"  -> {one_mode}")
         else:
+            lateral = d.get("full_model_lateral_growth_rate_1_s")
+            mode = (
+                f" (the transverse mode, which the heating does not feed; the lateral mode of eq. (15): {lateral:.4g}"
+                " 1/s)"
+                if lateral is not None
+                else ""
+            )
             print(
                 f"  -> full linear model {said(d['full_model_verdict'])}: growth rate {full.growth_rate_1_s:.4g} 1/s "
-                f"at {full.frequency_rad_s:.4g} rad/s; {one_mode}"
+                f"at {full.frequency_rad_s:.4g} rad/s{mode}; {one_mode}"
             )
             print(
                 f"neutral: a growth rate within {NEUTRAL_GROWTH_PER_RADIAN:g} of the frequency, or on the "

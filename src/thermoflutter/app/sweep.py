@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import csv
 import itertools
+import math
 import time
 from pathlib import Path
 from typing import Any
@@ -33,6 +34,8 @@ RESULT_FIELDS = {
         "growth_rate_one_mode_1_s",
         "growth_rate_1_s",
         "full_model_verdict",
+        "full_model_plane",
+        "full_model_lateral_growth_rate_1_s",
     ],
     "cosim": ["growth_rate_measured_1_s", "tip_deflection_peak_m", "iterations_per_step", "setup_s", "steps_s"],
 }
@@ -146,6 +149,10 @@ def evaluate_point(
                     growth_rate_one_mode_1_s=one.growth_rate_one_mode_1_s,
                     growth_rate_1_s=full.growth_rate_1_s,
                     full_model_verdict=growth_verdict(full.growth_rate_1_s, full.frequency_rad_s),
+                    full_model_plane=full.plane,  # growth_rate_1_s is this plane's mode; the lateral one's:
+                    full_model_lateral_growth_rate_1_s=full.lateral_eigenvalue.real
+                    if full.lateral_eigenvalue is not None
+                    else math.nan,
                 )
             else:
                 row.update(_cosim_growth(prepared, stop, step))
