@@ -368,3 +368,20 @@ def test_a_deflection_beyond_the_small_deflection_model_is_a_warning(dist: Path)
     assert r.ok and r.summary["tip_deflection_peak_m"] > 1.0 * 20.0 and len(r.summary["warnings"]) == 1
     hst = simulate(dist / "hst_coupled.ssp", 10.0, 0.1, parameters={"thermal.beta": "80deg"})
     assert hst.summary["warnings"] == [] and 0 < hst.summary["tip_deflection_peak_m"] < 0.1 * 5.91
+
+
+def test_a_results_csv_given_to_a_second_run_holds_and_counts_that_run(dist: Path, tmp_path: Path) -> None:
+    """A CsvWriter reused for a second simulate() writes the second run's rows and counts them from 0 (it kept
+    counting: 10 counted with 4 rows in the file)."""
+    w = CsvWriter(tmp_path / "r.csv")
+    simulate(dist / "hst_coupled.ssp", 0.5, 0.1, observers=[w])
+    simulate(dist / "hst_coupled.ssp", 0.3, 0.1, observers=[w])
+    _, rows = _csv(tmp_path / "r.csv")
+    assert w.rows == len(rows) == 4 and list(rows[:, 0]) == [0.0, 0.1, 0.2, 0.3]
+
+
+def test_an_out_of_range_override_is_named_as_it_was_given(dist: Path) -> None:
+    """The range check runs on SI values; the error also quotes the override as typed (100deg, not only its
+    1.745 rad)."""
+    with pytest.raises(InputError, match=r"beta = 1\.745\d* rad is out of range.*\(given as '100deg'\)$"):
+        simulate(dist / "hst_coupled.ssp", 1.0, 0.1, parameters={"thermal.beta": "100deg"})

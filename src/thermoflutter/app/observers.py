@@ -384,9 +384,11 @@ class CsvWriter(_CsvLog):
         self._pending = 0  # rows of the block not yet in the file
 
     def start(self, run: RunStart) -> None:
+        """A new file for a run (a writer given to a second run writes that run's rows, counted from 0)."""
         with self._lock:
             self._block = np.empty((max(16, BLOCK_VALUES // len(run.columns)), len(run.columns)))
             self._pending = 0
+            self.rows = 0
         self._open(run.columns, lineterminator="\n")
 
     def sample(self, t: float, values: np.ndarray) -> None:

@@ -38,6 +38,8 @@ class PreparedSystem:
     model_names: dict[str, str]
     build_config: dict[str, dict[str, Any]]
     variables: dict[str, dict[str, Any]] = field(default_factory=dict)  # comp -> name -> fmpy variable
+    # (comp, name) -> the override's text as given (--set thermal.beta=100deg: "100deg"), for the errors
+    given: dict[tuple[str, str], str] = field(default_factory=dict)
 
     @property
     def system(self):
@@ -85,8 +87,9 @@ class PreparedSystem:
         """This system with more overrides (names and values parsed, not yet validated: :func:`validate`),
         sharing its opened archive (close this one, not the copy)."""
         params = {k: dict(v) for k, v in self.parameters.items()}
-        _apply_sets(params, sets, self.variables, origin)
-        return PreparedSystem(self.ssp, params, self.model_names, self.build_config, self.variables)
+        given = dict(self.given)
+        _apply_sets(params, sets, self.variables, origin, given)
+        return PreparedSystem(self.ssp, params, self.model_names, self.build_config, self.variables, given)
 
     def close(self) -> None:
         self.ssp.close()
@@ -186,7 +189,8 @@ def _assemble_opened(opened: OpenedSSP, ssp_path: str | Path, sets: list[str] | 
                     f"{ssp_path}: the parameter set of {comp!r} names {pname!r}, "
                     f"which is not a parameter of {model_names[comp]}"
                 )
-    _apply_sets(params, sets or [], variables, origin)
+    given: dict[tuple[str, str], str] = {}
+    _apply_sets(params, sets or [], variables, origin, given)
     # connections must name existing variables
     for c in opened.system.connections:
         for comp, var in ((c.src, c.src_var), (c.dst, c.dst_var)):
@@ -200,16 +204,26 @@ def _assemble_opened(opened: OpenedSSP, ssp_path: str | Path, sets: list[str] | 
                     f"{ssp_path}: connection {c.src}.{c.src_var} -> {c.dst}.{c.dst_var}: "
                     f"component {comp!r} has no variable {var!r}"
                 )
-    return PreparedSystem(opened, params, model_names, build_config, variables)
+    return PreparedSystem(opened, params, model_names, build_config, variables, given)
 
 
 def _apply_sets(
-    params: dict[str, dict[str, Any]], sets: list[str], variables: dict[str, dict[str, Any]], origin: str
+    params: dict[str, dict[str, Any]],
+    sets: list[str],
+    variables: dict[str, dict[str, Any]],
+    origin: str,
+    given: dict[tuple[str, str], str] | None = None,
 ) -> None:
     """Merge ``component.parameter=value`` overrides into ``params`` (``parameter=value``: every component that
-    has it), each parsed against its variable (:class:`InputError` at the first bad one)."""
+    has it), each parsed against its variable (:class:`InputError` at the first bad one); ``given`` collects
+    each override's text."""
     for item in sets:
         key = item.split("=", 1)[0].strip()
+        if given is not None and "=" in item:
+            raw = item.split("=", 1)[1].strip()
+            names = [key] if "." in key else [f"{c}.{key}" for c, v in variables.items() if key in v]
+            for name in names:
+                given[tuple(name.split(".", 1))] = raw  # type: ignore[index]
         if "=" in item and "." not in key:
             # NAME=value without a component: every component that has the parameter (e.g. Omega)
             owners = [c for c, v in variables.items() if key in v and v[key].causality == "parameter"]
@@ -308,7 +322,8 @@ def parameter_problems(prepared: PreparedSystem, first_only: bool = False) -> li
                 try:
                     declared.check(getattr(values, declared.name))
                 except (ParameterError, TypeError, ValueError) as exc:
-                    each.append(f"component {comp!r}: {exc}")
+                    raw = prepared.given.get((comp, declared.name))
+                    each.append(f"component {comp!r}: {exc}" + (f" (given as {raw!r})" if raw else ""))
                     if first_only:
                         return [*problems, *each][:1]
             problems += each
