@@ -14,6 +14,7 @@ $TF run dist/hst_coupled.ssp --stop "$STOP" --step 0.1 --set thermal.beta=80deg 
 $TF run dist/hst_uncoupled.ssp --stop "$STOP" --step 0.1 --set thermal.beta=80deg --set structure.zeta=0 \
     --out results/hst_uncoupled.csv --plot
 .venv/bin/python -m thermoflutter.app.compare results/hst_coupled.csv results/hst_uncoupled.csv \
+    --title 'HST boom, $\beta = 80^\circ$, $\zeta = 0$: coupled vs uncoupled (cf. Ko & Kim Fig. 7)' \
     --out results/hst_coupled_vs_uncoupled.png
 
 # Ko & Kim Fig. 9: graphite-epoxy booms [30/-30]s and [45/-45]s, beta = 0, zeta = 0

@@ -43,3 +43,38 @@ def test_measured_growth_rate_refuses_a_record_too_short_for_its_period() -> Non
     t = np.arange(0.0, 50.0, 0.1)
     with pytest.raises(ValueError, match="fewer than 6 periods"):
         measured_growth_rate(t, np.sin(2 * np.pi * t / 16.0) + 1e-3 * t)
+
+
+def test_the_compare_command_refuses_what_it_cannot_compare(tmp_path) -> None:  # noqa: ANN001
+    """Missing files, a CSV without structure.tip_V, one label: a usage error naming the file or option (they
+    were tracebacks); the default title names the two runs, not the HST case of the demo."""
+    import subprocess
+    import sys
+
+    import numpy as np
+
+    def cli(*args: str) -> subprocess.CompletedProcess:
+        cmd = [sys.executable, "-m", "thermoflutter.app.compare", *args, "--out", str(tmp_path / "c.png")]
+        return subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+
+    good = tmp_path / "good.csv"
+    t = np.arange(0.0, 200.0, 0.1)
+    rows = "\n".join(f"{float(x)!r},{float(1e-3 * np.sin(2 * np.pi * x / 5.27))!r}" for x in t)
+    good.write_text("time [s],structure.tip_V [m]\n" + rows + "\n")
+    other = tmp_path / "other.csv"
+    other.write_text("time [s],thermal.T_max [K]\n0.0,290.0\n0.1,290.1\n")
+    for args, message in (
+        ((str(tmp_path / "missing.csv"), str(good)), "missing.csv: no such file"),
+        ((str(good), str(other)), "other.csv: not a results CSV with a structure.tip_V column"),
+        ((str(good), str(good), "--labels", "a"), "--labels 'a': two different labels"),
+    ):
+        p = cli(*args)
+        assert p.returncode == 2 and message in p.stderr and "Traceback" not in p.stderr, p.stderr
+    p = cli(str(good), str(good), "--labels", "one,two")
+    assert p.returncode == 0, p.stderr
+    import re
+
+    # 1 mm of amplitude, to the 1 % of a moving mean whose window is a whole number of samples (as above)
+    amplitude = re.search(r"one: oscillation amplitude about the quasi-static path ([\d.]+) cm", p.stdout)
+    assert amplitude and float(amplitude.group(1)) == pytest.approx(0.1, rel=1e-2)
+    assert (tmp_path / "c.png").stat().st_size > 1000

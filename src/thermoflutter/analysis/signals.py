@@ -4,6 +4,8 @@ one place for these measures (the comparison plots, the sweeps, the tests and th
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -37,6 +39,12 @@ def oscillation_amplitude(t: np.ndarray, v: np.ndarray, t0: float, t1: float, pe
     [t0, t1]; points closer than half a window to either end of the record are left out."""
     t_osc, dev = oscillation_about_mean(t, v, period)
     dev = dev[(t_osc >= t0) & (t_osc <= t1)]
+    if dev.size == 0:
+        raise ValueError(
+            f"no samples of the oscillation in [{t0:g}, {t1:g}] s: the record {t[0]:g}-{t[-1]:g} s with a "
+            f"{period:g} s window keeps only {t_osc[0] if t_osc.size else math.nan:g}-"
+            f"{t_osc[-1] if t_osc.size else math.nan:g} s"
+        )
     return 0.5 * float(dev.max() - dev.min())
 
 

@@ -25,24 +25,43 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument(
         "--title",
-        default=r"HST boom, $\beta = 80^\circ$, $\zeta = 0$: coupled vs uncoupled (cf. Ko & Kim Fig. 7)",
-        help="figure title (matplotlib mathtext allowed)",
+        default=None,
+        help="figure title (matplotlib mathtext allowed; default: the two labels and the files' names)",
     )
     args = p.parse_args(argv)
-    labels = args.labels.split(",")
+    labels = [x.strip() for x in args.labels.split(",")]
+    if len(labels) != 2 or not all(labels) or labels[0] == labels[1]:
+        p.error(f"--labels {args.labels!r}: two different labels, separated by a comma")
     runs = {labels[0]: Path(args.coupled), labels[1]: Path(args.uncoupled)}
-    records = {label: read_csv(path) for label, path in runs.items()}
+    records = {}
+    for label, path in runs.items():
+        try:
+            records[label] = read_csv(path)
+        except FileNotFoundError:
+            p.error(f"{path}: no such file")
+        except (ValueError, IndexError) as exc:
+            p.error(f"{path}: not a results CSV ({exc})")
+        head, data = records[label]
+        if column(head, data, "structure.tip_V") is None or len(data) < 2:
+            p.error(f"{path}: not a results CSV with a structure.tip_V column and two rows or more")
+    title = args.title or (
+        f"{labels[0]} ({runs[labels[0]].name}) vs {labels[1]} ({runs[labels[1]].name}): tip deflection"
+    )
     periods = {}
     for label, (head, data) in records.items():
         t, v = data[:, 0], column(head, data, "structure.tip_V")
         periods[label] = args.period or dominant_period(t, v)
-    plot_comparison(runs, Path(args.out), args.title, periods=periods)
+    plot_comparison(runs, Path(args.out), title, periods=periods)
     for label, (head, data) in records.items():
         t, v = data[:, 0], column(head, data, "structure.tip_V")
         if t[-1] > 150:
-            a1 = oscillation_amplitude(t, v, 120, 150, periods[label])
-            a2 = oscillation_amplitude(t, v, t[-1] - 40, t[-1], periods[label])
             name = label.replace("$", "")  # a legend label's mathtext, as text
+            try:
+                a1 = oscillation_amplitude(t, v, 120, 150, periods[label])
+                a2 = oscillation_amplitude(t, v, t[-1] - 40, t[-1], periods[label])
+            except ValueError as exc:
+                print(f"{name}: no oscillation amplitude: {exc}")
+                continue
             print(
                 f"{name}: oscillation amplitude about the quasi-static path {a1 * 100:.4f} cm (120-150 s), "
                 f"{a2 * 100:.4f} cm (the last 40 s); period {periods[label]:.3f} s"
