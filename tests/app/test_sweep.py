@@ -42,7 +42,9 @@ def test_criterion_sweep_with_a_failing_point(dist: Path, tmp_path: Path) -> Non
     # beta = 90 deg is a valid parameter value, but the sun grazes the boom: no steady state to linearize about
     assert all("the sun grazes the boom" in f["status"] for f in s["failures"])
     rows = list(csv.DictReader(open(out)))
-    assert len(rows) == 6
+    assert len(rows) == 6 and sorted(int(r["point"]) for r in rows) == [1, 2, 3, 4, 5, 6]  # the grid order
+    first = next(r for r in rows if r["point"] == "1")
+    assert (first["thermal.beta"], first["structure.zeta"]) == ("50.0deg", "1e-4")
     ok = [r for r in rows if r["status"] == "ok"]
     # zeta = 1e-4 flutters at both angles, 1e-3 is stable (eq. (15); the full model agrees in sign)
     for r in ok:

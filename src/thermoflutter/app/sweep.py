@@ -217,7 +217,8 @@ def run_sweep(
     require_extra("sweep", "dask", "threadpoolctl")
 
     out.parent.mkdir(parents=True, exist_ok=True)
-    fields = list(points[0]) + si_fields + RESULT_FIELDS[mode] + ["status", "wall_time_s"]
+    # "point": the grid order (1, 2, ...): rows are written as points complete, which on a cluster is any order
+    fields = ["point", *points[0], *si_fields, *RESULT_FIELDS[mode], "status", "wall_time_s"]
     if workers == 0 and not scheduler:
         # one BLAS thread, like the Dask workers (distributed sets OMP/OPENBLAS/MKL_NUM_THREADS = 1), so that
         # the dense LAPACK calls sum in the same order and the serial run equals the parallel one to the bit
@@ -237,12 +238,13 @@ def run_sweep(
     results = []
     try:
         futures = [client.submit(evaluate_point, ssp, base_sets, p, mode, stop, step, pure=False) for p in points]
+        number = {fut.key: i for i, fut in enumerate(futures, start=1)}
         bar = progress_bar(total=len(futures), unit="point", enabled=progress)
         with open(out, "w", newline="") as f:
             writer = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
             writer.writeheader()
             for fut in as_completed(futures):
-                row = fut.result()
+                row = {"point": number[fut.key], **fut.result()}
                 results.append(row)
                 writer.writerow(row)
                 f.flush()
@@ -263,8 +265,8 @@ def _serial(ssp, base_sets, points, mode, stop, step, progress, out, fields) -> 
     with open(out, "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
         writer.writeheader()
-        for p in progress_bar(points, total=len(points), unit="point", enabled=progress):
-            row = evaluate_point(ssp, base_sets, p, mode, stop, step)
+        for i, p in enumerate(progress_bar(points, total=len(points), unit="point", enabled=progress), start=1):
+            row = {"point": i, **evaluate_point(ssp, base_sets, p, mode, stop, step)}
             results.append(row)
             writer.writerow(row)
             f.flush()
