@@ -119,6 +119,17 @@ def test_validate_counts_each_problem_of_an_ssp_once(dist: Path, tmp_path: Path)
                 zout.writestr(info, data)
         return out.getvalue()
 
+    # a damaged parameter file or embedded FMU: one problem each, not a traceback
+    damaged = _edited_ssp(
+        ssp,
+        tmp_path / "damaged.ssp",
+        {"resources/hst_structure.ssv": lambda b: b"<?xml ", "resources/thermal.fmu": lambda b: b"not a zip"},
+    )
+    p = tf("validate", str(damaged))
+    assert p.returncode == 2 and "Traceback" not in p.stderr, p.stdout + p.stderr
+    assert "hst_structure.ssv: not an XML document" in p.stdout
+    assert "thermal.fmu: not an FMU (not a ZIP archive): resources/thermal.fmu" in p.stdout
+
     bad_fmu = _edited_ssp(ssp, tmp_path / "bad_fmu.ssp", {"resources/thermal.fmu": duplicate_name})
     p = tf("validate", str(bad_fmu))
     assert p.returncode == 1 and p.stdout.count("is not unique") == 1, p.stdout + p.stderr  # one duplicate name

@@ -139,7 +139,12 @@ def validate_ssv_files(paths: list[Path]) -> list[str]:
     probs = []
     parser = etree.XMLParser(resolve_entities=False, no_network=True)
     for p in paths:
-        if not schema.validate(etree.parse(str(p), parser)):
+        try:
+            document = etree.parse(str(p), parser)
+        except etree.XMLSyntaxError as exc:  # a damaged file is a problem of its own, not a traceback
+            probs.append(f"{p.name}: not an XML document: {exc}")
+            continue
+        if not schema.validate(document):
             probs.append(f"{p.name}: {schema.error_log.last_error}")
     return probs
 
@@ -164,13 +169,16 @@ def _validate_ssp(path: Path) -> list[str]:
             folder = safe_extract(path, tmp)  # refuses path traversal before fmpy opens the archive
         except Exception as exc:
             return [f"not a readable SSP archive: {exc}"]
-        try:
-            read_ssd(str(path), validate=True)
-        except Exception as exc:
-            probs.append(f"SSD schema validation failed: {exc}")
         probs += validate_ssv_files(sorted((folder / "resources").glob("*.ssv")))
+        if not probs:  # fmpy reads the parameter files with the SSD: a damaged one would be counted again
+            try:
+                read_ssd(str(path), validate=True)
+            except Exception as exc:
+                probs.append(f"SSD schema validation failed: {exc}")
         for fmu in sorted((folder / "resources").glob("*.fmu")):
-            probs += [f"{fmu.name}: {m}" for m in validate_fmu(str(fmu))]
+            probs += [
+                f"{fmu.name}: {m.replace(str(fmu), f'resources/{fmu.name}')}" for m in _validate_fmu(fmu, validate_fmu)
+            ]
     if probs:
         return probs  # the system cannot be read as a run reads it: its problems would be these again
     try:
@@ -562,7 +570,7 @@ def cmd_stability(args: argparse.Namespace) -> int:
             # not feed (then the lateral mode's own rate, the one to compare with the one-mode estimate)
             full_model_plane=full.plane,
         )
-        if full.plane != "lateral" and full.lateral_eigenvalue is not None:
+        if full.plane == "transverse" and full.lateral_eigenvalue is not None:
             d["full_model_lateral_growth_rate_1_s"] = full.lateral_eigenvalue.real
         d["full_model_stable"] = d["full_model_verdict"] == "stable"  # strictly, as the one-mode "stable"
     if bus is not None:
