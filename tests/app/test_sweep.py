@@ -173,6 +173,18 @@ def test_bad_sweep_options_are_refused_before_any_point(
     assert not out.exists()
 
 
+def test_the_grid_is_checked_point_by_point_with_the_base_settings(dist: Path, tmp_path: Path) -> None:
+    """Each point is checked with the base --set values and its own grid values together: a base value that only
+    the grid makes valid (an eclipse start before the grid's eclipse ends) is not refused on its own; a bare 0
+    at one end of a range takes the other end's unit."""
+    from thermoflutter.app.sweep import grid_values_si_checked, parse_grid
+
+    points = [{"thermal.eclipse_end": "200", "thermal.orbit_period": "6000"}]
+    si = grid_values_si_checked(str(dist / "hst_coupled.ssp"), ["thermal.eclipse_start=100"], points)
+    assert si["thermal.eclipse_end [s]"] == 200.0
+    assert parse_grid("thermal.beta=0:80deg:3") == ("thermal.beta", ["0.0deg", "40.0deg", "80.0deg"])
+
+
 def test_a_sweep_whose_every_point_failed_exits_1(dist: Path, tmp_path: Path) -> None:
     cmd = [sys.executable, "-m", "thermoflutter.app.cli", "sweep", str(dist / "hst_coupled.ssp")]
     cmd += ["--grid", "thermal.beta=70deg,80deg", "--mode", "cosim", "--stop", "20", "--workers", "0"]

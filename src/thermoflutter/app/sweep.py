@@ -60,6 +60,10 @@ def parse_grid(spec: str) -> tuple[str, list[str]]:
             raise InputError(f"--grid {spec!r}: count = {parts[2]!r} must be an integer >= 1") from None
         if n < 1:
             raise InputError(f"--grid {spec!r}: count = {n} must be an integer >= 1")
+        if not unit_a and a == 0.0:  # a bare 0 is 0 in the other end's unit (0:80deg)
+            unit_a = unit_b
+        if not unit_b and b == 0.0:
+            unit_b = unit_a
         if bool(unit_a) != bool(unit_b):  # 10deg:80 would read 80 in the parameter's SI unit (rad)
             raise InputError(
                 f"--grid {spec!r}: one end of the range has a unit ({unit_a or unit_b!r}) and the other none: give "
@@ -84,11 +88,10 @@ def grid_values_si_checked(ssp: str, base_sets: list[str], points: list[dict[str
     """Every grid point's parameters checked before any work (names, units, ranges: an :class:`InputError`
     listing the points that are invalid, at most five of them shown), then the first point's values in SI
     (:func:`grid_values_si`)."""
-    from thermoflutter.io.system import assemble, parameter_problems, validate
+    from thermoflutter.io.system import assemble, parameter_problems
 
-    base = assemble(ssp, list(base_sets))
+    base = assemble(ssp, list(base_sets))  # the base alone need not be valid: a grid value may complete it
     try:
-        validate(base)
         bad = []
         for i, point in enumerate(points, start=1):
             sets = [f"{k}={v}" for k, v in point.items()]
