@@ -192,7 +192,7 @@ class CouplingIteration:
                     + f" (rtol {opts.rtol:g}, atol {opts.atol:g})"
                 )
                 if opts.on_nonconvergence == "error" or opts.step_cut or opts.adaptive:
-                    raise CouplingError(msg, t + h, memory.step_index + 1, k, history)
+                    raise CouplingError(msg, t + h, memory.step_index + 1, k, history, h=h)
                 # stacklevel: the step control's call of attempt()
                 warnings.warn(msg + "; accepted (on_nonconvergence='warn')", RuntimeWarning, stacklevel=3)
         except BaseException:

@@ -60,6 +60,8 @@ class CouplingError(RuntimeError):
         component: str | None = None,
         variable: str | None = None,
         segments: list[tuple[int, bool]] | None = None,
+        h: float | None = None,
+        attempts: list[tuple[float, str]] | None = None,
     ) -> None:
         super().__init__(message)
         self.time = time
@@ -69,6 +71,8 @@ class CouplingError(RuntimeError):
         # (passes, converged) of each attempt whose passes are in ``residuals`` (a step cut's tries), as
         # StepRecord.segments; empty: one attempt
         self.segments = segments or []
+        self.h = h  # the macro step tried [s] (None: not known)
+        self.attempts = attempts or []  # a step control's failed tries (h, why), as StepRecord.attempts
         self.component = component  # the component (and variable) at fault, where one is known
         self.variable = variable
 

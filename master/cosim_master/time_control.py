@@ -178,13 +178,15 @@ class TimeControl:
                     raise CouplingError(
                         f"step cut failed at t = {t:g} s (step {memory.step_index + 1}): no step down to "
                         f"min_step = {h_min:g} s succeeded; attempts: " + _attempt_list(attempts),
-                        t + hk,
+                        t + h,
                         memory.step_index + 1,
-                        0,
+                        segments[-1][0],
                         residuals,
                         getattr(exc, "component", None),
                         getattr(exc, "variable", None),
                         segments,
+                        h,
+                        list(attempts),
                     ) from exc
                 continue
             checkpoint.free()

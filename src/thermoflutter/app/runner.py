@@ -99,7 +99,10 @@ class RunOptions:
             )
         if self.record not in RECORDS:
             raise InputError(f"record = {self.record!r} is not one of {', '.join(RECORDS)}")
-        if isinstance(self.output_interval, bool) or not isinstance(self.output_interval, (int, np.integer)):
+        whole = isinstance(self.output_interval, (int, np.integer)) or (
+            isinstance(self.output_interval, (float, np.floating)) and float(self.output_interval).is_integer()
+        )
+        if isinstance(self.output_interval, bool) or not whole:
             raise InputError(
                 f"output interval = {self.output_interval!r} must be a whole number of steps (>= 1), "
                 f"not {type(self.output_interval).__name__}"
@@ -161,7 +164,7 @@ def model_validity_warnings(prepared: PreparedSystem, peak_V: float, peak_W: flo
     (loads outside its range, or a coupling that diverged: ``explicit`` adds that hint)."""
     out = []
     for comp, model in prepared.model_names.items():
-        if model not in STRUCTURE_MODELS:
+        if model not in STRUCTURE_MODELS or comp != "structure":  # the peaks are structure.tip_V and tip_W
             continue
         length = float(prepared.beam_params(comp).L)
         peak = max(peak_V, peak_W)
@@ -584,13 +587,17 @@ def _run_cosim(
                 failed = StepRecord(
                     exc.step - 1,
                     exc.time,
-                    exc.time - t_accepted,
-                    exc.iterations or len(exc.residuals),
+                    exc.h if exc.h is not None else exc.time - t_accepted,
+                    len(exc.residuals),
                     False,
                     list(exc.residuals),
+                    attempts=list(exc.attempts),
                     segments=list(exc.segments),
                 )
-                to_steppers(failed)
+                try:
+                    to_steppers(failed)
+                except Exception:  # a log that cannot take it: the coupling's failure is what the run reports
+                    pass
             raise
     finally:
         if co is not None:
