@@ -96,6 +96,18 @@ def test_the_steady_state_balances_the_absorbed_and_radiated_power(beta_deg: flo
     assert steady_mean_temperature(ThermalParams(beta=p.beta)) == pytest.approx(T_mean, rel=1e-12)
 
 
+def test_the_least_incidence_the_analyses_take_still_has_its_steady_state() -> None:
+    """At cos(beta) = GRAZING_COS (1e-6, the edge of check_heated) the steady state is found, at the radiation
+    balance of a nearly isothermal ring (13.07 K), to 1e-3 (the first-order ring correction is below 1e-4 here)."""
+    from thermoflutter.analysis.stability import GRAZING_COS, check_heated
+
+    # beta is resolved to an ulp of pi/2 (2.2e-16 rad), cos(beta) near 1e-6 to 2e-10 of itself: just inside
+    p = ThermalParams(beta=math.acos(GRAZING_COS * (1 + 1e-8)))
+    check_heated(p)
+    balance = (p.alpha_s * p.S0 * math.cos(p.beta) / (math.pi * p.sigma * p.epsilon)) ** 0.25
+    assert steady_mean_temperature(p) == pytest.approx(balance, rel=1e-3)
+
+
 def test_the_criterion_linearizes_about_the_sunlit_steady_state_whatever_the_eclipse() -> None:
     """An eclipse in the orbit leaves the one-mode criterion and the full model as they are without it (eq. (15):
     the steady-state perturbation temperature of the sunlit boom); before, the thermal march ended wherever the
@@ -117,10 +129,11 @@ def test_the_criterion_linearizes_about_the_sunlit_steady_state_whatever_the_ecl
     [
         ({"beta": math.radians(90)}, r"beta = 1.5707963267948966 rad \(90 deg\) is out of range.*sun grazes"),
         ({"beta": -math.pi / 2}, r"beta = -1.5707963267948966 rad \(-90 deg\) is out of range"),
+        ({"beta": math.acos(1e-7)}, r"\(90 deg\) is out of range.*cos\(beta\) = 1e-07 < 1e-06"),
         ({"S0": 0.0}, r"alpha_s S0 = .* x 0.0 W/m\^2 is out of range"),
         ({"epsilon": 0.0}, r"epsilon = 0.0 is out of range.*does not radiate"),
     ],
-    ids=["grazing", "grazing below", "no sun", "no radiation"],
+    ids=["grazing", "grazing below", "within 0.2 arcsec", "no sun", "no radiation"],
 )
 def test_a_boom_without_a_heated_steady_state_is_refused_before_any_work(change: dict, message: str) -> None:
     """Without sunlight on the boom its steady mean temperature is 0 K, without radiation there is none: the
@@ -230,7 +243,8 @@ def test_full_model_growth_rate_agrees_with_the_one_mode_estimate() -> None:
 def test_the_full_model_names_the_plane_of_its_mode_and_gives_the_lateral_one() -> None:
     """At beta = -80 deg (eta < 0: the heating damps the lateral mode) the least stable mode near omega_1 is the
     transverse one, which the heating does not feed: its rate is the structural damping alone, -zeta omega_1
-    (to the eigensolver's round-off on this 1e-3 real part); the lateral mode, the one eq. (15) describes, is
+    (to 1e-6: the rate is compared with zeta times the damped frequency, which differs from omega_1 by zeta^2 / 2
+    = 5e-7; the eigensolver's round-off is 3e-11); the lateral mode, the one eq. (15) describes, is
     reported beside it and agrees with the one-mode cubic as at +80 deg (2 %). At +80 deg the least stable
     mode is the lateral one."""
     from thermoflutter.analysis.linear_stability import linear_stability
@@ -244,6 +258,19 @@ def test_the_full_model_names_the_plane_of_its_mode_and_gives_the_lateral_one() 
     assert down.lateral_eigenvalue.real == pytest.approx(one.growth_rate_one_mode_1_s, rel=0.02)
     up = linear_stability(ThermalParams(beta=math.radians(80)), BeamParams(zeta=zeta))
     assert up.plane == "lateral" and up.lateral_eigenvalue == up.eigenvalue
+    # without feedback (the uncoupled thermal model) both planes decay alike: neither is singled out
+    free = linear_stability(ThermalParams(beta=math.radians(80), coupled=False), BeamParams(zeta=zeta))
+    assert free.plane == "lateral and transverse" and free.lateral_eigenvalue == free.eigenvalue
+
+
+def test_the_damping_search_does_not_ask_for_the_planes(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The plane costs a dense solve per mode looked at; the secant search of the critical damping needs only the
+    growth rates."""
+    from thermoflutter.analysis.linear_stability import LinearModel
+
+    model = LinearModel(ThermalParams(beta=math.radians(80)), BeamParams(zeta=0.0), None, 40, None)
+    monkeypatch.setattr(LinearModel, "_plane", lambda *a: pytest.fail("the damping search computed a plane"))
+    assert 4e-4 < model.critical_damping() < 7e-4
 
 
 def test_full_model_boundary_is_at_the_one_mode_critical_damping() -> None:

@@ -20,7 +20,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from thermoflutter.analysis.stability import BIG_DT, check_heated, steady_temperature
+from thermoflutter.analysis.stability import BIG_DT, NEUTRAL_GROWTH_PER_RADIAN, check_heated, steady_temperature
 
 #: the boom's two bending planes and the tip displacement of each (beam_fe: V lateral, W transverse)
 PLANES = {"lateral": "V", "transverse": "W"}
@@ -35,7 +35,8 @@ class LinearStability:
     tip_V_m: float
     eigenvalues: np.ndarray
     # the bending plane of the least stable mode near omega_1 (that of ``eigenvalue``): "lateral" (V, the plane
-    # of the solar heating's slope feedback, eq. (15)'s mode) or "transverse" (W, no feedback: -zeta omega)
+    # of the solar heating's slope feedback, eq. (15)'s mode), "transverse" (W, no feedback: -zeta omega), or
+    # "lateral and transverse" (a double eigenvalue: no feedback to tell the planes apart); "" when not asked
     plane: str = "lateral"
     # the least stable lateral mode near omega_1, the one eq. (15) describes (``eigenvalue`` when it is lateral)
     lateral_eigenvalue: complex | None = None
@@ -173,12 +174,12 @@ class LinearModel:
         zeta omega), so a secant from zeta = 0 and the first-order estimate sigma_0 / omega converges in a few
         steps; 0 when the boom is stable undamped."""
         z0 = 0.0
-        r0 = self.solve(z0)
+        r0 = self.solve(z0, planes=False)
         g0 = r0.growth_rate_1_s
         if g0 <= 0.0:
             return 0.0
         z1 = g0 / r0.frequency_rad_s
-        g1 = self.solve(z1).growth_rate_1_s
+        g1 = self.solve(z1, planes=False).growth_rate_1_s
         for _ in range(max_iterations):
             if g1 == g0:
                 return float(z1)
@@ -186,24 +187,37 @@ class LinearModel:
             if abs(z2 - z1) <= rtol * abs(z2):
                 return float(z2)
             z0, g0, z1 = z1, g1, z2
-            g1 = self.solve(z1).growth_rate_1_s
+            g1 = self.solve(z1, planes=False).growth_rate_1_s
         raise RuntimeError(f"the critical damping search did not converge (last zeta {z1:g}, growth {g1:g} 1/s)")
 
-    def solve(self, zeta: float) -> LinearStability:
+    def solve(self, zeta: float, planes: bool = True) -> LinearStability:
+        """The least stable mode near omega_1 at modal damping ``zeta`` (one of each conjugate pair: the upper
+        half-plane), and with ``planes`` the plane it bends in and the least stable lateral mode (a dense
+        solve of the system per mode looked at: the damping search, which needs neither, leaves it out).
+        Two modes whose growth rates agree within the neutral tolerance (NEUTRAL_GROWTH_PER_RADIAN of
+        omega_1) are both the least stable (the round tube without feedback: its two planes bend alike, and
+        at zeta = 0 their eigenvalue is double, its eigenvectors mixing the planes): "lateral and
+        transverse"."""
         A = self.A.copy()
         A[self.block, self.block] = -self._damping_at(zeta)
         lam = np.linalg.eigvals(A)
         w = self.omega_ref
-        near = lam[np.abs(np.abs(lam.imag) - w) < 0.05 * w]
+        near = lam[np.abs(lam.imag - w) < 0.05 * w]
         order = np.argsort(-near.real, kind="stable")
         top = complex(near[order[0]])
-        plane = self._plane(A, top)
-        lateral = top if plane == "lateral" else None
-        for j in order[1:]:
-            if lateral is not None:
-                break
-            if self._plane(A, complex(near[j])) == "lateral":
-                lateral = complex(near[j])
+        plane, lateral = "", None
+        if planes:
+            if len(order) > 1 and top.real - near[order[1]].real <= NEUTRAL_GROWTH_PER_RADIAN * w:
+                # two modes grow alike: which one is "top" is the round-off's choice
+                plane, lateral = "lateral and transverse", top
+            else:
+                plane = self._plane(A, top)
+                lateral = top if plane == "lateral" else None
+                for j in order[1:]:
+                    if lateral is not None:
+                        break
+                    if self._plane(A, complex(near[j])) == "lateral":
+                        lateral = complex(near[j])
         return LinearStability(
             top, top.real, abs(top.imag), self.T_mean, self.tip, lam, plane=plane, lateral_eigenvalue=lateral
         )

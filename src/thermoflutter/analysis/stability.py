@@ -177,21 +177,28 @@ class SteadyStateError(RuntimeError):
 BIG_DT = 1e15
 
 
+#: the least cos(beta) of a boom the stability analyses take (:func:`check_heated`)
+GRAZING_COS = 1e-6
+
+
 def check_heated(thermal_params) -> None:
     """A steady state to linearize about needs sunlight on the boom and radiation from it: ValueError naming the
-    parameter otherwise (before any work). beta counts as grazing when cos(beta) <= 1e-15, i.e. |beta| is 90 deg
-    to double precision (cos of the double nearest pi/2 is 6.1e-17, of its neighbours a few 1e-16)."""
+    parameter otherwise (before any work). beta counts as grazing when cos(beta) < GRAZING_COS = 1e-6
+    (|beta| within 0.2 arc seconds of 90 deg): the boom's steady state is then below a twentieth of its
+    temperature at normal incidence (T ~ cos(beta)^(1/4): 13 K for the HST boom), and its Newton correction
+    stalls at 1e-8-1e-6 K from cos(beta) ~ 6e-8 on (measured), where the round-off of a nearly radiation-free
+    ring dominates; 1e-6 keeps a factor of 17 from that."""
     p = thermal_params
     if not p.alpha_s * p.S0 > 0.0:
         raise ValueError(
             f"alpha_s S0 = {p.alpha_s!r} x {p.S0!r} W/m^2 is out of range for the stability analysis: a boom that "
             "absorbs no sunlight has no heated steady state (both must be > 0)"
         )
-    if not math.cos(p.beta) > 1e-15:
+    if not math.cos(p.beta) >= GRAZING_COS:
         raise ValueError(
             f"beta = {p.beta!r} rad ({math.degrees(p.beta):.6g} deg) is out of range for the stability analysis: the "
-            f"sun grazes the boom (cos(beta) = {math.cos(p.beta):.2g}), which has no heated steady state; |beta| "
-            "must be below 90 deg"
+            f"sun grazes the boom (cos(beta) = {math.cos(p.beta):.2g} < {GRAZING_COS:g}), which has no heated "
+            "steady state to linearize about; |beta| must be below 90 deg by more than 0.2 arc seconds"
         )
     if not p.epsilon > 0.0:
         raise ValueError(
