@@ -164,6 +164,7 @@ def test_numpy_times_are_read_as_the_decimals_they_print_as(dist: Path) -> None:
     assert np.array_equal(r.values, ref.values) and np.array_equal(r.time, ref.time)
     thinned = simulate(dist / "hst_coupled.ssp", stop=0.3, step=0.1, output_interval=np.int64(3))
     assert list(thinned.time) == [0.0, 0.3]
+    assert list(simulate(dist / "hst_coupled.ssp", stop=0.3, step=0.1, output_interval=3.0).time) == [0.0, 0.3]
 
 
 @pytest.mark.parametrize(
@@ -209,6 +210,11 @@ def test_an_output_that_cannot_be_created_is_refused_before_any_work(
     kept.write_bytes(b"a,b\r\n")
     CsvWriter(kept).check_writable()
     assert kept.read_bytes() == b"a,b\r\n"
+    # a link to a file not yet there stays a link, and no target is left behind
+    link = tmp_path / "link.csv"
+    link.symlink_to(tmp_path / "target.csv")
+    CsvWriter(link).check_writable()
+    assert link.is_symlink() and not (tmp_path / "target.csv").exists()
 
 
 def test_an_output_that_cannot_be_written_fails_the_run_and_every_observer_is_closed(dist: Path) -> None:

@@ -279,7 +279,9 @@ class _CsvLog(RunObserver):
         """The preflight before a run does any work: ``ValueError`` naming the file and why
         when it cannot be created or written (its folder made as the first row would make it; a file this check
         created is removed again)."""
-        existed = self.path.exists()
+        existed = os.path.lexists(self.path)  # a link counts, also one whose target is not there yet
+        target = self.path.resolve() if self.path.is_symlink() else None
+        target_existed = target is not None and target.exists()
         try:
             if self.path.is_dir():
                 raise IsADirectoryError(21, "it is a directory")
@@ -288,9 +290,11 @@ class _CsvLog(RunObserver):
                 pass
         except OSError as exc:
             raise ValueError(f"cannot write {self.WHAT} {self.path}: {exc.strerror or exc}") from None
-        finally:
+        finally:  # leave the files as they were: remove what this check created
             if not existed and self.path.is_file():
                 self.path.unlink()
+            elif target is not None and not target_existed and target.is_file():
+                target.unlink()
 
     def _open(self, header: list[str], lineterminator: str = "\r\n") -> Any:
         self.path.parent.mkdir(parents=True, exist_ok=True)

@@ -132,7 +132,7 @@ def prepare(ssp_path: str | Path, sets: list[str] | None = None, origin: str = "
     prepared = assemble(ssp_path, sets, origin)
     try:
         validate(prepared)
-    except InputError:
+    except BaseException:
         prepared.close()
         raise
     return prepared
@@ -237,6 +237,18 @@ def _apply_sets(
         params.setdefault(comp, {})[pname] = value
 
 
+def _has_unit(text: str | None) -> bool:
+    """Whether an override's text is more than a plain number (``100deg``, not ``-1``): worth quoting beside its
+    SI value in an error."""
+    if not text:
+        return False
+    try:
+        float(text)
+    except ValueError:
+        return True
+    return False
+
+
 def _named(item: str, origin: str) -> str:
     """An override as its errors name it: ``--set 'thermal.beta=80deg'`` on the command line,
     ``parameters['thermal.beta'] = '80deg'`` from :func:`thermoflutter.simulate`."""
@@ -323,7 +335,7 @@ def parameter_problems(prepared: PreparedSystem, first_only: bool = False) -> li
                     declared.check(getattr(values, declared.name))
                 except (ParameterError, TypeError, ValueError) as exc:
                     raw = prepared.given.get((comp, declared.name))
-                    each.append(f"component {comp!r}: {exc}" + (f" (given as {raw!r})" if raw else ""))
+                    each.append(f"component {comp!r}: {exc}" + (f" (given as {raw!r})" if _has_unit(raw) else ""))
                     if first_only:
                         return [*problems, *each][:1]
             problems += each
