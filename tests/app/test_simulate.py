@@ -172,7 +172,8 @@ def test_numpy_times_are_read_as_the_decimals_they_print_as(dist: Path) -> None:
     [
         ({"thermal.bta": "80deg"}, "parameters['thermal.bta'] = '80deg': component 'thermal' has no parameter 'bta'"),
         ({"thermel.beta": 1.0}, "parameters['thermel.beta'] = '1.0': no component 'thermel'"),
-        ({"Omeg": 1.0}, "parameters['Omeg'] = '1.0': no component has a parameter 'Omeg'"),
+        ({"Omeg": 1.0}, "parameters['Omeg'] = '1.0': no component has a parameter 'Omeg' (did you mean Omega?)"),
+        ({"zzz": 1}, "parameters['zzz'] = '1': no component has a parameter 'zzz' (components: thermal, structure)"),
         ({"thermal.beta": "abc"}, "parameters: thermal.beta = 'abc' is not a number"),
     ],
 )

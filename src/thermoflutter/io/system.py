@@ -228,7 +228,12 @@ def _apply_sets(
             # NAME=value without a component: every component that has the parameter (e.g. Omega)
             owners = [c for c, v in variables.items() if key in v and v[key].causality == "parameter"]
             if not owners:
-                raise InputError(f"{_named(item, origin)}: no component has a parameter {key!r}")
+                import difflib
+
+                every = sorted({n for v in variables.values() for n, var in v.items() if var.causality == "parameter"})
+                near = difflib.get_close_matches(key, every, n=3)
+                hint = f" (did you mean {', '.join(near)}?)" if near else f" (components: {', '.join(variables)})"
+                raise InputError(f"{_named(item, origin)}: no component has a parameter {key!r}{hint}")
             for comp in owners:
                 _, pname, value = _parse_set(f"{comp}.{item}", variables, origin)
                 params.setdefault(comp, {})[pname] = value
