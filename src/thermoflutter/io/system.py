@@ -217,13 +217,14 @@ def _apply_sets(
     """Merge ``component.parameter=value`` overrides into ``params`` (``parameter=value``: every component that
     has it), each parsed against its variable (:class:`InputError` at the first bad one); ``given`` collects
     each override's text."""
+
+    def store(comp: str, pname: str, value: Any) -> None:
+        params.setdefault(comp, {})[pname] = value
+        if given is not None:
+            given[(comp, pname)] = item.split("=", 1)[1].strip()
+
     for item in sets:
         key = item.split("=", 1)[0].strip()
-        if given is not None and "=" in item:
-            raw = item.split("=", 1)[1].strip()
-            names = [key] if "." in key else [f"{c}.{key}" for c, v in variables.items() if key in v]
-            for name in names:
-                given[tuple(name.split(".", 1))] = raw  # type: ignore[index]
         if "=" in item and "." not in key:
             # NAME=value without a component: every component that has the parameter (e.g. Omega)
             owners = [c for c, v in variables.items() if key in v and v[key].causality == "parameter"]
@@ -235,11 +236,9 @@ def _apply_sets(
                 hint = f" (did you mean {', '.join(near)}?)" if near else f" (components: {', '.join(variables)})"
                 raise InputError(f"{_named(item, origin)}: no component has a parameter {key!r}{hint}")
             for comp in owners:
-                _, pname, value = _parse_set(f"{comp}.{item}", variables, origin)
-                params.setdefault(comp, {})[pname] = value
+                store(*_parse_set(f"{comp}.{item}", variables, origin))
             continue
-        comp, pname, value = _parse_set(item, variables, origin)
-        params.setdefault(comp, {})[pname] = value
+        store(*_parse_set(item, variables, origin))
 
 
 def _has_unit(text: str | None) -> bool:
@@ -282,12 +281,11 @@ def _parse_set(item: str, variables: dict[str, dict[str, Any]], origin: str = "-
         raise InputError(
             f"{_named(item, origin)}: component {comp!r} has no parameter {pname!r} (parameters: {', '.join(names)})"
         )
+    not_boolean = f"{origin}: {comp}.{pname} = {raw!r} must be true or false (or 1 or 0)"
     try:
         value = parse_value(raw, f"{comp}.{pname}", getattr(var, "unit", None) or "1")
     except ValueError as exc:
-        if var.type == "Boolean":
-            raise InputError(f"{origin}: {comp}.{pname} = {raw!r} must be true or false (or 1 or 0)") from None
-        raise InputError(f"{origin}: {exc}") from None
+        raise InputError(not_boolean if var.type == "Boolean" else f"{origin}: {exc}") from None
     if var.type == "Integer":
         if isinstance(value, bool) or not float(value).is_integer():
             raise InputError(f"{origin}: {comp}.{pname} = {raw!r} must be an integer")
@@ -295,7 +293,7 @@ def _parse_set(item: str, variables: dict[str, dict[str, Any]], origin: str = "-
     elif var.type == "Boolean":
         if not isinstance(value, bool):
             if value not in (0, 1):
-                raise InputError(f"{origin}: {comp}.{pname} = {raw!r} must be true or false (or 1 or 0)")
+                raise InputError(not_boolean)
             value = bool(value)
     elif isinstance(value, bool):
         raise InputError(f"{origin}: {comp}.{pname} = {raw!r} must be a number")
