@@ -20,7 +20,13 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from thermoflutter.analysis.stability import BIG_DT, NEUTRAL_GROWTH_PER_RADIAN, check_heated, steady_temperature
+from thermoflutter.analysis.stability import (
+    BIG_DT,
+    NEUTRAL_GROWTH_PER_RADIAN,
+    check_heated,
+    check_not_spinning,
+    steady_temperature,
+)
 
 #: the boom's two bending planes and the tip displacement of each (beam_fe: V lateral, W transverse)
 PLANES = {"lateral": "V", "transverse": "W"}
@@ -89,12 +95,7 @@ class LinearModel:
         from beam_fe import BeamModel
         from thermal_fe import ThermalModel
 
-        if thermal_params.Omega != 0.0 or beam_params.Omega != 0.0:
-            raise ValueError(
-                f"linear_stability is for the non-spinning boom: thermal Omega = {thermal_params.Omega!r} rad/s, "
-                f"structure Omega = {beam_params.Omega!r} rad/s (both must be 0; a spinning boom: Floquet, "
-                "thermoflutter paper fig15/fig16)"
-            )
+        check_not_spinning(thermal_params, beam_params)
         check_heated(thermal_params)
         # linearized about the sunlit steady state (the eclipse off), as eq. (15)
         th = ThermalModel(dataclasses.replace(thermal_params.sunlit(), theta=1.0, newton_tol=1e-8))
@@ -212,12 +213,10 @@ class LinearModel:
                 plane, lateral = "lateral and transverse", top
             else:
                 plane = self._plane(A, top)
-                lateral = top if plane == "lateral" else None
-                for j in order[1:]:
-                    if lateral is not None:
-                        break
-                    if self._plane(A, complex(near[j])) == "lateral":
-                        lateral = complex(near[j])
+                others = (complex(near[j]) for j in order[1:])
+                lateral = (
+                    top if plane == "lateral" else next((m for m in others if self._plane(A, m) == "lateral"), None)
+                )
         return LinearStability(
             top, top.real, abs(top.imag), self.T_mean, self.tip, lam, plane=plane, lateral_eigenvalue=lateral
         )

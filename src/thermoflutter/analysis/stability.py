@@ -177,6 +177,17 @@ class SteadyStateError(RuntimeError):
 BIG_DT = 1e15
 
 
+def check_not_spinning(thermal_params, beam_params) -> None:
+    """The one-mode criterion of eq. (15) and the full linear model are for the non-spinning boom: ValueError
+    naming both components' Omega otherwise (a spinning boom's stability is the Floquet analysis of eq. (16))."""
+    if thermal_params.Omega != 0.0 or beam_params.Omega != 0.0:
+        raise ValueError(
+            "the one-mode criterion of eq. (15) and the full linear model are for the non-spinning boom: "
+            f"thermal.Omega = {thermal_params.Omega!r} rad/s, structure.Omega = {beam_params.Omega!r} rad/s (both "
+            "must be 0; a spinning boom's stability: thermoflutter paper fig15, fig16, by Floquet)"
+        )
+
+
 #: the least cos(beta) of a boom the stability analyses take (:func:`check_heated`)
 GRAZING_COS = 1e-6
 

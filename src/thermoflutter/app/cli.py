@@ -271,12 +271,6 @@ def cmd_run(args: argparse.Namespace) -> int:
             )
         for warning in s.get("warnings", []):
             print(f"thermoflutter: warning: {warning}", file=sys.stderr)
-        if s.get("nonconverged_steps"):
-            print(
-                f"thermoflutter: warning: {s['nonconverged_steps']} macro step(s) accepted without coupling "
-                f"convergence (--accept-nonconverged), the first ending at t = {s['first_nonconverged_time_s']:g} s",
-                file=sys.stderr,
-            )
         if s.get("timing"):
             print(format_timing(s["timing"]))
     if not result.ok:
@@ -506,6 +500,7 @@ def cmd_stability(args: argparse.Namespace) -> int:
         NEUTRAL_GROWTH_PER_RADIAN,
         SteadyStateError,
         check_mean_temperature,
+        check_not_spinning,
         growth_verdict,
         one_mode_stability,
     )
@@ -523,14 +518,7 @@ def cmd_stability(args: argparse.Namespace) -> int:
         _err(str(exc))
         return 2
     try:
-        spins = {c: prepared.parameters.get(c, {}).get("Omega", 0.0) for c in ("thermal", "structure")}
-        if any(spins.values()):
-            _err(
-                "the one-mode criterion of eq. (15) and the full linear model are for the non-spinning boom: "
-                + ", ".join(f"{c}.Omega = {w!r} rad/s" for c, w in spins.items())
-                + " (both must be 0; a spinning boom's stability: thermoflutter paper fig15, fig16, by Floquet)"
-            )
-            return 2
+        check_not_spinning(prepared.thermal_params(), prepared.beam_params())  # before eq. (15), which ignores spin
         r = one_mode_stability(
             prepared.thermal_params(), prepared.beam_params(), prepared.beam_section(), T_mean=args.T_mean
         )
