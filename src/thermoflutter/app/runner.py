@@ -158,15 +158,22 @@ class RunResult:
 SMALL_DEFLECTION_LIMIT = 0.1
 
 
-def model_validity_warnings(prepared: PreparedSystem, peak_V: float, peak_W: float, explicit: bool) -> list[str]:
-    """What the run's results say about the models' validity: a peak tip deflection beyond
-    :data:`SMALL_DEFLECTION_LIMIT` of the boom's length, where the linear beam no longer describes the boom
-    (loads outside its range, or a coupling that diverged: ``explicit`` adds that hint)."""
+def model_validity_warnings(
+    prepared: PreparedSystem, peak_V: float, peak_W: float, explicit: bool, nonconverged: int, first_t: float | None
+) -> list[str]:
+    """What the run's results say about their own validity, once for the run: steps accepted without coupling
+    convergence (``nonconverged``, the first ending at ``first_t``), and a peak tip deflection of the
+    ``structure`` component (whose tip_V and tip_W the peaks are) beyond :data:`SMALL_DEFLECTION_LIMIT` of its
+    length, where the linear beam no longer describes the boom (loads outside its range, or a coupling that
+    diverged: ``explicit`` adds that hint)."""
     out = []
-    for comp, model in prepared.model_names.items():
-        if model not in STRUCTURE_MODELS or comp != "structure":  # the peaks are structure.tip_V and tip_W
-            continue
-        length = float(prepared.beam_params(comp).L)
+    if nonconverged:
+        out.append(
+            f"{nonconverged} macro step(s) accepted without coupling convergence (on_nonconvergence='warn', "
+            f"--accept-nonconverged), the first ending at t = {first_t:g} s"
+        )
+    if prepared.model_names.get("structure") in STRUCTURE_MODELS:
+        length = float(prepared.beam_params("structure").L)
         peak = max(peak_V, peak_W)
         if math.isfinite(peak) and peak > SMALL_DEFLECTION_LIMIT * length:
             hint = (
@@ -426,7 +433,12 @@ def run(prepared: PreparedSystem, opts: RunOptions, observers: Sequence[RunObser
         "timing": stats["timing"],
     }
     summary["warnings"] = model_validity_warnings(
-        prepared, stats["peak"], stats["peak_W"], opts.explicit and opts.coupling != "monolithic"
+        prepared,
+        stats["peak"],
+        stats["peak_W"],
+        opts.explicit and opts.coupling != "monolithic",
+        stats["nonconverged"],
+        stats["nonconverged_first_t"],
     )
     if error:
         summary["error"] = error

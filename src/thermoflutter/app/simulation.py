@@ -173,15 +173,8 @@ def simulate(
         outcome.ok,
         outcome.error,
     )
-    for warning in outcome.summary.get("warnings", []):
+    for warning in outcome.summary.get("warnings", []):  # once for the run (runner.model_validity_warnings)
         warnings.warn(warning, RuntimeWarning, stacklevel=2)
-    if outcome.summary.get("nonconverged_steps"):  # once for the run, not once per step
-        warnings.warn(
-            f"{outcome.summary['nonconverged_steps']} macro step(s) accepted without coupling convergence "
-            f"(on_nonconvergence='warn'), the first ending at t = {outcome.summary['first_nonconverged_time_s']:g} s",
-            RuntimeWarning,
-            stacklevel=2,
-        )
     if not outcome.ok and raise_on_failure:
         raise SimulationError(outcome.summary.get("message", outcome.error), result, outcome.cause) from outcome.cause
     return result

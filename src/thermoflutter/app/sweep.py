@@ -92,19 +92,22 @@ def grid_values_si_checked(ssp: str, base_sets: list[str], points: list[dict[str
 
     base = assemble(ssp, list(base_sets))  # the base alone need not be valid: a grid value may complete it
     try:
-        bad = []
+        bad, first = [], None
         for i, point in enumerate(points, start=1):
             sets = [f"{k}={v}" for k, v in point.items()]
             try:
-                problems = parameter_problems(base.with_sets(sets), first_only=True)
+                system = base.with_sets(sets)
+                problems = parameter_problems(system, first_only=True)
             except InputError as exc:
                 problems = [str(exc)]
             if problems:
                 bad.append(f"point {i} ({', '.join(sets)}): {problems[0]}")
+            elif i == 1:
+                first = system
         if bad:
             shown = "; ".join(bad[:5]) + (f"; and {len(bad) - 5} more" if len(bad) > 5 else "")
             raise InputError(f"{len(bad)} of {len(points)} grid points are invalid: {shown}")
-        return grid_values_si(base.with_sets([f"{k}={v}" for k, v in points[0].items()]), points[0])
+        return grid_values_si(first, points[0])
     finally:
         base.close()
 
